@@ -1,0 +1,24 @@
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+install(TARGETS prtlight_runtime prtlight_io EXPORT prtlightTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY runtime/include/prtlight DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(PRTLIGHT_BUILD_TOOLS)
+  install(TARGETS prtlight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+install(EXPORT prtlightTargets NAMESPACE prtlight:: FILE prtlightTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prtlight)
+configure_package_config_file(cmake/prtlightConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/prtlightConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prtlight)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/prtlightConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/prtlightConfig.cmake
+              cmake/prtlightFixOpenImageIO.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/prtlightConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prtlight)

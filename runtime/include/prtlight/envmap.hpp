@@ -1,0 +1,43 @@
+#pragma once
+// Environment maps to SH: l_i = integral of L(w) y_i(w) dw, summed over texels with their exact
+// solid angles. The fast paths are multithreaded (oneTBB) and deterministic: partial sums are
+// combined in a fixed order, so the result does not depend on the thread count.
+#include <cstdint>
+#include <functional>
+
+#include <prtlight/coeffs.hpp>
+#include <prtlight/image.hpp>
+
+namespace prtlight {
+
+struct ProjectOptions {
+  // NaN/Inf texels make projection fail with their count; with this set they count as zero.
+  bool skipNonFinite = false;
+  // 0 uses every core; 1 runs on the calling thread only (used by the one-thread benchmarks).
+  int threads = 0;
+};
+
+// Lat-long: separable. For each row, Fourier sums over the columns, combined with the row's
+// associated Legendre values in a frame whose pole is +Y, then one exact SH rotation to world.
+ShRgb projectLatLong(const Image& map, int order, const ProjectOptions& options = {});
+// Cube map: per-texel basis (unrolled, vectorised for orders 2-5) times the exact corner-area
+// solid angle, which is cached per face size.
+ShRgb projectCubeMap(const CubeMap& cube, int order, const ProjectOptions& options = {});
+
+// Slow, obvious references for tests: every texel's direction, double-precision general basis.
+ShRgb projectLatLongReference(const Image& map, int order);
+ShRgb projectCubeMapReference(const CubeMap& cube, int order);
+
+// Stratified Monte Carlo over the sphere (sqrt(n) x sqrt(n) strata in cos theta and phi) of any
+// radiance function. Deterministic for a given seed.
+ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radiance, int order,
+                        std::size_t samples, std::uint64_t seed = 1);
+
+// Resampling helpers used by tests and tools: bilinear lookup of a lat-long map at a direction
+// (wrapping in u, clamped in v), and cube-map construction from any radiance function.
+glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir);
+CubeMap cubeMapFromFunction(int size, const std::function<glm::dvec3(const glm::dvec3&)>& radiance);
+Image latLongFromFunction(int width, int height,
+                          const std::function<glm::dvec3(const glm::dvec3&)>& radiance);
+
+} // namespace prtlight

@@ -1,0 +1,23 @@
+#pragma once
+// Coefficient JSON: {"order": N, "convention": "condon-shortley", "coeffs": [[r,g,b], ...]} with
+// N^2 rows, index l(l+1)+m. Numbers print with 17 significant digits, enough to round-trip.
+#include <string>
+
+#include <prtlight/coeffs.hpp>
+
+namespace prtlight::io {
+
+std::string coeffsToJson(const ShRgb& coeffs);
+// Throws Error with the reason for malformed JSON, a missing field, a wrong row count or a
+// non-finite value.
+ShRgb coeffsFromJson(const std::string& text);
+ShRgb loadCoeffs(const std::string& path);
+// Atomic (temporary file and rename).
+void saveText(const std::string& path, const std::string& text);
+
+// three.js LightProbe JSON ({"type": "LightProbe", "intensity": 1, "sh": [27 floats]}), which
+// LightProbe.fromJSON reads. three.js uses no Condon-Shortley phase and order 3 only: the set is
+// converted, and truncated or zero-padded to order 3.
+std::string toThreeJsLightProbe(const ShRgb& coeffs);
+
+} // namespace prtlight::io

@@ -1,0 +1,384 @@
+#include <prtlight/envmap.hpp>
+
+#include <prtlight/error.hpp>
+#include <prtlight/rotation.hpp>
+#include <prtlight/sh.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <random>
+
+#include <glm/geometric.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace prtlight {
+
+namespace {
+
+constexpr int kLanes = 8; // accumulator width; row buffers are padded to a multiple of it
+
+std::size_t padded(std::size_t n) { return (n + kLanes - 1) / kLanes * kLanes; }
+
+// sum_i a[i] b[i] with kLanes independent partial sums, so the compiler can vectorise the loop
+// without reassociating floating-point math. n is a multiple of kLanes.
+inline float dot(const float* __restrict a, const float* __restrict b, std::size_t n) {
+  float acc[kLanes] = {};
+  for (std::size_t i = 0; i < n; i += kLanes)
+    for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k] * b[i + k];
+  float s = 0.0f;
+  for (int k = 0; k < kLanes; ++k) s += acc[k];
+  return s;
+}
+inline float sum(const float* __restrict a, std::size_t n) {
+  float acc[kLanes] = {};
+  for (std::size_t i = 0; i < n; i += kLanes)
+    for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k];
+  float s = 0.0f;
+  for (int k = 0; k < kLanes; ++k) s += acc[k];
+  return s;
+}
+
+// Splits planar RGB out of interleaved pixels, scaled by w; zero-pads to `padTo`.
+inline void deinterleave(const float* __restrict px, std::size_t n, std::size_t padTo, float w,
+                         bool zeroNonFinite, float* __restrict r, float* __restrict g,
+                         float* __restrict b) {
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = px[3 * i] * w;
+    g[i] = px[3 * i + 1] * w;
+    b[i] = px[3 * i + 2] * w;
+  }
+  if (zeroNonFinite)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(r[i])) r[i] = 0.0f;
+      if (!std::isfinite(g[i])) g[i] = 0.0f;
+      if (!std::isfinite(b[i])) b[i] = 0.0f;
+    }
+  for (std::size_t i = n; i < padTo; ++i) r[i] = g[i] = b[i] = 0.0f;
+}
+
+template <class Body> void forChunks(int chunks, int threads, const Body& body) {
+  if (threads == 1 || chunks == 1) {
+    for (int c = 0; c < chunks; ++c) body(c);
+    return;
+  }
+  auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int c = r.begin(); c != r.end(); ++c) body(c);
+    });
+  };
+  if (threads > 1) {
+    tbb::task_arena arena(threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
+}
+
+void failOnNonFinite(const ShRgb& result, std::size_t nonFinite) {
+  for (const auto& c : result.coeffs)
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z)) {
+      throw Error("environment map has " + std::to_string(nonFinite) +
+                  " non-finite (NaN/Inf) values; fix the map or skip them explicitly");
+    }
+}
+
+void checkImage(const Image& map) {
+  if (map.width <= 0 || map.height <= 0 ||
+      map.rgb.size() != std::size_t(map.width) * map.height * 3)
+    throw Error("environment map is empty or malformed");
+}
+
+// ---- lat-long ---------------------------------------------------------------------------------
+
+// Rows [row0, row1): accumulates into sums (order^2 x 3 doubles, local frame).
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void
+latLongRows(const Image& map, int order, int row0, int row1, bool zeroNonFinite,
+            const float* cosTable, const float* sinTable, double* sums) {
+  const std::size_t w = map.width, wp = padded(w);
+  std::vector<float> buf(3 * wp);
+  float *r = buf.data(), *g = r + wp, *b = g + wp;
+  std::vector<double> basis(coeffCount(order));
+  std::vector<float> fc(3 * order), fs(3 * order);
+  for (int row = row0; row < row1; ++row) {
+    const double theta = std::numbers::pi * (row + 0.5) / map.height;
+    const float weight = float(latLongPixelSolidAngle(map.width, map.height, row));
+    deinterleave(map.pixel(0, row), w, wp, weight, zeroNonFinite, r, g, b);
+    // Fourier sums F_m = sum L cos(m phi), G_m = sum L sin(m phi).
+    fc[0] = sum(r, wp);
+    fc[1] = sum(g, wp);
+    fc[2] = sum(b, wp);
+    for (int m = 1; m < order; ++m) {
+      const float* c = cosTable + m * wp;
+      const float* s = sinTable + m * wp;
+      fc[3 * m] = dot(r, c, wp);
+      fc[3 * m + 1] = dot(g, c, wp);
+      fc[3 * m + 2] = dot(b, c, wp);
+      fs[3 * m] = dot(r, s, wp);
+      fs[3 * m + 1] = dot(g, s, wp);
+      fs[3 * m + 2] = dot(b, s, wp);
+    }
+    // In the local frame (pole = world +Y, phi' = -phi) the basis at (sin t, 0, cos t) gives
+    // sqrt2 Q_l^m sin^m t for m > 0 and Q_l^0 for m = 0 (see evalBasis).
+    evalBasis(order, glm::dvec3(std::sin(theta), 0.0, std::cos(theta)), basis.data());
+    for (int l = 0; l < order; ++l) {
+      for (int ch = 0; ch < 3; ++ch) sums[3 * shIndex(l, 0) + ch] += basis[shIndex(l, 0)] * fc[ch];
+      for (int m = 1; m <= l; ++m) {
+        const double bl = basis[shIndex(l, m)];
+        for (int ch = 0; ch < 3; ++ch) {
+          sums[3 * shIndex(l, m) + ch] += bl * fc[3 * m + ch];
+          sums[3 * shIndex(l, -m) + ch] -= bl * fs[3 * m + ch]; // sin(m phi') = -sin(m phi)
+        }
+      }
+    }
+  }
+}
+
+// ---- cube map ---------------------------------------------------------------------------------
+
+// Per face size: unit-direction components of the canonical face (sc inv, tc inv, inv) and the
+// exact solid angle of every texel, shared by all six faces.
+struct CubeTables {
+  std::vector<float> u, v, w, solidAngle; // size * padded(size)
+};
+
+std::shared_ptr<const CubeTables> cubeTables(int size) {
+  static std::mutex mutex;
+  static std::map<int, std::shared_ptr<const CubeTables>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(size); it != cache.end()) return it->second;
+  auto t = std::make_shared<CubeTables>();
+  const std::size_t sp = padded(size), n = std::size_t(size) * sp;
+  t->u.assign(n, 0.0f);
+  t->v.assign(n, 0.0f);
+  t->w.assign(n, 0.0f);
+  t->solidAngle.assign(n, 0.0f);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double sc = 2.0 * (i + 0.5) / size - 1.0, tc = 2.0 * (j + 0.5) / size - 1.0;
+      const double inv = 1.0 / std::sqrt(1.0 + sc * sc + tc * tc);
+      const std::size_t k = j * sp + i;
+      t->u[k] = float(sc * inv);
+      t->v[k] = float(tc * inv);
+      t->w[k] = float(inv);
+      t->solidAngle[k] = float(cubeTexelSolidAngle(size, i, j));
+    }
+  if (cache.size() > 16) cache.clear(); // bound the cache; sizes in use are few
+  cache.emplace(size, t);
+  return t;
+}
+
+// Rows [row0, row1) of one face.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void
+cubeFaceRows(const Image& faceImage, int face, int order, int row0, int row1, bool zeroNonFinite,
+             const CubeTables& t, double* sums) {
+  const int size = faceImage.width;
+  const std::size_t sp = padded(size);
+  const int nc = coeffCount(order);
+  std::vector<float> buf(6 * sp + std::size_t(nc) * sp);
+  float *r = buf.data(), *g = r + sp, *b = g + sp, *x = b + sp, *y = x + sp, *z = y + sp;
+  float* basis = z + sp;
+  for (int row = row0; row < row1; ++row) {
+    const float* U = t.u.data() + row * sp;
+    const float* V = t.v.data() + row * sp;
+    const float* W = t.w.data() + row * sp;
+    // Face mapping of the GL major-axis table (cubeFaceDirection) applied to unit components.
+    for (std::size_t i = 0; i < sp; ++i) {
+      const float su = U[i], tv = V[i], ma = W[i];
+      switch (face) {
+      case kPosX: x[i] = ma, y[i] = -tv, z[i] = -su; break;
+      case kNegX: x[i] = -ma, y[i] = -tv, z[i] = su; break;
+      case kPosY: x[i] = su, y[i] = ma, z[i] = tv; break;
+      case kNegY: x[i] = su, y[i] = -ma, z[i] = -tv; break;
+      case kPosZ: x[i] = su, y[i] = -tv, z[i] = ma; break;
+      default: x[i] = -su, y[i] = -tv, z[i] = -ma; break;
+      }
+    }
+    evalBasisBatch(order, sp, x, y, z, basis);
+    const float* px = faceImage.pixel(0, row);
+    const float* sa = t.solidAngle.data() + row * sp;
+    for (int i = 0; i < size; ++i) {
+      r[i] = px[3 * i] * sa[i];
+      g[i] = px[3 * i + 1] * sa[i];
+      b[i] = px[3 * i + 2] * sa[i];
+    }
+    if (zeroNonFinite)
+      for (int i = 0; i < size; ++i) {
+        if (!std::isfinite(r[i])) r[i] = 0.0f;
+        if (!std::isfinite(g[i])) g[i] = 0.0f;
+        if (!std::isfinite(b[i])) b[i] = 0.0f;
+      }
+    for (std::size_t i = size; i < sp; ++i) r[i] = g[i] = b[i] = 0.0f;
+    for (int k = 0; k < nc; ++k) {
+      const float* bk = basis + k * sp;
+      sums[3 * k] += dot(bk, r, sp);
+      sums[3 * k + 1] += dot(bk, g, sp);
+      sums[3 * k + 2] += dot(bk, b, sp);
+    }
+  }
+}
+
+ShRgb sumsToRgb(int order, const std::vector<std::vector<double>>& chunks) {
+  ShRgb out(order);
+  for (const auto& c : chunks) // fixed order: deterministic for any thread count
+    for (int i = 0; i < coeffCount(order); ++i)
+      out.coeffs[i] += glm::dvec3(c[3 * i], c[3 * i + 1], c[3 * i + 2]);
+  return out;
+}
+
+} // namespace
+
+ShRgb projectLatLong(const Image& map, int order, const ProjectOptions& options) {
+  checkOrder(order);
+  checkImage(map);
+  const std::size_t wp = padded(map.width);
+  std::vector<float> cosTable(std::size_t(order) * wp, 0.0f), sinTable(cosTable.size(), 0.0f);
+  for (int m = 0; m < order; ++m)
+    for (int i = 0; i < map.width; ++i) {
+      const double phi = 2.0 * std::numbers::pi * ((i + 0.5) / map.width - 0.5);
+      cosTable[m * wp + i] = float(std::cos(m * phi));
+      sinTable[m * wp + i] = float(std::sin(m * phi));
+    }
+  constexpr int kRowsPerChunk = 8;
+  const int chunks = (map.height + kRowsPerChunk - 1) / kRowsPerChunk;
+  std::vector<std::vector<double>> partial(chunks, std::vector<double>(3 * coeffCount(order), 0.0));
+  forChunks(chunks, options.threads, [&](int c) {
+    latLongRows(map, order, c * kRowsPerChunk, std::min(map.height, (c + 1) * kRowsPerChunk),
+                options.skipNonFinite, cosTable.data(), sinTable.data(), partial[c].data());
+  });
+  const ShRgb local = sumsToRgb(order, partial);
+  if (!options.skipNonFinite) failOnNonFinite(local, countNonFinite(map));
+  // Local frame to world: local (x, y, z) -> world (x, z, -y), a proper rotation.
+  const glm::dmat3 worldFromLocal(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
+  return rotate(local, worldFromLocal);
+}
+
+ShRgb projectCubeMap(const CubeMap& cube, int order, const ProjectOptions& options) {
+  checkOrder(order);
+  checkCubeMap(cube);
+  const auto tables = cubeTables(cube.size);
+  const int rowsPerChunk = std::max(1, 4096 / cube.size);
+  const int chunksPerFace = (cube.size + rowsPerChunk - 1) / rowsPerChunk;
+  std::vector<std::vector<double>> partial(6 * chunksPerFace,
+                                           std::vector<double>(3 * coeffCount(order), 0.0));
+  forChunks(6 * chunksPerFace, options.threads, [&](int c) {
+    const int face = c / chunksPerFace, row0 = (c % chunksPerFace) * rowsPerChunk;
+    cubeFaceRows(cube.faces[face], face, order, row0, std::min(cube.size, row0 + rowsPerChunk),
+                 options.skipNonFinite, *tables, partial[c].data());
+  });
+  ShRgb out = sumsToRgb(order, partial);
+  if (!options.skipNonFinite) {
+    std::size_t bad = 0;
+    for (const Image& f : cube.faces) bad += countNonFinite(f);
+    failOnNonFinite(out, bad);
+  }
+  return out;
+}
+
+ShRgb projectLatLongReference(const Image& map, int order) {
+  checkOrder(order);
+  checkImage(map);
+  ShRgb out(order);
+  std::vector<double> y(coeffCount(order));
+  for (int row = 0; row < map.height; ++row) {
+    const double w = latLongPixelSolidAngle(map.width, map.height, row);
+    for (int col = 0; col < map.width; ++col) {
+      const glm::dvec3 d = latLongDirection((col + 0.5) / map.width, (row + 0.5) / map.height);
+      evalBasis(order, d, y.data());
+      const float* p = map.pixel(col, row);
+      const glm::dvec3 L(p[0], p[1], p[2]);
+      for (int i = 0; i < coeffCount(order); ++i) out.coeffs[i] += w * y[i] * L;
+    }
+  }
+  return out;
+}
+
+ShRgb projectCubeMapReference(const CubeMap& cube, int order) {
+  checkOrder(order);
+  checkCubeMap(cube);
+  ShRgb out(order);
+  std::vector<double> y(coeffCount(order));
+  for (int face = 0; face < 6; ++face)
+    for (int j = 0; j < cube.size; ++j)
+      for (int i = 0; i < cube.size; ++i) {
+        const glm::dvec3 d = glm::normalize(cubeTexelDirection(face, cube.size, i, j));
+        const double w = cubeTexelSolidAngle(cube.size, i, j);
+        evalBasis(order, d, y.data());
+        const float* p = cube.faces[face].pixel(i, j);
+        const glm::dvec3 L(p[0], p[1], p[2]);
+        for (int k = 0; k < coeffCount(order); ++k) out.coeffs[k] += w * y[k] * L;
+      }
+  return out;
+}
+
+ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radiance, int order,
+                        std::size_t samples, std::uint64_t seed) {
+  checkOrder(order);
+  const std::size_t side = std::max<std::size_t>(1, std::size_t(std::sqrt(double(samples))));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  ShRgb out(order);
+  std::vector<double> y(coeffCount(order));
+  const double weight = 4.0 * std::numbers::pi / double(side * side);
+  for (std::size_t a = 0; a < side; ++a)
+    for (std::size_t b = 0; b < side; ++b) {
+      const double z = 1.0 - 2.0 * (double(a) + uni(rng)) / double(side); // uniform in cos theta: equal area
+      const double phi = 2.0 * std::numbers::pi * (double(b) + uni(rng)) / double(side);
+      const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const glm::dvec3 d(s * std::cos(phi), s * std::sin(phi), z);
+      evalBasis(order, d, y.data());
+      const glm::dvec3 L = radiance(d);
+      for (int k = 0; k < coeffCount(order); ++k) out.coeffs[k] += weight * y[k] * L;
+    }
+  return out;
+}
+
+glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir) {
+  double u, v;
+  directionToLatLong(dir, u, v);
+  const double fx = u * map.width - 0.5, fy = std::clamp(v * map.height - 0.5, 0.0, map.height - 1.0);
+  const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+  const double tx = fx - x0, ty = fy - y0;
+  auto texel = [&](int x, int y) {
+    x = ((x % map.width) + map.width) % map.width;
+    y = std::clamp(y, 0, map.height - 1);
+    const float* p = map.pixel(x, y);
+    return glm::dvec3(p[0], p[1], p[2]);
+  };
+  return glm::mix(glm::mix(texel(x0, y0), texel(x0 + 1, y0), tx),
+                  glm::mix(texel(x0, y0 + 1), texel(x0 + 1, y0 + 1), tx), ty);
+}
+
+CubeMap cubeMapFromFunction(int size, const std::function<glm::dvec3(const glm::dvec3&)>& radiance) {
+  CubeMap cube;
+  cube.size = size;
+  for (int face = 0; face < 6; ++face) {
+    cube.faces[face] = Image(size, size);
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i) {
+        const glm::dvec3 L = radiance(glm::normalize(cubeTexelDirection(face, size, i, j)));
+        float* p = cube.faces[face].pixel(i, j);
+        p[0] = float(L.x), p[1] = float(L.y), p[2] = float(L.z);
+      }
+  }
+  return cube;
+}
+
+Image latLongFromFunction(int width, int height,
+                          const std::function<glm::dvec3(const glm::dvec3&)>& radiance) {
+  Image img(width, height);
+  for (int j = 0; j < height; ++j)
+    for (int i = 0; i < width; ++i) {
+      const glm::dvec3 L = radiance(latLongDirection((i + 0.5) / width, (j + 0.5) / height));
+      float* p = img.pixel(i, j);
+      p[0] = float(L.x), p[1] = float(L.y), p[2] = float(L.z);
+    }
+  return img;
+}
+
+} // namespace prtlight

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian packages prtlight builds and tests with, when run as root and some are missing.
+# Safe to run repeatedly: it does nothing when everything is present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libglm-dev            # vector/matrix math
+  libopenimageio-dev    # HDR/EXR/PNG image I/O
+  openimageio-tools     # its CMake config references /usr/bin/iconvert and friends
+  libtbb-dev            # parallel projection
+  libhwy-dev            # SIMD with runtime dispatch
+  nlohmann-json3-dev    # coefficient JSON
+  libcli11-dev          # command-line parsing
+  libgtest-dev googletest libbenchmark-dev
+  blender-data          # CC0 HDR lat-long maps used by the main job and tests
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "prtlight: missing packages: ${missing[*]} (run as root, or: sudo apt-get install ${missing[*]})" >&2
+  exit 1
+fi
+echo "prtlight: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

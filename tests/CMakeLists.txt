@@ -1,0 +1,26 @@
+add_executable(prtlight_tests
+  test_sh.cpp
+  test_lights.cpp
+  test_rotation.cpp
+  test_envmap.cpp
+  test_irradiance.cpp
+  test_interop_io.cpp)
+target_link_libraries(prtlight_tests PRIVATE prtlight::runtime prtlight::io GTest::gtest_main
+                                             nlohmann_json::nlohmann_json)
+include(GoogleTest)
+gtest_discover_tests(prtlight_tests DISCOVERY_TIMEOUT 60)
+
+if(PRTLIGHT_BUILD_TOOLS)
+  add_executable(prtlight_cli_tests test_cli.cpp)
+  target_link_libraries(prtlight_cli_tests PRIVATE prtlight::runtime prtlight::io GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(prtlight_cli_tests PRIVATE PRTLIGHT_CLI="$<TARGET_FILE:prtlight_cli>")
+  add_dependencies(prtlight_cli_tests prtlight_cli)
+  gtest_discover_tests(prtlight_cli_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The installed package: install to a scratch prefix, then configure and build a consumer that
+# uses find_package(prtlight) and links prtlight::runtime and prtlight::io.
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)

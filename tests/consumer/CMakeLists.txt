@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(prtlight_consumer LANGUAGES CXX)
+find_package(prtlight 0.1 REQUIRED CONFIG)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE prtlight::runtime prtlight::io)

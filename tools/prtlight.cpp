@@ -1,0 +1,239 @@
+// The prtlight command-line tool. Every subcommand prints one JSON object on stdout unless -o is
+// given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
+#include <prtlight/envmap.hpp>
+#include <prtlight/error.hpp>
+#include <prtlight/io/coeffs_json.hpp>
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/irradiance.hpp>
+#include <prtlight/lights.hpp>
+#include <prtlight/rotation.hpp>
+#include <prtlight/sh.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+using namespace prtlight;
+
+namespace {
+
+// Parses exactly n comma-separated finite numbers; names the option in the error.
+std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string tok; std::getline(ss, tok, ',');) {
+    const char* begin = tok.c_str();
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(begin, &end);
+    if (tok.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(x))
+      throw Error(what + " expects " + std::to_string(n) + " finite comma-separated numbers, got \"" +
+                  text + "\"");
+    v.push_back(x);
+  }
+  if (v.size() != n || (!text.empty() && text.back() == ','))
+    throw Error(what + " expects " + std::to_string(n) + " comma-separated numbers, got \"" + text + "\"");
+  return v;
+}
+
+glm::dvec3 parseVec3(const std::string& text, const std::string& what) {
+  const auto v = parseNumbers(text, 3, what);
+  return {v[0], v[1], v[2]};
+}
+
+void parseSize(const std::string& text, int& w, int& h) {
+  const auto x = text.find('x');
+  auto toInt = [&](const std::string& s) {
+    if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos)
+      throw Error("--size expects WxH with positive integers, got \"" + text + "\"");
+    return std::stoi(s);
+  };
+  if (x == std::string::npos) throw Error("--size expects WxH, got \"" + text + "\"");
+  w = toInt(text.substr(0, x));
+  h = toInt(text.substr(x + 1));
+  if (w <= 0 || h <= 0 || w > 65536 || h > 65536)
+    throw Error("--size must be within 1..65536 per side, got \"" + text + "\"");
+}
+
+// Writes JSON to -o when given, else to stdout.
+void emit(const std::string& text, const std::string& outPath) {
+  if (outPath.empty()) std::cout << text << std::flush;
+  else io::saveText(outPath, text);
+}
+
+ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {
+  ProjectOptions opt;
+  opt.skipNonFinite = skipNonFinite;
+  return env.layout == io::EnvLayout::LatLong ? projectLatLong(env.latLong, order, opt)
+                                              : projectCubeMap(env.cube, order, opt);
+}
+
+struct Args {
+  int order = 3;
+  std::string dir, color = "1,1,1", center, at, matrix, window = "none", size, out, input;
+  std::string format = "json", convention;
+  double halfAngle = NAN, radius = NAN, cutoff = 0.0, exposure = 0.0;
+  bool irradiance = false, skipNonFinite = false;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"prtlight: spherical-harmonic lighting tools (docs/cli.md)"};
+  app.require_subcommand(1);
+  Args a;
+
+  auto addOrder = [&](CLI::App* s) {
+    s->add_option("--order", a.order, "SH order N (bands l < N, N^2 coefficients)")->required();
+  };
+  auto addOut = [&](CLI::App* s, bool required = false) {
+    auto* o = s->add_option("-o,--output", a.out, "output file (default: JSON on stdout)");
+    if (required) o->required();
+  };
+
+  auto* light = app.add_subcommand("light", "project an analytic light to SH");
+  light->require_subcommand(1);
+  auto* directional = light->add_subcommand("directional", "directional light (unit intensity)");
+  directional->add_option("--dir", a.dir, "direction towards the light X,Y,Z")->required();
+  auto* disc = light->add_subcommand("disc", "disc (cone) light of uniform radiance");
+  disc->add_option("--dir", a.dir, "axis towards the light X,Y,Z")->required();
+  disc->add_option("--half-angle", a.halfAngle, "cone half-angle in radians, [0, pi]")->required();
+  auto* sphere = light->add_subcommand("sphere", "spherical light seen from a point");
+  sphere->add_option("--center", a.center, "sphere centre X,Y,Z")->required();
+  sphere->add_option("--radius", a.radius, "sphere radius (>= 0)")->required();
+  sphere->add_option("--at", a.at, "sample point X,Y,Z")->required();
+  for (auto* s : {directional, disc, sphere}) {
+    addOrder(s);
+    s->add_option("--color", a.color, "RGB radiance (intensity for directional)")->default_str("1,1,1");
+    addOut(s);
+  }
+
+  auto* project = app.add_subcommand("project", "project an environment map to SH");
+  project->add_option("envmap", a.input, "lat-long (2:1), cross (4:3, 3:4) or six files +X,-X,+Y,-Y,+Z,-Z")
+      ->required();
+  addOrder(project);
+  project->add_option("--window", a.window, "none|hanning|lanczos|auto (auto: non-negative irradiance)")
+      ->default_str("none");
+  project->add_option("--cutoff", a.cutoff, "window cutoff w (default: the order)");
+  project->add_flag("--skip-nonfinite", a.skipNonFinite, "count NaN/Inf texels as zero instead of failing");
+  addOut(project);
+
+  auto* rotateCmd = app.add_subcommand("rotate", "rotate coefficients (active: a light at d moves to R d)");
+  rotateCmd->add_option("coeffs", a.input, "coefficient JSON file")->required();
+  rotateCmd->add_option("--matrix", a.matrix, "row-major m00,m01,m02,m10,m11,m12,m20,m21,m22")->required();
+  addOut(rotateCmd);
+
+  auto* evalCmd = app.add_subcommand("eval", "evaluate radiance (or irradiance) at a direction");
+  evalCmd->add_option("coeffs", a.input, "coefficient JSON file")->required();
+  evalCmd->add_option("--dir", a.dir, "direction X,Y,Z")->required();
+  evalCmd->add_flag("--irradiance", a.irradiance, "E(n) = integral L max(0, n.w) dw (not divided by pi)");
+  addOut(evalCmd);
+
+  auto* irrMap = app.add_subcommand("irradiance-map", "lat-long irradiance map of an environment map");
+  irrMap->add_option("envmap", a.input, "environment map, as for project")->required();
+  addOrder(irrMap);
+  irrMap->add_option("--size", a.size, "output size WxH")->required();
+  irrMap->add_option("--window", a.window, "none|hanning|lanczos|auto")->default_str("none");
+  irrMap->add_option("--cutoff", a.cutoff, "window cutoff w (default: the order)");
+  irrMap->add_option("--exposure", a.exposure, "8-bit outputs only: show E/pi scaled by 2^exposure");
+  irrMap->add_flag("--skip-nonfinite", a.skipNonFinite, "count NaN/Inf texels as zero instead of failing");
+  addOut(irrMap, true);
+
+  auto* exportCmd = app.add_subcommand("export", "convert coefficients to another convention or format");
+  exportCmd->add_option("coeffs", a.input, "coefficient JSON file")->required();
+  exportCmd->add_option("--format", a.format, "json|threejs|flat-interleaved|flat-planar")->default_str("json");
+  exportCmd->add_option("--convention", a.convention, "condon-shortley|no-condon-shortley (json and flat)");
+  addOut(exportCmd);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    std::cerr << "prtlight: error: " << msg << " (see prtlight --help)\n";
+    return 2;
+  }
+
+  try {
+    const glm::dvec3 color = parseVec3(a.color, "--color");
+    if (directional->parsed()) {
+      emit(io::coeffsToJson(directionalLight(a.order, parseVec3(a.dir, "--dir"), color)), a.out);
+    } else if (disc->parsed()) {
+      emit(io::coeffsToJson(discLight(a.order, parseVec3(a.dir, "--dir"), a.halfAngle, color)), a.out);
+    } else if (sphere->parsed()) {
+      emit(io::coeffsToJson(sphereLight(a.order, parseVec3(a.center, "--center"), a.radius,
+                                        parseVec3(a.at, "--at"), color)),
+           a.out);
+    } else if (project->parsed()) {
+      checkOrder(a.order);
+      const WindowKind wk = parseWindowKind(a.window.c_str());
+      const io::EnvMap env = io::loadEnvMap(a.input);
+      emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)), a.out);
+    } else if (rotateCmd->parsed()) {
+      const auto m = parseNumbers(a.matrix, 9, "--matrix");
+      glm::dmat3 R;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R[c][r] = m[3 * r + c]; // glm is column-major
+      emit(io::coeffsToJson(rotate(io::loadCoeffs(a.input), R)), a.out);
+    } else if (evalCmd->parsed()) {
+      const ShRgb c = io::loadCoeffs(a.input);
+      const glm::dvec3 d = unitDirection(parseVec3(a.dir, "--dir"), "--dir");
+      const glm::dvec3 v = a.irradiance ? evalIrradiance(c, d) : evalSh(c, d);
+      nlohmann::json j = {{"dir", {d.x, d.y, d.z}},
+                          {a.irradiance ? "irradiance" : "radiance", {v.x, v.y, v.z}}};
+      emit(j.dump() + "\n", a.out);
+    } else if (irrMap->parsed()) {
+      checkOrder(a.order);
+      int w, h;
+      parseSize(a.size, w, h);
+      const WindowKind wk = parseWindowKind(a.window.c_str());
+      const io::EnvMap env = io::loadEnvMap(a.input);
+      Image img = irradianceMap(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff), w, h);
+      std::string ext = a.out.substr(a.out.find_last_of('.') == std::string::npos ? a.out.size()
+                                                                                  : a.out.find_last_of('.'));
+      for (auto& ch : ext) ch = char(std::tolower((unsigned char)ch));
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
+        const float s = float(std::exp2(a.exposure) / std::numbers::pi);
+        for (float& v : img.rgb) v *= s;
+      }
+      io::saveImage(a.out, img);
+    } else if (exportCmd->parsed()) {
+      ShRgb c = io::loadCoeffs(a.input);
+      if (!a.convention.empty()) c = toConvention(c, parseConvention(a.convention));
+      if (a.format == "json") {
+        emit(io::coeffsToJson(c), a.out);
+      } else if (a.format == "threejs") {
+        emit(io::toThreeJsLightProbe(c), a.out);
+      } else if (a.format == "flat-interleaved" || a.format == "flat-planar") {
+        const auto flat = toFlatArray(c, a.format == "flat-planar" ? FlatLayout::Planar : FlatLayout::Interleaved);
+        nlohmann::json j = {{"order", c.order}, {"convention", conventionName(c.convention)},
+                            {"layout", a.format == "flat-planar" ? "planar" : "interleaved"},
+                            {"data", flat}};
+        emit(j.dump() + "\n", a.out);
+      } else {
+        throw Error("unknown --format \"" + a.format + "\" (json, threejs, flat-interleaved, flat-planar)");
+      }
+    }
+  } catch (const Error& e) {
+    std::cerr << "prtlight: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "prtlight: error: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "prtlight: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
