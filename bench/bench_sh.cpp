@@ -1,0 +1,184 @@
+// Google Benchmark programs for the figures in docs/benchmarks.md. Each fast path has a naive
+// baseline in the same binary so that ratios come from one run on one machine.
+#include <prtlight/envmap.hpp>
+#include <prtlight/lights.hpp>
+#include <prtlight/rotation.hpp>
+#include <prtlight/sh.hpp>
+
+#include <random>
+
+#include <benchmark/benchmark.h>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+using namespace prtlight;
+
+namespace {
+
+std::vector<glm::vec3> directions(std::size_t n) {
+  std::mt19937 rng(1);
+  std::normal_distribution<float> g;
+  std::vector<glm::vec3> d(n);
+  for (auto& v : d) v = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+  return d;
+}
+
+std::vector<glm::mat3> rotations(std::size_t n) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> a(-3.1f, 3.1f);
+  std::vector<glm::mat3> r(n);
+  const auto d = directions(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = glm::mat3(glm::rotate(glm::mat4(1.0f), a(rng), d[i]));
+  return r;
+}
+
+// --- basis -------------------------------------------------------------------------------------
+
+void BM_BasisUnrolled(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto dirs = directions(1024);
+  float out[25];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    evalBasisFast(order, dirs[i++ & 1023], out);
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_BasisUnrolled)->Arg(3)->Arg(5);
+
+// Baseline: the general recurrence (any order), float.
+void BM_BasisGeneral(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto dirs = directions(1024);
+  float out[25];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    evalBasis(order, dirs[i++ & 1023], out);
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_BasisGeneral)->Arg(3)->Arg(5);
+
+void BM_BasisBatch(benchmark::State& state) {
+  const int order = int(state.range(0));
+  constexpr std::size_t n = 4096;
+  const auto dirs = directions(n);
+  std::vector<float> x(n), y(n), z(n), out(n * order * order);
+  for (std::size_t i = 0; i < n; ++i) x[i] = dirs[i].x, y[i] = dirs[i].y, z[i] = dirs[i].z;
+  for (auto _ : state) {
+    evalBasisBatch(order, n, x.data(), y.data(), z.data(), out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_BasisBatch)->Arg(3)->Arg(5);
+
+// --- rotation ----------------------------------------------------------------------------------
+
+void BM_RotateFast(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto rots = rotations(256);
+  std::vector<float> in(order * order, 0.5f), out(order * order);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    rotateCoeffs(order, rots[i++ & 255], in.data(), out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RotateFast)->Arg(3)->Arg(5)->Arg(8);
+
+// Baseline: build the full block matrix by Ivanic-Ruedenberg (double), then multiply.
+void BM_RotateMatrixIR(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto rots = rotations(256);
+  std::vector<double> in(order * order, 0.5), out(order * order);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const ShRotation r = ShRotation::fromMatrix(order, glm::dmat3(rots[i++ & 255]));
+    r.apply(in.data(), out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RotateMatrixIR)->Arg(3)->Arg(5)->Arg(8);
+
+// --- spherical light ---------------------------------------------------------------------------
+
+void BM_SphereLightFast(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto dirs = directions(1024);
+  glm::vec3 out[25];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    sphereLightFast(order, 4.0f * dirs[i++ & 1023], 0.5f, glm::vec3(0.0f), glm::vec3(1, 2, 3), out);
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SphereLightFast)->Arg(3)->Arg(5);
+
+// Baseline: the double path with asin, allocation and validation.
+void BM_SphereLightDouble(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto dirs = directions(1024);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    ShRgb l = sphereLight(order, 4.0 * glm::dvec3(dirs[i++ & 1023]), 0.5, glm::dvec3(0.0), glm::dvec3(1, 2, 3));
+    benchmark::DoNotOptimize(l.coeffs.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SphereLightDouble)->Arg(3)->Arg(5);
+
+// --- environment maps (one thread) -------------------------------------------------------------
+
+glm::dvec3 testRadiance(const glm::dvec3& d) { return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, 1.5 - d.y); }
+
+void BM_ProjectCube(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const CubeMap cube = cubeMapFromFunction(128, testRadiance);
+  ProjectOptions one;
+  one.threads = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(projectCubeMap(cube, order, one));
+  state.SetItemsProcessed(state.iterations() * 6 * 128 * 128);
+}
+BENCHMARK(BM_ProjectCube)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond);
+
+void BM_ProjectCubeReference(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const CubeMap cube = cubeMapFromFunction(128, testRadiance);
+  for (auto _ : state) benchmark::DoNotOptimize(projectCubeMapReference(cube, order));
+  state.SetItemsProcessed(state.iterations() * 6 * 128 * 128);
+}
+BENCHMARK(BM_ProjectCubeReference)->Arg(3)->Unit(benchmark::kMillisecond);
+
+void BM_ProjectLatLong(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const Image map = latLongFromFunction(512, 256, testRadiance);
+  ProjectOptions one;
+  one.threads = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(projectLatLong(map, order, one));
+  state.SetItemsProcessed(state.iterations() * 512 * 256);
+}
+BENCHMARK(BM_ProjectLatLong)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond);
+
+void BM_ProjectLatLongReference(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const Image map = latLongFromFunction(512, 256, testRadiance);
+  for (auto _ : state) benchmark::DoNotOptimize(projectLatLongReference(map, order));
+  state.SetItemsProcessed(state.iterations() * 512 * 256);
+}
+BENCHMARK(BM_ProjectLatLongReference)->Arg(3)->Arg(5)->Unit(benchmark::kMillisecond);
+
+} // namespace
+
+BENCHMARK_MAIN();
