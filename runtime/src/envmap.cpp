@@ -4,8 +4,11 @@
 #include <prtlight/rotation.hpp>
 #include <prtlight/sh.hpp>
 
+#include "sh_bands.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -27,7 +30,7 @@ std::size_t padded(std::size_t n) { return (n + kLanes - 1) / kLanes * kLanes; }
 
 // sum_i a[i] b[i] with kLanes independent partial sums, so the compiler can vectorise the loop
 // without reassociating floating-point math. n is a multiple of kLanes.
-inline float dot(const float* __restrict a, const float* __restrict b, std::size_t n) {
+[[gnu::always_inline]] inline float dot(const float* __restrict a, const float* __restrict b, std::size_t n) {
   float acc[kLanes] = {};
   for (std::size_t i = 0; i < n; i += kLanes)
     for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k] * b[i + k];
@@ -35,7 +38,7 @@ inline float dot(const float* __restrict a, const float* __restrict b, std::size
   for (int k = 0; k < kLanes; ++k) s += acc[k];
   return s;
 }
-inline float sum(const float* __restrict a, std::size_t n) {
+[[gnu::always_inline]] inline float sum(const float* __restrict a, std::size_t n) {
   float acc[kLanes] = {};
   for (std::size_t i = 0; i < n; i += kLanes)
     for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k];
@@ -45,7 +48,7 @@ inline float sum(const float* __restrict a, std::size_t n) {
 }
 
 // Splits planar RGB out of interleaved pixels, scaled by w; zero-pads to `padTo`.
-inline void deinterleave(const float* __restrict px, std::size_t n, std::size_t padTo, float w,
+[[gnu::always_inline]] inline void deinterleave(const float* __restrict px, std::size_t n, std::size_t padTo, float w,
                          bool zeroNonFinite, float* __restrict r, float* __restrict g,
                          float* __restrict b) {
   for (std::size_t i = 0; i < n; ++i) {
@@ -80,10 +83,12 @@ template <class Body> void forChunks(int chunks, int threads, const Body& body) 
   }
 }
 
-void failOnNonFinite(const ShRgb& result, std::size_t nonFinite) {
+// A NaN or Inf texel always reaches the DC sum, so a finite result proves a finite map and the
+// (full-pass) count is only taken on failure.
+template <class CountFn> void failOnNonFinite(const ShRgb& result, const CountFn& countBad) {
   for (const auto& c : result.coeffs)
     if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z)) {
-      throw Error("environment map has " + std::to_string(nonFinite) +
+      throw Error("environment map has " + std::to_string(countBad()) +
                   " non-finite (NaN/Inf) values; fix the map or skip them explicitly");
     }
 }
@@ -173,7 +178,75 @@ std::shared_ptr<const CubeTables> cubeTables(int size) {
   return t;
 }
 
-// Rows [row0, row1) of one face.
+// Face mapping of the GL major-axis table (cubeFaceDirection) as a matrix on the canonical unit
+// components (sc inv, tc inv, inv): world = map * (u, v, w).
+constexpr float kFaceMap[6][3][3] = {
+    {{0, 0, 1}, {0, -1, 0}, {-1, 0, 0}},  // +X: (1, -tc, -sc)
+    {{0, 0, -1}, {0, -1, 0}, {1, 0, 0}},  // -X: (-1, -tc, sc)
+    {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}},    // +Y: (sc, 1, tc)
+    {{1, 0, 0}, {0, 0, -1}, {0, -1, 0}},  // -Y: (sc, -1, -tc)
+    {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}},   // +Z: (sc, -tc, 1)
+    {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}, // -Z: (-sc, -tc, -1)
+};
+
+using detail::Float8;
+[[gnu::always_inline]] inline Float8 load8(const float* p) {
+  Float8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// Fused kernel for orders 2-5: direction, unrolled basis and weighted radiance stay in registers;
+// 3 order^2 vector accumulators persist over the chunk's rows and are reduced once at the end.
+template <int Order>
+[[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int face, int row0, int row1,
+                              bool zeroNonFinite, const CubeTables& t, double* sums) {
+  constexpr int nc = Order * Order;
+  const int size = faceImage.width;
+  const std::size_t sp = padded(size);
+  std::vector<float> buf(3 * sp);
+  float *r = buf.data(), *g = r + sp, *b = g + sp;
+  const float(&M)[3][3] = kFaceMap[face];
+  Float8 acc[3 * nc] = {};
+  for (int row = row0; row < row1; ++row) {
+    deinterleave(faceImage.pixel(0, row), size, sp, 1.0f, zeroNonFinite, r, g, b);
+    const float* U = t.u.data() + row * sp;
+    const float* V = t.v.data() + row * sp;
+    const float* W = t.w.data() + row * sp;
+    const float* SA = t.solidAngle.data() + row * sp;
+    for (std::size_t i = 0; i < sp; i += kLanes) {
+      const Float8 u = load8(U + i), v = load8(V + i), w = load8(W + i), sa = load8(SA + i);
+      const Float8 x = M[0][0] * u + M[0][1] * v + M[0][2] * w;
+      const Float8 y = M[1][0] * u + M[1][1] * v + M[1][2] * w;
+      const Float8 z = M[2][0] * u + M[2][1] * v + M[2][2] * w;
+      const Float8 lr = load8(r + i) * sa, lg = load8(g + i) * sa, lb = load8(b + i) * sa;
+      detail::evalUnrolled<Order>(x, y, z, [&](int k, Float8 yk) {
+        acc[3 * k] += yk * lr;
+        acc[3 * k + 1] += yk * lg;
+        acc[3 * k + 2] += yk * lb;
+      });
+    }
+  }
+  for (int k = 0; k < 3 * nc; ++k) {
+    double s = 0.0;
+    for (int lane = 0; lane < kLanes; ++lane) s += acc[k][lane];
+    sums[k] += s;
+  }
+}
+
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
+cubeFaceRowsFusedDispatch(const Image& faceImage, int face, int order, int row0, int row1,
+                          bool zeroNonFinite, const CubeTables& t, double* sums) {
+  switch (order) {
+  case 2: cubeFaceRowsFused<2>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
+  case 3: cubeFaceRowsFused<3>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
+  case 4: cubeFaceRowsFused<4>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
+  case 5: cubeFaceRowsFused<5>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
+  default: return;
+  }
+}
+
+// General orders (> 5): rows [row0, row1) of one face through the batched basis.
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void
 cubeFaceRows(const Image& faceImage, int face, int order, int row0, int row1, bool zeroNonFinite,
              const CubeTables& t, double* sums) {
@@ -187,33 +260,16 @@ cubeFaceRows(const Image& faceImage, int face, int order, int row0, int row1, bo
     const float* U = t.u.data() + row * sp;
     const float* V = t.v.data() + row * sp;
     const float* W = t.w.data() + row * sp;
-    // Face mapping of the GL major-axis table (cubeFaceDirection) applied to unit components.
+    const float(&M)[3][3] = kFaceMap[face];
     for (std::size_t i = 0; i < sp; ++i) {
-      const float su = U[i], tv = V[i], ma = W[i];
-      switch (face) {
-      case kPosX: x[i] = ma, y[i] = -tv, z[i] = -su; break;
-      case kNegX: x[i] = -ma, y[i] = -tv, z[i] = su; break;
-      case kPosY: x[i] = su, y[i] = ma, z[i] = tv; break;
-      case kNegY: x[i] = su, y[i] = -ma, z[i] = -tv; break;
-      case kPosZ: x[i] = su, y[i] = -tv, z[i] = ma; break;
-      default: x[i] = -su, y[i] = -tv, z[i] = -ma; break;
-      }
+      x[i] = M[0][0] * U[i] + M[0][1] * V[i] + M[0][2] * W[i];
+      y[i] = M[1][0] * U[i] + M[1][1] * V[i] + M[1][2] * W[i];
+      z[i] = M[2][0] * U[i] + M[2][1] * V[i] + M[2][2] * W[i];
     }
     evalBasisBatch(order, sp, x, y, z, basis);
-    const float* px = faceImage.pixel(0, row);
+    deinterleave(faceImage.pixel(0, row), size, sp, 1.0f, zeroNonFinite, r, g, b);
     const float* sa = t.solidAngle.data() + row * sp;
-    for (int i = 0; i < size; ++i) {
-      r[i] = px[3 * i] * sa[i];
-      g[i] = px[3 * i + 1] * sa[i];
-      b[i] = px[3 * i + 2] * sa[i];
-    }
-    if (zeroNonFinite)
-      for (int i = 0; i < size; ++i) {
-        if (!std::isfinite(r[i])) r[i] = 0.0f;
-        if (!std::isfinite(g[i])) g[i] = 0.0f;
-        if (!std::isfinite(b[i])) b[i] = 0.0f;
-      }
-    for (std::size_t i = size; i < sp; ++i) r[i] = g[i] = b[i] = 0.0f;
+    for (std::size_t i = 0; i < sp; ++i) r[i] *= sa[i], g[i] *= sa[i], b[i] *= sa[i];
     for (int k = 0; k < nc; ++k) {
       const float* bk = basis + k * sp;
       sums[3 * k] += dot(bk, r, sp);
@@ -252,7 +308,7 @@ ShRgb projectLatLong(const Image& map, int order, const ProjectOptions& options)
                 options.skipNonFinite, cosTable.data(), sinTable.data(), partial[c].data());
   });
   const ShRgb local = sumsToRgb(order, partial);
-  if (!options.skipNonFinite) failOnNonFinite(local, countNonFinite(map));
+  if (!options.skipNonFinite) failOnNonFinite(local, [&] { return countNonFinite(map); });
   // Local frame to world: local (x, y, z) -> world (x, z, -y), a proper rotation.
   const glm::dmat3 worldFromLocal(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
   return rotate(local, worldFromLocal);
@@ -268,15 +324,21 @@ ShRgb projectCubeMap(const CubeMap& cube, int order, const ProjectOptions& optio
                                            std::vector<double>(3 * coeffCount(order), 0.0));
   forChunks(6 * chunksPerFace, options.threads, [&](int c) {
     const int face = c / chunksPerFace, row0 = (c % chunksPerFace) * rowsPerChunk;
-    cubeFaceRows(cube.faces[face], face, order, row0, std::min(cube.size, row0 + rowsPerChunk),
-                 options.skipNonFinite, *tables, partial[c].data());
+    const int row1 = std::min(cube.size, row0 + rowsPerChunk);
+    if (order >= 2 && order <= 5)
+      cubeFaceRowsFusedDispatch(cube.faces[face], face, order, row0, row1, options.skipNonFinite,
+                                *tables, partial[c].data());
+    else
+      cubeFaceRows(cube.faces[face], face, order, row0, row1, options.skipNonFinite, *tables,
+                   partial[c].data());
   });
   ShRgb out = sumsToRgb(order, partial);
-  if (!options.skipNonFinite) {
-    std::size_t bad = 0;
-    for (const Image& f : cube.faces) bad += countNonFinite(f);
-    failOnNonFinite(out, bad);
-  }
+  if (!options.skipNonFinite)
+    failOnNonFinite(out, [&] {
+      std::size_t bad = 0;
+      for (const Image& f : cube.faces) bad += countNonFinite(f);
+      return bad;
+    });
   return out;
 }
 

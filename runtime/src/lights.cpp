@@ -3,6 +3,8 @@
 #include <prtlight/error.hpp>
 #include <prtlight/sh.hpp>
 
+#include "sh_bands.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -99,40 +101,54 @@ ShRgb sphereLight(int order, const glm::dvec3& center, double radius, const glm:
   return zonalToRgb(order, z.data(), axis, color);
 }
 
+namespace {
+
+// Unrolled per order so that every Legendre and normalisation constant folds at compile time.
+template <int Order>
+[[gnu::always_inline]] inline void sphereLightOrder(float cosTau, const glm::vec3& axis,
+                                                    const glm::vec3& color, glm::vec3* out) {
+  // Legendre P_0..P_Order at cos tau, then z_l sqrt(4pi/(2l+1)) = 2pi (P_{l-1} - P_{l+1})/(2l+1)
+  // with P_{-1} := 1; the sqrt factors of z_l and of the zonal rotation cancel.
+  float p[Order + 1];
+  p[0] = 1.0f;
+  p[1] = cosTau;
+  for (int l = 2; l <= Order; ++l)
+    p[l] = (float(2 * l - 1) / float(l)) * cosTau * p[l - 1] - (float(l - 1) / float(l)) * p[l - 2];
+  glm::vec3 gc[Order];
+  constexpr float twoPi = 2.0f * std::numbers::pi_v<float>;
+  for (int l = 0; l < Order; ++l)
+    gc[l] = (twoPi / float(2 * l + 1) * ((l == 0 ? 1.0f : p[l - 1]) - p[l + 1])) * color;
+  float y[Order * Order];
+  detail::evalUnrolled<Order>(axis.x, axis.y, axis.z, [&y](int k, float v) { y[k] = v; });
+  for (int l = 0; l < Order; ++l)
+    for (int k = l * l; k < (l + 1) * (l + 1); ++k) out[k] = y[k] * gc[l];
+}
+
+} // namespace
+
 void sphereLightFast(int order, const glm::vec3& center, float radius, const glm::vec3& at,
                      const glm::vec3& color, glm::vec3* out) {
-  if (order < 1 || order > 5) throw Error("sphereLightFast supports orders 1..5");
   const glm::vec3 v = center - at;
   const float d2 = glm::dot(v, v);
   const float r2 = radius * radius;
-  float cosTau;
-  glm::vec3 axis;
+  float cosTau = -1.0f;
+  glm::vec3 axis(0, 0, 1);
+  glm::vec3 c = color;
   if (r2 == 0.0f) {
-    for (int i = 0; i < order * order; ++i) out[i] = glm::vec3(0.0f);
-    return;
+    c = glm::vec3(0.0f); // a point of zero radius emits nothing
+  } else if (d2 >= r2) {
+    // cos tau = sqrt(1 - r^2/d^2) = sqrt(d^2 - r^2) / d: the two roots run in parallel.
+    const float invD = 1.0f / std::sqrt(d2);
+    cosTau = std::sqrt(d2 - r2) * invD;
+    axis = v * invD;
   }
-  if (d2 < r2) {
-    cosTau = -1.0f;
-    axis = glm::vec3(0, 0, 1);
-  } else {
-    cosTau = std::sqrt(1.0f - r2 / d2);
-    axis = v * (1.0f / std::sqrt(d2));
-  }
-  // Legendre P_0..P_order at cos tau, then z_l * sqrt(4pi/(2l+1)) = 2pi (P_{l-1} - P_{l+1})/(2l+1)
-  // with P_{-1} := 1; the sqrt factors of z_l and of the zonal rotation cancel.
-  float p[7];
-  p[0] = 1.0f;
-  p[1] = cosTau;
-  for (int l = 2; l <= order; ++l)
-    p[l] = (float(2 * l - 1) * cosTau * p[l - 1] - float(l - 1) * p[l - 2]) / float(l);
-  float y[25];
-  evalBasisFast(order, axis, y);
-  constexpr float twoPi = 2.0f * std::numbers::pi_v<float>;
-  for (int l = 0; l < order; ++l) {
-    const float pPrev = l == 0 ? 1.0f : p[l - 1];
-    const float g = twoPi * (pPrev - p[l + 1]) / float(2 * l + 1);
-    const glm::vec3 gc = g * color;
-    for (int m = -l; m <= l; ++m) out[shIndex(l, m)] = y[shIndex(l, m)] * gc;
+  switch (order) {
+  case 1: sphereLightOrder<1>(cosTau, axis, c, out); return;
+  case 2: sphereLightOrder<2>(cosTau, axis, c, out); return;
+  case 3: sphereLightOrder<3>(cosTau, axis, c, out); return;
+  case 4: sphereLightOrder<4>(cosTau, axis, c, out); return;
+  case 5: sphereLightOrder<5>(cosTau, axis, c, out); return;
+  default: throw Error("sphereLightFast supports orders 1..5");
   }
 }
 

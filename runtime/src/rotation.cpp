@@ -100,10 +100,23 @@ void toRows(const glm::dmat3& R, double r[3][3]) {
     for (int j = 0; j < 3; ++j) r[i][j] = R[j][i]; // glm is column-major: R[col][row]
 }
 
-// Cached blocks of the SH rotation for Rx(+90 deg), all bands up to kMaxOrder, in double and float.
+// Non-zero entries of one band of the Rx(90) matrix (about a quarter of the block), in compressed
+// rows: row i of band l holds entries [rowStart[i], rowStart[i+1]).
+template <class T> struct SparseEntry {
+  int col;
+  T value;
+};
+
+// Cached blocks of the SH rotation for Rx(+90 deg), all bands up to kMaxOrder, in double and float,
+// dense and as sparse entry lists per band.
 struct XQuarterTurn {
   std::vector<double> blocksD;
   std::vector<float> blocksF;
+  // X and its transpose, as compressed rows; rowStart has 2l+2 entries per band, band l's
+  // starting at index l*l + l (sum of (2k+2) for k < l).
+  std::vector<SparseEntry<double>> entriesD, entriesTD;
+  std::vector<SparseEntry<float>> entriesF, entriesTF;
+  std::vector<int> rowStart, rowStartT;
   XQuarterTurn() {
     // Rx(90): y -> z, z -> -y.
     const double r[3][3] = {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
@@ -112,6 +125,23 @@ struct XQuarterTurn {
     for (double& v : blocksD)
       if (std::abs(v) < 1e-14) v = 0.0; // exact zeros of the constant matrix
     blocksF.assign(blocksD.begin(), blocksD.end());
+    for (int l = 0; l < kMaxOrder; ++l) {
+      const int n = 2 * l + 1;
+      const double* B = blocksD.data() + std::size_t(l) * (2 * l - 1) * (2 * l + 1) / 3;
+      for (int transpose = 0; transpose < 2; ++transpose) {
+        auto& d = transpose ? entriesTD : entriesD;
+        auto& f = transpose ? entriesTF : entriesF;
+        auto& starts = transpose ? rowStartT : rowStart;
+        for (int i = 0; i < n; ++i) {
+          starts.push_back(int(d.size()));
+          for (int j = 0; j < n; ++j) {
+            const double v = transpose ? B[j * n + i] : B[i * n + j];
+            if (v != 0.0) d.push_back({j, v}), f.push_back({j, float(v)});
+          }
+        }
+        starts.push_back(int(d.size()));
+      }
+    }
   }
 };
 
@@ -120,9 +150,13 @@ const XQuarterTurn& xQuarterTurn() {
   return table;
 }
 
-template <class T> const T* xBlocks();
-template <> const double* xBlocks<double>() { return xQuarterTurn().blocksD.data(); }
-template <> const float* xBlocks<float>() { return xQuarterTurn().blocksF.data(); }
+template <class T> const SparseEntry<T>* xEntries(bool transpose);
+template <> const SparseEntry<double>* xEntries<double>(bool transpose) {
+  return transpose ? xQuarterTurn().entriesTD.data() : xQuarterTurn().entriesD.data();
+}
+template <> const SparseEntry<float>* xEntries<float>(bool transpose) {
+  return transpose ? xQuarterTurn().entriesTF.data() : xQuarterTurn().entriesF.data();
+}
 
 // Band-l rotation about z by angle with cos/sin of m*angle given for m = 1..l.
 template <class T> inline void zBand(int l, const T* c, const T* s, T* v) {
@@ -133,20 +167,14 @@ template <class T> inline void zBand(int l, const T* c, const T* s, T* v) {
   }
 }
 
-// out = X in (transpose = false) or X^T in, for one band block of size n.
-template <class T> inline void xBand(const T* X, int n, bool transpose, const T* in, T* out) {
-  if (!transpose) {
-    for (int i = 0; i < n; ++i) {
-      T acc = 0;
-      for (int j = 0; j < n; ++j) acc += X[i * n + j] * in[j];
-      out[i] = acc;
-    }
-  } else {
-    for (int i = 0; i < n; ++i) out[i] = 0;
-    for (int j = 0; j < n; ++j) {
-      const T v = in[j];
-      for (int i = 0; i < n; ++i) out[i] += X[j * n + i] * v;
-    }
+// out = A in for one band in compressed rows (A = X or X^T).
+template <class T>
+[[gnu::always_inline]] inline void xBandSparse(const SparseEntry<T>* e, const int* rowStart, int n,
+                                               const T* in, T* out) {
+  for (int i = 0; i < n; ++i) {
+    T acc = 0;
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) acc += e[k].value * in[e[k].col];
+    out[i] = acc;
   }
 }
 
@@ -154,9 +182,8 @@ template <class T>
 void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out) {
   out[0] = in[0];
   if (order < 2) return;
-  // Band 1: the CS basis is -c(y, z, x)... applied as a vector: v = (-l1m1, l10, -l11) ~ (y, z, x)
-  // component weights, i.e. f_1(w) = c (v . (y, z, x)). Rotating f by R rotates the vector
-  // (x, y, z) = (-in[3], -in[1], in[2]).
+  // Band 1: f_1(w) = k v.w with v = (-c_{1,1}, -c_{1,-1}, c_{1,0}) (band1() in sh_bands.hpp), so
+  // rotating f rotates v.
   {
     const glm::vec<3, T> v(-in[3], -in[1], in[2]);
     const glm::vec<3, T> rv = R * v;
@@ -165,24 +192,27 @@ void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out
     out[3] = -rv.x;
   }
   if (order < 3) return;
-  // Band 2 as f_2(w) = w^T Q w with Q symmetric and traceless (the coefficients of band2() in
-  // sh.cpp): rotating f gives Q' = R Q R^T.
+  // Band 2 as f_2(w) = w^T Q w with Q symmetric and traceless (from band2()): rotating f gives
+  // Q' = R Q R^T, of which only the six distinct entries are formed.
   {
     constexpr T kA = T(1.0925484305920792 / 2), kC = T(0.31539156525252005),
                 kD = T(0.5462742152960396);
+    constexpr T kInvA = T(1) / kA, kInv2C = T(1) / (T(2) * kC), kInv2D = T(1) / (T(2) * kD);
     const T* c = in + 4;
     const T qxy = kA * c[0], qyz = -kA * c[1], qxz = -kA * c[3];
     const T a = kC * c[2], b = kD * c[4];
     const glm::mat<3, 3, T> Q(-a + b, qxy, qxz, // column 0
                               qxy, -a - b, qyz, // column 1
                               qxz, qyz, T(2) * a);
-    const glm::mat<3, 3, T> Qr = R * Q * glm::transpose(R);
+    const glm::mat<3, 3, T> QRt = Q * glm::transpose(R);
+    // Entry (i, j) of R (Q R^T): row i of R dotted with column j of QRt.
+    auto entry = [&](int i, int j) { return R[0][i] * QRt[j][0] + R[1][i] * QRt[j][1] + R[2][i] * QRt[j][2]; };
     T* o = out + 4;
-    o[0] = Qr[1][0] / kA;
-    o[1] = -Qr[2][1] / kA;
-    o[2] = Qr[2][2] / (T(2) * kC);
-    o[3] = -Qr[2][0] / kA;
-    o[4] = (Qr[0][0] - Qr[1][1]) / (T(2) * kD);
+    o[0] = entry(0, 1) * kInvA;
+    o[1] = -entry(1, 2) * kInvA;
+    o[2] = entry(2, 2) * kInv2C;
+    o[3] = -entry(0, 2) * kInvA;
+    o[4] = (entry(0, 0) - entry(1, 1)) * kInv2D;
   }
   if (order < 4) return;
   // Bands >= 3: zyz Euler angles R = Rz(alpha) Ry(beta) Rz(gamma), Ry(beta) = Rx(-90) Rz(beta) Rx(90).
@@ -218,16 +248,17 @@ void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out
     cG[m] = cG[m - 1] * cg - sG[m - 1] * sg;
     sG[m] = sG[m - 1] * cg + cG[m - 1] * sg;
   }
-  const T* X = xBlocks<T>();
+  const SparseEntry<T>*X = xEntries<T>(false), *Xt = xEntries<T>(true);
+  const int *rows = xQuarterTurn().rowStart.data(), *rowsT = xQuarterTurn().rowStartT.data();
   T tmp[2 * kMaxBand + 1], tmp2[2 * kMaxBand + 1];
   for (int l = 3; l < order; ++l) {
     const int n = 2 * l + 1;
-    const T* Xl = X + std::size_t(l) * (2 * l - 1) * (2 * l + 1) / 3;
+
     for (int i = 0; i < n; ++i) tmp[i] = in[l * l + i];
     zBand(l, cG, sG, tmp);
-    xBand(Xl, n, false, tmp, tmp2);
+    xBandSparse(X, rows + l * l + l, n, tmp, tmp2);
     zBand(l, cB, sB, tmp2);
-    xBand(Xl, n, true, tmp2, tmp);
+    xBandSparse(Xt, rowsT + l * l + l, n, tmp2, tmp);
     zBand(l, cA, sA, tmp);
     for (int i = 0; i < n; ++i) out[l * l + i] = tmp[i];
   }

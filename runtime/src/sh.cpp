@@ -2,7 +2,11 @@
 
 #include <prtlight/error.hpp>
 
+#include "sh_bands.hpp"
+
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <string>
 
@@ -24,6 +28,8 @@ glm::dvec3 unitDirection(const glm::dvec3& dir, const char* what) {
 }
 
 namespace {
+
+using detail::evalUnrolled;
 
 // Recurrence constants for the normalised associated Legendre functions, with the s^m factor
 // taken out (Q_l^m = Pbar_l^m / sin^m theta) so that no trigonometry or division is needed:
@@ -87,64 +93,27 @@ template <class T> void evalBasisGeneral(int order, const glm::vec<3, T>& d, T* 
   }
 }
 
-// Hand-unrolled bands. Constants with their closed forms (CS phase: odd m negative).
-template <class T> inline void band0(T* o) {
-  o[0] = T(0.28209479177387814); // 1/(2 sqrt(pi))
-}
-template <class T> inline void band1(T x, T y, T z, T* o) {
-  o[1] = T(-0.4886025119029199) * y; // -sqrt(3/(4pi)) y
-  o[2] = T(0.4886025119029199) * z;
-  o[3] = T(-0.4886025119029199) * x;
-}
-template <class T> inline void band2(T x, T y, T z, T* o) {
-  const T z2 = z * z;
-  o[4] = T(1.0925484305920792) * x * y;                     // sqrt(15/(4pi)) xy
-  o[5] = T(-1.0925484305920792) * y * z;                    // -sqrt(15/(4pi)) yz
-  o[6] = T(0.9461746957575601) * z2 - T(0.31539156525252005); // sqrt(5/(16pi)) (3z^2-1)
-  o[7] = T(-1.0925484305920792) * x * z;                    // -sqrt(15/(4pi)) xz
-  o[8] = T(0.5462742152960396) * (x * x - y * y);           // sqrt(15/(16pi)) (x^2-y^2)
-}
-template <class T> inline void band3(T x, T y, T z, T* o) {
-  const T x2 = x * x, y2 = y * y, z2 = z * z;
-  o[9] = T(-0.5900435899266435) * y * (T(3) * x2 - y2);   // -sqrt(35/(32pi)) y(3x^2-y^2)
-  o[10] = T(2.890611442640554) * x * y * z;               // sqrt(105/(4pi)) xyz
-  o[11] = T(-0.4570457994644658) * y * (T(5) * z2 - T(1)); // -sqrt(21/(32pi)) y(5z^2-1)
-  o[12] = T(0.3731763325901154) * z * (T(5) * z2 - T(3)); // sqrt(7/(16pi)) z(5z^2-3)
-  o[13] = T(-0.4570457994644658) * x * (T(5) * z2 - T(1));
-  o[14] = T(1.445305721320277) * z * (x2 - y2);           // sqrt(105/(16pi)) z(x^2-y^2)
-  o[15] = T(-0.5900435899266435) * x * (x2 - T(3) * y2);
-}
-template <class T> inline void band4(T x, T y, T z, T* o) {
-  const T x2 = x * x, y2 = y * y, z2 = z * z;
-  o[16] = T(2.5033429417967046) * x * y * (x2 - y2);           // 3/4 sqrt(35/pi)
-  o[17] = T(-1.7701307697799304) * y * z * (T(3) * x2 - y2);   // -3/4 sqrt(35/(2pi))
-  o[18] = T(0.9461746957575601) * x * y * (T(7) * z2 - T(1));  // 3/4 sqrt(5/pi)
-  o[19] = T(-0.6690465435572892) * y * z * (T(7) * z2 - T(3)); // -3/4 sqrt(5/(2pi))
-  o[20] = T(0.10578554691520431) * (T(35) * z2 * z2 - T(30) * z2 + T(3)); // 3/16 sqrt(1/pi)
-  o[21] = T(-0.6690465435572892) * x * z * (T(7) * z2 - T(3));
-  o[22] = T(0.47308734787878004) * (x2 - y2) * (T(7) * z2 - T(1)); // 3/8 sqrt(5/pi)
-  o[23] = T(-1.7701307697799304) * x * z * (x2 - T(3) * y2);
-  o[24] = T(0.6258357354491761) * (x2 * (x2 - T(3) * y2) - y2 * (T(3) * x2 - y2)); // 3/16 sqrt(35/pi)
+template <int Order> inline void evalUnrolledTo(const glm::vec3& d, float* out) {
+  evalUnrolled<Order>(d.x, d.y, d.z, [out](int k, float v) { out[k] = v; });
 }
 
-template <int Order, class T> inline void evalUnrolled(T x, T y, T z, T* o) {
-  band0(o);
-  if constexpr (Order > 1) band1(x, y, z, o);
-  if constexpr (Order > 2) band2(x, y, z, o);
-  if constexpr (Order > 3) band3(x, y, z, o);
-  if constexpr (Order > 4) band4(x, y, z, o);
-}
-
-// One lane of the batch: the same polynomials, written to SoA output. Kept as a plain loop so the
-// compiler vectorises it in each target_clones variant.
+// Directions go through a small tile first: with a power-of-two count the order^2 output rows are
+// a multiple of 4 KiB apart, and writing them one element at a time thrashes the L1 sets.
 template <int Order>
-inline void batchUnrolled(std::size_t n, const float* __restrict x, const float* __restrict y,
-                          const float* __restrict z, float* __restrict out) {
-  for (std::size_t i = 0; i < n; ++i) {
-    float o[Order * Order];
-    evalUnrolled<Order>(x[i], y[i], z[i], o);
-    for (int k = 0; k < Order * Order; ++k) out[k * n + i] = o[k];
+[[gnu::always_inline]] inline void batchUnrolled(std::size_t n, const float* __restrict x,
+                                                 const float* __restrict y,
+                                                 const float* __restrict z, float* __restrict out) {
+  constexpr std::size_t kTile = 64;
+  alignas(32) float tile[Order * Order][kTile];
+  std::size_t i0 = 0;
+  for (; i0 + kTile <= n; i0 += kTile) {
+    const float *xs = x + i0, *ys = y + i0, *zs = z + i0;
+    for (std::size_t i = 0; i < kTile; ++i)
+      evalUnrolled<Order>(xs[i], ys[i], zs[i], [&tile, i](int k, float v) { tile[k][i] = v; });
+    for (int k = 0; k < Order * Order; ++k) std::memcpy(out + k * n + i0, tile[k], sizeof tile[k]);
   }
+  for (std::size_t i = i0; i < n; ++i)
+    evalUnrolled<Order>(x[i], y[i], z[i], [out, i, n](int k, float v) { out[k * n + i] = v; });
 }
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void
@@ -163,10 +132,10 @@ batchDispatch(int order, std::size_t n, const float* x, const float* y, const fl
 void evalBasis(int order, const glm::dvec3& dir, double* out) { evalBasisGeneral(order, dir, out); }
 void evalBasis(int order, const glm::vec3& dir, float* out) { evalBasisGeneral(order, dir, out); }
 
-void evalBasis2(const glm::vec3& d, float* out) { evalUnrolled<2>(d.x, d.y, d.z, out); }
-void evalBasis3(const glm::vec3& d, float* out) { evalUnrolled<3>(d.x, d.y, d.z, out); }
-void evalBasis4(const glm::vec3& d, float* out) { evalUnrolled<4>(d.x, d.y, d.z, out); }
-void evalBasis5(const glm::vec3& d, float* out) { evalUnrolled<5>(d.x, d.y, d.z, out); }
+void evalBasis2(const glm::vec3& d, float* out) { evalUnrolledTo<2>(d, out); }
+void evalBasis3(const glm::vec3& d, float* out) { evalUnrolledTo<3>(d, out); }
+void evalBasis4(const glm::vec3& d, float* out) { evalUnrolledTo<4>(d, out); }
+void evalBasis5(const glm::vec3& d, float* out) { evalUnrolledTo<5>(d, out); }
 
 void evalBasisFast(int order, const glm::vec3& d, float* out) {
   switch (order) {
