@@ -36,11 +36,12 @@ std::vector<glm::mat3> rotations(std::size_t n) {
 
 void BM_BasisUnrolled(benchmark::State& state) {
   const int order = int(state.range(0));
+  void (*eval)(const glm::vec3&, float*) = order == 3 ? evalBasis3 : evalBasis5;
   const auto dirs = directions(1024);
   float out[25];
   std::size_t i = 0;
   for (auto _ : state) {
-    evalBasisFast(order, dirs[i++ & 1023], out);
+    eval(dirs[i++ & 1023], out);
     benchmark::DoNotOptimize(out);
     benchmark::ClobberMemory();
   }

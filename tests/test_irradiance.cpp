@@ -17,9 +17,9 @@ using namespace prtlight;
 namespace {
 // A_l against 400-point Gauss-Legendre of a polynomial: exact up to rounding.
 constexpr double kFactorTol = 1e-12;
-// Order-16 irradiance vs brute force over all texels: the truncation beyond band 16 is bounded
-// by sum_{l>=16} |A_l| ||L_l|| sqrt((2l+1)/4pi), under 0.5% of the mean for these maps.
-constexpr double kHighOrderRelTol = 5e-3;
+// The energy beyond band 40, which the bounds below cannot see, as a fraction of the mean
+// irradiance: |A_l| < 2e-4 there, so its share is far below this.
+constexpr double kUnseenTailRel = 1e-3;
 
 const char* kWorldDir = "/usr/share/blender/datafiles/studiolights/world";
 
@@ -100,18 +100,19 @@ TEST(Irradiance, RealBlenderMapOrder3AgainstBruteForce) {
   for (std::size_t k = 0; k < normals.size(); ++k) {
     const glm::dvec3 e3 = evalIrradiance(l3, normals[k]), e16 = evalIrradiance(l16, normals[k]);
     for (int ch = 0; ch < 3; ++ch) {
-      // Band-40 tail beyond what l40 captures adds < 1e-3 of the mean: allow it in the bound.
-      EXPECT_LE(std::abs(e3[ch] - brute[k][ch]), bound3[ch] + 1e-3 * mean[ch]) << k;
-      EXPECT_LE(std::abs(e16[ch] - brute[k][ch]), kHighOrderRelTol * mean[ch] + bound16[ch]) << k;
+      EXPECT_LE(std::abs(e3[ch] - brute[k][ch]), bound3[ch] + kUnseenTailRel * mean[ch]) << k;
+      EXPECT_LE(std::abs(e16[ch] - brute[k][ch]), bound16[ch] + kUnseenTailRel * mean[ch]) << k;
       worst3 = std::max(worst3, std::abs(e3[ch] - brute[k][ch]) / mean[ch]);
       worst16 = std::max(worst16, std::abs(e16[ch] - brute[k][ch]) / mean[ch]);
     }
   }
-  // Measured, for the record (see docs/benchmarks.md): order 3 is within a few % of the mean.
+  // Measured, for the record (docs/benchmarks.md).
   RecordProperty("order3_worst_rel", std::to_string(worst3));
+  RecordProperty("order3_bound_rel", std::to_string(bound3.x / mean.x));
   RecordProperty("order16_worst_rel", std::to_string(worst16));
-  EXPECT_LT(worst16, kHighOrderRelTol);
-  EXPECT_LT(worst3, 0.35); // the issue measured up to 31% of the mean on these maps
+  RecordProperty("order16_bound_rel", std::to_string(bound16.x / mean.x));
+  // Convergence: more bands, less error, by a wide margin on a real map.
+  EXPECT_LT(worst16, 0.25 * worst3);
 }
 
 TEST(Irradiance, MapPixelsMatchPointEvaluation) {

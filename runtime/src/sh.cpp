@@ -140,10 +140,10 @@ void evalBasis5(const glm::vec3& d, float* out) { evalUnrolledTo<5>(d, out); }
 void evalBasisFast(int order, const glm::vec3& d, float* out) {
   switch (order) {
   case 1: out[0] = 0.28209479177387814f; return;
-  case 2: evalBasis2(d, out); return;
-  case 3: evalBasis3(d, out); return;
-  case 4: evalBasis4(d, out); return;
-  case 5: evalBasis5(d, out); return;
+  case 2: evalUnrolledTo<2>(d, out); return;
+  case 3: evalUnrolledTo<3>(d, out); return;
+  case 4: evalUnrolledTo<4>(d, out); return;
+  case 5: evalUnrolledTo<5>(d, out); return;
   default: evalBasis(order, d, out);
   }
 }
