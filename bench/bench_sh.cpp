@@ -133,7 +133,8 @@ void BM_SphereLightDouble(benchmark::State& state) {
   const auto dirs = directions(1024);
   std::size_t i = 0;
   for (auto _ : state) {
-    ShRgb l = sphereLight(order, 4.0 * glm::dvec3(dirs[i++ & 1023]), 0.5, glm::dvec3(0.0), glm::dvec3(1, 2, 3));
+    ShRgb l = sphereLight(order, 4.0 * glm::dvec3(dirs[i++ & 1023]), 0.5, glm::dvec3(0.0),
+                          glm::dvec3(1, 2, 3));
     benchmark::DoNotOptimize(l.coeffs.data());
   }
   state.SetItemsProcessed(state.iterations());
@@ -142,7 +143,9 @@ BENCHMARK(BM_SphereLightDouble)->Arg(3)->Arg(5);
 
 // --- environment maps (one thread) -------------------------------------------------------------
 
-glm::dvec3 testRadiance(const glm::dvec3& d) { return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, 1.5 - d.y); }
+glm::dvec3 testRadiance(const glm::dvec3& d) {
+  return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, 1.5 - d.y);
+}
 
 void BM_ProjectCube(benchmark::State& state) {
   const int order = int(state.range(0));

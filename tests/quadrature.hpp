@@ -43,7 +43,8 @@ struct GaussLegendre {
 
 // Product rule on the sphere: Gauss-Legendre in cos(theta) about +z, uniform in phi. Exact for
 // polynomials of degree < 2n in z and < m in the azimuthal frequency.
-inline void sphereQuadrature(int n, int m, const std::function<void(const glm::dvec3&, double)>& f) {
+inline void sphereQuadrature(int n, int m,
+                             const std::function<void(const glm::dvec3&, double)>& f) {
   GaussLegendre gl(n);
   for (int i = 0; i < n; ++i) {
     const double z = gl.x[i], s = std::sqrt(1.0 - z * z);

@@ -43,7 +43,8 @@ Result run(const std::string& args) {
   static int counter = 0;
   const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter++);
   const fs::path out = scratchDir() / ("stdout-" + tag), err = scratchDir() / ("stderr-" + tag);
-  const std::string cmd = std::string(PRTLIGHT_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
+  const std::string cmd = std::string(PRTLIGHT_CLI) + " " + args + " >" + out.string() + " 2>" +
+                          err.string() + " </dev/null";
   const int status = std::system(cmd.c_str());
   Result r{WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
   fs::remove(out);
@@ -94,20 +95,23 @@ TEST(Cli, DiscAndSphere) {
 }
 
 TEST(Cli, RotateIsActiveAndEvalWorks) {
-  const std::string light = writeFile("dir.json", run("light directional --dir 1,0,0 --order 4").out);
+  const std::string light =
+      writeFile("dir.json", run("light directional --dir 1,0,0 --order 4").out);
   // 90 degrees about z: +X goes to +Y.
   const Result r = run("rotate " + light + " --matrix 0,-1,0,1,0,0,0,0,1");
   ASSERT_EQ(r.code, 0) << r.err;
   const Result expected = run("light directional --dir 0,1,0 --order 4");
   const json a = json::parse(r.out), b = json::parse(expected.out);
-  for (int i = 0; i < 16; ++i) EXPECT_NEAR(a["coeffs"][i][0].get<double>(), b["coeffs"][i][0].get<double>(), 1e-12);
+  for (int i = 0; i < 16; ++i)
+    EXPECT_NEAR(a["coeffs"][i][0].get<double>(), b["coeffs"][i][0].get<double>(), 1e-12);
   const Result neg = run("rotate " + light + " --matrix -1,0,0,0,-1,0,0,0,1");
   EXPECT_EQ(neg.code, 0) << neg.err;
   const Result e = run("eval " + light + " --dir 1,0,0 --irradiance");
   ASSERT_EQ(e.code, 0) << e.err;
   // Order-4 irradiance of a unit directional light straight on: sum_l A_l (2l+1)/(4pi).
   double expectE = 0;
-  for (int l = 0; l < 4; ++l) expectE += prtlight::clampedCosineFactor(l) * (2 * l + 1) / (4 * std::numbers::pi);
+  for (int l = 0; l < 4; ++l)
+    expectE += prtlight::clampedCosineFactor(l) * (2 * l + 1) / (4 * std::numbers::pi);
   EXPECT_NEAR(json::parse(e.out)["irradiance"][0].get<double>(), expectE, 1e-12);
 }
 
@@ -135,7 +139,8 @@ TEST(Cli, HelpForEverySubcommand) {
 }
 
 TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
-  const std::string light = writeFile("ok.json", run("light directional --dir 0,0,1 --order 2").out);
+  const std::string light =
+      writeFile("ok.json", run("light directional --dir 0,0,1 --order 2").out);
   const std::string empty = writeFile("empty.json", "");
   const std::string corrupt = writeFile("corrupt.json", "{\"order\": 2, \"coeffs\": [[1,2,3]");
   const std::string junkExr = writeFile("junk.exr", "not an exr at all");

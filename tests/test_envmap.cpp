@@ -42,7 +42,8 @@ glm::dvec3 evaluate(const ShRgb& c, const glm::dvec3& d) {
 void expectNear(const ShRgb& a, const ShRgb& b, double tol, int count = -1) {
   const int n = count < 0 ? int(a.coeffs.size()) : count;
   for (int i = 0; i < n; ++i)
-    for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(a.coeffs[i][ch], b.coeffs[i][ch], tol) << "coeff " << i << " ch " << ch;
+    for (int ch = 0; ch < 3; ++ch)
+      ASSERT_NEAR(a.coeffs[i][ch], b.coeffs[i][ch], tol) << "coeff " << i << " ch " << ch;
 }
 } // namespace
 
@@ -65,8 +66,10 @@ TEST(CubeMap, TexelSolidAnglesSumTo4PiAndMatchQuadrature) {
 
 TEST(CubeMap, FaceDirectionsFollowTheGlTable) {
   // Centre and the s = 0 / t = 0 edges of each face (GL spec, table "cube map face selection").
-  const glm::dvec3 centre[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  const glm::dvec3 sMinus[6] = {{0, 0, 1}, {0, 0, -1}, {-1, 0, 0}, {-1, 0, 0}, {-1, 0, 0}, {1, 0, 0}};
+  const glm::dvec3 centre[6] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
+  const glm::dvec3 sMinus[6] = {{0, 0, 1},  {0, 0, -1}, {-1, 0, 0},
+                                {-1, 0, 0}, {-1, 0, 0}, {1, 0, 0}};
   const glm::dvec3 tMinus[6] = {{0, 1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}, {0, 1, 0}, {0, 1, 0}};
   for (int f = 0; f < 6; ++f) {
     const glm::dvec3 c = cubeFaceDirection(f, 0, 0), s = cubeFaceDirection(f, -1, 0) - c,
@@ -97,7 +100,8 @@ TEST(LatLong, SolidAnglesAndDirections) {
 
 TEST(Projection, LatLongRoundTripAndReference) {
   const ShRgb known = knownCoefficients();
-  const Image map = latLongFromFunction(256, 128, [&](const glm::dvec3& d) { return evaluate(known, d); });
+  const Image map =
+      latLongFromFunction(256, 128, [&](const glm::dvec3& d) { return evaluate(known, d); });
   for (int order : {1, 3, 4, 6}) {
     const ShRgb fast = projectLatLong(map, order);
     const ShRgb ref = projectLatLongReference(map, order);
@@ -109,7 +113,8 @@ TEST(Projection, LatLongRoundTripAndReference) {
 
 TEST(Projection, CubeMapRoundTripAndReference) {
   const ShRgb known = knownCoefficients();
-  const CubeMap cube = cubeMapFromFunction(64, [&](const glm::dvec3& d) { return evaluate(known, d); });
+  const CubeMap cube =
+      cubeMapFromFunction(64, [&](const glm::dvec3& d) { return evaluate(known, d); });
   for (int order : {1, 2, 3, 4, 5, 7}) {
     const ShRgb fast = projectCubeMap(cube, order);
     const ShRgb ref = projectCubeMapReference(cube, order);
@@ -121,7 +126,9 @@ TEST(Projection, CubeMapRoundTripAndReference) {
 TEST(Projection, LatLongAndCubeAgreeOnADiscLight) {
   // Independent check of both layouts' orientation: a soft lobe towards +Z+X.
   const glm::dvec3 axis = glm::normalize(glm::dvec3(1, 0.2, 1));
-  auto lobe = [&](const glm::dvec3& d) { return glm::dvec3(std::pow(std::max(0.0, glm::dot(d, axis)), 4.0)); };
+  auto lobe = [&](const glm::dvec3& d) {
+    return glm::dvec3(std::pow(std::max(0.0, glm::dot(d, axis)), 4.0));
+  };
   const ShRgb a = projectLatLong(latLongFromFunction(512, 256, lobe), 5);
   const ShRgb b = projectCubeMap(cubeMapFromFunction(128, lobe), 5);
   const ShRgb c = projectMonteCarlo(lobe, 5, 1'000'000, 2);
@@ -130,18 +137,21 @@ TEST(Projection, LatLongAndCubeAgreeOnADiscLight) {
 }
 
 TEST(Projection, DeterministicAcrossThreadCounts) {
-  const Image map = latLongFromFunction(300, 150, [](const glm::dvec3& d) { return glm::dvec3(d.x * d.x, 1 + d.y, d.z); });
+  const Image map = latLongFromFunction(
+      300, 150, [](const glm::dvec3& d) { return glm::dvec3(d.x * d.x, 1 + d.y, d.z); });
   ProjectOptions one;
   one.threads = 1;
   const ShRgb a = projectLatLong(map, 5, one), b = projectLatLong(map, 5);
   for (int i = 0; i < 25; ++i) EXPECT_EQ(a.coeffs[i], b.coeffs[i]);
-  const CubeMap cube = cubeMapFromFunction(33, [](const glm::dvec3& d) { return glm::dvec3(d.x, d.y * d.z, 1); });
+  const CubeMap cube =
+      cubeMapFromFunction(33, [](const glm::dvec3& d) { return glm::dvec3(d.x, d.y * d.z, 1); });
   const ShRgb c = projectCubeMap(cube, 4, one), e = projectCubeMap(cube, 4);
   for (int i = 0; i < 16; ++i) EXPECT_EQ(c.coeffs[i], e.coeffs[i]);
 }
 
 TEST(Projection, CrossLayoutsRoundTripAndProjectLikeFaces) {
-  const CubeMap cube = cubeMapFromFunction(16, [](const glm::dvec3& d) { return glm::dvec3(d.x + 2, d.y + 2, d.z + 2); });
+  const CubeMap cube = cubeMapFromFunction(
+      16, [](const glm::dvec3& d) { return glm::dvec3(d.x + 2, d.y + 2, d.z + 2); });
   const ShRgb faces = projectCubeMap(cube, 3);
   for (auto layout : {io::EnvLayout::HorizontalCross, io::EnvLayout::VerticalCross}) {
     const Image cross = io::crossFromCube(cube, layout);

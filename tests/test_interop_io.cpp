@@ -31,8 +31,15 @@ fs::path scratch(const std::string& name) {
 // three.js SphericalHarmonics3.getBasisAt, written out from its published constants.
 double threeJsBasis(int i, const glm::dvec3& d) {
   const double x = d.x, y = d.y, z = d.z;
-  const double b[9] = {0.282095, 0.488603 * y, 0.488603 * z, 0.488603 * x, 1.092548 * x * y,
-                       1.092548 * y * z, 0.315392 * (3 * z * z - 1), 1.092548 * x * z, 0.546274 * (x * x - y * y)};
+  const double b[9] = {0.282095,
+                       0.488603 * y,
+                       0.488603 * z,
+                       0.488603 * x,
+                       1.092548 * x * y,
+                       1.092548 * y * z,
+                       0.315392 * (3 * z * z - 1),
+                       1.092548 * x * z,
+                       0.546274 * (x * x - y * y)};
   return b[i];
 }
 } // namespace
@@ -45,7 +52,7 @@ TEST(Interop, NoCondonShortleyMatchesThreeJsBasis) {
     const glm::dvec3 d = test::randomUnit(rng);
     double s = 0;
     for (int i = 0; i < 9; ++i) s += three.coeffs[i].y * threeJsBasis(i, d);
-    EXPECT_NEAR(s, evalSh(l, d).y, 2e-5); // three.js constants carry 6 digits
+    EXPECT_NEAR(s, evalSh(l, d).y, 2e-5);                   // three.js constants carry 6 digits
     EXPECT_NEAR(evalSh(three, d).y, evalSh(l, d).y, 1e-12); // sets carry their convention
   }
   const ShRgb back = toConvention(three, ShConvention::CondonShortley);
@@ -63,8 +70,10 @@ TEST(Interop, ThreeJsLightProbeJsonAndFlatArrays) {
   const auto flat = toFlatArray(l, FlatLayout::Planar);
   ASSERT_EQ(flat.size(), 75u);
   EXPECT_FLOAT_EQ(flat[25 + 1], float(l.coeffs[1].y));
-  const ShRgb back = fromFlatArray(toFlatArray(l, FlatLayout::Interleaved), 5, FlatLayout::Interleaved);
-  for (int i = 0; i < 25; ++i) EXPECT_NEAR(back.coeffs[i].z, l.coeffs[i].z, 1e-6 * std::abs(l.coeffs[i].z) + 1e-30);
+  const ShRgb back =
+      fromFlatArray(toFlatArray(l, FlatLayout::Interleaved), 5, FlatLayout::Interleaved);
+  for (int i = 0; i < 25; ++i)
+    EXPECT_NEAR(back.coeffs[i].z, l.coeffs[i].z, 1e-6 * std::abs(l.coeffs[i].z) + 1e-30);
   EXPECT_THROW(fromFlatArray(flat, 4, FlatLayout::Planar), Error);
 }
 
@@ -78,7 +87,11 @@ TEST(CoeffsJson, RoundTripsBitExactly) {
 }
 
 TEST(CoeffsJson, RejectsMalformedInputWithReasons) {
-  const char* bad[] = {"", "{", "[]", "{\"order\": 2}", "{\"order\": 0, \"coeffs\": []}",
+  const char* bad[] = {"",
+                       "{",
+                       "[]",
+                       "{\"order\": 2}",
+                       "{\"order\": 0, \"coeffs\": []}",
                        "{\"order\": 2, \"coeffs\": [[1,2,3]]}",
                        "{\"order\": 1, \"coeffs\": [[1,2]]}",
                        "{\"order\": 1, \"coeffs\": [[1,\"a\",2]]}",
@@ -98,7 +111,8 @@ TEST(ImageIo, ExrRoundTripAndAtomicWrite) {
   EXPECT_EQ(back.width, 7);
   EXPECT_EQ(back.rgb, img.rgb);
   for (const auto& e : fs::directory_iterator(p.parent_path()))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary left behind";
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos)
+        << "temporary left behind";
   EXPECT_THROW(io::saveImage(scratch("x.bmpx").string(), img), Error);
   EXPECT_THROW(io::saveImage("/nonexistent-dir/x.exr", img), Error);
 }
@@ -123,7 +137,8 @@ TEST(ImageIo, MissingEmptyAndCorruptFilesGiveErrors) {
 }
 
 TEST(ImageIo, EnvMapLayoutDetection) {
-  const CubeMap cube = cubeMapFromFunction(8, [](const glm::dvec3& d) { return d + glm::dvec3(2); });
+  const CubeMap cube =
+      cubeMapFromFunction(8, [](const glm::dvec3& d) { return d + glm::dvec3(2); });
   const fs::path h = scratch("hcross.exr"), v = scratch("vcross.exr"), ll = scratch("ll.exr");
   io::saveImage(h.string(), io::crossFromCube(cube, io::EnvLayout::HorizontalCross));
   io::saveImage(v.string(), io::crossFromCube(cube, io::EnvLayout::VerticalCross));

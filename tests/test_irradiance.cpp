@@ -53,7 +53,9 @@ TEST(Irradiance, ClampedCosineFactorsMatchQuadrature) {
   EXPECT_NEAR(clampedCosineFactor(2), std::numbers::pi / 4, 1e-15);
   test::GaussLegendre gl(400);
   for (int l = 0; l < 60; ++l) {
-    const double ref = 2 * std::numbers::pi * gl.integrate(0, 1, [&](double x) { return x * std::legendre(unsigned(l), x); });
+    const double ref = 2 * std::numbers::pi * gl.integrate(0, 1, [&](double x) {
+      return x * std::legendre(unsigned(l), x);
+    });
     EXPECT_NEAR(clampedCosineFactor(l), ref, kFactorTol) << l;
   }
 }
@@ -63,7 +65,8 @@ TEST(Irradiance, DirectionalLightGivesClampedCosine) {
   // sum_{l>=N} |A_l| (2l+1)/(4pi) (addition theorem, |P_l| <= 1), summed here numerically.
   constexpr int order = 40;
   double tail = 0.0;
-  for (int l = order; l < 200000; ++l) tail += std::abs(clampedCosineFactor(l)) * (2 * l + 1) / (4 * std::numbers::pi);
+  for (int l = order; l < 200000; ++l)
+    tail += std::abs(clampedCosineFactor(l)) * (2 * l + 1) / (4 * std::numbers::pi);
   const glm::dvec3 d = glm::normalize(glm::dvec3(1, 1, 0));
   const ShRgb l = directionalLight(order, d);
   std::mt19937_64 rng(1);
@@ -75,7 +78,8 @@ TEST(Irradiance, DirectionalLightGivesClampedCosine) {
 
 TEST(Irradiance, RealBlenderMapOrder3AgainstBruteForce) {
   const std::string path = std::string(kWorldDir) + "/forest.exr";
-  ASSERT_TRUE(std::filesystem::exists(path)) << "blender-data is not installed (scripts/install-deps.sh)";
+  ASSERT_TRUE(std::filesystem::exists(path))
+      << "blender-data is not installed (scripts/install-deps.sh)";
   const Image map = io::loadImage(path);
   const ShRgb l3 = projectLatLong(map, 3), l16 = projectLatLong(map, 16);
   const ShRgb l40 = projectLatLong(map, 40);
@@ -84,7 +88,8 @@ TEST(Irradiance, RealBlenderMapOrder3AgainstBruteForce) {
   glm::dvec3 bound3(0.0), bound16(0.0);
   for (int l = 3; l < 40; ++l)
     for (int ch = 0; ch < 3; ++ch) {
-      const double t = std::abs(clampedCosineFactor(l)) * bandNorm(l40, l, ch) * std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
+      const double t = std::abs(clampedCosineFactor(l)) * bandNorm(l40, l, ch) *
+                       std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
       bound3[ch] += t;
       if (l >= 16) bound16[ch] += t;
     }
@@ -130,7 +135,8 @@ TEST(Irradiance, MapPixelsMatchPointEvaluation) {
 TEST(Windowing, HanningLanczosFactorsAndAutoRemovesNegativeLobes) {
   EXPECT_DOUBLE_EQ(windowFactor(WindowKind::Hanning, 0, 4), 1.0);
   EXPECT_NEAR(windowFactor(WindowKind::Hanning, 2, 4), 0.5, 1e-15);
-  EXPECT_NEAR(windowFactor(WindowKind::Lanczos, 2, 4), std::sin(std::numbers::pi / 2) / (std::numbers::pi / 2), 1e-15);
+  EXPECT_NEAR(windowFactor(WindowKind::Lanczos, 2, 4),
+              std::sin(std::numbers::pi / 2) / (std::numbers::pi / 2), 1e-15);
   EXPECT_EQ(windowFactor(WindowKind::Hanning, 4, 4), 0.0);
   // A small bright disc at order 9 rings: radiance goes negative far from it.
   const ShRgb ring = discLight(9, glm::dvec3(0, 1, 0), 0.15, glm::dvec3(10.0));
@@ -145,12 +151,14 @@ TEST(Windowing, HanningLanczosFactorsAndAutoRemovesNegativeLobes) {
   ASSERT_GT(w, 1.0);
   ShRgb windowed = ring;
   for (int l = 0; l < 9; ++l)
-    for (int m = -l; m <= l; ++m) windowed.coeffs[shIndex(l, m)] *= windowFactor(WindowKind::Hanning, l, w);
+    for (int m = -l; m <= l; ++m)
+      windowed.coeffs[shIndex(l, m)] *= windowFactor(WindowKind::Hanning, l, w);
   EXPECT_GT(minRadiance(windowed), -1e-6 * ring.coeffs[0].x);
   // ... and it is the widest such window, to the search's resolution: 5% wider rings again.
   ShRgb wider = ring;
   for (int l = 0; l < 9; ++l)
-    for (int m = -l; m <= l; ++m) wider.coeffs[shIndex(l, m)] *= windowFactor(WindowKind::Hanning, l, w * 1.05);
+    for (int m = -l; m <= l; ++m)
+      wider.coeffs[shIndex(l, m)] *= windowFactor(WindowKind::Hanning, l, w * 1.05);
   EXPECT_LT(minRadiance(wider), 0.0);
   // A non-negative irradiance needs no window.
   EXPECT_EQ(autoWindowCutoff(ambientLight(3, glm::dvec3(1)), true), 0.0);

@@ -25,11 +25,16 @@ constexpr double kFastPathTol = 2e-5;
 double seedDisc(int l, double t) {
   const double c = std::cos(t), s = std::sin(t);
   switch (l) {
-  case 0: return -1.772453851 * c + 1.772453851;
-  case 1: return 1.534990062 * s * s;
-  case 2: return -1.981663648 * c * c * c + 1.981663648 * c;
-  case 3: return -2.930920064 * std::pow(c, 4) + 3.517104076 * c * c - .5861840127;
-  case 4: return -4.652691359 * std::pow(c, 5) + 6.646701941 * std::pow(c, 3) - 1.994010582 * c;
+  case 0:
+    return -1.772453851 * c + 1.772453851;
+  case 1:
+    return 1.534990062 * s * s;
+  case 2:
+    return -1.981663648 * c * c * c + 1.981663648 * c;
+  case 3:
+    return -2.930920064 * std::pow(c, 4) + 3.517104076 * c * c - .5861840127;
+  case 4:
+    return -4.652691359 * std::pow(c, 5) + 6.646701941 * std::pow(c, 3) - 1.994010582 * c;
   }
   return NAN;
 }
@@ -38,7 +43,8 @@ double seedDisc(int l, double t) {
 TEST(DiscLight, ReproducesSeedTable) {
   for (double tau = 0.0; tau <= std::numbers::pi + 1e-12; tau += std::numbers::pi / 64) {
     const auto z = discZonal(5, tau);
-    for (int l = 0; l < 5; ++l) EXPECT_NEAR(z[l], seedDisc(l, tau), kSeedTableTol) << "l=" << l << " tau=" << tau;
+    for (int l = 0; l < 5; ++l)
+      EXPECT_NEAR(z[l], seedDisc(l, tau), kSeedTableTol) << "l=" << l << " tau=" << tau;
   }
 }
 
@@ -62,10 +68,13 @@ TEST(DiscLight, RotatedDiscMatchesMonteCarloOfCap) {
   const glm::dvec3 color(1.0, 0.5, 2.0);
   const ShRgb analytic = discLight(6, axis, tau, color);
   const ShRgb mc = projectMonteCarlo(
-      [&](const glm::dvec3& d) { return glm::dot(d, axis) > std::cos(tau) ? color : glm::dvec3(0.0); }, 6,
-      4'000'000, 11);
+      [&](const glm::dvec3& d) {
+        return glm::dot(d, axis) > std::cos(tau) ? color : glm::dvec3(0.0);
+      },
+      6, 4'000'000, 11);
   for (int i = 0; i < 36; ++i)
-    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(analytic.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol * color[ch]) << i;
+    for (int ch = 0; ch < 3; ++ch)
+      EXPECT_NEAR(analytic.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol * color[ch]) << i;
 }
 
 TEST(DirectionalLight, IsTheBasisAtTheDirection) {
@@ -135,11 +144,13 @@ TEST(SphereLight, FastFloatPathMatches) {
 TEST(HemisphereAndAmbient, MatchMonteCarlo) {
   const glm::dvec3 up(0, 1, 0), sky(0.5, 0.7, 1.0), ground(0.3, 0.2, 0.1);
   const ShRgb h = hemisphereLight(5, up, sky, ground);
-  const ShRgb mc = projectMonteCarlo([&](const glm::dvec3& d) { return d.y > 0 ? sky : ground; }, 5, 4'000'000, 3);
+  const ShRgb mc = projectMonteCarlo([&](const glm::dvec3& d) { return d.y > 0 ? sky : ground; }, 5,
+                                     4'000'000, 3);
   for (int i = 0; i < 25; ++i)
     for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(h.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol);
   const ShRgb a = ambientLight(3, glm::dvec3(2.0));
-  const ShRgb amc = projectMonteCarlo([](const glm::dvec3&) { return glm::dvec3(2.0); }, 3, 1'000'000, 1);
+  const ShRgb amc =
+      projectMonteCarlo([](const glm::dvec3&) { return glm::dvec3(2.0); }, 3, 1'000'000, 1);
   EXPECT_NEAR(a.coeffs[0].x, amc.coeffs[0].x, 1e-9); // the DC weight sum is exact
   for (int i = 1; i < 9; ++i) EXPECT_NEAR(a.coeffs[i].x, amc.coeffs[i].x, kMonteCarloTol);
 }

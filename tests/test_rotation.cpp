@@ -67,7 +67,8 @@ TEST(ShRotation, RotatedDirectionalLightIsLightAtRotatedDirection) {
     const ShRgb moved = rotate(directionalLight(8, d, glm::dvec3(1, 2, 3)), R);
     const ShRgb expected = directionalLight(8, R * d, glm::dvec3(1, 2, 3));
     for (int i = 0; i < 64; ++i)
-      for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(moved.coeffs[i][ch], expected.coeffs[i][ch], kDoubleTol * 3);
+      for (int ch = 0; ch < 3; ++ch)
+        ASSERT_NEAR(moved.coeffs[i][ch], expected.coeffs[i][ch], kDoubleTol * 3);
   }
 }
 
@@ -76,10 +77,12 @@ TEST(ShRotation, FastPathMatchesMatrixDoubleAndFloat) {
   std::uniform_real_distribution<double> u(-1, 1);
   for (int k = 0; k < 30; ++k) {
     glm::dmat3 R = randomRotation(rng);
-    if (k == 0) R = glm::dmat3(1.0);                                        // beta = 0
+    if (k == 0) R = glm::dmat3(1.0); // beta = 0
     if (k == 1) R = glm::dmat3(glm::rotate(glm::dmat4(1.0), 1.0, glm::dvec3(0, 0, 1)));
-    if (k == 2) R = glm::dmat3(glm::rotate(glm::dmat4(1.0), std::numbers::pi, glm::dvec3(1, 0, 0))); // beta = pi
-    if (k == 3) R = glm::dmat3(glm::rotate(glm::dmat4(1.0), 1e-9, glm::dvec3(1, 0, 0)));          // near 0
+    if (k == 2)
+      R = glm::dmat3(
+          glm::rotate(glm::dmat4(1.0), std::numbers::pi, glm::dvec3(1, 0, 0))); // beta = pi
+    if (k == 3) R = glm::dmat3(glm::rotate(glm::dmat4(1.0), 1e-9, glm::dvec3(1, 0, 0))); // near 0
     for (int order : {1, 2, 3, 4, 5, 8, 12}) {
       const int n = coeffCount(order);
       std::vector<double> in(n), ref(n), fast(n);
@@ -90,7 +93,8 @@ TEST(ShRotation, FastPathMatchesMatrixDoubleAndFloat) {
       rotateCoeffs(order, glm::mat3(R), inf.data(), fastf.data());
       for (int i = 0; i < n; ++i) {
         ASSERT_NEAR(fast[i], ref[i], kDoubleTol) << "k=" << k << " order=" << order << " i=" << i;
-        if (order <= 8) ASSERT_NEAR(fastf[i], ref[i], kFloatTol) << "k=" << k << " order=" << order << " i=" << i;
+        if (order <= 8)
+          ASSERT_NEAR(fastf[i], ref[i], kFloatTol) << "k=" << k << " order=" << order << " i=" << i;
       }
     }
   }
@@ -113,7 +117,8 @@ TEST(ShRotation, CompositionInverseAndBandEnergy) {
   for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], c[i], kDoubleTol);
   for (int l = 0; l < order; ++l) {
     double e0 = 0, e1 = 0;
-    for (int m = -l; m <= l; ++m) e0 += c[shIndex(l, m)] * c[shIndex(l, m)], e1 += ab[shIndex(l, m)] * ab[shIndex(l, m)];
+    for (int m = -l; m <= l; ++m)
+      e0 += c[shIndex(l, m)] * c[shIndex(l, m)], e1 += ab[shIndex(l, m)] * ab[shIndex(l, m)];
     EXPECT_NEAR(e0, e1, kDoubleTol);
   }
 }
@@ -130,13 +135,14 @@ TEST(ShRotation, QuaternionAndZRotationAgreeWithMatrix) {
   for (int i = 0; i < n; ++i) EXPECT_NEAR(a[i], b[i], kDoubleTol);
   std::vector<double> z = c;
   rotateZ(order, 0.7, z.data());
-  ShRotation::fromMatrix(order, glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.7, glm::dvec3(0, 0, 1)))).apply(c.data(), b.data());
+  ShRotation::fromMatrix(order, glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.7, glm::dvec3(0, 0, 1))))
+      .apply(c.data(), b.data());
   for (int i = 0; i < n; ++i) EXPECT_NEAR(z[i], b[i], kDoubleTol);
 }
 
 TEST(ShRotation, RejectsBadMatrices) {
-  EXPECT_THROW(ShRotation::fromMatrix(3, glm::dmat3(2.0)), Error);                // scaled
-  EXPECT_THROW(ShRotation::fromMatrix(3, glm::dmat3(-1.0)), Error);               // reflection
+  EXPECT_THROW(ShRotation::fromMatrix(3, glm::dmat3(2.0)), Error);  // scaled
+  EXPECT_THROW(ShRotation::fromMatrix(3, glm::dmat3(-1.0)), Error); // reflection
   glm::dmat3 nanM(1.0);
   nanM[1][1] = NAN;
   EXPECT_THROW(ShRotation::fromMatrix(3, nanM), Error);

@@ -60,13 +60,15 @@ TEST(ShBasis, OrthonormalByQuadratureAtOrder30) {
       for (int j = 0; j <= i; ++j) gram[i * n + j] += w * y[i] * y[j];
   });
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) ASSERT_NEAR(gram[i * n + j], i == j ? 1.0 : 0.0, kOrthoTol) << i << "," << j;
+    for (int j = 0; j <= i; ++j)
+      ASSERT_NEAR(gram[i * n + j], i == j ? 1.0 : 0.0, kOrthoTol) << i << "," << j;
 }
 
 TEST(ShBasis, HighOrderStaysFiniteAndNormalised) {
   // At kMaxOrder the float path must not overflow or lose normalisation near the poles.
   std::vector<float> y(coeffCount(kMaxOrder));
-  for (const glm::vec3 d : {glm::vec3(0, 0, 1), glm::vec3(1, 0, 0), glm::normalize(glm::vec3(1e-4f, 0, 1))}) {
+  for (const glm::vec3 d :
+       {glm::vec3(0, 0, 1), glm::vec3(1, 0, 0), glm::normalize(glm::vec3(1e-4f, 0, 1))}) {
     evalBasis(kMaxOrder, d, y.data());
     // Addition theorem: sum_m y_lm(d)^2 = (2l+1)/(4 pi) for every band.
     for (int l = 0; l < kMaxOrder; ++l) {
@@ -90,7 +92,8 @@ TEST(ShBasis, UnrolledOrders2To5MatchGeneralPath) {
     void (*fns[4])(const glm::vec3&, float*) = {evalBasis2, evalBasis3, evalBasis4, evalBasis5};
     for (int order = 2; order <= 5; ++order) {
       fns[order - 2](glm::vec3(d), out);
-      for (int i = 0; i < order * order; ++i) ASSERT_NEAR(out[i], ref[i], kUnrolledTol) << order << ":" << i;
+      for (int i = 0; i < order * order; ++i)
+        ASSERT_NEAR(out[i], ref[i], kUnrolledTol) << order << ":" << i;
       evalBasisFast(order, glm::vec3(d), out);
       for (int i = 0; i < order * order; ++i) ASSERT_NEAR(out[i], ref[i], kUnrolledTol);
     }
@@ -110,7 +113,8 @@ TEST(ShBasis, BatchMatchesSingle) {
     evalBasisBatch(order, n, x.data(), y.data(), z.data(), out.data());
     for (std::size_t i = 0; i < n; ++i) {
       evalBasis(order, glm::vec3(x[i], y[i], z[i]), single.data());
-      for (int k = 0; k < coeffCount(order); ++k) ASSERT_NEAR(out[k * n + i], single[k], kUnrolledTol);
+      for (int k = 0; k < coeffCount(order); ++k)
+        ASSERT_NEAR(out[k * n + i], single[k], kUnrolledTol);
     }
   }
 }

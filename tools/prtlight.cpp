@@ -34,12 +34,13 @@ std::vector<double> parseNumbers(const std::string& text, std::size_t n, const s
     errno = 0;
     const double x = std::strtod(begin, &end);
     if (tok.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(x))
-      throw Error(what + " expects " + std::to_string(n) + " finite comma-separated numbers, got \"" +
-                  text + "\"");
+      throw Error(what + " expects " + std::to_string(n) +
+                  " finite comma-separated numbers, got \"" + text + "\"");
     v.push_back(x);
   }
   if (v.size() != n || (!text.empty() && text.back() == ','))
-    throw Error(what + " expects " + std::to_string(n) + " comma-separated numbers, got \"" + text + "\"");
+    throw Error(what + " expects " + std::to_string(n) + " comma-separated numbers, got \"" + text +
+                "\"");
   return v;
 }
 
@@ -64,8 +65,10 @@ void parseSize(const std::string& text, int& w, int& h) {
 
 // Writes JSON to -o when given, else to stdout.
 void emit(const std::string& text, const std::string& outPath) {
-  if (outPath.empty()) std::cout << text << std::flush;
-  else io::saveText(outPath, text);
+  if (outPath.empty())
+    std::cout << text << std::flush;
+  else
+    io::saveText(outPath, text);
 }
 
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {
@@ -111,45 +114,60 @@ int main(int argc, char** argv) {
   sphere->add_option("--at", a.at, "sample point X,Y,Z")->required();
   for (auto* s : {directional, disc, sphere}) {
     addOrder(s);
-    s->add_option("--color", a.color, "RGB radiance (intensity for directional)")->default_str("1,1,1");
+    s->add_option("--color", a.color, "RGB radiance (intensity for directional)")
+        ->default_str("1,1,1");
     addOut(s);
   }
 
   auto* project = app.add_subcommand("project", "project an environment map to SH");
-  project->add_option("envmap", a.input, "lat-long (2:1), cross (4:3, 3:4) or six files +X,-X,+Y,-Y,+Z,-Z")
+  project
+      ->add_option("envmap", a.input,
+                   "lat-long (2:1), cross (4:3, 3:4) or six files +X,-X,+Y,-Y,+Z,-Z")
       ->required();
   addOrder(project);
-  project->add_option("--window", a.window, "none|hanning|lanczos|auto (auto: non-negative irradiance)")
+  project
+      ->add_option("--window", a.window,
+                   "none|hanning|lanczos|auto (auto: non-negative irradiance)")
       ->default_str("none");
   project->add_option("--cutoff", a.cutoff, "window cutoff w (default: the order)");
-  project->add_flag("--skip-nonfinite", a.skipNonFinite, "count NaN/Inf texels as zero instead of failing");
+  project->add_flag("--skip-nonfinite", a.skipNonFinite,
+                    "count NaN/Inf texels as zero instead of failing");
   addOut(project);
 
-  auto* rotateCmd = app.add_subcommand("rotate", "rotate coefficients (active: a light at d moves to R d)");
+  auto* rotateCmd =
+      app.add_subcommand("rotate", "rotate coefficients (active: a light at d moves to R d)");
   rotateCmd->add_option("coeffs", a.input, "coefficient JSON file")->required();
-  rotateCmd->add_option("--matrix", a.matrix, "row-major m00,m01,m02,m10,m11,m12,m20,m21,m22")->required();
+  rotateCmd->add_option("--matrix", a.matrix, "row-major m00,m01,m02,m10,m11,m12,m20,m21,m22")
+      ->required();
   addOut(rotateCmd);
 
   auto* evalCmd = app.add_subcommand("eval", "evaluate radiance (or irradiance) at a direction");
   evalCmd->add_option("coeffs", a.input, "coefficient JSON file")->required();
   evalCmd->add_option("--dir", a.dir, "direction X,Y,Z")->required();
-  evalCmd->add_flag("--irradiance", a.irradiance, "E(n) = integral L max(0, n.w) dw (not divided by pi)");
+  evalCmd->add_flag("--irradiance", a.irradiance,
+                    "E(n) = integral L max(0, n.w) dw (not divided by pi)");
   addOut(evalCmd);
 
-  auto* irrMap = app.add_subcommand("irradiance-map", "lat-long irradiance map of an environment map");
+  auto* irrMap =
+      app.add_subcommand("irradiance-map", "lat-long irradiance map of an environment map");
   irrMap->add_option("envmap", a.input, "environment map, as for project")->required();
   addOrder(irrMap);
   irrMap->add_option("--size", a.size, "output size WxH")->required();
   irrMap->add_option("--window", a.window, "none|hanning|lanczos|auto")->default_str("none");
   irrMap->add_option("--cutoff", a.cutoff, "window cutoff w (default: the order)");
-  irrMap->add_option("--exposure", a.exposure, "8-bit outputs only: show E/pi scaled by 2^exposure");
-  irrMap->add_flag("--skip-nonfinite", a.skipNonFinite, "count NaN/Inf texels as zero instead of failing");
+  irrMap->add_option("--exposure", a.exposure,
+                     "8-bit outputs only: show E/pi scaled by 2^exposure");
+  irrMap->add_flag("--skip-nonfinite", a.skipNonFinite,
+                   "count NaN/Inf texels as zero instead of failing");
   addOut(irrMap, true);
 
-  auto* exportCmd = app.add_subcommand("export", "convert coefficients to another convention or format");
+  auto* exportCmd =
+      app.add_subcommand("export", "convert coefficients to another convention or format");
   exportCmd->add_option("coeffs", a.input, "coefficient JSON file")->required();
-  exportCmd->add_option("--format", a.format, "json|threejs|flat-interleaved|flat-planar")->default_str("json");
-  exportCmd->add_option("--convention", a.convention, "condon-shortley|no-condon-shortley (json and flat)");
+  exportCmd->add_option("--format", a.format, "json|threejs|flat-interleaved|flat-planar")
+      ->default_str("json");
+  exportCmd->add_option("--convention", a.convention,
+                        "condon-shortley|no-condon-shortley (json and flat)");
   addOut(exportCmd);
 
   try {
@@ -170,7 +188,8 @@ int main(int argc, char** argv) {
     if (directional->parsed()) {
       emit(io::coeffsToJson(directionalLight(a.order, parseVec3(a.dir, "--dir"), color)), a.out);
     } else if (disc->parsed()) {
-      emit(io::coeffsToJson(discLight(a.order, parseVec3(a.dir, "--dir"), a.halfAngle, color)), a.out);
+      emit(io::coeffsToJson(discLight(a.order, parseVec3(a.dir, "--dir"), a.halfAngle, color)),
+           a.out);
     } else if (sphere->parsed()) {
       emit(io::coeffsToJson(sphereLight(a.order, parseVec3(a.center, "--center"), a.radius,
                                         parseVec3(a.at, "--at"), color)),
@@ -179,7 +198,8 @@ int main(int argc, char** argv) {
       checkOrder(a.order);
       const WindowKind wk = parseWindowKind(a.window.c_str());
       const io::EnvMap env = io::loadEnvMap(a.input);
-      emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)), a.out);
+      emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)),
+           a.out);
     } else if (rotateCmd->parsed()) {
       const auto m = parseNumbers(a.matrix, 9, "--matrix");
       glm::dmat3 R;
@@ -199,9 +219,10 @@ int main(int argc, char** argv) {
       parseSize(a.size, w, h);
       const WindowKind wk = parseWindowKind(a.window.c_str());
       const io::EnvMap env = io::loadEnvMap(a.input);
-      Image img = irradianceMap(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff), w, h);
-      std::string ext = a.out.substr(a.out.find_last_of('.') == std::string::npos ? a.out.size()
-                                                                                  : a.out.find_last_of('.'));
+      Image img =
+          irradianceMap(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff), w, h);
+      std::string ext = a.out.substr(
+          a.out.find_last_of('.') == std::string::npos ? a.out.size() : a.out.find_last_of('.'));
       for (auto& ch : ext) ch = char(std::tolower((unsigned char)ch));
       if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
         const float s = float(std::exp2(a.exposure) / std::numbers::pi);
@@ -216,13 +237,16 @@ int main(int argc, char** argv) {
       } else if (a.format == "threejs") {
         emit(io::toThreeJsLightProbe(c), a.out);
       } else if (a.format == "flat-interleaved" || a.format == "flat-planar") {
-        const auto flat = toFlatArray(c, a.format == "flat-planar" ? FlatLayout::Planar : FlatLayout::Interleaved);
-        nlohmann::json j = {{"order", c.order}, {"convention", conventionName(c.convention)},
+        const auto flat = toFlatArray(c, a.format == "flat-planar" ? FlatLayout::Planar
+                                                                   : FlatLayout::Interleaved);
+        nlohmann::json j = {{"order", c.order},
+                            {"convention", conventionName(c.convention)},
                             {"layout", a.format == "flat-planar" ? "planar" : "interleaved"},
                             {"data", flat}};
         emit(j.dump() + "\n", a.out);
       } else {
-        throw Error("unknown --format \"" + a.format + "\" (json, threejs, flat-interleaved, flat-planar)");
+        throw Error("unknown --format \"" + a.format +
+                    "\" (json, threejs, flat-interleaved, flat-planar)");
       }
     }
   } catch (const Error& e) {

@@ -26,11 +26,14 @@ namespace {
 
 constexpr int kLanes = 8; // accumulator width; row buffers are padded to a multiple of it
 
-std::size_t padded(std::size_t n) { return (n + kLanes - 1) / kLanes * kLanes; }
+std::size_t padded(std::size_t n) {
+  return (n + kLanes - 1) / kLanes * kLanes;
+}
 
 // sum_i a[i] b[i] with kLanes independent partial sums, so the compiler can vectorise the loop
 // without reassociating floating-point math. n is a multiple of kLanes.
-[[gnu::always_inline]] inline float dot(const float* __restrict a, const float* __restrict b, std::size_t n) {
+[[gnu::always_inline]] inline float dot(const float* __restrict a, const float* __restrict b,
+                                        std::size_t n) {
   float acc[kLanes] = {};
   for (std::size_t i = 0; i < n; i += kLanes)
     for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k] * b[i + k];
@@ -48,9 +51,10 @@ std::size_t padded(std::size_t n) { return (n + kLanes - 1) / kLanes * kLanes; }
 }
 
 // Splits planar RGB out of interleaved pixels, scaled by w; zero-pads to `padTo`.
-[[gnu::always_inline]] inline void deinterleave(const float* __restrict px, std::size_t n, std::size_t padTo, float w,
-                         bool zeroNonFinite, float* __restrict r, float* __restrict g,
-                         float* __restrict b) {
+[[gnu::always_inline]] inline void deinterleave(const float* __restrict px, std::size_t n,
+                                                std::size_t padTo, float w, bool zeroNonFinite,
+                                                float* __restrict r, float* __restrict g,
+                                                float* __restrict b) {
   for (std::size_t i = 0; i < n; ++i) {
     r[i] = px[3 * i] * w;
     g[i] = px[3 * i + 1] * w;
@@ -199,8 +203,9 @@ using detail::Float8;
 // Fused kernel for orders 2-5: direction, unrolled basis and weighted radiance stay in registers;
 // 3 order^2 vector accumulators persist over the chunk's rows and are reduced once at the end.
 template <int Order>
-[[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int face, int row0, int row1,
-                              bool zeroNonFinite, const CubeTables& t, double* sums) {
+[[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int face, int row0,
+                                                     int row1, bool zeroNonFinite,
+                                                     const CubeTables& t, double* sums) {
   constexpr int nc = Order * Order;
   const int size = faceImage.width;
   const std::size_t sp = padded(size);
@@ -238,11 +243,20 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 cubeFaceRowsFusedDispatch(const Image& faceImage, int face, int order, int row0, int row1,
                           bool zeroNonFinite, const CubeTables& t, double* sums) {
   switch (order) {
-  case 2: cubeFaceRowsFused<2>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
-  case 3: cubeFaceRowsFused<3>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
-  case 4: cubeFaceRowsFused<4>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
-  case 5: cubeFaceRowsFused<5>(faceImage, face, row0, row1, zeroNonFinite, t, sums); return;
-  default: return;
+  case 2:
+    cubeFaceRowsFused<2>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  case 3:
+    cubeFaceRowsFused<3>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  case 4:
+    cubeFaceRowsFused<4>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  case 5:
+    cubeFaceRowsFused<5>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  default:
+    return;
   }
 }
 
@@ -389,7 +403,8 @@ ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radi
   const double weight = 4.0 * std::numbers::pi / double(side * side);
   for (std::size_t a = 0; a < side; ++a)
     for (std::size_t b = 0; b < side; ++b) {
-      const double z = 1.0 - 2.0 * (double(a) + uni(rng)) / double(side); // uniform in cos theta: equal area
+      const double z =
+          1.0 - 2.0 * (double(a) + uni(rng)) / double(side); // uniform in cos theta: equal area
       const double phi = 2.0 * std::numbers::pi * (double(b) + uni(rng)) / double(side);
       const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
       const glm::dvec3 d(s * std::cos(phi), s * std::sin(phi), z);
@@ -403,7 +418,8 @@ ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radi
 glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir) {
   double u, v;
   directionToLatLong(dir, u, v);
-  const double fx = u * map.width - 0.5, fy = std::clamp(v * map.height - 0.5, 0.0, map.height - 1.0);
+  const double fx = u * map.width - 0.5,
+               fy = std::clamp(v * map.height - 0.5, 0.0, map.height - 1.0);
   const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
   const double tx = fx - x0, ty = fy - y0;
   auto texel = [&](int x, int y) {
@@ -416,7 +432,8 @@ glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir) {
                   glm::mix(texel(x0, y0 + 1), texel(x0 + 1, y0 + 1), tx), ty);
 }
 
-CubeMap cubeMapFromFunction(int size, const std::function<glm::dvec3(const glm::dvec3&)>& radiance) {
+CubeMap cubeMapFromFunction(int size,
+                            const std::function<glm::dvec3(const glm::dvec3&)>& radiance) {
   CubeMap cube;
   cube.size = size;
   for (int face = 0; face < 6; ++face) {

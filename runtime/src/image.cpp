@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <numbers>
+#include <string>
 
 namespace prtlight {
 
@@ -19,13 +19,20 @@ void checkCubeMap(const CubeMap& cube) {
 
 glm::dvec3 cubeFaceDirection(int face, double sc, double tc) {
   switch (face) {
-  case kPosX: return {1.0, -tc, -sc};
-  case kNegX: return {-1.0, -tc, sc};
-  case kPosY: return {sc, 1.0, tc};
-  case kNegY: return {sc, -1.0, -tc};
-  case kPosZ: return {sc, -tc, 1.0};
-  case kNegZ: return {-sc, -tc, -1.0};
-  default: throw Error("cube face index must be 0..5");
+  case kPosX:
+    return {1.0, -tc, -sc};
+  case kNegX:
+    return {-1.0, -tc, sc};
+  case kPosY:
+    return {sc, 1.0, tc};
+  case kNegY:
+    return {sc, -1.0, -tc};
+  case kPosZ:
+    return {sc, -tc, 1.0};
+  case kNegZ:
+    return {-sc, -tc, -1.0};
+  default:
+    throw Error("cube face index must be 0..5");
   }
 }
 
@@ -34,7 +41,9 @@ glm::dvec3 cubeTexelDirection(int face, int size, int i, int j) {
 }
 
 namespace {
-double cornerArea(double x, double y) { return std::atan2(x * y, std::sqrt(x * x + y * y + 1.0)); }
+double cornerArea(double x, double y) {
+  return std::atan2(x * y, std::sqrt(x * x + y * y + 1.0));
+}
 } // namespace
 
 double cubeTexelSolidAngle(int size, int i, int j) {

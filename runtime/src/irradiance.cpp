@@ -23,8 +23,7 @@ double clampedCosineFactor(int l) {
   if (l == 1) return 2.0 * kPi / 3.0;
   if (l % 2 == 1) return 0.0;
   // A_l = 2pi (-1)^(l/2-1) / ((l+2)(l-1)) * l! / (2^l ((l/2)!)^2), in logs for large l.
-  const double logRatio =
-      std::lgamma(l + 1.0) - l * std::log(2.0) - 2.0 * std::lgamma(l / 2 + 1.0);
+  const double logRatio = std::lgamma(l + 1.0) - l * std::log(2.0) - 2.0 * std::lgamma(l / 2 + 1.0);
   const double sign = (l / 2 - 1) % 2 == 0 ? 1.0 : -1.0;
   return 2.0 * kPi * sign / ((l + 2.0) * (l - 1.0)) * std::exp(logRatio);
 }
@@ -62,7 +61,8 @@ WindowKind parseWindowKind(const char* name) {
   if (!std::strcmp(name, "hanning")) return WindowKind::Hanning;
   if (!std::strcmp(name, "lanczos")) return WindowKind::Lanczos;
   if (!std::strcmp(name, "auto")) return WindowKind::Auto;
-  throw Error(std::string("unknown window \"") + name + "\" (expected none, hanning, lanczos, auto)");
+  throw Error(std::string("unknown window \"") + name +
+              "\" (expected none, hanning, lanczos, auto)");
 }
 
 double windowFactor(WindowKind kind, int l, double cutoff) {
@@ -97,7 +97,9 @@ glm::dvec3 reconstruct(const ShRgb& c, const double* basis) {
   return s;
 }
 
-double minChannel(const glm::dvec3& v) { return std::min({v.x, v.y, v.z}); }
+double minChannel(const glm::dvec3& v) {
+  return std::min({v.x, v.y, v.z});
+}
 
 // Minimum of the reconstruction over a Fibonacci set, then refined by a pattern search around the
 // lowest samples: the true minimum lies between samples, O(spacing^2) lower.
@@ -118,7 +120,8 @@ double minReconstruction(const ShRgb& c, const std::vector<glm::dvec3>& dirs,
   for (int r = 0; r < kRefined; ++r) {
     glm::dvec3 d = dirs[values[r].second];
     double best = values[r].first, step = 2.0 / std::sqrt(double(dirs.size()));
-    const glm::dvec3 t1 = glm::normalize(glm::cross(d, std::abs(d.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0)));
+    const glm::dvec3 t1 = glm::normalize(
+        glm::cross(d, std::abs(d.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0)));
     glm::dvec3 u = t1, v = glm::cross(d, t1);
     for (int it = 0; it < 30 && step > 1e-6; ++it) {
       bool moved = false;
@@ -155,7 +158,8 @@ double autoWindowCutoff(const ShRgb& radiance, bool irradiance) {
   auto ok = [&](double cutoff) {
     ShRgb w = cs;
     for (int l = 0; l < cs.order; ++l)
-      for (int m = -l; m <= l; ++m) w.coeffs[shIndex(l, m)] *= windowFactor(WindowKind::Hanning, l, cutoff);
+      for (int m = -l; m <= l; ++m)
+        w.coeffs[shIndex(l, m)] *= windowFactor(WindowKind::Hanning, l, cutoff);
     return minReconstruction(w, dirs, basis) >= -eps;
   };
   if (minReconstruction(cs, dirs, basis) >= -eps) return 0.0;

@@ -143,12 +143,23 @@ void sphereLightFast(int order, const glm::vec3& center, float radius, const glm
     axis = v * invD;
   }
   switch (order) {
-  case 1: sphereLightOrder<1>(cosTau, axis, c, out); return;
-  case 2: sphereLightOrder<2>(cosTau, axis, c, out); return;
-  case 3: sphereLightOrder<3>(cosTau, axis, c, out); return;
-  case 4: sphereLightOrder<4>(cosTau, axis, c, out); return;
-  case 5: sphereLightOrder<5>(cosTau, axis, c, out); return;
-  default: throw Error("sphereLightFast supports orders 1..5");
+  case 1:
+    sphereLightOrder<1>(cosTau, axis, c, out);
+    return;
+  case 2:
+    sphereLightOrder<2>(cosTau, axis, c, out);
+    return;
+  case 3:
+    sphereLightOrder<3>(cosTau, axis, c, out);
+    return;
+  case 4:
+    sphereLightOrder<4>(cosTau, axis, c, out);
+    return;
+  case 5:
+    sphereLightOrder<5>(cosTau, axis, c, out);
+    return;
+  default:
+    throw Error("sphereLightFast supports orders 1..5");
   }
 }
 

@@ -37,7 +37,8 @@ void irBand(int l, const BandView& r1, const BandView& prev, double* out) {
     for (int n = -l; n <= l; ++n) {
       const double denom = std::abs(n) == l ? 2.0 * l * (2.0 * l - 1.0) : double(l + n) * (l - n);
       const double u = std::sqrt(double(l + m) * (l - m) / denom);
-      const double v = 0.5 * std::sqrt((1.0 + d) * (l + am - 1.0) * (l + am) / denom) * (1.0 - 2.0 * d);
+      const double v =
+          0.5 * std::sqrt((1.0 + d) * (l + am - 1.0) * (l + am) / denom) * (1.0 - 2.0 * d);
       const double w = -0.5 * std::sqrt(double(l - am - 1) * (l - am) / denom) * (1.0 - d);
       double value = 0.0;
       if (u != 0.0) value += u * irP(0, l, m, n, r1, prev);
@@ -206,7 +207,9 @@ void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out
                               qxz, qyz, T(2) * a);
     const glm::mat<3, 3, T> QRt = Q * glm::transpose(R);
     // Entry (i, j) of R (Q R^T): row i of R dotted with column j of QRt.
-    auto entry = [&](int i, int j) { return R[0][i] * QRt[j][0] + R[1][i] * QRt[j][1] + R[2][i] * QRt[j][2]; };
+    auto entry = [&](int i, int j) {
+      return R[0][i] * QRt[j][0] + R[1][i] * QRt[j][1] + R[2][i] * QRt[j][2];
+    };
     T* o = out + 4;
     o[0] = entry(0, 1) * kInvA;
     o[1] = -entry(1, 2) * kInvA;
@@ -215,7 +218,8 @@ void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out
     o[4] = (entry(0, 0) - entry(1, 1)) * kInv2D;
   }
   if (order < 4) return;
-  // Bands >= 3: zyz Euler angles R = Rz(alpha) Ry(beta) Rz(gamma), Ry(beta) = Rx(-90) Rz(beta) Rx(90).
+  // Bands >= 3: zyz Euler angles R = Rz(alpha) Ry(beta) Rz(gamma), Ry(beta) = Rx(-90) Rz(beta)
+  // Rx(90).
   const T r02 = R[2][0], r12 = R[2][1], r22 = R[2][2], r20 = R[0][2], r21 = R[1][2];
   const T sb = std::sqrt(r02 * r02 + r12 * r12);
   T ca, sa, cb = r22, cg, sg;
@@ -274,8 +278,10 @@ void checkRotation(const glm::dmat3& R) {
   double err = 0.0;
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r) err = std::max(err, std::abs(rtr[c][r] - (c == r ? 1.0 : 0.0)));
-  if (err > 1e-6) throw Error("matrix is not orthonormal (|R^T R - I| = " + std::to_string(err) + ")");
-  if (glm::determinant(R) < 0.0) throw Error("matrix is a reflection (determinant -1), not a rotation");
+  if (err > 1e-6)
+    throw Error("matrix is not orthonormal (|R^T R - I| = " + std::to_string(err) + ")");
+  if (glm::determinant(R) < 0.0)
+    throw Error("matrix is a reflection (determinant -1), not a rotation");
 }
 
 ShRotation ShRotation::fromMatrix(int order, const glm::dmat3& R) {

@@ -39,8 +39,8 @@ using detail::evalUnrolled;
 //   a_lm = sqrt((4l^2-1)/(l^2-m^2)),  b_lm = sqrt(((l-1)^2-m^2)/(4(l-1)^2-1))
 // and y_lm = sqrt2 Q_l^m Re((x+iy)^m), y_l,-m = sqrt2 Q_l^m Im((x+iy)^m), y_l0 = Q_l^0.
 struct LegendreTable {
-  double diag[kMaxOrder];                       // Q_m^m
-  double a[kMaxOrder * kMaxOrder];              // indexed l*kMaxOrder+m
+  double diag[kMaxOrder];          // Q_m^m
+  double a[kMaxOrder * kMaxOrder]; // indexed l*kMaxOrder+m
   double b[kMaxOrder * kMaxOrder];
   LegendreTable() {
     diag[0] = 0.5 / std::sqrt(std::numbers::pi);
@@ -117,34 +117,67 @@ template <int Order>
 }
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void
-batchDispatch(int order, std::size_t n, const float* x, const float* y, const float* z, float* out) {
+batchDispatch(int order, std::size_t n, const float* x, const float* y, const float* z,
+              float* out) {
   switch (order) {
-  case 2: batchUnrolled<2>(n, x, y, z, out); return;
-  case 3: batchUnrolled<3>(n, x, y, z, out); return;
-  case 4: batchUnrolled<4>(n, x, y, z, out); return;
-  case 5: batchUnrolled<5>(n, x, y, z, out); return;
-  default: break;
+  case 2:
+    batchUnrolled<2>(n, x, y, z, out);
+    return;
+  case 3:
+    batchUnrolled<3>(n, x, y, z, out);
+    return;
+  case 4:
+    batchUnrolled<4>(n, x, y, z, out);
+    return;
+  case 5:
+    batchUnrolled<5>(n, x, y, z, out);
+    return;
+  default:
+    break;
   }
 }
 
 } // namespace
 
-void evalBasis(int order, const glm::dvec3& dir, double* out) { evalBasisGeneral(order, dir, out); }
-void evalBasis(int order, const glm::vec3& dir, float* out) { evalBasisGeneral(order, dir, out); }
+void evalBasis(int order, const glm::dvec3& dir, double* out) {
+  evalBasisGeneral(order, dir, out);
+}
+void evalBasis(int order, const glm::vec3& dir, float* out) {
+  evalBasisGeneral(order, dir, out);
+}
 
-void evalBasis2(const glm::vec3& d, float* out) { evalUnrolledTo<2>(d, out); }
-void evalBasis3(const glm::vec3& d, float* out) { evalUnrolledTo<3>(d, out); }
-void evalBasis4(const glm::vec3& d, float* out) { evalUnrolledTo<4>(d, out); }
-void evalBasis5(const glm::vec3& d, float* out) { evalUnrolledTo<5>(d, out); }
+void evalBasis2(const glm::vec3& d, float* out) {
+  evalUnrolledTo<2>(d, out);
+}
+void evalBasis3(const glm::vec3& d, float* out) {
+  evalUnrolledTo<3>(d, out);
+}
+void evalBasis4(const glm::vec3& d, float* out) {
+  evalUnrolledTo<4>(d, out);
+}
+void evalBasis5(const glm::vec3& d, float* out) {
+  evalUnrolledTo<5>(d, out);
+}
 
 void evalBasisFast(int order, const glm::vec3& d, float* out) {
   switch (order) {
-  case 1: out[0] = 0.28209479177387814f; return;
-  case 2: evalUnrolledTo<2>(d, out); return;
-  case 3: evalUnrolledTo<3>(d, out); return;
-  case 4: evalUnrolledTo<4>(d, out); return;
-  case 5: evalUnrolledTo<5>(d, out); return;
-  default: evalBasis(order, d, out);
+  case 1:
+    out[0] = 0.28209479177387814f;
+    return;
+  case 2:
+    evalUnrolledTo<2>(d, out);
+    return;
+  case 3:
+    evalUnrolledTo<3>(d, out);
+    return;
+  case 4:
+    evalUnrolledTo<4>(d, out);
+    return;
+  case 5:
+    evalUnrolledTo<5>(d, out);
+    return;
+  default:
+    evalBasis(order, d, out);
   }
 }
 

@@ -14,8 +14,12 @@ namespace prtlight {
 // keeps every table (rotation blocks are O(N^3)) within a few megabytes.
 inline constexpr int kMaxOrder = 64;
 
-constexpr int coeffCount(int order) { return order * order; }
-constexpr int shIndex(int l, int m) { return l * (l + 1) + m; }
+constexpr int coeffCount(int order) {
+  return order * order;
+}
+constexpr int shIndex(int l, int m) {
+  return l * (l + 1) + m;
+}
 
 // Throws Error unless 1 <= order <= kMaxOrder.
 void checkOrder(int order);

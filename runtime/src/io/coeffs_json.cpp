@@ -19,13 +19,16 @@ using nlohmann::json;
 namespace {
 
 // nlohmann prints the shortest decimal that reads back to the same double.
-std::string number(double v) { return json(v).dump(); }
+std::string number(double v) {
+  return json(v).dump();
+}
 
 std::string rowsJson(const ShRgb& c) {
   std::string s = "[";
   for (std::size_t i = 0; i < c.coeffs.size(); ++i) {
     if (i) s += ",\n  ";
-    s += "[" + number(c.coeffs[i].x) + ", " + number(c.coeffs[i].y) + ", " + number(c.coeffs[i].z) + "]";
+    s += "[" + number(c.coeffs[i].x) + ", " + number(c.coeffs[i].y) + ", " + number(c.coeffs[i].z) +
+         "]";
   }
   return s + "]";
 }
@@ -58,7 +61,8 @@ ShRgb coeffsFromJson(const std::string& text) {
                 std::to_string(kMaxOrder) + ")");
   ShConvention conv = ShConvention::CondonShortley;
   if (j.contains("convention")) {
-    if (!j["convention"].is_string()) throw Error("coefficient JSON: \"convention\" must be a string");
+    if (!j["convention"].is_string())
+      throw Error("coefficient JSON: \"convention\" must be a string");
     conv = parseConvention(j["convention"].get<std::string>());
   }
   if (!j.contains("coeffs") || !j["coeffs"].is_array())

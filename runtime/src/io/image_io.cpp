@@ -21,7 +21,8 @@ namespace {
 fs::path temporarySibling(const fs::path& target) {
   static std::mt19937_64 rng(std::random_device{}());
   std::ostringstream name;
-  name << "." << target.stem().string() << ".tmp" << std::hex << rng() << target.extension().string();
+  name << "." << target.stem().string() << ".tmp" << std::hex << rng()
+       << target.extension().string();
   return target.parent_path() / name.str();
 }
 
@@ -57,7 +58,8 @@ Image loadImage(const std::string& path) {
   in->close();
   Image img(w, h);
   for (std::size_t i = 0; i < std::size_t(w) * h; ++i)
-    for (int c = 0; c < 3; ++c) img.rgb[3 * i + c] = pixels[i * nch + std::min(c, nch >= 3 ? c : 0)];
+    for (int c = 0; c < 3; ++c)
+      img.rgb[3 * i + c] = pixels[i * nch + std::min(c, nch >= 3 ? c : 0)];
   return img;
 }
 
@@ -65,7 +67,8 @@ void saveImage(const std::string& path, const Image& image) {
   if (image.width <= 0 || image.height <= 0) throw Error("cannot save an empty image");
   const fs::path target(path);
   std::string ext = target.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   const bool eightBit = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
   if (!eightBit && ext != ".exr" && ext != ".hdr" && ext != ".tif" && ext != ".tiff")
     throw Error("cannot write \"" + path + "\": use .exr, .hdr, .tif, .png or .jpg");
@@ -101,10 +104,14 @@ void saveImage(const std::string& path, const Image& image) {
 
 const char* envLayoutName(EnvLayout layout) {
   switch (layout) {
-  case EnvLayout::LatLong: return "lat-long";
-  case EnvLayout::HorizontalCross: return "horizontal-cross";
-  case EnvLayout::VerticalCross: return "vertical-cross";
-  case EnvLayout::Faces: return "six-faces";
+  case EnvLayout::LatLong:
+    return "lat-long";
+  case EnvLayout::HorizontalCross:
+    return "horizontal-cross";
+  case EnvLayout::VerticalCross:
+    return "vertical-cross";
+  case EnvLayout::Faces:
+    return "six-faces";
   }
   return "?";
 }
@@ -199,7 +206,8 @@ EnvMap loadEnvMap(const std::string& spec) {
     env.layout = EnvLayout::VerticalCross;
     env.cube = cubeFromCross(img, env.layout);
   } else {
-    throw Error("\"" + spec + "\" is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+    throw Error("\"" + spec + "\" is " + std::to_string(img.width) + "x" +
+                std::to_string(img.height) +
                 ": expected a 2:1 lat-long map, a 4:3 or 3:4 cross, or six face files");
   }
   return env;

@@ -19,8 +19,8 @@ const char* envLayoutName(EnvLayout layout);
 
 struct EnvMap {
   EnvLayout layout = EnvLayout::LatLong;
-  Image latLong;  // when layout == LatLong
-  CubeMap cube;   // otherwise
+  Image latLong; // when layout == LatLong
+  CubeMap cube;  // otherwise
 };
 
 // Cross layouts (faces are size x size):
