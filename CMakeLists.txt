@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(prtlight VERSION 0.1.0 LANGUAGES CXX)
+project(prtlight VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -22,6 +22,7 @@ include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(runtime)
+add_subdirectory(gl)
 if(PRTLIGHT_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()

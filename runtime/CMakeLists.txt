@@ -6,7 +6,9 @@ add_library(prtlight_runtime
   src/rotation.cpp
   src/image.cpp
   src/envmap.cpp
-  src/irradiance.cpp)
+  src/irradiance.cpp
+  src/shading.cpp
+  src/scene.cpp)
 add_library(prtlight::runtime ALIAS prtlight_runtime)
 set_target_properties(prtlight_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME prtlight_runtime)
 target_include_directories(prtlight_runtime PUBLIC

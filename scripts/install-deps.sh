@@ -14,6 +14,11 @@ packages=(
   libcli11-dev          # command-line parsing
   libgtest-dev googletest libbenchmark-dev
   blender-data          # CC0 HDR lat-long maps used by the main job and tests
+  glmark2-data          # the Stanford bunny (models/bunny.obj) for the render tests
+  libosmesa6-dev        # OSMesa: the software GL fallback
+  libegl-dev libegl1-mesa-dev libgl1-mesa-dri  # EGL headless (GPU or llvmpipe)
+  python3-glad          # generates the GL 4.5 core loader at build time, offline
+  libtinyobjloader-dev  # OBJ meshes
 )
 
 missing=()

@@ -1,0 +1,11 @@
+# Writes OUTPUT, a C++ file holding every SHADER_DIR/*.glsl as a raw string, looked up by name.
+file(GLOB files ${SHADER_DIR}/*.glsl)
+list(SORT files)
+set(body "// Generated from gl/shaders by embed_shaders.cmake; do not edit.\n#include <map>\n#include <string>\n\nnamespace prtlight::gl::detail {\n\nconst std::map<std::string, std::string>& embeddedShaders() {\n  static const std::map<std::string, std::string> shaders = {\n")
+foreach(f ${files})
+  get_filename_component(name ${f} NAME)
+  file(READ ${f} text)
+  string(APPEND body "    {\"${name}\", R\"prtlight_glsl(${text})prtlight_glsl\"},\n")
+endforeach()
+string(APPEND body "  };\n  return shaders;\n}\n\n} // namespace prtlight::gl::detail\n")
+file(WRITE ${OUTPUT} "${body}")

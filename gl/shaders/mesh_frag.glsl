@@ -1,0 +1,17 @@
+#include "common.glsl"
+#include "blocks.glsl"
+#include "sh_basis.glsl"
+#include "irradiance.glsl"
+#include "spherical_light.glsl"
+#include "probe_sample.glsl"
+in vec3 vWorldPosition;
+in vec3 vNormal;
+uniform vec3 uAlbedo;
+out vec4 fragColor;
+// Diffuse exit radiance albedo/pi * E; mirrors cpu_ref's shadePixel().
+void main() {
+  vec3 n = normalize(vNormal);
+  vec3 e = prtShadeEnvironment(n) + prtShadeSphericalLights(vWorldPosition, n) +
+           prtShadeProbeSamples(vWorldPosition, n);
+  fragColor = vec4(uAlbedo * (1.0 / PRT_PI) * e, 1.0);
+}

@@ -1,0 +1,161 @@
+#include <prtlight/gl/renderer.hpp>
+
+#include <prtlight/error.hpp>
+#include <prtlight/gl/program.hpp>
+
+#include <cstring>
+
+#include <glad/gl.h>
+#include <glm/gtc/type_ptr.hpp>
+
+namespace prtlight::gl {
+
+namespace {
+
+void check(const char* step) {
+  const GLenum e = glGetError();
+  if (e != GL_NO_ERROR) throw Error(std::string("GL error 0x") + std::to_string(e) + " after " + step);
+}
+
+// Frees GL objects of one frame on every path out.
+struct FrameObjects {
+  std::vector<GLuint> buffers, vaos;
+  GLuint fbo = 0, color = 0, depth = 0;
+  ~FrameObjects() {
+    if (!buffers.empty()) glDeleteBuffers(GLsizei(buffers.size()), buffers.data());
+    if (!vaos.empty()) glDeleteVertexArrays(GLsizei(vaos.size()), vaos.data());
+    if (fbo) glDeleteFramebuffers(1, &fbo);
+    if (color) glDeleteTextures(1, &color);
+    if (depth) glDeleteRenderbuffers(1, &depth);
+  }
+};
+
+} // namespace
+
+Renderer::Renderer(Context& context) : context_(context) {
+  context_.makeCurrent();
+  glCreateBuffers(3, ubos_);
+  glNamedBufferData(ubos_[0], sizeof(SphericalLightsBlock), nullptr, GL_DYNAMIC_DRAW);
+  glNamedBufferData(ubos_[1], sizeof(EnvironmentShBlock), nullptr, GL_DYNAMIC_DRAW);
+  glNamedBufferData(ubos_[2], sizeof(ProbeSamplesBlock), nullptr, GL_DYNAMIC_DRAW);
+  check("creating uniform buffers");
+}
+
+Renderer::~Renderer() {
+  context_.makeCurrent();
+  glDeleteBuffers(3, ubos_);
+  for (auto& [order, p] : programs_) glDeleteProgram(p);
+}
+
+unsigned Renderer::program(int shOrder) {
+  if (auto it = programs_.find(shOrder); it != programs_.end()) return it->second;
+  const Defines defines = {{"PRT_SH_ORDER", std::to_string(shOrder)},
+                           {"PRT_MAX_SPHERICAL_LIGHTS", std::to_string(kMaxSphericalLights)},
+                           {"PRT_MAX_PROBE_SAMPLES", std::to_string(kMaxProbeSamples)}};
+  const unsigned p = buildProgram("mesh_vert.glsl", "mesh_frag.glsl", defines);
+  programs_[shOrder] = p;
+  return p;
+}
+
+std::vector<int> Renderer::uniformOffsets(int shOrder, const std::vector<std::string>& names) {
+  context_.makeCurrent();
+  const GLuint p = program(shOrder);
+  std::vector<const char*> cnames;
+  for (const auto& n : names) cnames.push_back(n.c_str());
+  std::vector<GLuint> indices(names.size());
+  glGetUniformIndices(p, GLsizei(names.size()), cnames.data(), indices.data());
+  std::vector<int> offsets(names.size(), -1);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (indices[i] == GL_INVALID_INDEX) continue;
+    GLint off = -1;
+    glGetActiveUniformsiv(p, 1, &indices[i], GL_UNIFORM_OFFSET, &off);
+    offsets[i] = off;
+  }
+  check("querying uniform offsets");
+  return offsets;
+}
+
+Image Renderer::render(const Scene& scene, int width, int height) {
+  validateScene(scene);
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    throw Error("render size must be within 1..16384 per side");
+  const ShadingBlocks blocks = makeShadingBlocks(scene);
+  context_.makeCurrent();
+  const GLuint prog = program(scene.shOrder);
+
+  FrameObjects f;
+  glCreateTextures(GL_TEXTURE_2D, 1, &f.color);
+  glTextureStorage2D(f.color, 1, GL_RGBA32F, width, height);
+  glCreateRenderbuffers(1, &f.depth);
+  glNamedRenderbufferStorage(f.depth, GL_DEPTH_COMPONENT24, width, height);
+  glCreateFramebuffers(1, &f.fbo);
+  glNamedFramebufferTexture(f.fbo, GL_COLOR_ATTACHMENT0, f.color, 0);
+  glNamedFramebufferRenderbuffer(f.fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, f.depth);
+  if (glCheckNamedFramebufferStatus(f.fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("GL: the RGBA32F framebuffer is incomplete");
+  check("creating the framebuffer");
+
+  glNamedBufferSubData(ubos_[0], 0, sizeof blocks.lights, &blocks.lights);
+  glNamedBufferSubData(ubos_[1], 0, sizeof blocks.environment, &blocks.environment);
+  glNamedBufferSubData(ubos_[2], 0, sizeof blocks.probes, &blocks.probes);
+  for (GLuint i = 0; i < 3; ++i) glBindBufferBase(GL_UNIFORM_BUFFER, i, ubos_[i]);
+  check("uploading uniform blocks");
+
+  glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+  glViewport(0, 0, width, height);
+  glDisable(GL_BLEND);
+  glDisable(GL_MULTISAMPLE);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+  const float clear[4] = {0, 0, 0, 0};
+  glClearBufferfv(GL_COLOR, 0, clear);
+  const float one = 1.0f;
+  glClearBufferfv(GL_DEPTH, 0, &one);
+  glUseProgram(prog);
+  const glm::mat4 clipFromWorld = scene.camera.clipFromWorld(float(width) / float(height));
+  glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE, glm::value_ptr(clipFromWorld));
+  const GLint albedoLoc = glGetUniformLocation(prog, "uAlbedo");
+
+  for (const Mesh& m : scene.meshes) {
+    GLuint vao = 0, vbo[3] = {};
+    glCreateVertexArrays(1, &vao);
+    glCreateBuffers(3, vbo);
+    f.vaos.push_back(vao);
+    f.buffers.insert(f.buffers.end(), vbo, vbo + 3);
+    glNamedBufferData(vbo[0], GLsizeiptr(m.positions.size() * sizeof(glm::vec3)), m.positions.data(), GL_STATIC_DRAW);
+    glNamedBufferData(vbo[1], GLsizeiptr(m.normals.size() * sizeof(glm::vec3)), m.normals.data(), GL_STATIC_DRAW);
+    glNamedBufferData(vbo[2], GLsizeiptr(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(), GL_STATIC_DRAW);
+    for (GLuint a = 0; a < 2; ++a) {
+      glVertexArrayVertexBuffer(vao, a, vbo[a], 0, sizeof(glm::vec3));
+      glVertexArrayAttribFormat(vao, a, 3, GL_FLOAT, GL_FALSE, 0);
+      glVertexArrayAttribBinding(vao, a, a);
+      glEnableVertexArrayAttrib(vao, a);
+    }
+    glVertexArrayElementBuffer(vao, vbo[2]);
+    const glm::vec3 albedo = scene.materials[m.material].albedo;
+    glUniform3f(albedoLoc, albedo.x, albedo.y, albedo.z);
+    glBindVertexArray(vao);
+    glDrawElements(GL_TRIANGLES, GLsizei(m.indices.size()), GL_UNSIGNED_INT, nullptr);
+  }
+  check("drawing");
+
+  std::vector<float> rgba(std::size_t(width) * height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
+  check("reading back");
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindVertexArray(0);
+
+  Image out(width, height);
+  for (int y = 0; y < height; ++y) // GL rows start at the bottom
+    for (int x = 0; x < width; ++x) {
+      const float* src = rgba.data() + (std::size_t(height - 1 - y) * width + x) * 4;
+      std::memcpy(out.pixel(x, y), src, 3 * sizeof(float));
+    }
+  return out;
+}
+
+} // namespace prtlight::gl
