@@ -23,6 +23,7 @@ include(cmake/Dependencies.cmake)
 
 add_subdirectory(runtime)
 add_subdirectory(gl)
+add_subdirectory(cpu_ref)
 if(PRTLIGHT_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()

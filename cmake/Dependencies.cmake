@@ -3,6 +3,8 @@ find_package(glm REQUIRED CONFIG)
 find_package(TBB REQUIRED CONFIG)
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
+find_package(tinyobjloader REQUIRED CONFIG)
+find_package(TinyGLTF REQUIRED CONFIG)
 
 include(${CMAKE_CURRENT_LIST_DIR}/prtlightFixOpenImageIO.cmake)
 

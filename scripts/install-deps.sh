@@ -19,6 +19,7 @@ packages=(
   libegl-dev libegl1-mesa-dev libgl1-mesa-dri  # EGL headless (GPU or llvmpipe)
   python3-glad          # generates the GL 4.5 core loader at build time, offline
   libtinyobjloader-dev  # OBJ meshes
+  libtinygltf-dev       # glTF meshes
 )
 
 missing=()

@@ -18,6 +18,15 @@ if(PRTLIGHT_BUILD_TOOLS)
   gtest_discover_tests(prtlight_cli_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+add_executable(prtlight_render_tests test_render.cpp)
+target_link_libraries(prtlight_render_tests PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
+                                                    GTest::gtest_main)
+target_compile_definitions(prtlight_render_tests PRIVATE
+  PRTLIGHT_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
+  PRTLIGHT_TEST_GOLDENS="${CMAKE_CURRENT_SOURCE_DIR}/goldens"
+  PRTLIGHT_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output")
+gtest_discover_tests(prtlight_render_tests DISCOVERY_TIMEOUT 60)
+
 # The installed package: install to a scratch prefix, then configure and build a consumer that
 # uses find_package(prtlight) and links prtlight::runtime and prtlight::io.
 add_test(NAME install_consumer

@@ -131,7 +131,7 @@ TEST(Cli, ProjectRealMapAndIrradianceMap) {
 
 TEST(Cli, HelpForEverySubcommand) {
   for (const char* sub : {"", "light", "light directional", "light disc", "light sphere", "project",
-                          "rotate", "eval", "irradiance-map", "export"}) {
+                          "rotate", "eval", "irradiance-map", "export", "render"}) {
     const Result r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;

@@ -1,6 +1,9 @@
 // The prtlight command-line tool. Every subcommand prints one JSON object on stdout unless -o is
 // given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
+#include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/envmap.hpp>
+#include <prtlight/gl/renderer.hpp>
+#include <prtlight/io/scene_io.hpp>
 #include <prtlight/error.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
@@ -63,6 +66,13 @@ void parseSize(const std::string& text, int& w, int& h) {
     throw Error("--size must be within 1..65536 per side, got \"" + text + "\"");
 }
 
+bool isEightBit(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  for (auto& ch : ext) ch = char(std::tolower((unsigned char)ch));
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+}
+
 // Writes JSON to -o when given, else to stdout.
 void emit(const std::string& text, const std::string& outPath) {
   if (outPath.empty())
@@ -81,7 +91,7 @@ ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {
 struct Args {
   int order = 3;
   std::string dir, color = "1,1,1", center, at, matrix, window = "none", size, out, input;
-  std::string format = "json", convention;
+  std::string format = "json", convention, backend = "auto";
   double halfAngle = NAN, radius = NAN, cutoff = 0.0, exposure = 0.0;
   bool irradiance = false, skipNonFinite = false;
 };
@@ -170,6 +180,13 @@ int main(int argc, char** argv) {
                         "condon-shortley|no-condon-shortley (json and flat)");
   addOut(exportCmd);
 
+  auto* renderCmd = app.add_subcommand("render", "render a scene file offscreen (docs/scene.md)");
+  renderCmd->add_option("scene", a.input, "scene JSON file")->required();
+  renderCmd->add_option("--backend", a.backend, "auto|egl|egl-gpu|osmesa|cpu")->default_str("auto");
+  renderCmd->add_option("--size", a.size, "output size WxH")->default_str("512x512");
+  renderCmd->add_option("--exposure", a.exposure, "8-bit outputs only: scale by 2^exposure");
+  addOut(renderCmd, true);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -226,6 +243,26 @@ int main(int argc, char** argv) {
       for (auto& ch : ext) ch = char(std::tolower((unsigned char)ch));
       if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
         const float s = float(std::exp2(a.exposure) / std::numbers::pi);
+        for (float& v : img.rgb) v *= s;
+      }
+      io::saveImage(a.out, img);
+    } else if (renderCmd->parsed()) {
+      int w = 512, h = 512;
+      if (!a.size.empty()) parseSize(a.size, w, h);
+      if (a.backend != "cpu") gl::parseBackend(a.backend); // validate before loading anything
+      const Scene scene = io::loadScene(a.input);
+      Image img;
+      if (a.backend == "cpu") {
+        img = cpu_ref::render(scene, w, h);
+      } else {
+        std::string log;
+        auto context = gl::createContext(gl::parseBackend(a.backend), &log);
+        std::cerr << log;
+        gl::Renderer renderer(*context);
+        img = renderer.render(scene, w, h);
+      }
+      if (isEightBit(a.out)) {
+        const float s = float(std::exp2(a.exposure));
         for (float& v : img.rgb) v *= s;
       }
       io::saveImage(a.out, img);

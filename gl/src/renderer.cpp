@@ -30,6 +30,19 @@ struct FrameObjects {
   }
 };
 
+void makeTarget(FrameObjects& f, int width, int height) {
+  glCreateTextures(GL_TEXTURE_2D, 1, &f.color);
+  glTextureStorage2D(f.color, 1, GL_RGBA32F, width, height);
+  glCreateRenderbuffers(1, &f.depth);
+  glNamedRenderbufferStorage(f.depth, GL_DEPTH_COMPONENT24, width, height);
+  glCreateFramebuffers(1, &f.fbo);
+  glNamedFramebufferTexture(f.fbo, GL_COLOR_ATTACHMENT0, f.color, 0);
+  glNamedFramebufferRenderbuffer(f.fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, f.depth);
+  if (glCheckNamedFramebufferStatus(f.fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("GL: the RGBA32F framebuffer is incomplete");
+  check("creating the framebuffer");
+}
+
 } // namespace
 
 Renderer::Renderer(Context& context) : context_(context) {
@@ -47,13 +60,15 @@ Renderer::~Renderer() {
   for (auto& [order, p] : programs_) glDeleteProgram(p);
 }
 
-unsigned Renderer::program(int shOrder) {
-  if (auto it = programs_.find(shOrder); it != programs_.end()) return it->second;
+unsigned Renderer::program(int shOrder, bool gbuffer) {
+  const int key = shOrder * 2 + (gbuffer ? 1 : 0);
+  if (auto it = programs_.find(key); it != programs_.end()) return it->second;
   const Defines defines = {{"PRT_SH_ORDER", std::to_string(shOrder)},
                            {"PRT_MAX_SPHERICAL_LIGHTS", std::to_string(kMaxSphericalLights)},
                            {"PRT_MAX_PROBE_SAMPLES", std::to_string(kMaxProbeSamples)}};
-  const unsigned p = buildProgram("mesh_vert.glsl", "mesh_frag.glsl", defines);
-  programs_[shOrder] = p;
+  const unsigned p = gbuffer ? buildProgram("gbuffer_vert.glsl", "gbuffer_frag.glsl", defines)
+                             : buildProgram("mesh_vert.glsl", "mesh_frag.glsl", defines);
+  programs_[key] = p;
   return p;
 }
 
@@ -82,24 +97,9 @@ Image Renderer::render(const Scene& scene, int width, int height) {
   const ShadingBlocks blocks = makeShadingBlocks(scene);
   context_.makeCurrent();
   const GLuint prog = program(scene.shOrder);
-
   FrameObjects f;
-  glCreateTextures(GL_TEXTURE_2D, 1, &f.color);
-  glTextureStorage2D(f.color, 1, GL_RGBA32F, width, height);
-  glCreateRenderbuffers(1, &f.depth);
-  glNamedRenderbufferStorage(f.depth, GL_DEPTH_COMPONENT24, width, height);
-  glCreateFramebuffers(1, &f.fbo);
-  glNamedFramebufferTexture(f.fbo, GL_COLOR_ATTACHMENT0, f.color, 0);
-  glNamedFramebufferRenderbuffer(f.fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, f.depth);
-  if (glCheckNamedFramebufferStatus(f.fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw Error("GL: the RGBA32F framebuffer is incomplete");
-  check("creating the framebuffer");
-
-  glNamedBufferSubData(ubos_[0], 0, sizeof blocks.lights, &blocks.lights);
-  glNamedBufferSubData(ubos_[1], 0, sizeof blocks.environment, &blocks.environment);
-  glNamedBufferSubData(ubos_[2], 0, sizeof blocks.probes, &blocks.probes);
-  for (GLuint i = 0; i < 3; ++i) glBindBufferBase(GL_UNIFORM_BUFFER, i, ubos_[i]);
-  check("uploading uniform blocks");
+  makeTarget(f, width, height);
+  uploadBlocks(blocks);
 
   glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
   glViewport(0, 0, width, height);
@@ -142,19 +142,78 @@ Image Renderer::render(const Scene& scene, int width, int height) {
   }
   check("drawing");
 
+  Image out = readBack(width, height);
+  glBindVertexArray(0);
+  return out;
+}
+
+void Renderer::uploadBlocks(const ShadingBlocks& blocks) {
+  glNamedBufferSubData(ubos_[0], 0, sizeof blocks.lights, &blocks.lights);
+  glNamedBufferSubData(ubos_[1], 0, sizeof blocks.environment, &blocks.environment);
+  glNamedBufferSubData(ubos_[2], 0, sizeof blocks.probes, &blocks.probes);
+  for (GLuint i = 0; i < 3; ++i) glBindBufferBase(GL_UNIFORM_BUFFER, i, ubos_[i]);
+  check("uploading uniform blocks");
+}
+
+Image Renderer::readBack(int width, int height) {
   std::vector<float> rgba(std::size_t(width) * height * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
   check("reading back");
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glBindVertexArray(0);
-
   Image out(width, height);
   for (int y = 0; y < height; ++y) // GL rows start at the bottom
     for (int x = 0; x < width; ++x) {
       const float* src = rgba.data() + (std::size_t(height - 1 - y) * width + x) * 4;
       std::memcpy(out.pixel(x, y), src, 3 * sizeof(float));
     }
+  return out;
+}
+
+Image Renderer::shadeGBuffer(const Scene& scene, int width, int height, const std::vector<glm::vec3>& positions,
+                             const std::vector<glm::vec3>& normals, const std::vector<glm::vec3>& albedo) {
+  const std::size_t n = std::size_t(width) * height;
+  if (width <= 0 || height <= 0 || positions.size() != n || normals.size() != n || albedo.size() != n)
+    throw Error("G-buffer arrays must hold width*height entries");
+  const ShadingBlocks blocks = makeShadingBlocks(scene);
+  context_.makeCurrent();
+  const GLuint prog = program(scene.shOrder, true);
+  FrameObjects f;
+  makeTarget(f, width, height);
+  // Textures in GL row order (bottom first), RGBA32F so values pass through exactly.
+  std::vector<float> texels[3];
+  for (auto& t : texels) t.resize(n * 4);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const std::size_t src = std::size_t(height - 1 - y) * width + x, dst = (std::size_t(y) * width + x) * 4;
+      const glm::vec3 v[3] = {positions[src], normals[src], albedo[src]};
+      for (int k = 0; k < 3; ++k) {
+        texels[k][dst] = v[k].x, texels[k][dst + 1] = v[k].y, texels[k][dst + 2] = v[k].z;
+        texels[k][dst + 3] = (k == 2 && albedo[src].x < 0.0f) ? 0.0f : 1.0f;
+      }
+    }
+  GLuint tex[3];
+  glCreateTextures(GL_TEXTURE_2D, 3, tex);
+  for (int k = 0; k < 3; ++k) {
+    glTextureStorage2D(tex[k], 1, GL_RGBA32F, width, height);
+    glTextureSubImage2D(tex[k], 0, 0, 0, width, height, GL_RGBA, GL_FLOAT, texels[k].data());
+    glBindTextureUnit(GLuint(k), tex[k]);
+  }
+  uploadBlocks(blocks);
+  glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+  glViewport(0, 0, width, height);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(prog);
+  GLuint vao = 0;
+  glCreateVertexArrays(1, &vao);
+  f.vaos.push_back(vao);
+  glBindVertexArray(vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  check("shading the G-buffer");
+  Image out = readBack(width, height);
+  glBindVertexArray(0);
+  glDeleteTextures(3, tex);
   return out;
 }
 

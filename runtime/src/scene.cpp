@@ -79,11 +79,11 @@ ShadingBlocks makeShadingBlocks(const Scene& scene) {
     throw Error("scene has " + std::to_string(scene.probeSamples.size()) + " probe samples; the maximum is " +
                 std::to_string(kMaxProbeSamples));
   ShadingBlocks b{};
-  b.lights.count = int(scene.sphericalLights.size());
-  for (std::size_t i = 0; i < scene.sphericalLights.size(); ++i) {
-    const auto& l = scene.sphericalLights[i];
-    b.lights.lights[i].positionRadius = {l.position.x, l.position.y, l.position.z, l.radius};
-    b.lights.lights[i].radiance = {l.radiance.x, l.radiance.y, l.radiance.z, 0.0f};
+  for (const auto& l : scene.sphericalLights) {
+    if (!l.shadeDirect) continue;
+    Std140SphericalLight& out = b.lights.lights[b.lights.count++];
+    out.positionRadius = {l.position.x, l.position.y, l.position.z, l.radius};
+    out.radiance = {l.radiance.x, l.radiance.y, l.radiance.z, 0.0f};
   }
   const int n = coeffCount(scene.shOrder);
   if (scene.environment.order > 0) {

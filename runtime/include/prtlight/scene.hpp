@@ -28,6 +28,7 @@ struct SphericalLightSource {
   glm::vec3 position{0.0f};
   float radius = 0.1f;
   glm::vec3 radiance{1.0f};
+  bool shadeDirect = true; // false: reaches surfaces only through probe samples taken from it
 };
 
 struct Camera {

@@ -21,14 +21,21 @@ public:
   // Linear RGB, first row on top. Throws Error for invalid scenes or GL failures.
   Image render(const Scene& scene, int width, int height);
 
+  // Shades per-pixel world positions and normals (first row on top, width*height each) with
+  // per-pixel albedo (albedo < 0 in x marks background) through gbuffer_frag.glsl.
+  Image shadeGBuffer(const Scene& scene, int width, int height, const std::vector<glm::vec3>& positions,
+                     const std::vector<glm::vec3>& normals, const std::vector<glm::vec3>& albedo);
+
   // GL_UNIFORM_OFFSET of each named block member in the mesh program of the given SH order
   // (-1 for a name GL does not know). For the layout tests.
   std::vector<int> uniformOffsets(int shOrder, const std::vector<std::string>& names);
 
 private:
-  unsigned program(int shOrder);
+  unsigned program(int shOrder, bool gbuffer = false);
+  void uploadBlocks(const ShadingBlocks& blocks);
+  Image readBack(int width, int height);
   Context& context_;
-  std::map<int, unsigned> programs_;
+  std::map<int, unsigned> programs_; // key: order * 2 + gbuffer
   unsigned ubos_[3] = {};
 };
 

@@ -1,0 +1,30 @@
+#pragma once
+// The CPU reference renderer: the same image as gl::Renderer with the same runtime math and no GL.
+// The rasteriser follows GL's rules (pixel centres, 8-bit sub-pixel snapping as llvmpipe does,
+// a top-left style tie rule, back-face culling of clockwise triangles, near-plane clipping,
+// perspective-correct attributes, linear window-space depth with GL_LESS), so images can be
+// compared pixel by pixel. Shading calls runtime/shading.hpp, which the GLSL mirrors.
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <prtlight/image.hpp>
+#include <prtlight/scene.hpp>
+
+namespace prtlight::cpu_ref {
+
+// Per-pixel surface data, first row on top; material < 0 marks background.
+struct GBuffer {
+  int width = 0, height = 0;
+  std::vector<glm::vec3> position, normal; // world space, normal not yet normalised
+  std::vector<int> material;
+  std::vector<float> depth;
+};
+
+GBuffer rasterize(const Scene& scene, int width, int height);
+// Exit radiance albedo/pi * E per covered pixel (0 elsewhere), as mesh_frag.glsl computes it.
+Image shade(const Scene& scene, const ShadingBlocks& blocks, const GBuffer& gbuffer);
+// rasterize + shade. Multithreaded (oneTBB), deterministic.
+Image render(const Scene& scene, int width, int height);
+
+} // namespace prtlight::cpu_ref

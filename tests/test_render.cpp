@@ -1,0 +1,214 @@
+// The GL runtime against the CPU reference: image diffs (OSMesa vs cpu_ref, both vs committed
+// goldens), shading of one G-buffer through both paths, std140 layout, EGL vs OSMesa.
+#include <prtlight/cpu_ref/renderer.hpp>
+#include <prtlight/error.hpp>
+#include <prtlight/gl/context.hpp>
+#include <prtlight/gl/program.hpp>
+#include <prtlight/gl/renderer.hpp>
+#include <prtlight/image_diff.hpp>
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/io/scene_io.hpp>
+#include <prtlight/std140.hpp>
+
+#include <filesystem>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+using namespace prtlight;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Image thresholds in 1/255 of display (sRGB 8-bit) values, from the issue: at most 0.1% of the
+// pixels may differ by more than 2/255 (silhouette pixels where llvmpipe's and our coverage of
+// an exactly-on-centre edge can differ), and the mean difference stays under 0.25/255.
+constexpr double kPixelThreshold = 2.0;
+constexpr double kMaxFractionOver = 1e-3;
+constexpr double kMaxMean = 0.25;
+// Shading one G-buffer: same inputs, float math on both sides; llvmpipe may contract into FMA and
+// reorder, so allow a few float ulps of relative error.
+constexpr float kShadingRelTol = 2e-5f;
+
+const fs::path kSceneDir = PRTLIGHT_TEST_SCENES;
+const fs::path kGoldenDir = PRTLIGHT_TEST_GOLDENS;
+const fs::path kOutputDir = PRTLIGHT_TEST_OUTPUT;
+
+gl::Context& osmesa() {
+  static std::unique_ptr<gl::Context> ctx = gl::createContext(gl::Backend::OSMesa);
+  return *ctx;
+}
+
+void writeFailureImages(const std::string& name, const Image& actual, const Image& expected) {
+  fs::create_directories(kOutputDir);
+  io::saveImage((kOutputDir / (name + "_actual.png")).string(), actual);
+  io::saveImage((kOutputDir / (name + "_expected.png")).string(), expected);
+  io::saveImage((kOutputDir / (name + "_diff.png")).string(), diffImage(actual, expected, 32.0f));
+}
+
+void expectImagesMatch(const std::string& name, const Image& actual, const Image& expected) {
+  const ImageDiff d = diffImages(actual, expected, kPixelThreshold);
+  ::testing::Test::RecordProperty(name + "_max", std::to_string(d.maxAbs));
+  ::testing::Test::RecordProperty(name + "_mean", std::to_string(d.mean));
+  ::testing::Test::RecordProperty(name + "_over", std::to_string(d.fractionOver));
+  const bool ok = d.fractionOver <= kMaxFractionOver && d.mean <= kMaxMean;
+  if (!ok) writeFailureImages(name, actual, expected);
+  EXPECT_LE(d.fractionOver, kMaxFractionOver) << name << ": max " << d.maxAbs << "/255, images in " << kOutputDir;
+  EXPECT_LE(d.mean, kMaxMean) << name << ": images in " << kOutputDir;
+}
+
+// A committed golden is 8-bit sRGB; turn it back into linear values that re-encode to the same
+// bytes so that diffImages compares display values.
+Image goldenAsLinear(const Image& golden8) {
+  Image out = golden8;
+  for (float& v : out.rgb) {
+    const float s = v; // OpenImageIO gives bytes / 255
+    v = s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+  }
+  return out;
+}
+
+struct SceneCase {
+  const char* file;
+  int size;
+};
+
+class RenderScenes : public ::testing::TestWithParam<SceneCase> {};
+
+} // namespace
+
+TEST_P(RenderScenes, OSMesaMatchesCpuRefAndGolden) {
+  const SceneCase c = GetParam();
+  const Scene scene = io::loadScene((kSceneDir / c.file).string());
+  gl::Renderer renderer(osmesa());
+  const Image gpu = renderer.render(scene, c.size, c.size);
+  const Image cpu = cpu_ref::render(scene, c.size, c.size);
+  const std::string name = fs::path(c.file).stem().string();
+  expectImagesMatch(name + "_osmesa_vs_cpu_ref", gpu, cpu);
+  const fs::path golden = kGoldenDir / (name + ".png");
+  ASSERT_TRUE(fs::exists(golden)) << golden << " is missing: run scripts/approve-goldens.sh";
+  const Image g = goldenAsLinear(io::loadImage(golden.string()));
+  expectImagesMatch(name + "_cpu_ref_vs_golden", cpu, g);
+  expectImagesMatch(name + "_osmesa_vs_golden", gpu, g);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, RenderScenes,
+                         ::testing::Values(SceneCase{"sphere_spherical.json", 256}, SceneCase{"sphere_directional.json", 256},
+                                           SceneCase{"sphere_disc.json", 256}, SceneCase{"sphere_hemisphere.json", 256},
+                                           SceneCase{"sphere_envmap.json", 256}, SceneCase{"probe.json", 256},
+                                           SceneCase{"bunny.json", 512}),
+                         [](const auto& info) { return fs::path(info.param.file).stem().string(); });
+
+TEST(GlShading, OneGBufferThroughBothPaths) {
+  Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
+  scene.probeSamples.push_back(probeSampleFromLights(scene, glm::vec3(0.2f, 0.1f, 0.3f)));
+  for (int order = 2; order <= 5; ++order) {
+    scene.shOrder = order;
+    scene.environment = withOrder(scene.environment, order);
+    scene.probeSamples = {probeSampleFromLights(scene, glm::vec3(0.2f, 0.1f, 0.3f))};
+    const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, 128, 128);
+    std::vector<glm::vec3> albedo(g.material.size());
+    for (std::size_t i = 0; i < albedo.size(); ++i)
+      albedo[i] = g.material[i] < 0 ? glm::vec3(-1.0f) : scene.materials[g.material[i]].albedo;
+    gl::Renderer renderer(osmesa());
+    const Image gpu = renderer.shadeGBuffer(scene, 128, 128, g.position, g.normal, albedo);
+    const Image cpu = cpu_ref::shade(scene, makeShadingBlocks(scene), g);
+    float worst = 0.0f;
+    for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
+      const float ref = cpu.rgb[i];
+      worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
+    }
+    EXPECT_LT(worst, kShadingRelTol) << "order " << order;
+  }
+}
+
+TEST(GlLayout, Std140OffsetsMatchTheLinkedProgram) {
+  gl::Renderer renderer(osmesa());
+  struct Member {
+    const char* name;
+    std::size_t offset;
+  };
+  const std::size_t sample = sizeof(Std140ProbeSample), light = sizeof(Std140SphericalLight);
+  const Member members[] = {
+      {"SphericalLights.count", offsetof(SphericalLightsBlock, count)},
+      {"SphericalLights.lights[0].positionRadius", offsetof(SphericalLightsBlock, lights)},
+      {"SphericalLights.lights[0].radiance", offsetof(SphericalLightsBlock, lights) + offsetof(Std140SphericalLight, radiance)},
+      {"SphericalLights.lights[15].radiance",
+       offsetof(SphericalLightsBlock, lights) + 15 * light + offsetof(Std140SphericalLight, radiance)},
+      {"EnvironmentSh.irradiance[0]", offsetof(EnvironmentShBlock, irradiance)},
+      {"ProbeSamples.count", offsetof(ProbeSamplesBlock, count)},
+      {"ProbeSamples.samples[0].position", offsetof(ProbeSamplesBlock, samples)},
+      {"ProbeSamples.samples[0].coeffs[0]", offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, coeffs)},
+      {"ProbeSamples.samples[0].gradX[0]", offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradX)},
+      {"ProbeSamples.samples[0].gradY[0]", offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradY)},
+      {"ProbeSamples.samples[7].gradZ[0]",
+       offsetof(ProbeSamplesBlock, samples) + 7 * sample + offsetof(Std140ProbeSample, gradZ)},
+  };
+  std::vector<std::string> names;
+  for (const Member& m : members) names.push_back(m.name);
+  for (int order = 2; order <= 5; ++order) {
+    const std::vector<int> offsets = renderer.uniformOffsets(order, names);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      EXPECT_EQ(offsets[i], int(members[i].offset)) << names[i] << " at order " << order;
+  }
+}
+
+TEST(GlContexts, EglMatchesOSMesaBitForBit) {
+  std::unique_ptr<gl::Context> egl;
+  try {
+    egl = gl::createContext(gl::Backend::Egl);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no EGL context here: " << e.what();
+  }
+  if (egl->isHardware()) GTEST_SKIP() << "EGL runs on a GPU (" << egl->description() << "): not bit-comparable";
+  const Scene scene = io::loadScene((kSceneDir / "sphere_envmap.json").string());
+  Image a, b;
+  {
+    gl::Renderer r(*egl);
+    a = r.render(scene, 128, 128);
+  }
+  {
+    gl::Renderer r(osmesa());
+    b = r.render(scene, 128, 128);
+  }
+  EXPECT_EQ(a.rgb, b.rgb) << egl->description() << " vs " << osmesa().description();
+}
+
+TEST(GlContexts, GpuBackendSkipsWithoutGpu) {
+  std::unique_ptr<gl::Context> gpu;
+  try {
+    gpu = gl::createContext(gl::Backend::EglGpu);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no GPU: " << e.what();
+  }
+  const Scene scene = io::loadScene((kSceneDir / "sphere_envmap.json").string());
+  gl::Renderer r(*gpu);
+  expectImagesMatch("sphere_envmap_gpu_vs_cpu_ref", r.render(scene, 256, 256), cpu_ref::render(scene, 256, 256));
+}
+
+TEST(GlContexts, BadBackendNamesAndShaderNames) {
+  EXPECT_THROW(gl::parseBackend("vulkan"), Error);
+  EXPECT_THROW(gl::shaderSource("missing.glsl", {}), Error);
+  const std::string src = gl::shaderSource("spherical_light.glsl", {{"PRT_SH_ORDER", "4"}});
+  EXPECT_NE(src.find("#define PRT_SH_ORDER 4"), std::string::npos);
+  EXPECT_EQ(src.find("#include"), std::string::npos);
+}
+
+TEST(SceneFiles, ErrorsNameTheField) {
+  auto expectError = [](const std::string& json, const std::string& field) {
+    try {
+      io::parseScene(json, "/tmp", "s.json");
+      ADD_FAILURE() << "no error for " << json;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expectError(R"({"meshes": [{"sphere": {}, "material": "nope"}]})", "meshes[0].material");
+  expectError(R"({"camera": {"position": [0, 0]}})", "camera.position");
+  expectError(R"({"spherical_lights": [{"position": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})", "spherical_lights[0].radius");
+  expectError(R"({"meshes": [{"obj": "missing.obj"}]})", "meshes[0]");
+  expectError(R"({"sh_order": 9})", "sh_order");
+  expectError(R"({"colour": 1})", "scene.colour");
+  expectError(R"({"environment": [{"map": "nope.exr"}]})", "environment[0]");
+  expectError("{", "malformed");
+}
