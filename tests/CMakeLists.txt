@@ -4,7 +4,8 @@ add_executable(prtlight_tests
   test_rotation.cpp
   test_envmap.cpp
   test_irradiance.cpp
-  test_interop_io.cpp)
+  test_interop_io.cpp
+  test_shading.cpp)
 target_link_libraries(prtlight_tests PRIVATE prtlight::runtime prtlight::io GTest::gtest_main
                                              nlohmann_json::nlohmann_json)
 include(GoogleTest)

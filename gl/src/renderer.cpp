@@ -56,6 +56,7 @@ Renderer::Renderer(Context& context) : context_(context) {
 
 Renderer::~Renderer() {
   context_.makeCurrent();
+  releaseMeshes();
   glDeleteBuffers(3, ubos_);
   for (auto& [order, p] : programs_) glDeleteProgram(p);
 }
@@ -90,13 +91,55 @@ std::vector<int> Renderer::uniformOffsets(int shOrder, const std::vector<std::st
   return offsets;
 }
 
-Image Renderer::render(const Scene& scene, int width, int height) {
+void Renderer::releaseMeshes() {
+  for (GpuMesh& m : meshes_) {
+    glDeleteBuffers(3, m.buffers);
+    glDeleteVertexArrays(1, &m.vao);
+  }
+  meshes_.clear();
+}
+
+void Renderer::setScene(const Scene& scene) {
   validateScene(scene);
+  makeShadingBlocks(scene); // fail now, not at the first frame
+  context_.makeCurrent();
+  releaseMeshes();
+  for (const Mesh& m : scene.meshes) {
+    GpuMesh g;
+    glCreateVertexArrays(1, &g.vao);
+    glCreateBuffers(3, g.buffers);
+    glNamedBufferData(g.buffers[0], GLsizeiptr(m.positions.size() * sizeof(glm::vec3)), m.positions.data(), GL_STATIC_DRAW);
+    glNamedBufferData(g.buffers[1], GLsizeiptr(m.normals.size() * sizeof(glm::vec3)), m.normals.data(), GL_STATIC_DRAW);
+    glNamedBufferData(g.buffers[2], GLsizeiptr(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(), GL_STATIC_DRAW);
+    for (GLuint a = 0; a < 2; ++a) {
+      glVertexArrayVertexBuffer(g.vao, a, g.buffers[a], 0, sizeof(glm::vec3));
+      glVertexArrayAttribFormat(g.vao, a, 3, GL_FLOAT, GL_FALSE, 0);
+      glVertexArrayAttribBinding(g.vao, a, a);
+      glEnableVertexArrayAttrib(g.vao, a);
+    }
+    glVertexArrayElementBuffer(g.vao, g.buffers[2]);
+    g.indexCount = int(m.indices.size());
+    g.material = m.material;
+    meshes_.push_back(g);
+  }
+  check("uploading meshes");
+  scene_ = scene;
+  scene_.meshes.clear(); // on the GPU now; lights, camera and materials stay
+  hasScene_ = true;
+}
+
+Image Renderer::render(const Scene& scene, int width, int height) {
+  setScene(scene);
+  return renderFrame(width, height);
+}
+
+Image Renderer::renderFrame(int width, int height) {
+  if (!hasScene_) throw Error("Renderer::renderFrame needs setScene first");
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     throw Error("render size must be within 1..16384 per side");
-  const ShadingBlocks blocks = makeShadingBlocks(scene);
+  const ShadingBlocks blocks = makeShadingBlocks(scene_);
   context_.makeCurrent();
-  const GLuint prog = program(scene.shOrder);
+  const GLuint prog = program(scene_.shOrder);
   FrameObjects f;
   makeTarget(f, width, height);
   uploadBlocks(blocks);
@@ -115,33 +158,16 @@ Image Renderer::render(const Scene& scene, int width, int height) {
   const float one = 1.0f;
   glClearBufferfv(GL_DEPTH, 0, &one);
   glUseProgram(prog);
-  const glm::mat4 clipFromWorld = scene.camera.clipFromWorld(float(width) / float(height));
+  const glm::mat4 clipFromWorld = scene_.camera.clipFromWorld(float(width) / float(height));
   glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE, glm::value_ptr(clipFromWorld));
   const GLint albedoLoc = glGetUniformLocation(prog, "uAlbedo");
-
-  for (const Mesh& m : scene.meshes) {
-    GLuint vao = 0, vbo[3] = {};
-    glCreateVertexArrays(1, &vao);
-    glCreateBuffers(3, vbo);
-    f.vaos.push_back(vao);
-    f.buffers.insert(f.buffers.end(), vbo, vbo + 3);
-    glNamedBufferData(vbo[0], GLsizeiptr(m.positions.size() * sizeof(glm::vec3)), m.positions.data(), GL_STATIC_DRAW);
-    glNamedBufferData(vbo[1], GLsizeiptr(m.normals.size() * sizeof(glm::vec3)), m.normals.data(), GL_STATIC_DRAW);
-    glNamedBufferData(vbo[2], GLsizeiptr(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(), GL_STATIC_DRAW);
-    for (GLuint a = 0; a < 2; ++a) {
-      glVertexArrayVertexBuffer(vao, a, vbo[a], 0, sizeof(glm::vec3));
-      glVertexArrayAttribFormat(vao, a, 3, GL_FLOAT, GL_FALSE, 0);
-      glVertexArrayAttribBinding(vao, a, a);
-      glEnableVertexArrayAttrib(vao, a);
-    }
-    glVertexArrayElementBuffer(vao, vbo[2]);
-    const glm::vec3 albedo = scene.materials[m.material].albedo;
+  for (const GpuMesh& m : meshes_) {
+    const glm::vec3 albedo = scene_.materials[m.material].albedo;
     glUniform3f(albedoLoc, albedo.x, albedo.y, albedo.z);
-    glBindVertexArray(vao);
-    glDrawElements(GL_TRIANGLES, GLsizei(m.indices.size()), GL_UNSIGNED_INT, nullptr);
+    glBindVertexArray(m.vao);
+    glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
   }
   check("drawing");
-
   Image out = readBack(width, height);
   glBindVertexArray(0);
   return out;

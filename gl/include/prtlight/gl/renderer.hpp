@@ -18,8 +18,15 @@ public:
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Linear RGB, first row on top. Throws Error for invalid scenes or GL failures.
+  // Uploads the scene's meshes once; later frames reuse them.
+  void setScene(const Scene& scene);
+  // Draws the current scene: uniform blocks (lights, environment, probes) are rebuilt and uploaded
+  // every frame, meshes are not. Linear RGB, first row on top.
+  Image renderFrame(int width, int height);
+  // setScene + renderFrame. Throws Error for invalid scenes or GL failures.
   Image render(const Scene& scene, int width, int height);
+  // The per-frame upload of the three uniform blocks (public for the benchmarks).
+  void uploadBlocks(const ShadingBlocks& blocks);
 
   // Shades per-pixel world positions and normals (first row on top, width*height each) with
   // per-pixel albedo (albedo < 0 in x marks background) through gbuffer_frag.glsl.
@@ -32,11 +39,18 @@ public:
 
 private:
   unsigned program(int shOrder, bool gbuffer = false);
-  void uploadBlocks(const ShadingBlocks& blocks);
   Image readBack(int width, int height);
+  void releaseMeshes();
   Context& context_;
   std::map<int, unsigned> programs_; // key: order * 2 + gbuffer
   unsigned ubos_[3] = {};
+  struct GpuMesh {
+    unsigned vao = 0, buffers[3] = {};
+    int indexCount = 0, material = 0;
+  };
+  std::vector<GpuMesh> meshes_;
+  Scene scene_;
+  bool hasScene_ = false;
 };
 
 } // namespace prtlight::gl
