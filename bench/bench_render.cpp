@@ -30,7 +30,8 @@ Scene lightsScene(int k) {
   s.meshes.push_back(makeSphere(glm::vec3(0), 1.0f, 128));
   for (int i = 0; i < k; ++i) {
     const float a = 6.2831853f * float(i) / float(k);
-    s.sphericalLights.push_back({glm::vec3(2.0f * std::cos(a), 1.0f, 2.0f * std::sin(a) + 1.0f), 0.2f, glm::vec3(5.0f)});
+    s.sphericalLights.push_back(
+        {glm::vec3(2.0f * std::cos(a), 1.0f, 2.0f * std::sin(a) + 1.0f), 0.2f, glm::vec3(5.0f)});
   }
   return s;
 }
@@ -60,8 +61,12 @@ void glFrame(benchmark::State& state, gl::Backend backend, const Scene& scene) {
   state.SetLabel(ctx->description());
 }
 
-void BM_BunnyOSMesa(benchmark::State& state) { glFrame(state, gl::Backend::OSMesa, bunny()); }
-void BM_BunnyEgl(benchmark::State& state) { glFrame(state, gl::Backend::Egl, bunny()); }
+void BM_BunnyOSMesa(benchmark::State& state) {
+  glFrame(state, gl::Backend::OSMesa, bunny());
+}
+void BM_BunnyEgl(benchmark::State& state) {
+  glFrame(state, gl::Backend::Egl, bunny());
+}
 void BM_BunnyCpuRef(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cpu_ref::render(bunny(), 512, 512));
 }
@@ -84,8 +89,20 @@ void BM_LightsCpuRef(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cpu_ref::render(s, 512, 512));
   state.counters["covered_px"] = coveredPixels(s);
 }
-BENCHMARK(BM_LightsOSMesa)->Arg(0)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_LightsCpuRef)->Arg(0)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LightsOSMesa)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(4)
+    ->Arg(16)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_LightsCpuRef)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(4)
+    ->Arg(16)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_UploadBlocksOSMesa(benchmark::State& state) {
   gl::Context* ctx = context(gl::Backend::OSMesa);
@@ -93,7 +110,8 @@ void BM_UploadBlocksOSMesa(benchmark::State& state) {
   const Scene s = lightsScene(16);
   const ShadingBlocks blocks = makeShadingBlocks(s);
   for (auto _ : state) r.uploadBlocks(blocks);
-  state.SetBytesProcessed(state.iterations() * (sizeof blocks.lights + sizeof blocks.environment + sizeof blocks.probes));
+  state.SetBytesProcessed(state.iterations() * (sizeof blocks.lights + sizeof blocks.environment +
+                                                sizeof blocks.probes));
 }
 BENCHMARK(BM_UploadBlocksOSMesa)->Unit(benchmark::kMicrosecond);
 

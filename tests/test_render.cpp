@@ -53,7 +53,8 @@ void expectImagesMatch(const std::string& name, const Image& actual, const Image
   ::testing::Test::RecordProperty(name + "_over", std::to_string(d.fractionOver));
   const bool ok = d.fractionOver <= kMaxFractionOver && d.mean <= kMaxMean;
   if (!ok) writeFailureImages(name, actual, expected);
-  EXPECT_LE(d.fractionOver, kMaxFractionOver) << name << ": max " << d.maxAbs << "/255, images in " << kOutputDir;
+  EXPECT_LE(d.fractionOver, kMaxFractionOver)
+      << name << ": max " << d.maxAbs << "/255, images in " << kOutputDir;
   EXPECT_LE(d.mean, kMaxMean) << name << ": images in " << kOutputDir;
 }
 
@@ -92,12 +93,14 @@ TEST_P(RenderScenes, OSMesaMatchesCpuRefAndGolden) {
   expectImagesMatch(name + "_osmesa_vs_golden", gpu, g);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, RenderScenes,
-                         ::testing::Values(SceneCase{"sphere_spherical.json", 256}, SceneCase{"sphere_directional.json", 256},
-                                           SceneCase{"sphere_disc.json", 256}, SceneCase{"sphere_hemisphere.json", 256},
-                                           SceneCase{"sphere_envmap.json", 256}, SceneCase{"probe.json", 256},
-                                           SceneCase{"bunny.json", 512}),
-                         [](const auto& info) { return fs::path(info.param.file).stem().string(); });
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, RenderScenes,
+    ::testing::Values(SceneCase{"sphere_spherical.json", 256},
+                      SceneCase{"sphere_directional.json", 256}, SceneCase{"sphere_disc.json", 256},
+                      SceneCase{"sphere_hemisphere.json", 256},
+                      SceneCase{"sphere_envmap.json", 256}, SceneCase{"probe.json", 256},
+                      SceneCase{"bunny.json", 512}),
+    [](const auto& info) { return fs::path(info.param.file).stem().string(); });
 
 TEST(GlShading, OneGBufferThroughBothPaths) {
   Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
@@ -132,15 +135,19 @@ TEST(GlLayout, Std140OffsetsMatchTheLinkedProgram) {
   const Member members[] = {
       {"SphericalLights.count", offsetof(SphericalLightsBlock, count)},
       {"SphericalLights.lights[0].positionRadius", offsetof(SphericalLightsBlock, lights)},
-      {"SphericalLights.lights[0].radiance", offsetof(SphericalLightsBlock, lights) + offsetof(Std140SphericalLight, radiance)},
-      {"SphericalLights.lights[15].radiance",
-       offsetof(SphericalLightsBlock, lights) + 15 * light + offsetof(Std140SphericalLight, radiance)},
+      {"SphericalLights.lights[0].radiance",
+       offsetof(SphericalLightsBlock, lights) + offsetof(Std140SphericalLight, radiance)},
+      {"SphericalLights.lights[15].radiance", offsetof(SphericalLightsBlock, lights) + 15 * light +
+                                                  offsetof(Std140SphericalLight, radiance)},
       {"EnvironmentSh.irradiance[0]", offsetof(EnvironmentShBlock, irradiance)},
       {"ProbeSamples.count", offsetof(ProbeSamplesBlock, count)},
       {"ProbeSamples.samples[0].position", offsetof(ProbeSamplesBlock, samples)},
-      {"ProbeSamples.samples[0].coeffs[0]", offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, coeffs)},
-      {"ProbeSamples.samples[0].gradX[0]", offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradX)},
-      {"ProbeSamples.samples[0].gradY[0]", offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradY)},
+      {"ProbeSamples.samples[0].coeffs[0]",
+       offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, coeffs)},
+      {"ProbeSamples.samples[0].gradX[0]",
+       offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradX)},
+      {"ProbeSamples.samples[0].gradY[0]",
+       offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradY)},
       {"ProbeSamples.samples[7].gradZ[0]",
        offsetof(ProbeSamplesBlock, samples) + 7 * sample + offsetof(Std140ProbeSample, gradZ)},
   };
@@ -160,7 +167,8 @@ TEST(GlContexts, EglMatchesOSMesaBitForBit) {
   } catch (const Error& e) {
     GTEST_SKIP() << "no EGL context here: " << e.what();
   }
-  if (egl->isHardware()) GTEST_SKIP() << "EGL runs on a GPU (" << egl->description() << "): not bit-comparable";
+  if (egl->isHardware())
+    GTEST_SKIP() << "EGL runs on a GPU (" << egl->description() << "): not bit-comparable";
   const Scene scene = io::loadScene((kSceneDir / "sphere_envmap.json").string());
   Image a, b;
   {
@@ -183,7 +191,8 @@ TEST(GlContexts, GpuBackendSkipsWithoutGpu) {
   }
   const Scene scene = io::loadScene((kSceneDir / "sphere_envmap.json").string());
   gl::Renderer r(*gpu);
-  expectImagesMatch("sphere_envmap_gpu_vs_cpu_ref", r.render(scene, 256, 256), cpu_ref::render(scene, 256, 256));
+  expectImagesMatch("sphere_envmap_gpu_vs_cpu_ref", r.render(scene, 256, 256),
+                    cpu_ref::render(scene, 256, 256));
 }
 
 TEST(GlContexts, BadBackendNamesAndShaderNames) {
@@ -205,7 +214,8 @@ TEST(SceneFiles, ErrorsNameTheField) {
   };
   expectError(R"({"meshes": [{"sphere": {}, "material": "nope"}]})", "meshes[0].material");
   expectError(R"({"camera": {"position": [0, 0]}})", "camera.position");
-  expectError(R"({"spherical_lights": [{"position": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})", "spherical_lights[0].radius");
+  expectError(R"({"spherical_lights": [{"position": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})",
+              "spherical_lights[0].radius");
   expectError(R"({"meshes": [{"obj": "missing.obj"}]})", "meshes[0]");
   expectError(R"({"sh_order": 9})", "sh_order");
   expectError(R"({"colour": 1})", "scene.colour");

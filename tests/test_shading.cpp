@@ -7,8 +7,8 @@
 #include <prtlight/irradiance.hpp>
 #include <prtlight/lights.hpp>
 #include <prtlight/scene.hpp>
-#include <prtlight/shading.hpp>
 #include <prtlight/sh.hpp>
+#include <prtlight/shading.hpp>
 
 #include <random>
 
@@ -26,7 +26,8 @@ constexpr double kFloatVsDoubleRel = 1e-5;
 
 // E = integral over the cap (half-angle tau about d) of max(0, n.w) dw, unit radiance.
 double capIrradiance(const glm::dvec3& d, double tau, const glm::dvec3& n) {
-  const glm::dvec3 t1 = glm::normalize(glm::cross(d, std::abs(d.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+  const glm::dvec3 t1 = glm::normalize(
+      glm::cross(d, std::abs(d.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
   const glm::dvec3 t2 = glm::cross(d, t1);
   static const test::GaussLegendre gl(600);
   double e = 0.0;
@@ -54,21 +55,27 @@ TEST(ShadingGroundTruth, SphericalLightCapWithHorizonClipping) {
   std::vector<double> zTail(400); // beyond kMaxOrder: the closed form itself has no limit
   discZonalFromCos(400, std::cos(tau), zTail.data());
   for (double angle : {0.0, 0.6, 1.2, 1.5, 1.8, 2.2}) { // normal vs light axis: grazing cases clip
-    const glm::dvec3 n = glm::normalize(std::cos(angle) * d + std::sin(angle) * glm::dvec3(1, 0, 0));
+    const glm::dvec3 n =
+        glm::normalize(std::cos(angle) * d + std::sin(angle) * glm::dvec3(1, 0, 0));
     const double truth = capIrradiance(d, tau, n);
     if (angle + tau < std::numbers::pi / 2) // cap fully above the horizon: closed form
-      EXPECT_NEAR(truth, std::numbers::pi * std::sin(tau) * std::sin(tau) * std::cos(angle), kCapQuadratureTol);
+      EXPECT_NEAR(truth, std::numbers::pi * std::sin(tau) * std::sin(tau) * std::cos(angle),
+                  kCapQuadratureTol);
     for (int order = 2; order <= 5; ++order) {
       double bound = 0.0;
       for (int l = order; l < 400; ++l)
-        bound += std::abs(clampedCosineFactor(l) * zTail[l]) * std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
+        bound += std::abs(clampedCosineFactor(l) * zTail[l]) *
+                 std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
       const double sh = evalIrradiance(sphereLight(order, c, r, p), n).x;
       Std140SphericalLight l{{float(c.x), float(c.y), float(c.z), float(r)}, {1, 1, 1, 0}};
       const double shader = shadeSphericalLight(order, l, glm::vec3(p), glm::vec3(n)).x;
       EXPECT_NEAR(shader, sh, kFloatVsDoubleRel * std::max(1.0, std::abs(sh))) << "order " << order;
-      EXPECT_LE(std::abs(sh - truth), bound + kCapQuadratureTol) << "order " << order << " angle " << angle;
-      RecordProperty("cap_order" + std::to_string(order) + "_angle" + std::to_string(angle).substr(0, 3) + "_err",
-                     std::to_string(std::abs(sh - truth)) + " (bound " + std::to_string(bound) + ")");
+      EXPECT_LE(std::abs(sh - truth), bound + kCapQuadratureTol)
+          << "order " << order << " angle " << angle;
+      RecordProperty("cap_order" + std::to_string(order) + "_angle" +
+                         std::to_string(angle).substr(0, 3) + "_err",
+                     std::to_string(std::abs(sh - truth)) + " (bound " + std::to_string(bound) +
+                         ")");
     }
   }
 }
@@ -101,8 +108,10 @@ TEST(ShadingGroundTruth, EnvironmentByBruteForcePerOrder) {
     double bound = 0.0;
     for (int l = order; l < 40; ++l) {
       double norm = 0.0;
-      for (int m = -l; m <= l; ++m) norm += l40.coeffs[shIndex(l, m)].x * l40.coeffs[shIndex(l, m)].x;
-      bound += std::abs(clampedCosineFactor(l)) * std::sqrt(norm) * std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
+      for (int m = -l; m <= l; ++m)
+        norm += l40.coeffs[shIndex(l, m)].x * l40.coeffs[shIndex(l, m)].x;
+      bound += std::abs(clampedCosineFactor(l)) * std::sqrt(norm) *
+               std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
     }
     double worst = 0.0;
     for (std::size_t k = 0; k < normals.size(); ++k) {
@@ -110,8 +119,10 @@ TEST(ShadingGroundTruth, EnvironmentByBruteForcePerOrder) {
       worst = std::max(worst, std::abs(e - truth[k]));
       EXPECT_LE(std::abs(e - truth[k]), bound + 1e-3 * mean) << "order " << order;
     }
-    RecordProperty("env_order" + std::to_string(order) + "_worst_rel", std::to_string(worst / mean));
-    RecordProperty("env_order" + std::to_string(order) + "_bound_rel", std::to_string(bound / mean));
+    RecordProperty("env_order" + std::to_string(order) + "_worst_rel",
+                   std::to_string(worst / mean));
+    RecordProperty("env_order" + std::to_string(order) + "_bound_rel",
+                   std::to_string(bound / mean));
   }
 }
 
@@ -124,7 +135,8 @@ TEST(ShadingGroundTruth, ProbeGradientExtrapolationIsFirstOrder) {
   withProbe.probeSamples.push_back(probeSampleFromLights(s, p));
   Scene noGradient = withProbe;
   for (auto& g : noGradient.probeSamples[0].gradient) g = glm::dvec3(0.0);
-  const ShadingBlocks direct = makeShadingBlocks(s), probe = makeShadingBlocks(withProbe), flat = makeShadingBlocks(noGradient);
+  const ShadingBlocks direct = makeShadingBlocks(s), probe = makeShadingBlocks(withProbe),
+                      flat = makeShadingBlocks(noGradient);
   const glm::vec3 n = glm::normalize(glm::vec3(1, 1, 0));
   double errPrev = 0.0;
   for (float h : {0.2f, 0.1f, 0.05f}) {
@@ -132,8 +144,10 @@ TEST(ShadingGroundTruth, ProbeGradientExtrapolationIsFirstOrder) {
     const double exact = shadeSphericalLights(3, direct.lights, q, n).x;
     const double ext = shadeProbeSamples(3, probe.probes, q, n).x;
     const double constant = shadeProbeSamples(3, flat.probes, q, n).x;
-    EXPECT_LT(std::abs(ext - exact), 0.25 * std::abs(constant - exact)) << "the gradient must help at h=" << h;
-    if (errPrev > 0) EXPECT_LT(std::abs(ext - exact), 0.35 * errPrev) << "second-order error expected at h=" << h;
+    EXPECT_LT(std::abs(ext - exact), 0.25 * std::abs(constant - exact))
+        << "the gradient must help at h=" << h;
+    if (errPrev > 0)
+      EXPECT_LT(std::abs(ext - exact), 0.35 * errPrev) << "second-order error expected at h=" << h;
     errPrev = std::abs(ext - exact);
   }
 }

@@ -2,11 +2,11 @@
 // given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/envmap.hpp>
-#include <prtlight/gl/renderer.hpp>
-#include <prtlight/io/scene_io.hpp>
 #include <prtlight/error.hpp>
+#include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/io/scene_io.hpp>
 #include <prtlight/irradiance.hpp>
 #include <prtlight/lights.hpp>
 #include <prtlight/rotation.hpp>

@@ -60,7 +60,8 @@ bool ownsTies(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by
   return (by < ay) || (by == ay && bx < ax);
 }
 
-void setup(const ClipVertex (&v)[3], int width, int height, int material, std::vector<SetupTriangle>& out) {
+void setup(const ClipVertex (&v)[3], int width, int height, int material,
+           std::vector<SetupTriangle>& out) {
   SetupTriangle t{};
   for (int i = 0; i < 3; ++i) {
     const float invW = 1.0f / v[i].clip.w;
@@ -114,7 +115,8 @@ void rasterTile(const SetupTriangle& t, int y0, int y1, GBuffer& g) {
       const float p0 = l0 * t.invW[0], p1 = l1 * t.invW[1], p2 = l2 * t.invW[2];
       const float s = 1.0f / (p0 + p1 + p2);
       g.depth[k] = z;
-      g.position[k] = (p0 * s) * t.position[0] + (p1 * s) * t.position[1] + (p2 * s) * t.position[2];
+      g.position[k] =
+          (p0 * s) * t.position[0] + (p1 * s) * t.position[1] + (p2 * s) * t.position[2];
       g.normal[k] = (p0 * s) * t.normal[0] + (p1 * s) * t.normal[1] + (p2 * s) * t.normal[2];
       g.material[k] = t.material;
     }
@@ -131,14 +133,16 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
   std::vector<SetupTriangle> tris;
   for (const Mesh& m : scene.meshes) {
     std::vector<glm::vec4> clip(m.positions.size());
-    for (std::size_t i = 0; i < clip.size(); ++i) clip[i] = clipFromWorld * glm::vec4(m.positions[i], 1.0f);
+    for (std::size_t i = 0; i < clip.size(); ++i)
+      clip[i] = clipFromWorld * glm::vec4(m.positions[i], 1.0f);
     for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
       ClipVertex v[3];
       for (int j = 0; j < 3; ++j) {
         const std::uint32_t idx = m.indices[i + j];
         v[j] = {clip[idx], m.positions[idx], m.normals[idx]};
       }
-      const bool allInside = v[0].clip.z >= -v[0].clip.w && v[1].clip.z >= -v[1].clip.w && v[2].clip.z >= -v[2].clip.w;
+      const bool allInside =
+          v[0].clip.z >= -v[0].clip.w && v[1].clip.z >= -v[1].clip.w && v[2].clip.z >= -v[2].clip.w;
       if (allInside) {
         setup(v, width, height, m.material, tris);
         continue;

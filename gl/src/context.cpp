@@ -22,7 +22,8 @@ int loadGl(GLADloadfunc load, const char* what) {
   if (!version) throw Error(std::string(what) + ": could not load OpenGL entry points");
   if (GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 45)
     throw Error(std::string(what) + ": OpenGL 4.5 core is required, the context has " +
-                std::to_string(GLAD_VERSION_MAJOR(version)) + "." + std::to_string(GLAD_VERSION_MINOR(version)));
+                std::to_string(GLAD_VERSION_MAJOR(version)) + "." +
+                std::to_string(GLAD_VERSION_MINOR(version)));
   return version;
 }
 
@@ -35,9 +36,17 @@ std::string glStrings() {
 class OSMesaBackend final : public Context {
 public:
   OSMesaBackend() {
-    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_PROFILE,
-                           OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 4,
-                           OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           4,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           5,
+                           0};
     context_ = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!context_) throw Error("OSMesa: could not create a GL 4.5 core context");
     makeCurrent();
@@ -59,16 +68,19 @@ private:
   std::string description_;
 };
 
-GLADapiproc eglLoad(const char* name) { return reinterpret_cast<GLADapiproc>(eglGetProcAddress(name)); }
+GLADapiproc eglLoad(const char* name) {
+  return reinterpret_cast<GLADapiproc>(eglGetProcAddress(name));
+}
 
 class EglBackend final : public Context {
 public:
   explicit EglBackend(bool requireHardware) {
-    auto queryDevices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
-    auto queryDeviceString =
-        reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
-    auto getPlatformDisplay =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    auto queryDevices =
+        reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+    auto queryDeviceString = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
+        eglGetProcAddress("eglQueryDeviceStringEXT"));
+    auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+        eglGetProcAddress("eglGetPlatformDisplayEXT"));
     if (!getPlatformDisplay) throw Error("EGL: eglGetPlatformDisplayEXT is missing");
     // A hardware device: one whose extensions do not say EGL_MESA_device_software.
     if (queryDevices && queryDeviceString) {
@@ -89,8 +101,10 @@ public:
     }
     if (!hardware_) {
       if (requireHardware) throw Error("EGL: no hardware GL device");
-      EGLDisplay dpy = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-      if (!tryDisplay(dpy)) throw Error("EGL: no display gives a GL 4.5 core context (surfaceless)");
+      EGLDisplay dpy =
+          getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+      if (!tryDisplay(dpy))
+        throw Error("EGL: no display gives a GL 4.5 core context (surfaceless)");
     }
     makeCurrent();
     description_ = std::string(hardware_ ? "egl-gpu" : "egl") + " (" + glStrings() + ")";
@@ -117,12 +131,18 @@ private:
       eglTerminate(dpy);
       return false;
     }
-    const EGLint configAttribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_NONE};
+    const EGLint configAttribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE,
+                                    EGL_PBUFFER_BIT, EGL_NONE};
     EGLConfig config = nullptr;
     EGLint n = 0;
     if (!eglChooseConfig(dpy, configAttribs, &config, 1, &n) || n == 0) config = nullptr;
-    const EGLint contextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                     EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+    const EGLint contextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                     4,
+                                     EGL_CONTEXT_MINOR_VERSION,
+                                     5,
+                                     EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                     EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                     EGL_NONE};
     EGLContext ctx = eglCreateContext(dpy, config, EGL_NO_CONTEXT, contextAttribs);
     if (ctx == EGL_NO_CONTEXT) {
       eglTerminate(dpy);
@@ -168,10 +188,14 @@ std::unique_ptr<Context> createContext(Backend backend, std::string* log) {
   if (backend == Backend::Auto)
     if (const char* env = std::getenv("PRTLIGHT_GL"); env && *env) backend = parseBackend(env);
   switch (backend) {
-  case Backend::OSMesa: return std::make_unique<OSMesaBackend>();
-  case Backend::Egl: return std::make_unique<EglBackend>(false);
-  case Backend::EglGpu: return std::make_unique<EglBackend>(true);
-  case Backend::Auto: break;
+  case Backend::OSMesa:
+    return std::make_unique<OSMesaBackend>();
+  case Backend::Egl:
+    return std::make_unique<EglBackend>(false);
+  case Backend::EglGpu:
+    return std::make_unique<EglBackend>(true);
+  case Backend::Auto:
+    break;
   }
   std::string why;
   try {

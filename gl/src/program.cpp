@@ -72,7 +72,8 @@ std::string shaderSource(const std::string& name, const Defines& defines) {
   return out;
 }
 
-unsigned buildProgram(const std::string& vertexName, const std::string& fragmentName, const Defines& defines) {
+unsigned buildProgram(const std::string& vertexName, const std::string& fragmentName,
+                      const Defines& defines) {
   const GLuint vs = compile(GL_VERTEX_SHADER, shaderSource(vertexName, defines), vertexName);
   GLuint fs = 0;
   try {

@@ -14,7 +14,8 @@ namespace {
 
 void check(const char* step) {
   const GLenum e = glGetError();
-  if (e != GL_NO_ERROR) throw Error(std::string("GL error 0x") + std::to_string(e) + " after " + step);
+  if (e != GL_NO_ERROR)
+    throw Error(std::string("GL error 0x") + std::to_string(e) + " after " + step);
 }
 
 // Frees GL objects of one frame on every path out.
@@ -108,9 +109,12 @@ void Renderer::setScene(const Scene& scene) {
     GpuMesh g;
     glCreateVertexArrays(1, &g.vao);
     glCreateBuffers(3, g.buffers);
-    glNamedBufferData(g.buffers[0], GLsizeiptr(m.positions.size() * sizeof(glm::vec3)), m.positions.data(), GL_STATIC_DRAW);
-    glNamedBufferData(g.buffers[1], GLsizeiptr(m.normals.size() * sizeof(glm::vec3)), m.normals.data(), GL_STATIC_DRAW);
-    glNamedBufferData(g.buffers[2], GLsizeiptr(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(), GL_STATIC_DRAW);
+    glNamedBufferData(g.buffers[0], GLsizeiptr(m.positions.size() * sizeof(glm::vec3)),
+                      m.positions.data(), GL_STATIC_DRAW);
+    glNamedBufferData(g.buffers[1], GLsizeiptr(m.normals.size() * sizeof(glm::vec3)),
+                      m.normals.data(), GL_STATIC_DRAW);
+    glNamedBufferData(g.buffers[2], GLsizeiptr(m.indices.size() * sizeof(std::uint32_t)),
+                      m.indices.data(), GL_STATIC_DRAW);
     for (GLuint a = 0; a < 2; ++a) {
       glVertexArrayVertexBuffer(g.vao, a, g.buffers[a], 0, sizeof(glm::vec3));
       glVertexArrayAttribFormat(g.vao, a, 3, GL_FLOAT, GL_FALSE, 0);
@@ -159,7 +163,8 @@ Image Renderer::renderFrame(int width, int height) {
   glClearBufferfv(GL_DEPTH, 0, &one);
   glUseProgram(prog);
   const glm::mat4 clipFromWorld = scene_.camera.clipFromWorld(float(width) / float(height));
-  glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE, glm::value_ptr(clipFromWorld));
+  glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE,
+                     glm::value_ptr(clipFromWorld));
   const GLint albedoLoc = glGetUniformLocation(prog, "uAlbedo");
   for (const GpuMesh& m : meshes_) {
     const glm::vec3 albedo = scene_.materials[m.material].albedo;
@@ -196,10 +201,13 @@ Image Renderer::readBack(int width, int height) {
   return out;
 }
 
-Image Renderer::shadeGBuffer(const Scene& scene, int width, int height, const std::vector<glm::vec3>& positions,
-                             const std::vector<glm::vec3>& normals, const std::vector<glm::vec3>& albedo) {
+Image Renderer::shadeGBuffer(const Scene& scene, int width, int height,
+                             const std::vector<glm::vec3>& positions,
+                             const std::vector<glm::vec3>& normals,
+                             const std::vector<glm::vec3>& albedo) {
   const std::size_t n = std::size_t(width) * height;
-  if (width <= 0 || height <= 0 || positions.size() != n || normals.size() != n || albedo.size() != n)
+  if (width <= 0 || height <= 0 || positions.size() != n || normals.size() != n ||
+      albedo.size() != n)
     throw Error("G-buffer arrays must hold width*height entries");
   const ShadingBlocks blocks = makeShadingBlocks(scene);
   context_.makeCurrent();
@@ -211,7 +219,8 @@ Image Renderer::shadeGBuffer(const Scene& scene, int width, int height, const st
   for (auto& t : texels) t.resize(n * 4);
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      const std::size_t src = std::size_t(height - 1 - y) * width + x, dst = (std::size_t(y) * width + x) * 4;
+      const std::size_t src = std::size_t(height - 1 - y) * width + x,
+                        dst = (std::size_t(y) * width + x) * 4;
       const glm::vec3 v[3] = {positions[src], normals[src], albedo[src]};
       for (int k = 0; k < 3; ++k) {
         texels[k][dst] = v[k].x, texels[k][dst + 1] = v[k].y, texels[k][dst + 2] = v[k].z;

@@ -15,8 +15,9 @@ int toDisplay8(float v) {
 
 ImageDiff diffImages(const Image& a, const Image& b, double threshold, float exposure) {
   if (a.width != b.width || a.height != b.height)
-    throw Error("images differ in size: " + std::to_string(a.width) + "x" + std::to_string(a.height) + " vs " +
-                std::to_string(b.width) + "x" + std::to_string(b.height));
+    throw Error("images differ in size: " + std::to_string(a.width) + "x" +
+                std::to_string(a.height) + " vs " + std::to_string(b.width) + "x" +
+                std::to_string(b.height));
   ImageDiff d;
   const std::size_t pixels = std::size_t(a.width) * a.height;
   double sum = 0, sum2 = 0;
@@ -24,7 +25,8 @@ ImageDiff diffImages(const Image& a, const Image& b, double threshold, float exp
   for (std::size_t i = 0; i < pixels; ++i) {
     int worst = 0;
     for (int c = 0; c < 3; ++c) {
-      const int delta = std::abs(toDisplay8(a.rgb[3 * i + c] * exposure) - toDisplay8(b.rgb[3 * i + c] * exposure));
+      const int delta = std::abs(toDisplay8(a.rgb[3 * i + c] * exposure) -
+                                 toDisplay8(b.rgb[3 * i + c] * exposure));
       worst = std::max(worst, delta);
       sum += delta;
       sum2 += double(delta) * delta;
@@ -41,7 +43,9 @@ ImageDiff diffImages(const Image& a, const Image& b, double threshold, float exp
 Image diffImage(const Image& a, const Image& b, float gain, float exposure) {
   Image out(a.width, a.height);
   for (std::size_t i = 0; i < out.rgb.size() && i < b.rgb.size(); ++i)
-    out.rgb[i] = gain * float(std::abs(toDisplay8(a.rgb[i] * exposure) - toDisplay8(b.rgb[i] * exposure))) / 255.0f;
+    out.rgb[i] =
+        gain * float(std::abs(toDisplay8(a.rgb[i] * exposure) - toDisplay8(b.rgb[i] * exposure))) /
+        255.0f;
   return out;
 }
 

@@ -14,7 +14,8 @@ namespace prtlight {
 
 glm::mat4 Camera::clipFromWorld(float aspect) const {
   const glm::mat4 viewFromWorld = glm::lookAt(position, target, up);
-  const glm::mat4 clipFromView = glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane);
+  const glm::mat4 clipFromView =
+      glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane);
   return clipFromView * viewFromWorld;
 }
 
@@ -26,7 +27,8 @@ Mesh makeSphere(const glm::vec3& center, float radius, int segments, int materia
     const float theta = std::numbers::pi_v<float> * float(i) / float(rings);
     for (int j = 0; j <= segments; ++j) {
       const float phi = 2.0f * std::numbers::pi_v<float> * float(j) / float(segments);
-      const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+      const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
+                        -std::sin(theta) * std::sin(phi));
       m.normals.push_back(n);
       m.positions.push_back(center + radius * n);
     }
@@ -47,11 +49,14 @@ ShRgb lightsAt(const Scene& scene, const glm::dvec3& p) {
   ShRgb sum(scene.shOrder);
   for (const auto& l : scene.sphericalLights)
     sum += sphereLight(scene.shOrder, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
-  if (scene.environment.order > 0) sum += withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder);
+  if (scene.environment.order > 0)
+    sum += withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder);
   return sum;
 }
 
-Std140Vec4 vec4(const glm::dvec3& v, float w = 0.0f) { return {float(v.x), float(v.y), float(v.z), w}; }
+Std140Vec4 vec4(const glm::dvec3& v, float w = 0.0f) {
+  return {float(v.x), float(v.y), float(v.z), w};
+}
 
 } // namespace
 
@@ -64,8 +69,10 @@ ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, 
   for (int axis = 0; axis < 3; ++axis) {
     glm::dvec3 step(0.0);
     step[axis] = h;
-    const ShRgb plus = lightsAt(scene, glm::dvec3(p) + step), minus = lightsAt(scene, glm::dvec3(p) - step);
-    for (int i = 0; i < n; ++i) s.gradient[3 * i + axis] = (plus.coeffs[i] - minus.coeffs[i]) / (2.0 * h);
+    const ShRgb plus = lightsAt(scene, glm::dvec3(p) + step),
+                minus = lightsAt(scene, glm::dvec3(p) - step);
+    for (int i = 0; i < n; ++i)
+      s.gradient[3 * i + axis] = (plus.coeffs[i] - minus.coeffs[i]) / (2.0 * h);
   }
   return s;
 }
@@ -73,11 +80,11 @@ ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, 
 ShadingBlocks makeShadingBlocks(const Scene& scene) {
   if (scene.shOrder < 2 || scene.shOrder > 5) throw Error("scene sh_order must be 2..5");
   if (scene.sphericalLights.size() > std::size_t(kMaxSphericalLights))
-    throw Error("scene has " + std::to_string(scene.sphericalLights.size()) + " spherical lights; the maximum is " +
-                std::to_string(kMaxSphericalLights));
+    throw Error("scene has " + std::to_string(scene.sphericalLights.size()) +
+                " spherical lights; the maximum is " + std::to_string(kMaxSphericalLights));
   if (scene.probeSamples.size() > std::size_t(kMaxProbeSamples))
-    throw Error("scene has " + std::to_string(scene.probeSamples.size()) + " probe samples; the maximum is " +
-                std::to_string(kMaxProbeSamples));
+    throw Error("scene has " + std::to_string(scene.probeSamples.size()) +
+                " probe samples; the maximum is " + std::to_string(kMaxProbeSamples));
   ShadingBlocks b{};
   for (const auto& l : scene.sphericalLights) {
     if (!l.shadeDirect) continue;
@@ -87,7 +94,8 @@ ShadingBlocks makeShadingBlocks(const Scene& scene) {
   }
   const int n = coeffCount(scene.shOrder);
   if (scene.environment.order > 0) {
-    const ShRgb e = convolveIrradiance(withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder));
+    const ShRgb e = convolveIrradiance(
+        withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder));
     for (int i = 0; i < n; ++i) b.environment.irradiance[i] = vec4(e.coeffs[i]);
   }
   b.probes.count = int(scene.probeSamples.size());
@@ -118,20 +126,26 @@ void validateScene(const Scene& scene) {
     const Mesh& m = scene.meshes[k];
     const std::string name = "mesh " + std::to_string(k);
     if (m.positions.empty() || m.indices.empty()) throw Error(name + " is empty");
-    if (m.normals.size() != m.positions.size()) throw Error(name + " needs one normal per position");
+    if (m.normals.size() != m.positions.size())
+      throw Error(name + " needs one normal per position");
     if (m.indices.size() % 3) throw Error(name + " index count is not a multiple of 3");
     for (std::uint32_t i : m.indices)
       if (i >= m.positions.size()) throw Error(name + " has an index out of range");
     for (const auto& p : m.positions)
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) throw Error(name + " has a non-finite position");
-    if (m.material < 0 || m.material >= int(scene.materials.size())) throw Error(name + " names a missing material");
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        throw Error(name + " has a non-finite position");
+    if (m.material < 0 || m.material >= int(scene.materials.size()))
+      throw Error(name + " names a missing material");
   }
   const Camera& c = scene.camera;
-  if (!(c.fovYDegrees > 0.0f && c.fovYDegrees < 180.0f)) throw Error("camera.fov_y_degrees must be in (0, 180)");
+  if (!(c.fovYDegrees > 0.0f && c.fovYDegrees < 180.0f))
+    throw Error("camera.fov_y_degrees must be in (0, 180)");
   if (!(c.nearPlane > 0.0f && c.farPlane > c.nearPlane)) throw Error("camera needs 0 < near < far");
-  if (glm::length(c.target - c.position) == 0.0f) throw Error("camera.target equals camera.position");
+  if (glm::length(c.target - c.position) == 0.0f)
+    throw Error("camera.target equals camera.position");
   for (const auto& l : scene.sphericalLights)
-    if (!(l.radius >= 0.0f) || !std::isfinite(l.radius)) throw Error("spherical light radius must be finite and >= 0");
+    if (!(l.radius >= 0.0f) || !std::isfinite(l.radius))
+      throw Error("spherical light radius must be finite and >= 0");
 }
 
 } // namespace prtlight

@@ -16,15 +16,27 @@ constexpr float kPi = std::numbers::pi_v<float>;
 void basis(int order, const glm::vec3& n, float* y) {
   auto store = [y](int k, float v) { y[k] = v; };
   switch (order) {
-  case 1: detail::evalUnrolled<1>(n.x, n.y, n.z, store); break;
-  case 2: detail::evalUnrolled<2>(n.x, n.y, n.z, store); break;
-  case 3: detail::evalUnrolled<3>(n.x, n.y, n.z, store); break;
-  case 4: detail::evalUnrolled<4>(n.x, n.y, n.z, store); break;
-  default: detail::evalUnrolled<5>(n.x, n.y, n.z, store); break;
+  case 1:
+    detail::evalUnrolled<1>(n.x, n.y, n.z, store);
+    break;
+  case 2:
+    detail::evalUnrolled<2>(n.x, n.y, n.z, store);
+    break;
+  case 3:
+    detail::evalUnrolled<3>(n.x, n.y, n.z, store);
+    break;
+  case 4:
+    detail::evalUnrolled<4>(n.x, n.y, n.z, store);
+    break;
+  default:
+    detail::evalUnrolled<5>(n.x, n.y, n.z, store);
+    break;
   }
 }
 
-glm::vec3 xyz(const Std140Vec4& v) { return {v.x, v.y, v.z}; }
+glm::vec3 xyz(const Std140Vec4& v) {
+  return {v.x, v.y, v.z};
+}
 } // namespace
 
 float clampedCosineFactorF(int l) {
@@ -45,7 +57,7 @@ glm::vec3 shadeSphericalLight(int order, const Std140SphericalLight& light, cons
   const glm::vec3 toLight = xyz(light.positionRadius) - p;
   const float r = light.positionRadius.w;
   const float d2 = glm::dot(toLight, toLight);
-  float cosTau = -1.0f;               // inside: the sphere fills every direction
+  float cosTau = -1.0f; // inside: the sphere fills every direction
   glm::vec3 axis(0.0f, 0.0f, 1.0f);
   if (d2 > r * r) {
     const float invD = 1.0f / std::sqrt(d2);
@@ -91,8 +103,8 @@ glm::vec3 shadeProbeSamples(int order, const ProbeSamplesBlock& probes, const gl
     const float w = 1.0f / (glm::dot(d, d) + 1e-4f);
     glm::vec3 e(0.0f);
     for (int i = 0; i < order * order; ++i) {
-      const glm::vec3 c = xyz(s.coeffs[i]) + d.x * xyz(s.gradX[i]) + d.y * xyz(s.gradY[i]) +
-                          d.z * xyz(s.gradZ[i]);
+      const glm::vec3 c =
+          xyz(s.coeffs[i]) + d.x * xyz(s.gradX[i]) + d.y * xyz(s.gradY[i]) + d.z * xyz(s.gradZ[i]);
       e += y[i] * c;
     }
     sum += w * e;

@@ -6,10 +6,11 @@
 namespace prtlight {
 
 struct ImageDiff {
-  double maxAbs = 0;       // worst channel difference, in 1/255
-  double mean = 0;         // mean absolute channel difference, in 1/255
-  double rmse = 0;         // in 1/255
-  double fractionOver = 0; // fraction of pixels whose worst channel differs by more than `threshold`
+  double maxAbs = 0; // worst channel difference, in 1/255
+  double mean = 0;   // mean absolute channel difference, in 1/255
+  double rmse = 0;   // in 1/255
+  double fractionOver =
+      0; // fraction of pixels whose worst channel differs by more than `threshold`
 };
 
 // Throws Error when the sizes differ. `exposure` scales linear values before display encoding.

@@ -11,7 +11,8 @@ namespace prtlight {
 glm::vec3 shadeEnvironment(int order, const EnvironmentShBlock& env, const glm::vec3& n);
 
 // Irradiance at p with normal n from one spherical light, unshadowed, by the Legendre form
-//   E(n) = sum_l A_l z_l sqrt((2l+1)/4pi) P_l(n.d),  z_l sqrt(4pi/(2l+1)) = 2pi (P_{l-1} - P_{l+1})(cos tau)/(2l+1)
+//   E(n) = sum_l A_l z_l sqrt((2l+1)/4pi) P_l(n.d),  z_l sqrt(4pi/(2l+1)) = 2pi (P_{l-1} -
+//   P_{l+1})(cos tau)/(2l+1)
 // so E = sum_l A_l g_l (2l+1)/(4pi) P_l(n.d) with g_l the bracket. Inside the sphere: tau = pi.
 glm::vec3 shadeSphericalLight(int order, const Std140SphericalLight& light, const glm::vec3& p,
                               const glm::vec3& n);

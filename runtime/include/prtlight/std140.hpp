@@ -33,9 +33,9 @@ struct EnvironmentShBlock {
   Std140Vec4 irradiance[kBlockCoeffs];
 };
 
-// struct ProbeSample { vec4 position; vec4 coeffs[25]; vec4 gradX[25]; vec4 gradY[25]; vec4 gradZ[25]; };
-// Coefficients and gradients are irradiance SH (convolved with A_l), so that extrapolation and
-// blending happen on what the shader sums directly: the convolution is linear.
+// struct ProbeSample { vec4 position; vec4 coeffs[25]; vec4 gradX[25]; vec4 gradY[25]; vec4
+// gradZ[25]; }; Coefficients and gradients are irradiance SH (convolved with A_l), so that
+// extrapolation and blending happen on what the shader sums directly: the convolution is linear.
 struct Std140ProbeSample {
   Std140Vec4 position; // xyz, w unused
   Std140Vec4 coeffs[kBlockCoeffs];

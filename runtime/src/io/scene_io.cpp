@@ -7,9 +7,9 @@
 #include <prtlight/lights.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <cstring>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -42,13 +42,15 @@ struct Reader {
   }
   glm::vec3 vec3(const json& j, const std::string& field) const {
     if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
-    return {float(number(j[0], field + "[0]")), float(number(j[1], field + "[1]")), float(number(j[2], field + "[2]"))};
+    return {float(number(j[0], field + "[0]")), float(number(j[1], field + "[1]")),
+            float(number(j[2], field + "[2]"))};
   }
   std::string string(const json& j, const std::string& field) const {
     if (!j.is_string()) fail(field, "must be a string");
     return j.get<std::string>();
   }
-  void onlyKeys(const json& j, const std::string& field, std::initializer_list<const char*> keys) const {
+  void onlyKeys(const json& j, const std::string& field,
+                std::initializer_list<const char*> keys) const {
     if (!j.is_object()) fail(field, "must be an object");
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool known = false;
@@ -61,17 +63,20 @@ struct Reader {
 void fixWinding(Mesh& m) {
   double volume = 0.0; // divergence theorem: positive for outward counter-clockwise faces
   for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
-    const glm::dvec3 a(m.positions[m.indices[i]]), b(m.positions[m.indices[i + 1]]), c(m.positions[m.indices[i + 2]]);
+    const glm::dvec3 a(m.positions[m.indices[i]]), b(m.positions[m.indices[i + 1]]),
+        c(m.positions[m.indices[i + 2]]);
     volume += glm::dot(a, glm::cross(b, c));
   }
   if (volume < 0.0)
-    for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) std::swap(m.indices[i + 1], m.indices[i + 2]);
+    for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3)
+      std::swap(m.indices[i + 1], m.indices[i + 2]);
 }
 
 void smoothNormals(Mesh& m) {
   m.normals.assign(m.positions.size(), glm::vec3(0.0f));
   for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
-    const glm::vec3 &a = m.positions[m.indices[i]], &b = m.positions[m.indices[i + 1]], &c = m.positions[m.indices[i + 2]];
+    const glm::vec3 &a = m.positions[m.indices[i]], &b = m.positions[m.indices[i + 1]],
+                    &c = m.positions[m.indices[i + 2]];
     const glm::vec3 n = glm::cross(b - a, c - a); // length = 2 area: area-weighted
     for (int k = 0; k < 3; ++k) m.normals[m.indices[i + k]] += n;
   }
@@ -97,7 +102,8 @@ Mesh loadObj(const std::string& path) {
   Mesh m;
   m.positions.resize(attrib.vertices.size() / 3);
   for (std::size_t i = 0; i < m.positions.size(); ++i)
-    m.positions[i] = {attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2]};
+    m.positions[i] = {attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
+                      attrib.vertices[3 * i + 2]};
   for (const auto& shape : reader.GetShapes())
     for (const auto& idx : shape.mesh.indices) {
       if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= m.positions.size())
@@ -126,12 +132,14 @@ Mesh loadGltf(const std::string& path) {
     const auto& acc = model.accessors.at(index);
     const auto& view = model.bufferViews.at(acc.bufferView);
     const auto& buf = model.buffers.at(view.buffer);
-    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) throw Error("glTF \"" + path + "\": attribute is not float");
+    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      throw Error("glTF \"" + path + "\": attribute is not float");
     const std::size_t stride = view.byteStride ? view.byteStride : sizeof(float) * components;
     std::vector<float> v(acc.count * components);
     for (std::size_t i = 0; i < acc.count; ++i) {
       const std::size_t off = view.byteOffset + acc.byteOffset + i * stride;
-      if (off + sizeof(float) * components > buf.data.size()) throw Error("glTF \"" + path + "\": accessor out of range");
+      if (off + sizeof(float) * components > buf.data.size())
+        throw Error("glTF \"" + path + "\": accessor out of range");
       std::memcpy(&v[i * components], buf.data.data() + off, sizeof(float) * components);
     }
     return v;
@@ -143,10 +151,13 @@ Mesh loadGltf(const std::string& path) {
       for (int k = 0; k < 16; ++k) local[k / 4][k % 4] = float(node.matrix[k]);
     } else {
       if (node.translation.size() == 3)
-        local = glm::translate(local, glm::vec3(node.translation[0], node.translation[1], node.translation[2]));
+        local = glm::translate(
+            local, glm::vec3(node.translation[0], node.translation[1], node.translation[2]));
       if (node.rotation.size() == 4)
-        local *= glm::mat4_cast(glm::quat(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]), float(node.rotation[2])));
-      if (node.scale.size() == 3) local = glm::scale(local, glm::vec3(node.scale[0], node.scale[1], node.scale[2]));
+        local *= glm::mat4_cast(glm::quat(float(node.rotation[3]), float(node.rotation[0]),
+                                          float(node.rotation[1]), float(node.rotation[2])));
+      if (node.scale.size() == 3)
+        local = glm::scale(local, glm::vec3(node.scale[0], node.scale[1], node.scale[2]));
     }
     const glm::mat4 world = parent * local;
     const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(world)));
@@ -158,21 +169,29 @@ Mesh loadGltf(const std::string& path) {
         const std::vector<float> p = accessorFloats(pos->second, 3);
         const std::size_t base = out.positions.size(), count = p.size() / 3;
         for (std::size_t i = 0; i < count; ++i)
-          out.positions.push_back(glm::vec3(world * glm::vec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0f)));
+          out.positions.push_back(
+              glm::vec3(world * glm::vec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0f)));
         const auto nrm = prim.attributes.find("NORMAL");
-        std::vector<float> nv = nrm != prim.attributes.end() ? accessorFloats(nrm->second, 3) : std::vector<float>();
+        std::vector<float> nv =
+            nrm != prim.attributes.end() ? accessorFloats(nrm->second, 3) : std::vector<float>();
         for (std::size_t i = 0; i < count; ++i)
-          out.normals.push_back(nv.size() == p.size() ? glm::normalize(normalMatrix * glm::vec3(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]))
-                                                      : glm::vec3(0.0f));
+          out.normals.push_back(
+              nv.size() == p.size()
+                  ? glm::normalize(normalMatrix *
+                                   glm::vec3(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]))
+                  : glm::vec3(0.0f));
         if (prim.indices >= 0) {
           const auto& acc = model.accessors.at(prim.indices);
           const auto& view = model.bufferViews.at(acc.bufferView);
           const auto& buf = model.buffers.at(view.buffer);
-          const int size = acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT ? 4
-                           : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2 : 1;
+          const int size = acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT     ? 4
+                           : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                                                                                         : 1;
           for (std::size_t i = 0; i < acc.count; ++i) {
-            const std::size_t off = view.byteOffset + acc.byteOffset + i * (view.byteStride ? view.byteStride : size);
-            if (off + size > buf.data.size()) throw Error("glTF \"" + path + "\": index accessor out of range");
+            const std::size_t off =
+                view.byteOffset + acc.byteOffset + i * (view.byteStride ? view.byteStride : size);
+            if (off + size > buf.data.size())
+              throw Error("glTF \"" + path + "\": index accessor out of range");
             std::uint32_t v = 0;
             std::memcpy(&v, buf.data.data() + off, size);
             if (v >= count) throw Error("glTF \"" + path + "\": index out of range");
@@ -202,7 +221,9 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
   } catch (const json::exception& e) {
     throw Error(label + ": malformed JSON: " + e.what());
   }
-  r.onlyKeys(j, "scene", {"sh_order", "camera", "materials", "meshes", "spherical_lights", "environment", "probe_samples"});
+  r.onlyKeys(j, "scene",
+             {"sh_order", "camera", "materials", "meshes", "spherical_lights", "environment",
+              "probe_samples"});
   auto resolve = [&](const std::string& p) { return (fs::path(baseDir) / p).string(); };
   Scene s;
   if (j.contains("sh_order")) {
@@ -216,7 +237,8 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
     if (c.contains("position")) s.camera.position = r.vec3(c["position"], "camera.position");
     if (c.contains("target")) s.camera.target = r.vec3(c["target"], "camera.target");
     if (c.contains("up")) s.camera.up = r.vec3(c["up"], "camera.up");
-    if (c.contains("fov_y_degrees")) s.camera.fovYDegrees = float(r.number(c["fov_y_degrees"], "camera.fov_y_degrees"));
+    if (c.contains("fov_y_degrees"))
+      s.camera.fovYDegrees = float(r.number(c["fov_y_degrees"], "camera.fov_y_degrees"));
     if (c.contains("near")) s.camera.nearPlane = float(r.number(c["near"], "camera.near"));
     if (c.contains("far")) s.camera.farPlane = float(r.number(c["far"], "camera.far"));
   }
@@ -230,8 +252,10 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
       Material mat;
       mat.name = r.string(m.value("name", json()), f + ".name");
       if (m.contains("albedo")) mat.albedo = r.vec3(m["albedo"], f + ".albedo");
-      if (materialIndex.count(mat.name) && mat.name != "default") r.fail(f + ".name", "duplicate material \"" + mat.name + "\"");
-      if (mat.name == "default") s.materials[0] = mat;
+      if (materialIndex.count(mat.name) && mat.name != "default")
+        r.fail(f + ".name", "duplicate material \"" + mat.name + "\"");
+      if (mat.name == "default")
+        s.materials[0] = mat;
       else {
         materialIndex[mat.name] = int(s.materials.size());
         s.materials.push_back(mat);
@@ -246,14 +270,19 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
       r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate"});
       Mesh mesh;
       try {
-        if (m.contains("obj")) mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")));
-        else if (m.contains("gltf")) mesh = loadGltf(resolve(r.string(m["gltf"], f + ".gltf")));
+        if (m.contains("obj"))
+          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")));
+        else if (m.contains("gltf"))
+          mesh = loadGltf(resolve(r.string(m["gltf"], f + ".gltf")));
         else if (m.contains("sphere")) {
           const json& sp = m["sphere"];
           r.onlyKeys(sp, f + ".sphere", {"center", "radius", "segments"});
-          const glm::vec3 c = sp.contains("center") ? r.vec3(sp["center"], f + ".sphere.center") : glm::vec3(0.0f);
-          const double radius = sp.contains("radius") ? r.number(sp["radius"], f + ".sphere.radius") : 1.0;
-          const double seg = sp.contains("segments") ? r.number(sp["segments"], f + ".sphere.segments") : 64.0;
+          const glm::vec3 c =
+              sp.contains("center") ? r.vec3(sp["center"], f + ".sphere.center") : glm::vec3(0.0f);
+          const double radius =
+              sp.contains("radius") ? r.number(sp["radius"], f + ".sphere.radius") : 1.0;
+          const double seg =
+              sp.contains("segments") ? r.number(sp["segments"], f + ".sphere.segments") : 64.0;
           if (!(radius > 0)) r.fail(f + ".sphere.radius", "must be > 0");
           if (!(seg >= 4 && seg <= 4096)) r.fail(f + ".sphere.segments", "must be within 4..4096");
           mesh = makeSphere(c, float(radius), int(seg));
@@ -265,12 +294,15 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
         r.fail(f, e.what());
       }
       const float scale = m.contains("scale") ? float(r.number(m["scale"], f + ".scale")) : 1.0f;
-      const glm::vec3 t = m.contains("translate") ? r.vec3(m["translate"], f + ".translate") : glm::vec3(0.0f);
+      const glm::vec3 t =
+          m.contains("translate") ? r.vec3(m["translate"], f + ".translate") : glm::vec3(0.0f);
       if (!(scale > 0.0f)) r.fail(f + ".scale", "must be > 0");
       for (auto& p : mesh.positions) p = scale * p + t;
-      const std::string matName = m.contains("material") ? r.string(m["material"], f + ".material") : "default";
+      const std::string matName =
+          m.contains("material") ? r.string(m["material"], f + ".material") : "default";
       const auto it = materialIndex.find(matName);
-      if (it == materialIndex.end()) r.fail(f + ".material", "unknown material \"" + matName + "\"");
+      if (it == materialIndex.end())
+        r.fail(f + ".material", "unknown material \"" + matName + "\"");
       mesh.material = it->second;
       s.meshes.push_back(std::move(mesh));
     }
@@ -297,38 +329,50 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
   }
   if (j.contains("environment")) {
     const json& env = j["environment"];
-    if (!env.is_array()) r.fail("environment", "must be an array of terms (map, coeffs, directional, disc, hemisphere)");
+    if (!env.is_array())
+      r.fail("environment",
+             "must be an array of terms (map, coeffs, directional, disc, hemisphere)");
     const int order = 8; // analytic terms are projected at this order, then truncated to sh_order
     ShRgb sum(order);
     for (std::size_t i = 0; i < env.size(); ++i) {
       const json& e = env[i];
       const std::string f = "environment[" + std::to_string(i) + "]";
       r.onlyKeys(e, f, {"map", "coeffs", "directional", "disc", "hemisphere", "intensity"});
-      const double intensity = e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
+      const double intensity =
+          e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
       ShRgb term(order);
       try {
         if (e.contains("map")) {
           const EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
-          term = m.layout == EnvLayout::LatLong ? projectLatLong(m.latLong, order) : projectCubeMap(m.cube, order);
+          term = m.layout == EnvLayout::LatLong ? projectLatLong(m.latLong, order)
+                                                : projectCubeMap(m.cube, order);
         } else if (e.contains("coeffs")) {
-          term = withOrder(toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))), ShConvention::CondonShortley), order);
+          term = withOrder(toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
+                                        ShConvention::CondonShortley),
+                           order);
         } else if (e.contains("directional")) {
           const json& d = e["directional"];
           r.onlyKeys(d, f + ".directional", {"dir", "color"});
-          term = directionalLight(order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")),
-                                  d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".directional.color")) : glm::dvec3(1.0));
+          term = directionalLight(
+              order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")),
+              d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".directional.color"))
+                                  : glm::dvec3(1.0));
         } else if (e.contains("disc")) {
           const json& d = e["disc"];
           r.onlyKeys(d, f + ".disc", {"dir", "half_angle", "color"});
           term = discLight(order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")),
                            r.number(d.value("half_angle", json()), f + ".disc.half_angle"),
-                           d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".disc.color")) : glm::dvec3(1.0));
+                           d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".disc.color"))
+                                               : glm::dvec3(1.0));
         } else if (e.contains("hemisphere")) {
           const json& h = e["hemisphere"];
           r.onlyKeys(h, f + ".hemisphere", {"up", "sky", "ground"});
-          term = hemisphereLight(order, glm::dvec3(h.contains("up") ? r.vec3(h["up"], f + ".hemisphere.up") : glm::vec3(0, 1, 0)),
-                                 glm::dvec3(r.vec3(h.value("sky", json()), f + ".hemisphere.sky")),
-                                 glm::dvec3(r.vec3(h.value("ground", json()), f + ".hemisphere.ground")));
+          term = hemisphereLight(
+              order,
+              glm::dvec3(h.contains("up") ? r.vec3(h["up"], f + ".hemisphere.up")
+                                          : glm::vec3(0, 1, 0)),
+              glm::dvec3(r.vec3(h.value("sky", json()), f + ".hemisphere.sky")),
+              glm::dvec3(r.vec3(h.value("ground", json()), f + ".hemisphere.ground")));
         } else {
           r.fail(f, "needs one of \"map\", \"coeffs\", \"directional\", \"disc\", \"hemisphere\"");
         }
@@ -349,7 +393,8 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
       const json& p = j["probe_samples"][i];
       const std::string f = "probe_samples[" + std::to_string(i) + "]";
       r.onlyKeys(p, f, {"position"});
-      s.probeSamples.push_back(probeSampleFromLights(s, r.vec3(p.value("position", json()), f + ".position")));
+      s.probeSamples.push_back(
+          probeSampleFromLights(s, r.vec3(p.value("position", json()), f + ".position")));
     }
   }
   try {
@@ -365,7 +410,8 @@ Scene loadScene(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parseScene(ss.str(), fs::path(path).parent_path().string(), fs::path(path).filename().string());
+  return parseScene(ss.str(), fs::path(path).parent_path().string(),
+                    fs::path(path).filename().string());
 }
 
 } // namespace prtlight::io

@@ -30,8 +30,9 @@ public:
 
   // Shades per-pixel world positions and normals (first row on top, width*height each) with
   // per-pixel albedo (albedo < 0 in x marks background) through gbuffer_frag.glsl.
-  Image shadeGBuffer(const Scene& scene, int width, int height, const std::vector<glm::vec3>& positions,
-                     const std::vector<glm::vec3>& normals, const std::vector<glm::vec3>& albedo);
+  Image shadeGBuffer(const Scene& scene, int width, int height,
+                     const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
+                     const std::vector<glm::vec3>& albedo);
 
   // GL_UNIFORM_OFFSET of each named block member in the mesh program of the given SH order
   // (-1 for a name GL does not know). For the layout tests.

@@ -10,7 +10,8 @@
 namespace prtlight::io {
 
 Scene loadScene(const std::string& path);
-Scene parseScene(const std::string& jsonText, const std::string& baseDir, const std::string& label = "scene");
+Scene parseScene(const std::string& jsonText, const std::string& baseDir,
+                 const std::string& label = "scene");
 
 // Triangle mesh from an OBJ file; smooth area-weighted normals when the file has none; winding
 // made counter-clockwise-outward when the signed volume says it is reversed.
