@@ -10,8 +10,11 @@
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/std140.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+
+#include <GL/osmesa.h>
 
 #include <gtest/gtest.h>
 
@@ -221,4 +224,44 @@ TEST(SceneFiles, ErrorsNameTheField) {
   expectError(R"({"colour": 1})", "scene.colour");
   expectError(R"({"environment": [{"map": "nope.exr"}]})", "environment[0]");
   expectError("{", "malformed");
+}
+
+TEST(SceneFiles, GltfWithNodeTransform) {
+  const Mesh m = io::loadGltf((kSceneDir / "triangle.gltf").string());
+  ASSERT_EQ(m.positions.size(), 3u);
+  ASSERT_EQ(m.indices.size(), 3u);
+  // translation (0, 0, -2) after scale 2: vertex (1, 0, 0) lands at (2, 0, -2).
+  EXPECT_EQ(m.positions[1], glm::vec3(2, 0, -2));
+  EXPECT_NEAR(m.normals[0].z, 1.0f, 1e-6f);
+  EXPECT_THROW(io::loadGltf("/nonexistent.gltf"), Error);
+}
+
+TEST(SceneFiles, ObjWindingIsMadeOutward) {
+  const Mesh bunny = io::loadObj("/usr/share/glmark2/models/bunny.obj");
+  double volume = 0.0;
+  for (std::size_t i = 0; i < bunny.indices.size(); i += 3) {
+    const glm::dvec3 a(bunny.positions[bunny.indices[i]]), b(bunny.positions[bunny.indices[i + 1]]),
+        c(bunny.positions[bunny.indices[i + 2]]);
+    volume += glm::dot(a, glm::cross(b, c)) / 6.0;
+  }
+  EXPECT_GT(volume, 0.0);
+  EXPECT_EQ(bunny.normals.size(), bunny.positions.size());
+}
+
+TEST(GlContexts, EnvironmentVariableChoosesTheBackend) {
+  ::setenv("PRTLIGHT_GL", "osmesa", 1);
+  const auto ctx = gl::createContext(gl::Backend::Auto);
+  ::unsetenv("PRTLIGHT_GL");
+  EXPECT_EQ(ctx->description().rfind("osmesa", 0), 0u) << ctx->description();
+}
+
+TEST(GlContexts, HostContextRendersLikeOurOwn) {
+  // The plugin case: the "host" made an OSMesa context current; prtlight only loads entry points.
+  const Scene scene = io::loadScene((kSceneDir / "sphere_disc.json").string());
+  osmesa().makeCurrent();
+  const auto host = gl::useHostContext(reinterpret_cast<gl::ProcAddressFn>(OSMesaGetProcAddress));
+  gl::Renderer viaHost(*host);
+  const Image a = viaHost.render(scene, 64, 64);
+  gl::Renderer own(osmesa());
+  EXPECT_EQ(a.rgb, own.render(scene, 64, 64).rgb);
 }
