@@ -9,7 +9,9 @@ add_library(prtlight_runtime
   src/irradiance.cpp
   src/shading.cpp
   src/scene.cpp
-  src/image_diff.cpp)
+  src/image_diff.cpp
+  src/haar.cpp
+  src/sun.cpp)
 add_library(prtlight::runtime ALIAS prtlight_runtime)
 set_target_properties(prtlight_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME prtlight_runtime)
 target_include_directories(prtlight_runtime PUBLIC

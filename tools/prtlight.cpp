@@ -4,6 +4,7 @@
 #include <prtlight/envmap.hpp>
 #include <prtlight/error.hpp>
 #include <prtlight/gl/renderer.hpp>
+#include <prtlight/haar.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
@@ -11,6 +12,7 @@
 #include <prtlight/lights.hpp>
 #include <prtlight/rotation.hpp>
 #include <prtlight/sh.hpp>
+#include <prtlight/sun.hpp>
 
 #include <cerrno>
 #include <cmath>
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
 using namespace prtlight;
@@ -93,7 +96,10 @@ struct Args {
   std::string dir, color = "1,1,1", center, at, matrix, window = "none", size, out, input;
   std::string format = "json", convention, backend = "auto";
   double halfAngle = NAN, radius = NAN, cutoff = 0.0, exposure = 0.0;
-  bool irradiance = false, skipNonFinite = false;
+  bool irradiance = false, skipNonFinite = false, extractSun = false, luminance = false;
+  int face = 64, keep = 100, bits = 0, flickerSteps = 0;
+  double blur = 0.0;
+  std::string rotateSpec, ranking = "area";
 };
 
 } // namespace
@@ -142,6 +148,8 @@ int main(int argc, char** argv) {
   project->add_option("--cutoff", a.cutoff, "window cutoff w (default: the order)");
   project->add_flag("--skip-nonfinite", a.skipNonFinite,
                     "count NaN/Inf texels as zero instead of failing");
+  project->add_flag("--extract-sun", a.extractSun,
+                    "lat-long only: split off the brightest region as a disc light; coeffs are the residual's");
   addOut(project);
 
   auto* rotateCmd =
@@ -180,6 +188,18 @@ int main(int argc, char** argv) {
                         "condon-shortley|no-condon-shortley (json and flat)");
   addOut(exportCmd);
 
+  auto* haarCmd = app.add_subcommand("haar", "Haar wavelet approximation of an environment map on cube faces");
+  haarCmd->add_option("envmap", a.input, "environment map, as for project")->required();
+  haarCmd->add_option("--face", a.face, "cube face size (power of two)")->default_str("64");
+  haarCmd->add_option("--keep", a.keep, "coefficients kept over all six faces (per channel)")->default_str("100");
+  haarCmd->add_option("--rotate", a.rotateSpec, "AXIS,DEGREES: turn the map first (AXIS x, y or z, or X,Y,Z,DEGREES)");
+  haarCmd->add_option("--blur", a.blur, "pre-blur on the sphere, Gaussian sigma in radians")->default_str("0");
+  haarCmd->add_option("--ranking", a.ranking, "area|magnitude")->default_str("area");
+  haarCmd->add_flag("--luminance", a.luminance, "select positions jointly on luminance instead of per channel");
+  haarCmd->add_option("--quantize", a.bits, "quantise kept coefficients to this many bits (0: off)")->default_str("0");
+  haarCmd->add_option("--flicker", a.flickerSteps, "instead: turn the map STEPS times by 1 degree about --rotate's axis (default y) and report flicker");
+  addOut(haarCmd);
+
   auto* renderCmd = app.add_subcommand("render", "render a scene file offscreen (docs/scene.md)");
   renderCmd->add_option("scene", a.input, "scene JSON file")->required();
   renderCmd->add_option("--backend", a.backend, "auto|egl|egl-gpu|osmesa|cpu")->default_str("auto");
@@ -214,9 +234,20 @@ int main(int argc, char** argv) {
     } else if (project->parsed()) {
       checkOrder(a.order);
       const WindowKind wk = parseWindowKind(a.window.c_str());
-      const io::EnvMap env = io::loadEnvMap(a.input);
-      emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)),
-           a.out);
+      io::EnvMap env = io::loadEnvMap(a.input);
+      if (!a.extractSun) {
+        emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)), a.out);
+      } else {
+        if (env.layout != io::EnvLayout::LatLong) throw Error("--extract-sun needs a lat-long map");
+        const SunSplit split = extractSun(env.latLong);
+        env.latLong = split.residual;
+        std::string json = io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff));
+        const DiscLightFit& s = split.sun;
+        nlohmann::json sun = {{"dir", {s.direction.x, s.direction.y, s.direction.z}}, {"half_angle", s.halfAngle},
+                              {"radiance", {s.radiance.x, s.radiance.y, s.radiance.z}}, {"solid_angle", s.solidAngle}};
+        json.insert(json.rfind('}'), ",\n \"sun\": " + sun.dump());
+        emit(json, a.out);
+      }
     } else if (rotateCmd->parsed()) {
       const auto m = parseNumbers(a.matrix, 9, "--matrix");
       glm::dmat3 R;
@@ -246,6 +277,58 @@ int main(int argc, char** argv) {
         for (float& v : img.rgb) v *= s;
       }
       io::saveImage(a.out, img);
+    } else if (haarCmd->parsed()) {
+      const io::EnvMap env = io::loadEnvMap(a.input);
+      if (a.keep < 0) throw Error("--keep must be >= 0");
+      const HaarRanking ranking = a.ranking == "area"        ? HaarRanking::AreaWeighted
+                                  : a.ranking == "magnitude" ? HaarRanking::Magnitude
+                                                             : throw Error("--ranking must be area or magnitude");
+      CubeMap cube = env.layout == io::EnvLayout::LatLong ? resampleToCube(env.latLong, a.face) : resampleToCube(env.cube, a.face);
+      if (a.flickerSteps > 0) {
+        glm::dvec3 axis(0, 1, 0);
+        if (!a.rotateSpec.empty()) {
+          const std::string head = a.rotateSpec.substr(0, a.rotateSpec.find(','));
+          if (head == "x" || head == "y" || head == "z") axis = glm::dvec3(head == "x", head == "y", head == "z");
+          else axis = unitDirection(parseVec3(head == a.rotateSpec ? a.rotateSpec : a.rotateSpec.substr(0, a.rotateSpec.rfind(',')), "--rotate axis"));
+        }
+        const FlickerStats f = measureFlicker(cube, axis, a.flickerSteps, 1.0, std::size_t(a.keep), a.blur);
+        nlohmann::json j = {{"face", a.face}, {"keep", a.keep}, {"steps", a.flickerSteps}, {"blur", a.blur},
+                            {"mean_churn", f.meanChurn}, {"max_churn", f.maxChurn},
+                            {"mean_excess_irradiance_change", f.meanExcessChange}, {"mean_relative_l2_error", f.meanRelativeL2}};
+        std::cout << j.dump() << "\n";
+        return 0;
+      }
+      if (!a.rotateSpec.empty() || a.blur > 0.0) {
+        glm::dmat3 R(1.0);
+        if (!a.rotateSpec.empty()) {
+          glm::dvec3 axis;
+          double degrees;
+          const auto comma = a.rotateSpec.find(',');
+          const std::string head = a.rotateSpec.substr(0, comma);
+          if (head == "x" || head == "y" || head == "z") {
+            axis = glm::dvec3(head == "x", head == "y", head == "z");
+            degrees = parseNumbers(a.rotateSpec.substr(comma == std::string::npos ? a.rotateSpec.size() : comma + 1), 1, "--rotate")[0];
+          } else {
+            const auto v = parseNumbers(a.rotateSpec, 4, "--rotate");
+            axis = unitDirection(glm::dvec3(v[0], v[1], v[2]), "--rotate axis");
+            degrees = v[3];
+          }
+          R = glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(degrees), axis));
+        }
+        cube = rotateCubeMap(cube, R, a.blur);
+      }
+      HaarCube h = haarTransform(cube);
+      const HaarSelection sel = keepLargest(h, std::size_t(a.keep), ranking,
+                                            a.luminance ? HaarChannels::Luminance : HaarChannels::PerChannel);
+      std::size_t bytes = 0;
+      if (a.bits > 0) bytes = quantize(h, a.bits);
+      const CubeMap rec = haarReconstruct(h);
+      const double err = relativeL2Error(cube, rec);
+      if (!a.out.empty()) io::saveImage(a.out, io::crossFromCube(rec, io::EnvLayout::HorizontalCross));
+      nlohmann::json j = {{"face", a.face}, {"keep", a.keep}, {"kept", {sel.kept[0], sel.kept[1], sel.kept[2]}},
+                          {"total", 6 * a.face * a.face}, {"relative_l2_error", err}};
+      if (a.bits > 0) j["quantized_bytes"] = bytes;
+      std::cout << j.dump() << "\n";
     } else if (renderCmd->parsed()) {
       int w = 512, h = 512;
       if (!a.size.empty()) parseSize(a.size, w, h);
