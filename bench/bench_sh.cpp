@@ -1,6 +1,7 @@
 // Google Benchmark programs for the figures in docs/benchmarks.md. Each fast path has a naive
 // baseline in the same binary so that ratios come from one run on one machine.
 #include <prtlight/envmap.hpp>
+#include <prtlight/haar.hpp>
 #include <prtlight/lights.hpp>
 #include <prtlight/rotation.hpp>
 #include <prtlight/sh.hpp>
@@ -182,6 +183,20 @@ void BM_ProjectLatLongReference(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 512 * 256);
 }
 BENCHMARK(BM_ProjectLatLongReference)->Arg(3)->Arg(5)->Unit(benchmark::kMillisecond);
+
+// --- Haar ----------------------------------------------------------------------------------------
+
+void BM_HaarTransformSelect(benchmark::State& state) {
+  const CubeMap cube = cubeMapFromFunction(64, [](const glm::dvec3& d) {
+    return glm::dvec3(1.0 + 100.0 * std::pow(std::max(0.0, d.x), 200.0), 1.0 + d.y, 1.0 + d.z * d.z);
+  });
+  const std::size_t keep = std::size_t(state.range(0));
+  for (auto _ : state) {
+    HaarCube h = haarTransform(cube);
+    benchmark::DoNotOptimize(keepLargest(h, keep));
+  }
+}
+BENCHMARK(BM_HaarTransformSelect)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
 } // namespace
 

@@ -5,7 +5,8 @@ add_executable(prtlight_tests
   test_envmap.cpp
   test_irradiance.cpp
   test_interop_io.cpp
-  test_shading.cpp)
+  test_shading.cpp
+  test_haar.cpp)
 target_link_libraries(prtlight_tests PRIVATE prtlight::runtime prtlight::io GTest::gtest_main
                                              nlohmann_json::nlohmann_json)
 include(GoogleTest)

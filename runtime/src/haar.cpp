@@ -4,6 +4,10 @@
 #include <prtlight/error.hpp>
 
 #include <algorithm>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -192,59 +196,80 @@ CubeMap haarReconstruct(const HaarCube& h) {
   return out;
 }
 
+namespace {
+
+// sqrt(mean texel solid angle over the support) per coefficient position of a face size, from a
+// summed-area table of exact texel solid angles; cached per size (the sizes in use are few).
+std::shared_ptr<const std::vector<float>> areaWeights(int size) {
+  static std::mutex mutex;
+  static std::map<int, std::shared_ptr<const std::vector<float>>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(size); it != cache.end()) return it->second;
+  std::vector<double> sat(std::size_t(size + 1) * (size + 1), 0.0);
+  auto S = [&](int r, int c) -> double& { return sat[std::size_t(r) * (size + 1) + c]; };
+  for (int r = 0; r < size; ++r)
+    for (int c = 0; c < size; ++c) S(r + 1, c + 1) = cubeTexelSolidAngle(size, c, r) + S(r, c + 1) + S(r + 1, c) - S(r, c);
+  auto w = std::make_shared<std::vector<float>>(std::size_t(size) * size);
+  for (int r = 0; r < size; ++r)
+    for (int c = 0; c < size; ++c) {
+      int r0, c0, side;
+      support(size, r, c, r0, c0, side);
+      const double omega = S(r0 + side, c0 + side) - S(r0, c0 + side) - S(r0 + side, c0) + S(r0, c0);
+      (*w)[std::size_t(r) * size + c] = float(std::sqrt(omega / (double(side) * side)));
+    }
+  if (cache.size() > 16) cache.clear();
+  cache.emplace(size, w);
+  return w;
+}
+
+// Marks the k highest scores; ties at the cut go to the lowest positions (deterministic).
+void selectTop(const std::vector<float>& score, std::size_t k, std::vector<char>& keep) {
+  const std::size_t total = score.size();
+  keep.assign(total, 0);
+  if (k >= total) {
+    std::fill(keep.begin(), keep.end(), 1);
+    return;
+  }
+  if (k == 0) return;
+  std::vector<float> sorted = score;
+  std::nth_element(sorted.begin(), sorted.begin() + (k - 1), sorted.end(), std::greater<float>());
+  const float cut = sorted[k - 1];
+  std::size_t taken = 0;
+  for (std::size_t p = 0; p < total; ++p)
+    if (score[p] > cut) keep[p] = 1, ++taken;
+  for (std::size_t p = 0; p < total && taken < k; ++p)
+    if (score[p] == cut) keep[p] = 1, ++taken;
+}
+
+} // namespace
+
 HaarSelection keepLargest(HaarCube& h, std::size_t k, HaarRanking ranking, HaarChannels channels) {
   const int size = h.coeffs.size;
   const std::size_t perFace = std::size_t(size) * size, total = 6 * perFace;
-  // Weight per position: sqrt(mean texel solid angle over the support), from a summed-area table.
-  std::vector<double> weight(perFace, 1.0);
-  if (ranking == HaarRanking::AreaWeighted) {
-    std::vector<double> sat(std::size_t(size + 1) * (size + 1), 0.0);
-    for (int r = 0; r < size; ++r)
-      for (int c = 0; c < size; ++c)
-        sat[std::size_t(r + 1) * (size + 1) + c + 1] = cubeTexelSolidAngle(size, c, r) + sat[std::size_t(r) * (size + 1) + c + 1] +
-                                                      sat[std::size_t(r + 1) * (size + 1) + c] - sat[std::size_t(r) * (size + 1) + c];
-    for (int r = 0; r < size; ++r)
-      for (int c = 0; c < size; ++c) {
-        int r0, c0, side;
-        support(size, r, c, r0, c0, side);
-        auto S = [&](int rr, int cc) { return sat[std::size_t(rr) * (size + 1) + cc]; };
-        const double omega = S(r0 + side, c0 + side) - S(r0, c0 + side) - S(r0 + side, c0) + S(r0, c0);
-        weight[std::size_t(r) * size + c] = std::sqrt(omega / (double(side) * side));
-      }
-  }
+  const auto weights = ranking == HaarRanking::AreaWeighted ? areaWeights(size) : nullptr;
+  auto weight = [&](std::size_t p) { return weights ? (*weights)[p % perFace] : 1.0f; };
   auto value = [&](std::size_t pos, int ch) -> float& {
     return h.coeffs.faces[pos / perFace].rgb[(pos % perFace) * 3 + ch];
   };
   HaarSelection sel;
-  std::vector<char> keptAny(total, 0);
-  auto select = [&](const std::vector<float>& score, std::vector<char>& keep) {
-    std::vector<std::uint32_t> order(total);
-    std::iota(order.begin(), order.end(), 0u);
-    const std::size_t kk = std::min(k, total);
-    auto better = [&](std::uint32_t a, std::uint32_t b) { return score[a] > score[b] || (score[a] == score[b] && a < b); };
-    if (kk < total) std::nth_element(order.begin(), order.begin() + kk, order.end(), better);
-    keep.assign(total, 0);
-    for (std::size_t i = 0; i < kk; ++i) keep[order[i]] = 1;
-  };
+  std::vector<char> keptAny(total, 0), keep;
   std::vector<float> score(total);
-  std::vector<char> keep;
+  auto apply = [&](int ch) {
+    for (std::size_t p = 0; p < total; ++p) {
+      if (!keep[p]) value(p, ch) = 0.0f;
+      else if (value(p, ch) != 0.0f) ++sel.kept[ch], keptAny[p] = 1;
+    }
+  };
   if (channels == HaarChannels::Luminance) {
     for (std::size_t p = 0; p < total; ++p)
-      score[p] = float(weight[p % perFace] * (0.2126 * std::abs(value(p, 0)) + 0.7152 * std::abs(value(p, 1)) + 0.0722 * std::abs(value(p, 2))));
-    select(score, keep);
-    for (std::size_t p = 0; p < total; ++p)
-      for (int ch = 0; ch < 3; ++ch) {
-        if (!keep[p]) value(p, ch) = 0.0f;
-        else if (value(p, ch) != 0.0f) ++sel.kept[ch], keptAny[p] = 1;
-      }
+      score[p] = weight(p) * (0.2126f * std::abs(value(p, 0)) + 0.7152f * std::abs(value(p, 1)) + 0.0722f * std::abs(value(p, 2)));
+    selectTop(score, k, keep);
+    for (int ch = 0; ch < 3; ++ch) apply(ch);
   } else {
     for (int ch = 0; ch < 3; ++ch) {
-      for (std::size_t p = 0; p < total; ++p) score[p] = float(weight[p % perFace] * std::abs(value(p, ch)));
-      select(score, keep);
-      for (std::size_t p = 0; p < total; ++p) {
-        if (!keep[p]) value(p, ch) = 0.0f;
-        else if (value(p, ch) != 0.0f) ++sel.kept[ch], keptAny[p] = 1;
-      }
+      for (std::size_t p = 0; p < total; ++p) score[p] = weight(p) * std::abs(value(p, ch));
+      selectTop(score, k, keep);
+      apply(ch);
     }
   }
   for (std::size_t p = 0; p < total; ++p)
