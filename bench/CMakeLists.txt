@@ -6,3 +6,7 @@ add_executable(prtlight_bench_render bench_render.cpp)
 target_link_libraries(prtlight_bench_render PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
                                                     benchmark::benchmark)
 target_compile_definitions(prtlight_bench_render PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
+
+# Not a benchmark: the program behind the tables of docs/haar.md (run by hand, prints CSV).
+add_executable(prtlight_haar_report haar_report.cpp)
+target_link_libraries(prtlight_haar_report PRIVATE prtlight::runtime prtlight::io)
