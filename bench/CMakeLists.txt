@@ -3,7 +3,7 @@ add_executable(prtlight_bench bench_sh.cpp)
 target_link_libraries(prtlight_bench PRIVATE prtlight::runtime benchmark::benchmark)
 
 add_executable(prtlight_bench_render bench_render.cpp)
-target_link_libraries(prtlight_bench_render PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
+target_link_libraries(prtlight_bench_render PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref prtlight::bake
                                                     benchmark::benchmark)
 target_compile_definitions(prtlight_bench_render PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
 

@@ -1,10 +1,12 @@
 // Frame times of the GL renderer (OSMesa, EGL/llvmpipe) and the CPU reference on the same scenes,
 // in one run. Scenes come from tests/scenes (PRTLIGHT_BENCH_SCENES).
+#include <prtlight/bake/bake.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/error.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/lights.hpp>
+#include <prtlight/volume.hpp>
 
 #include <algorithm>
 #include <cstdlib>
@@ -121,6 +123,47 @@ void BM_MakeBlocks(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(makeShadingBlocks(s));
 }
 BENCHMARK(BM_MakeBlocks)->Unit(benchmark::kMicrosecond);
+
+// --- radiance volumes ----------------------------------------------------------------------------
+
+void BM_VolumeLookup(benchmark::State& state) {
+  VolumeGrid g;
+  g.boundsMin = glm::dvec3(-1.0);
+  g.boundsMax = glm::dvec3(1.0);
+  g.dims = {16, 16, 16};
+  RadianceVolume v(g, true);
+  for (std::size_t i = 0; i < v.coeffs.size(); ++i) v.coeffs[i] = float(i % 7) * 0.1f;
+  for (std::size_t i = 0; i < v.gradients.size(); ++i) v.gradients[i] = float(i % 5) * 0.01f;
+  const LookupMode mode = state.range(0) ? LookupMode::Gradient : LookupMode::Trilinear;
+  float out[27];
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const double t = double(k++ % 1000) / 1000.0;
+    lookup(v, glm::dvec3(-0.9 + 1.8 * t, 0.3 - 0.5 * t, 0.7 * t), mode, out);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_VolumeLookup)->Arg(0)->Arg(1);
+
+// Probes per second: room (a box) + bunny, one spherical light and a sky, order 3, 6 x 32^2 rays
+// per probe, 0 bounces, both cores.
+void BM_BakeRate(benchmark::State& state) {
+  Scene s = bunny();
+  s.meshes.push_back(makeSphere(glm::vec3(0), 3.0f, 32)); // the room: seen from inside
+  for (auto& i : s.meshes.back().normals) i = -i;
+  for (std::size_t i = 0; i < s.meshes.back().indices.size(); i += 3)
+    std::swap(s.meshes.back().indices[i + 1], s.meshes.back().indices[i + 2]);
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = glm::dvec3(-1.5);
+  settings.grid.boundsMax = glm::dvec3(1.5);
+  settings.grid.dims = {8, 8, 8};
+  settings.faceSize = 32;
+  settings.bounces = int(state.range(0));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(bake::bakeVolume(s, settings, 0, settings.grid.probeCount()));
+  state.SetItemsProcessed(state.iterations() * settings.grid.probeCount());
+}
+BENCHMARK(BM_BakeRate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 } // namespace
 

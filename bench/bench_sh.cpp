@@ -188,7 +188,8 @@ BENCHMARK(BM_ProjectLatLongReference)->Arg(3)->Arg(5)->Unit(benchmark::kMillisec
 
 void BM_HaarTransformSelect(benchmark::State& state) {
   const CubeMap cube = cubeMapFromFunction(64, [](const glm::dvec3& d) {
-    return glm::dvec3(1.0 + 100.0 * std::pow(std::max(0.0, d.x), 200.0), 1.0 + d.y, 1.0 + d.z * d.z);
+    return glm::dvec3(1.0 + 100.0 * std::pow(std::max(0.0, d.x), 200.0), 1.0 + d.y,
+                      1.0 + d.z * d.z);
   });
   const std::size_t keep = std::size_t(state.range(0));
   for (auto _ : state) {

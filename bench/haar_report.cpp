@@ -23,7 +23,9 @@ using namespace prtlight;
 
 namespace {
 
-double lum(const glm::dvec3& v) { return 0.2126 * v.x + 0.7152 * v.y + 0.0722 * v.z; }
+double lum(const glm::dvec3& v) {
+  return 0.2126 * v.x + 0.7152 * v.y + 0.0722 * v.z;
+}
 
 std::vector<glm::dvec3> fibonacci(int n) {
   std::vector<glm::dvec3> d;
@@ -39,7 +41,8 @@ std::vector<glm::dvec3> fibonacci(int n) {
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "/usr/share/blender/datafiles/studiolights/world";
-  const char* maps[] = {"city", "courtyard", "forest", "interior", "night", "studio", "sunrise", "sunset"};
+  const char* maps[] = {"city",  "courtyard", "forest",  "interior",
+                        "night", "studio",    "sunrise", "sunset"};
   const auto normals = fibonacci(64);
   std::printf("map,face,k,haar_map_rel_l2,sh_order,sh_map_rel_l2,haar_irr_err,sh_irr_err\n");
   for (const char* name : maps) {
@@ -48,21 +51,24 @@ int main(int argc, char** argv) {
       const CubeMap cube = resampleToCube(map, face);
       std::vector<double> truth;
       double mean = 0;
-      for (const auto& n : normals) truth.push_back(lum(cubeIrradiance(cube, n))), mean += truth.back() / normals.size();
+      for (const auto& n : normals)
+        truth.push_back(lum(cubeIrradiance(cube, n))), mean += truth.back() / normals.size();
       for (std::size_t k : {10, 100, 1000}) {
         HaarCube h = haarTransform(cube);
         keepLargest(h, k);
         const CubeMap approx = haarReconstruct(h);
         const int order = std::max(1, int(std::lround(std::sqrt(double(k)))));
         const ShRgb sh = projectCubeMap(cube, order);
-        const CubeMap shMap = cubeMapFromFunction(face, [&](const glm::dvec3& d) { return evalSh(sh, d); });
+        const CubeMap shMap =
+            cubeMapFromFunction(face, [&](const glm::dvec3& d) { return evalSh(sh, d); });
         double haarErr = 0, shErr = 0;
         for (std::size_t i = 0; i < normals.size(); ++i) {
           haarErr += std::abs(lum(cubeIrradiance(approx, normals[i])) - truth[i]) / normals.size();
           shErr += std::abs(lum(evalIrradiance(sh, normals[i])) - truth[i]) / normals.size();
         }
-        std::printf("%s,%d,%zu,%.5f,%d,%.5f,%.5f,%.5f\n", name, face, k, relativeL2Error(cube, approx), order,
-                    relativeL2Error(cube, shMap), haarErr / mean, shErr / mean);
+        std::printf("%s,%d,%zu,%.5f,%d,%.5f,%.5f,%.5f\n", name, face, k,
+                    relativeL2Error(cube, approx), order, relativeL2Error(cube, shMap),
+                    haarErr / mean, shErr / mean);
         std::fflush(stdout);
       }
     }
@@ -78,8 +84,11 @@ int main(int argc, char** argv) {
       for (int r = 0; r < map.height; ++r) {
         const double w = latLongPixelSolidAngle(map.width, map.height, r);
         for (int c = 0; c < map.width; ++c) {
-          const double cs = glm::dot(n, latLongDirection((c + 0.5) / map.width, (r + 0.5) / map.height));
-          if (cs > 0) e += w * cs * lum(glm::dvec3(map.pixel(c, r)[0], map.pixel(c, r)[1], map.pixel(c, r)[2]));
+          const double cs =
+              glm::dot(n, latLongDirection((c + 0.5) / map.width, (r + 0.5) / map.height));
+          if (cs > 0)
+            e += w * cs *
+                 lum(glm::dvec3(map.pixel(c, r)[0], map.pixel(c, r)[1], map.pixel(c, r)[2]));
         }
       }
       truth.push_back(e);
@@ -92,9 +101,12 @@ int main(int argc, char** argv) {
     double e0 = 0, e1 = 0;
     for (std::size_t i = 0; i < normals.size(); ++i) {
       e0 += std::abs(lum(evalIrradiance(sh, normals[i])) - truth[i]) / normals.size();
-      e1 += std::abs(lum(evalIrradiance(res, normals[i]) + evalIrradiance(disc, normals[i])) - truth[i]) / normals.size();
+      e1 += std::abs(lum(evalIrradiance(res, normals[i]) + evalIrradiance(disc, normals[i])) -
+                     truth[i]) /
+            normals.size();
     }
-    std::printf("%s,%.5f,%.5f,%.5f,%.6f\n", name, e0 / mean, e1 / mean, split.sun.halfAngle, split.sun.solidAngle);
+    std::printf("%s,%.5f,%.5f,%.5f,%.6f\n", name, e0 / mean, e1 / mean, split.sun.halfAngle,
+                split.sun.solidAngle);
   }
   return 0;
 }

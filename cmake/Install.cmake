@@ -1,12 +1,12 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS prtlight_runtime prtlight_io prtlight_gl prtlight_glad prtlight_cpu_ref EXPORT prtlightTargets
+install(TARGETS prtlight_runtime prtlight_io prtlight_gl prtlight_glad prtlight_cpu_ref prtlight_bake EXPORT prtlightTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY runtime/include/prtlight gl/include/prtlight cpu_ref/include/prtlight
+install(DIRECTORY runtime/include/prtlight gl/include/prtlight cpu_ref/include/prtlight bake/include/prtlight
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The GLSL library, for applications that compile it themselves (docs/gl.md).
 install(DIRECTORY gl/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders FILES_MATCHING PATTERN "*.glsl")

@@ -11,7 +11,8 @@ add_library(prtlight_runtime
   src/scene.cpp
   src/image_diff.cpp
   src/haar.cpp
-  src/sun.cpp)
+  src/sun.cpp
+  src/volume.cpp)
 add_library(prtlight::runtime ALIAS prtlight_runtime)
 set_target_properties(prtlight_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME prtlight_runtime)
 target_include_directories(prtlight_runtime PUBLIC
@@ -23,7 +24,8 @@ target_compile_features(prtlight_runtime PUBLIC cxx_std_20)
 add_library(prtlight_io
   src/io/image_io.cpp
   src/io/coeffs_json.cpp
-  src/io/scene_io.cpp)
+  src/io/scene_io.cpp
+  src/io/volume_file.cpp)
 add_library(prtlight::io ALIAS prtlight_io)
 set_target_properties(prtlight_io PROPERTIES EXPORT_NAME io OUTPUT_NAME prtlight_io)
 target_link_libraries(prtlight_io PUBLIC prtlight_runtime

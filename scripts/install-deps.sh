@@ -20,6 +20,7 @@ packages=(
   python3-glad          # generates the GL 4.5 core loader at build time, offline
   libtinyobjloader-dev  # OBJ meshes
   libtinygltf-dev       # glTF meshes
+  libembree-dev         # ray casting for volume bakes
 )
 
 missing=()

@@ -6,8 +6,9 @@ add_executable(prtlight_tests
   test_irradiance.cpp
   test_interop_io.cpp
   test_shading.cpp
-  test_haar.cpp)
-target_link_libraries(prtlight_tests PRIVATE prtlight::runtime prtlight::io GTest::gtest_main
+  test_haar.cpp
+  test_volume.cpp)
+target_link_libraries(prtlight_tests PRIVATE prtlight::runtime prtlight::io prtlight::bake GTest::gtest_main
                                              nlohmann_json::nlohmann_json)
 include(GoogleTest)
 gtest_discover_tests(prtlight_tests DISCOVERY_TIMEOUT 60)

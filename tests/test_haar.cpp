@@ -4,8 +4,8 @@
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/irradiance.hpp>
 #include <prtlight/lights.hpp>
-#include <prtlight/sh.hpp>
 #include <prtlight/rotation.hpp>
+#include <prtlight/sh.hpp>
 #include <prtlight/sun.hpp>
 
 #include <random>
@@ -32,9 +32,12 @@ double basisValue(int size, int r, int c, int y, int x) {
   if (y < r0 || y >= r0 + side || x < c0 || x >= c0 + side) return 0.0;
   const bool left = x < c0 + side / 2, top = y < r0 + side / 2;
   double sign;
-  if (r < half) sign = left ? 1 : -1;                 // top-right quadrant: horizontal detail
-  else if (c < half) sign = top ? 1 : -1;             // bottom-left: vertical detail
-  else sign = (left == top) ? 1 : -1;                 // bottom-right: diagonal detail
+  if (r < half)
+    sign = left ? 1 : -1; // top-right quadrant: horizontal detail
+  else if (c < half)
+    sign = top ? 1 : -1; // bottom-left: vertical detail
+  else
+    sign = (left == top) ? 1 : -1; // bottom-right: diagonal detail
   return sign / side;
 }
 
@@ -71,7 +74,8 @@ TEST(Haar, RoundTripAndParseval) {
     std::vector<float> c = img;
     double e0 = 0, e1 = 0;
     haarForward(c.data() + 1, size, 3);
-    for (int i = 0; i < size * size; ++i) e0 += double(img[3 * i + 1]) * img[3 * i + 1], e1 += double(c[3 * i + 1]) * c[3 * i + 1];
+    for (int i = 0; i < size * size; ++i)
+      e0 += double(img[3 * i + 1]) * img[3 * i + 1], e1 += double(c[3 * i + 1]) * c[3 * i + 1];
     EXPECT_NEAR(e1, e0, 1e-5 * e0); // orthonormal: energy preserved
     EXPECT_EQ(c[0], img[0]);        // other channels untouched
     haarInverse(c.data() + 1, size, 3);
@@ -82,7 +86,8 @@ TEST(Haar, RoundTripAndParseval) {
 }
 
 TEST(Haar, KTermApproximationErrorFallsWithK) {
-  const CubeMap cube = resampleToCube(io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunset.exr"), 32);
+  const CubeMap cube = resampleToCube(
+      io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunset.exr"), 32);
   double prev = INFINITY;
   for (std::size_t k : {10, 100, 1000, 6 * 32 * 32}) {
     HaarCube h = haarTransform(cube);
@@ -127,10 +132,12 @@ TEST(Haar, QuantisationErrorIsBoundedByHalfAStep) {
   for (int f = 0; f < 6; ++f)
     for (int ch = 0; ch < 3; ++ch) {
       float peak = 0;
-      for (std::size_t i = ch; i < before.coeffs.faces[f].rgb.size(); i += 3) peak = std::max(peak, std::abs(before.coeffs.faces[f].rgb[i]));
+      for (std::size_t i = ch; i < before.coeffs.faces[f].rgb.size(); i += 3)
+        peak = std::max(peak, std::abs(before.coeffs.faces[f].rgb[i]));
       const double step = peak / 32767.0;
       for (std::size_t i = ch; i < before.coeffs.faces[f].rgb.size(); i += 3)
-        ASSERT_LE(std::abs(h.coeffs.faces[f].rgb[i] - before.coeffs.faces[f].rgb[i]), 0.5 * step + 1e-7 * peak);
+        ASSERT_LE(std::abs(h.coeffs.faces[f].rgb[i] - before.coeffs.faces[f].rgb[i]),
+                  0.5 * step + 1e-7 * peak);
     }
   EXPECT_THROW(quantize(h, 1), Error);
 }
@@ -142,7 +149,8 @@ TEST(HaarResampling, CubeKeepsTheMapsSh) {
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   for (auto& v : c.coeffs) v = glm::dvec3(u(rng), u(rng), u(rng));
   c.coeffs[0] = glm::dvec3(3.0);
-  const Image map = latLongFromFunction(512, 256, [&](const glm::dvec3& d) { return evalSh(c, d); });
+  const Image map =
+      latLongFromFunction(512, 256, [&](const glm::dvec3& d) { return evalSh(c, d); });
   const ShRgb fromCube = projectCubeMap(resampleToCube(map, 64), 4);
   for (int i = 0; i < 16; ++i) EXPECT_NEAR(fromCube.coeffs[i].x, c.coeffs[i].x, 3e-3) << i;
   EXPECT_THROW(resampleToCube(map, 48), Error);
@@ -153,7 +161,8 @@ TEST(HaarRotation, ImageSpaceRotationMatchesTheRotatedFunction) {
   const CubeMap cube = cubeMapFromFunction(64, f);
   const glm::dmat3 R(glm::rotate(glm::dmat4(1.0), 0.7, glm::normalize(glm::dvec3(1, 2, 3))));
   const CubeMap turned = rotateCubeMap(cube, R);
-  const CubeMap expected = cubeMapFromFunction(64, [&](const glm::dvec3& d) { return f(glm::transpose(R) * d); });
+  const CubeMap expected =
+      cubeMapFromFunction(64, [&](const glm::dvec3& d) { return f(glm::transpose(R) * d); });
   EXPECT_LT(relativeL2Error(expected, turned), 2e-3); // bilinear resampling of a smooth function
   // Active convention: SH of the turned map = SH rotation of the map's SH.
   const ShRgb a = projectCubeMap(turned, 3), b = prtlight::rotate(projectCubeMap(cube, 3), R);
@@ -167,7 +176,8 @@ TEST(HaarRotation, ImageSpaceRotationMatchesTheRotatedFunction) {
 }
 
 TEST(HaarFlicker, MeasuredOnARealMap) {
-  const CubeMap cube = resampleToCube(io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunset.exr"), 16);
+  const CubeMap cube = resampleToCube(
+      io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunset.exr"), 16);
   const FlickerStats sharp = measureFlicker(cube, glm::dvec3(0, 1, 0), 12, 1.0, 60, 0.0);
   const FlickerStats soft = measureFlicker(cube, glm::dvec3(0, 1, 0), 12, 1.0, 60, 0.1);
   EXPECT_GE(sharp.meanChurn, 0.0);
@@ -189,7 +199,8 @@ TEST(SunExtraction, RecoversASyntheticDisc) {
   const SunSplit split = extractSun(map);
   EXPECT_LT(std::acos(std::min(1.0, glm::dot(split.sun.direction, dir))), 2e-3);
   EXPECT_NEAR(split.sun.halfAngle, tau, 0.05 * tau);
-  const double energy = split.sun.radiance.x * split.sun.solidAngle, expected = sunL * 2 * std::numbers::pi * (1 - std::cos(tau));
+  const double energy = split.sun.radiance.x * split.sun.solidAngle,
+               expected = sunL * 2 * std::numbers::pi * (1 - std::cos(tau));
   EXPECT_NEAR(energy, expected, 0.03 * expected);
   for (float v : split.residual.rgb) ASSERT_LT(v, 1.0f); // the sun is gone from the residual
   // Order-3 irradiance: SH alone rings around the sun; residual SH + disc is close to exact.

@@ -1,5 +1,6 @@
 // The prtlight command-line tool. Every subcommand prints one JSON object on stdout unless -o is
 // given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
+#include <prtlight/bake/bake.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/envmap.hpp>
 #include <prtlight/error.hpp>
@@ -8,6 +9,7 @@
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
+#include <prtlight/io/volume_file.hpp>
 #include <prtlight/irradiance.hpp>
 #include <prtlight/lights.hpp>
 #include <prtlight/rotation.hpp>
@@ -15,7 +17,9 @@
 #include <prtlight/sun.hpp>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -25,6 +29,7 @@
 #include <CLI/CLI.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 using namespace prtlight;
 
@@ -97,7 +102,9 @@ struct Args {
   std::string format = "json", convention, backend = "auto";
   double halfAngle = NAN, radius = NAN, cutoff = 0.0, exposure = 0.0;
   bool irradiance = false, skipNonFinite = false, extractSun = false, luminance = false;
-  int face = 64, keep = 100, bits = 0, flickerSteps = 0;
+  int face = 64, keep = 100, bits = 0, flickerSteps = 0, bakeFace = 32, bounces = 0;
+  std::string shard, lookupMode = "trilinear";
+  std::vector<std::string> inputs;
   double blur = 0.0;
   std::string rotateSpec, ranking = "area";
 };
@@ -148,8 +155,9 @@ int main(int argc, char** argv) {
   project->add_option("--cutoff", a.cutoff, "window cutoff w (default: the order)");
   project->add_flag("--skip-nonfinite", a.skipNonFinite,
                     "count NaN/Inf texels as zero instead of failing");
-  project->add_flag("--extract-sun", a.extractSun,
-                    "lat-long only: split off the brightest region as a disc light; coeffs are the residual's");
+  project->add_flag(
+      "--extract-sun", a.extractSun,
+      "lat-long only: split off the brightest region as a disc light; coeffs are the residual's");
   addOut(project);
 
   auto* rotateCmd =
@@ -188,17 +196,45 @@ int main(int argc, char** argv) {
                         "condon-shortley|no-condon-shortley (json and flat)");
   addOut(exportCmd);
 
-  auto* haarCmd = app.add_subcommand("haar", "Haar wavelet approximation of an environment map on cube faces");
+  auto* haarCmd =
+      app.add_subcommand("haar", "Haar wavelet approximation of an environment map on cube faces");
   haarCmd->add_option("envmap", a.input, "environment map, as for project")->required();
   haarCmd->add_option("--face", a.face, "cube face size (power of two)")->default_str("64");
-  haarCmd->add_option("--keep", a.keep, "coefficients kept over all six faces (per channel)")->default_str("100");
-  haarCmd->add_option("--rotate", a.rotateSpec, "AXIS,DEGREES: turn the map first (AXIS x, y or z, or X,Y,Z,DEGREES)");
-  haarCmd->add_option("--blur", a.blur, "pre-blur on the sphere, Gaussian sigma in radians")->default_str("0");
+  haarCmd->add_option("--keep", a.keep, "coefficients kept over all six faces (per channel)")
+      ->default_str("100");
+  haarCmd->add_option("--rotate", a.rotateSpec,
+                      "AXIS,DEGREES: turn the map first (AXIS x, y or z, or X,Y,Z,DEGREES)");
+  haarCmd->add_option("--blur", a.blur, "pre-blur on the sphere, Gaussian sigma in radians")
+      ->default_str("0");
   haarCmd->add_option("--ranking", a.ranking, "area|magnitude")->default_str("area");
-  haarCmd->add_flag("--luminance", a.luminance, "select positions jointly on luminance instead of per channel");
-  haarCmd->add_option("--quantize", a.bits, "quantise kept coefficients to this many bits (0: off)")->default_str("0");
-  haarCmd->add_option("--flicker", a.flickerSteps, "instead: turn the map STEPS times by 1 degree about --rotate's axis (default y) and report flicker");
+  haarCmd->add_flag("--luminance", a.luminance,
+                    "select positions jointly on luminance instead of per channel");
+  haarCmd->add_option("--quantize", a.bits, "quantise kept coefficients to this many bits (0: off)")
+      ->default_str("0");
+  haarCmd->add_option("--flicker", a.flickerSteps,
+                      "instead: turn the map STEPS times by 1 degree about --rotate's axis "
+                      "(default y) and report flicker");
   addOut(haarCmd);
+
+  auto* bakeCmd =
+      app.add_subcommand("bake", "bake the scene's radiance volume by ray casting (Embree)");
+  bakeCmd->add_option("scene", a.input, "scene JSON with a \"volume\" section")->required();
+  bakeCmd->add_option("--shard", a.shard,
+                      "K/N: bake only the K-th of N equal probe ranges (0-based)");
+  bakeCmd->add_option("--face", a.bakeFace, "virtual cube face size per probe")->default_str("32");
+  bakeCmd->add_option("--bounces", a.bounces, "0: emitters and sky; 1: surfaces lit directly")
+      ->default_str("0");
+  addOut(bakeCmd, true);
+  auto* mergeCmd = app.add_subcommand("merge", "join shard files into one volume");
+  mergeCmd->add_option("shards", a.inputs, "shard files")->required();
+  addOut(mergeCmd, true);
+  auto* probeCmd = app.add_subcommand("probe", "look a volume up at a point");
+  probeCmd->add_option("volume", a.input, "volume file")->required();
+  probeCmd->add_option("--at", a.at, "query point X,Y,Z")->required();
+  probeCmd->add_option("--lookup", a.lookupMode, "trilinear|gradient")->default_str("trilinear");
+  addOut(probeCmd);
+  auto* infoCmd = app.add_subcommand("info", "describe a volume file");
+  infoCmd->add_option("volume", a.input, "volume file")->required();
 
   auto* renderCmd = app.add_subcommand("render", "render a scene file offscreen (docs/scene.md)");
   renderCmd->add_option("scene", a.input, "scene JSON file")->required();
@@ -236,15 +272,19 @@ int main(int argc, char** argv) {
       const WindowKind wk = parseWindowKind(a.window.c_str());
       io::EnvMap env = io::loadEnvMap(a.input);
       if (!a.extractSun) {
-        emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)), a.out);
+        emit(io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)),
+             a.out);
       } else {
         if (env.layout != io::EnvLayout::LatLong) throw Error("--extract-sun needs a lat-long map");
         const SunSplit split = extractSun(env.latLong);
         env.latLong = split.residual;
-        std::string json = io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff));
+        std::string json =
+            io::coeffsToJson(applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff));
         const DiscLightFit& s = split.sun;
-        nlohmann::json sun = {{"dir", {s.direction.x, s.direction.y, s.direction.z}}, {"half_angle", s.halfAngle},
-                              {"radiance", {s.radiance.x, s.radiance.y, s.radiance.z}}, {"solid_angle", s.solidAngle}};
+        nlohmann::json sun = {{"dir", {s.direction.x, s.direction.y, s.direction.z}},
+                              {"half_angle", s.halfAngle},
+                              {"radiance", {s.radiance.x, s.radiance.y, s.radiance.z}},
+                              {"solid_angle", s.solidAngle}};
         json.insert(json.rfind('}'), ",\n \"sun\": " + sun.dump());
         emit(json, a.out);
       }
@@ -280,21 +320,34 @@ int main(int argc, char** argv) {
     } else if (haarCmd->parsed()) {
       const io::EnvMap env = io::loadEnvMap(a.input);
       if (a.keep < 0) throw Error("--keep must be >= 0");
-      const HaarRanking ranking = a.ranking == "area"        ? HaarRanking::AreaWeighted
-                                  : a.ranking == "magnitude" ? HaarRanking::Magnitude
-                                                             : throw Error("--ranking must be area or magnitude");
-      CubeMap cube = env.layout == io::EnvLayout::LatLong ? resampleToCube(env.latLong, a.face) : resampleToCube(env.cube, a.face);
+      const HaarRanking ranking = a.ranking == "area" ? HaarRanking::AreaWeighted
+                                  : a.ranking == "magnitude"
+                                      ? HaarRanking::Magnitude
+                                      : throw Error("--ranking must be area or magnitude");
+      CubeMap cube = env.layout == io::EnvLayout::LatLong ? resampleToCube(env.latLong, a.face)
+                                                          : resampleToCube(env.cube, a.face);
       if (a.flickerSteps > 0) {
         glm::dvec3 axis(0, 1, 0);
         if (!a.rotateSpec.empty()) {
           const std::string head = a.rotateSpec.substr(0, a.rotateSpec.find(','));
-          if (head == "x" || head == "y" || head == "z") axis = glm::dvec3(head == "x", head == "y", head == "z");
-          else axis = unitDirection(parseVec3(head == a.rotateSpec ? a.rotateSpec : a.rotateSpec.substr(0, a.rotateSpec.rfind(',')), "--rotate axis"));
+          if (head == "x" || head == "y" || head == "z")
+            axis = glm::dvec3(head == "x", head == "y", head == "z");
+          else
+            axis = unitDirection(parseVec3(head == a.rotateSpec
+                                               ? a.rotateSpec
+                                               : a.rotateSpec.substr(0, a.rotateSpec.rfind(',')),
+                                           "--rotate axis"));
         }
-        const FlickerStats f = measureFlicker(cube, axis, a.flickerSteps, 1.0, std::size_t(a.keep), a.blur);
-        nlohmann::json j = {{"face", a.face}, {"keep", a.keep}, {"steps", a.flickerSteps}, {"blur", a.blur},
-                            {"mean_churn", f.meanChurn}, {"max_churn", f.maxChurn},
-                            {"mean_excess_irradiance_change", f.meanExcessChange}, {"mean_relative_l2_error", f.meanRelativeL2}};
+        const FlickerStats f =
+            measureFlicker(cube, axis, a.flickerSteps, 1.0, std::size_t(a.keep), a.blur);
+        nlohmann::json j = {{"face", a.face},
+                            {"keep", a.keep},
+                            {"steps", a.flickerSteps},
+                            {"blur", a.blur},
+                            {"mean_churn", f.meanChurn},
+                            {"max_churn", f.maxChurn},
+                            {"mean_excess_irradiance_change", f.meanExcessChange},
+                            {"mean_relative_l2_error", f.meanRelativeL2}};
         std::cout << j.dump() << "\n";
         return 0;
       }
@@ -307,7 +360,9 @@ int main(int argc, char** argv) {
           const std::string head = a.rotateSpec.substr(0, comma);
           if (head == "x" || head == "y" || head == "z") {
             axis = glm::dvec3(head == "x", head == "y", head == "z");
-            degrees = parseNumbers(a.rotateSpec.substr(comma == std::string::npos ? a.rotateSpec.size() : comma + 1), 1, "--rotate")[0];
+            degrees = parseNumbers(
+                a.rotateSpec.substr(comma == std::string::npos ? a.rotateSpec.size() : comma + 1),
+                1, "--rotate")[0];
           } else {
             const auto v = parseNumbers(a.rotateSpec, 4, "--rotate");
             axis = unitDirection(glm::dvec3(v[0], v[1], v[2]), "--rotate axis");
@@ -318,16 +373,88 @@ int main(int argc, char** argv) {
         cube = rotateCubeMap(cube, R, a.blur);
       }
       HaarCube h = haarTransform(cube);
-      const HaarSelection sel = keepLargest(h, std::size_t(a.keep), ranking,
-                                            a.luminance ? HaarChannels::Luminance : HaarChannels::PerChannel);
+      const HaarSelection sel =
+          keepLargest(h, std::size_t(a.keep), ranking,
+                      a.luminance ? HaarChannels::Luminance : HaarChannels::PerChannel);
       std::size_t bytes = 0;
       if (a.bits > 0) bytes = quantize(h, a.bits);
       const CubeMap rec = haarReconstruct(h);
       const double err = relativeL2Error(cube, rec);
-      if (!a.out.empty()) io::saveImage(a.out, io::crossFromCube(rec, io::EnvLayout::HorizontalCross));
-      nlohmann::json j = {{"face", a.face}, {"keep", a.keep}, {"kept", {sel.kept[0], sel.kept[1], sel.kept[2]}},
-                          {"total", 6 * a.face * a.face}, {"relative_l2_error", err}};
+      if (!a.out.empty())
+        io::saveImage(a.out, io::crossFromCube(rec, io::EnvLayout::HorizontalCross));
+      nlohmann::json j = {{"face", a.face},
+                          {"keep", a.keep},
+                          {"kept", {sel.kept[0], sel.kept[1], sel.kept[2]}},
+                          {"total", 6 * a.face * a.face},
+                          {"relative_l2_error", err}};
       if (a.bits > 0) j["quantized_bytes"] = bytes;
+      std::cout << j.dump() << "\n";
+    } else if (bakeCmd->parsed()) {
+      std::uint32_t shardIndex = 0, shardCount = 1;
+      if (!a.shard.empty()) {
+        const auto slash = a.shard.find('/');
+        auto toUint = [&](const std::string& t) {
+          if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
+            throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
+          return std::uint32_t(std::stoul(t));
+        };
+        if (slash == std::string::npos) throw Error("--shard expects K/N, got \"" + a.shard + "\"");
+        shardIndex = toUint(a.shard.substr(0, slash));
+        shardCount = toUint(a.shard.substr(slash + 1));
+        if (shardCount == 0 || shardIndex >= shardCount)
+          throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
+      }
+      const Scene scene = io::loadScene(a.input);
+      if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");
+      bake::BakeSettings settings;
+      settings.grid = *scene.volume;
+      settings.faceSize = a.bakeFace;
+      settings.bounces = a.bounces;
+      const std::size_t total = settings.grid.probeCount();
+      const std::size_t begin = total * shardIndex / shardCount,
+                        end = total * (shardIndex + 1) / shardCount;
+      const bool terminal = isatty(2);
+      const auto start = std::chrono::steady_clock::now();
+      auto progress = [&](std::size_t done, std::size_t all) {
+        if (!terminal) return;
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double eta = done > 0 ? s * double(all - done) / double(done) : 0.0;
+        std::fprintf(stderr, "\rbaking %zu/%zu probes (%.0f%%), ETA %.0f s   ", done, all,
+                     all ? 100.0 * done / all : 100.0, eta);
+        if (done == all) std::fprintf(stderr, "\n");
+      };
+      RadianceVolume v = bake::bakeVolume(scene, settings, begin, end, progress);
+      if (shardCount == 1)
+        gradientsFromNeighbours(v);
+      else
+        v.gradients.clear(); // neighbours across shards are only known at merge time
+      io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
+    } else if (mergeCmd->parsed()) {
+      io::writeVolume(a.out, io::mergeShards(a.inputs));
+    } else if (probeCmd->parsed()) {
+      if (a.lookupMode != "trilinear" && a.lookupMode != "gradient")
+        throw Error("--lookup must be trilinear or gradient");
+      const glm::dvec3 q = parseVec3(a.at, "--at");
+      const RadianceVolume v = io::readVolume(a.input);
+      emit(io::coeffsToJson(lookup(
+               v, q, a.lookupMode == "gradient" ? LookupMode::Gradient : LookupMode::Trilinear)),
+           a.out);
+    } else if (infoCmd->parsed()) {
+      const io::VolumeFileInfo i = io::inspectVolume(a.input);
+      const auto& g = i.grid;
+      nlohmann::json j = {{"version", i.version},
+                          {"dims", {g.dims.x, g.dims.y, g.dims.z}},
+                          {"order", g.order},
+                          {"bounds_min", {g.boundsMin.x, g.boundsMin.y, g.boundsMin.z}},
+                          {"bounds_max", {g.boundsMax.x, g.boundsMax.y, g.boundsMax.z}},
+                          {"probes", g.probeCount()},
+                          {"probe_range", {i.probeBegin, i.probeEnd}},
+                          {"shard", {i.shardIndex, i.shardCount}},
+                          {"gradients", i.hasGradients},
+                          {"validity", i.hasValidity},
+                          {"bytes", i.fileBytes},
+                          {"checksum", "ok"}};
       std::cout << j.dump() << "\n";
     } else if (renderCmd->parsed()) {
       int w = 512, h = 512;

@@ -4,11 +4,11 @@
 #include <prtlight/error.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <cmath>
 #include <numbers>
 #include <numeric>
 
@@ -19,10 +19,13 @@ namespace prtlight {
 
 namespace {
 
-bool isPowerOfTwo(int n) { return n > 0 && (n & (n - 1)) == 0; }
+bool isPowerOfTwo(int n) {
+  return n > 0 && (n & (n - 1)) == 0;
+}
 
 void checkSize(int size) {
-  if (!isPowerOfTwo(size) || size > 8192) throw Error("cube face size must be a power of two up to 8192, got " + std::to_string(size));
+  if (!isPowerOfTwo(size) || size > 8192)
+    throw Error("cube face size must be a power of two up to 8192, got " + std::to_string(size));
 }
 
 // Face and face coordinates s, t in [0, 1] of a direction (inverse of cubeFaceDirection).
@@ -59,7 +62,8 @@ template <class Sampler> CubeMap buildCube(int size, int sub, const Sampler& sam
       glm::dvec3 sum(0.0);
       for (int b = 0; b < sub; ++b)
         for (int a = 0; a < sub; ++a) {
-          const double sc = 2.0 * (i + (a + 0.5) / sub) / size - 1.0, tc = 2.0 * (j + (b + 0.5) / sub) / size - 1.0;
+          const double sc = 2.0 * (i + (a + 0.5) / sub) / size - 1.0,
+                       tc = 2.0 * (j + (b + 0.5) / sub) / size - 1.0;
           sum += sample(glm::normalize(cubeFaceDirection(face, sc, tc)));
         }
       sum /= double(sub * sub);
@@ -93,13 +97,15 @@ glm::dvec3 sampleCubeMap(const CubeMap& cube, const glm::dvec3& dir) {
   const Image& img = cube.faces[face];
   const double fx = std::clamp(s * cube.size - 0.5, 0.0, cube.size - 1.0);
   const double fy = std::clamp(t * cube.size - 0.5, 0.0, cube.size - 1.0);
-  const int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, cube.size - 1), y1 = std::min(y0 + 1, cube.size - 1);
+  const int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, cube.size - 1),
+            y1 = std::min(y0 + 1, cube.size - 1);
   const double tx = fx - x0, ty = fy - y0;
   auto texel = [&](int x, int y) {
     const float* p = img.pixel(x, y);
     return glm::dvec3(p[0], p[1], p[2]);
   };
-  return glm::mix(glm::mix(texel(x0, y0), texel(x1, y0), tx), glm::mix(texel(x0, y1), texel(x1, y1), tx), ty);
+  return glm::mix(glm::mix(texel(x0, y0), texel(x1, y0), tx),
+                  glm::mix(texel(x0, y1), texel(x1, y1), tx), ty);
 }
 
 CubeMap resampleToCube(const Image& latLong, int size) {
@@ -122,7 +128,8 @@ CubeMap rotateCubeMap(const CubeMap& cube, const glm::dmat3& R, double blurRadia
     throw Error("blur must be within 0..1 radians");
   const glm::dmat3 Rt = glm::transpose(R); // light arriving from d after the turn came from R^T d
   if (blurRadians == 0.0)
-    return buildCube(cube.size, 2, [&](const glm::dvec3& d) { return sampleCubeMap(cube, Rt * d); });
+    return buildCube(cube.size, 2,
+                     [&](const glm::dvec3& d) { return sampleCubeMap(cube, Rt * d); });
   // Gaussian on the tangent plane: radii by the inverse CDF of the Rayleigh distribution at
   // stratified probabilities, angles on a golden-angle spiral; equal weights.
   constexpr int kOffsets = 32;
@@ -133,11 +140,13 @@ CubeMap rotateCubeMap(const CubeMap& cube, const glm::dmat3& R, double blurRadia
   }
   return buildCube(cube.size, 1, [&](const glm::dvec3& d) {
     const glm::dvec3 src = Rt * d;
-    const glm::dvec3 t1 = glm::normalize(glm::cross(src, std::abs(src.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0)));
+    const glm::dvec3 t1 = glm::normalize(
+        glm::cross(src, std::abs(src.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0)));
     const glm::dvec3 t2 = glm::cross(src, t1);
     glm::dvec3 sum(0.0);
     for (int k = 0; k < kOffsets; ++k)
-      sum += sampleCubeMap(cube, src + radius[k] * (std::cos(angle[k]) * t1 + std::sin(angle[k]) * t2));
+      sum += sampleCubeMap(cube,
+                           src + radius[k] * (std::cos(angle[k]) * t1 + std::sin(angle[k]) * t2));
     return sum / double(kOffsets);
   });
 }
@@ -150,7 +159,8 @@ void haarForward(float* data, int size, int stride) {
     const int h = s / 2;
     for (int i = 0; i < h; ++i)
       for (int j = 0; j < h; ++j) {
-        const float a = at(2 * i, 2 * j), b = at(2 * i, 2 * j + 1), c = at(2 * i + 1, 2 * j), d = at(2 * i + 1, 2 * j + 1);
+        const float a = at(2 * i, 2 * j), b = at(2 * i, 2 * j + 1), c = at(2 * i + 1, 2 * j),
+                    d = at(2 * i + 1, 2 * j + 1);
         tmp[std::size_t(i) * s + j] = 0.5f * (a + b + c + d);
         tmp[std::size_t(i) * s + j + h] = 0.5f * (a - b + c - d);
         tmp[std::size_t(i + h) * s + j] = 0.5f * (a + b - c - d);
@@ -208,13 +218,15 @@ std::shared_ptr<const std::vector<float>> areaWeights(int size) {
   std::vector<double> sat(std::size_t(size + 1) * (size + 1), 0.0);
   auto S = [&](int r, int c) -> double& { return sat[std::size_t(r) * (size + 1) + c]; };
   for (int r = 0; r < size; ++r)
-    for (int c = 0; c < size; ++c) S(r + 1, c + 1) = cubeTexelSolidAngle(size, c, r) + S(r, c + 1) + S(r + 1, c) - S(r, c);
+    for (int c = 0; c < size; ++c)
+      S(r + 1, c + 1) = cubeTexelSolidAngle(size, c, r) + S(r, c + 1) + S(r + 1, c) - S(r, c);
   auto w = std::make_shared<std::vector<float>>(std::size_t(size) * size);
   for (int r = 0; r < size; ++r)
     for (int c = 0; c < size; ++c) {
       int r0, c0, side;
       support(size, r, c, r0, c0, side);
-      const double omega = S(r0 + side, c0 + side) - S(r0, c0 + side) - S(r0 + side, c0) + S(r0, c0);
+      const double omega =
+          S(r0 + side, c0 + side) - S(r0, c0 + side) - S(r0 + side, c0) + S(r0, c0);
       (*w)[std::size_t(r) * size + c] = float(std::sqrt(omega / (double(side) * side)));
     }
   if (cache.size() > 16) cache.clear();
@@ -256,13 +268,16 @@ HaarSelection keepLargest(HaarCube& h, std::size_t k, HaarRanking ranking, HaarC
   std::vector<float> score(total);
   auto apply = [&](int ch) {
     for (std::size_t p = 0; p < total; ++p) {
-      if (!keep[p]) value(p, ch) = 0.0f;
-      else if (value(p, ch) != 0.0f) ++sel.kept[ch], keptAny[p] = 1;
+      if (!keep[p])
+        value(p, ch) = 0.0f;
+      else if (value(p, ch) != 0.0f)
+        ++sel.kept[ch], keptAny[p] = 1;
     }
   };
   if (channels == HaarChannels::Luminance) {
     for (std::size_t p = 0; p < total; ++p)
-      score[p] = weight(p) * (0.2126f * std::abs(value(p, 0)) + 0.7152f * std::abs(value(p, 1)) + 0.0722f * std::abs(value(p, 2)));
+      score[p] = weight(p) * (0.2126f * std::abs(value(p, 0)) + 0.7152f * std::abs(value(p, 1)) +
+                              0.0722f * std::abs(value(p, 2)));
     selectTop(score, k, keep);
     for (int ch = 0; ch < 3; ++ch) apply(ch);
   } else {
@@ -332,8 +347,8 @@ glm::dvec3 cubeIrradiance(const CubeMap& cube, const glm::dvec3& normal) {
 
 namespace prtlight {
 
-FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int steps, double degreesPerStep,
-                            std::size_t keep, double blurRadians) {
+FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int steps,
+                            double degreesPerStep, std::size_t keep, double blurRadians) {
   if (steps < 2 || steps > 100000) throw Error("flicker steps must be within 2..100000");
   constexpr int kNormals = 64;
   std::vector<glm::dvec3> normals;
@@ -356,7 +371,8 @@ FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int ste
     const glm::dmat3 R = glm::dmat3(1.0) + s * K + (1.0 - c) * (K * K);
     const CubeMap turned = rotateCubeMap(cube, R, blurRadians);
     HaarCube h = haarTransform(turned);
-    const HaarSelection sel = keepLargest(h, keep, HaarRanking::AreaWeighted, HaarChannels::Luminance);
+    const HaarSelection sel =
+        keepLargest(h, keep, HaarRanking::AreaWeighted, HaarChannels::Luminance);
     const CubeMap approx = haarReconstruct(h);
     stats.meanRelativeL2 += relativeL2Error(turned, approx) / steps;
     std::vector<double> eApprox(kNormals), eExact(kNormals);
@@ -367,14 +383,17 @@ FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int ste
     }
     if (t > 0) {
       std::vector<std::uint32_t> diff;
-      std::set_symmetric_difference(sel.positions.begin(), sel.positions.end(), prevKept.begin(), prevKept.end(),
-                                    std::back_inserter(diff));
-      const double churn = sel.positions.empty() ? 0.0 : double(diff.size()) / (2.0 * double(sel.positions.size()));
+      std::set_symmetric_difference(sel.positions.begin(), sel.positions.end(), prevKept.begin(),
+                                    prevKept.end(), std::back_inserter(diff));
+      const double churn =
+          sel.positions.empty() ? 0.0 : double(diff.size()) / (2.0 * double(sel.positions.size()));
       stats.meanChurn += churn / (steps - 1);
       stats.maxChurn = std::max(stats.maxChurn, churn);
       double excess = 0.0;
       for (int k = 0; k < kNormals; ++k)
-        excess += std::abs(std::abs(eApprox[k] - prevApprox[k]) - std::abs(eExact[k] - prevExact[k])) / kNormals;
+        excess +=
+            std::abs(std::abs(eApprox[k] - prevApprox[k]) - std::abs(eExact[k] - prevExact[k])) /
+            kNormals;
       stats.meanExcessChange += excess / (steps - 1);
     }
     prevKept = sel.positions;

@@ -13,7 +13,9 @@
 namespace prtlight {
 
 namespace {
-double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+double luminance(const float* p) {
+  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
 } // namespace
 
 SunSplit extractSun(const Image& map, double threshold) {
@@ -43,7 +45,8 @@ SunSplit extractSun(const Image& map, double threshold) {
     for (int n = 0; n < 4; ++n) {
       if (ny[n] < 0 || ny[n] >= h) continue;
       const std::size_t kk = std::size_t(ny[n]) * w + nx[n];
-      if (!inRegion[kk] && luminance(map.rgb.data() + 3 * kk) >= threshold * peakY) inRegion[kk] = 1, stack.push_back(kk);
+      if (!inRegion[kk] && luminance(map.rgb.data() + 3 * kk) >= threshold * peakY)
+        inRegion[kk] = 1, stack.push_back(kk);
     }
   }
   // The sky level around the region: mean of the texels bordering it.
@@ -82,7 +85,8 @@ SunSplit extractSun(const Image& map, double threshold) {
   sun.halfAngle = std::acos(std::clamp(1.0 - omega / (2.0 * std::numbers::pi), -1.0, 1.0));
   sun.radiance = energy / omega;
   const double len = glm::length(centroid);
-  sun.direction = len > 0 ? centroid / len : latLongDirection((peak % w + 0.5) / w, (peak / w + 0.5) / h);
+  sun.direction =
+      len > 0 ? centroid / len : latLongDirection((peak % w + 0.5) / w, (peak / w + 0.5) / h);
   return out;
 }
 

@@ -57,14 +57,15 @@ enum class HaarChannels {
 };
 
 struct HaarSelection {
-  std::size_t kept[3] = {0, 0, 0}; // non-zero coefficients kept per channel
-  std::vector<std::uint32_t> positions; // kept positions (face * size^2 + row * size + col), sorted;
-                                        // for PerChannel the union over channels
+  std::size_t kept[3] = {0, 0, 0};      // non-zero coefficients kept per channel
+  std::vector<std::uint32_t> positions; // kept positions (face * size^2 + row * size + col),
+                                        // sorted; for PerChannel the union over channels
 };
 
 // Zeroes all but the K most significant coefficients over all six faces. Ties at the cut are
 // broken by position, so the result is deterministic.
-HaarSelection keepLargest(HaarCube& h, std::size_t k, HaarRanking ranking = HaarRanking::AreaWeighted,
+HaarSelection keepLargest(HaarCube& h, std::size_t k,
+                          HaarRanking ranking = HaarRanking::AreaWeighted,
                           HaarChannels channels = HaarChannels::PerChannel);
 
 // Quantises every coefficient to a signed `bits`-bit integer with one scale per face and channel
@@ -85,7 +86,7 @@ namespace prtlight {
 // Flicker of the K-term approximation while the map turns about `axis` by `degreesPerStep` for
 // `steps` frames (seed: "Potential problems: flickering. Avoid: blur the environment map").
 struct FlickerStats {
-  double meanChurn = 0;      // mean over frames of the fraction of kept positions replaced
+  double meanChurn = 0; // mean over frames of the fraction of kept positions replaced
   double maxChurn = 0;
   // Frame-to-frame change of the irradiance of the approximation at 64 fixed normals, minus the
   // change of the exact rotated map's irradiance (what the turn itself causes), relative to the
@@ -93,7 +94,7 @@ struct FlickerStats {
   double meanExcessChange = 0;
   double meanRelativeL2 = 0; // approximation error against the (blurred) rotated map
 };
-FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int steps, double degreesPerStep,
-                            std::size_t keep, double blurRadians);
+FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int steps,
+                            double degreesPerStep, std::size_t keep, double blurRadians);
 
 } // namespace prtlight

@@ -2,6 +2,7 @@
 // A fixed scene to render: meshes with normals and per-material albedo, a camera, spherical
 // lights, environment SH and per-object probe samples. GL-free; gl/ and cpu_ref/ both draw it.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 
 #include <prtlight/coeffs.hpp>
 #include <prtlight/std140.hpp>
+#include <prtlight/volume.hpp>
 
 namespace prtlight {
 
@@ -51,6 +53,7 @@ struct Scene {
   std::vector<SphericalLightSource> sphericalLights;
   ShRgb environment; // radiance SH of the distant environment; order 0 = none
   std::vector<ProbeSampleSource> probeSamples;
+  std::optional<VolumeGrid> volume; // the probe grid `prtlight bake` fills
 };
 
 // A UV sphere with outward normals.

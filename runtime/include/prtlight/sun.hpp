@@ -11,8 +11,8 @@ namespace prtlight {
 
 struct DiscLightFit {
   glm::dvec3 direction{0, 1, 0};
-  double halfAngle = 0.0;         // radians; the cap has the solid angle of the extracted region
-  glm::dvec3 radiance{0.0};       // uniform over the cap, above the surrounding sky level
+  double halfAngle = 0.0;   // radians; the cap has the solid angle of the extracted region
+  glm::dvec3 radiance{0.0}; // uniform over the cap, above the surrounding sky level
   double solidAngle = 0.0;
 };
 

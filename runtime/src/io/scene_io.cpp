@@ -223,7 +223,7 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
   }
   r.onlyKeys(j, "scene",
              {"sh_order", "camera", "materials", "meshes", "spherical_lights", "environment",
-              "probe_samples"});
+              "probe_samples", "volume"});
   auto resolve = [&](const std::string& p) { return (fs::path(baseDir) / p).string(); };
   Scene s;
   if (j.contains("sh_order")) {
@@ -396,6 +396,38 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
       s.probeSamples.push_back(
           probeSampleFromLights(s, r.vec3(p.value("position", json()), f + ".position")));
     }
+  }
+  if (j.contains("volume")) {
+    const json& v = j["volume"];
+    r.onlyKeys(v, "volume", {"min", "max", "dims", "spacing", "order"});
+    VolumeGrid g;
+    g.boundsMin = glm::dvec3(r.vec3(v.value("min", json()), "volume.min"));
+    g.boundsMax = glm::dvec3(r.vec3(v.value("max", json()), "volume.max"));
+    g.order = v.contains("order") ? int(r.number(v["order"], "volume.order")) : 3;
+    if (v.contains("dims") == v.contains("spacing"))
+      r.fail("volume", "needs exactly one of \"dims\" or \"spacing\"");
+    if (v.contains("dims")) {
+      const glm::vec3 d = r.vec3(v["dims"], "volume.dims");
+      for (int a = 0; a < 3; ++a) {
+        if (!(d[a] >= 1 && d[a] <= 1e6) || d[a] != std::floor(d[a]))
+          r.fail("volume.dims", "must be integers within 1..1000000");
+        g.dims[a] = int(d[a]);
+      }
+    } else {
+      const double sp = r.number(v["spacing"], "volume.spacing");
+      if (!(sp > 0)) r.fail("volume.spacing", "must be > 0");
+      for (int a = 0; a < 3; ++a) {
+        const double cells = std::ceil((g.boundsMax[a] - g.boundsMin[a]) / sp - 1e-9);
+        if (!(cells >= 0 && cells < 1e6)) r.fail("volume.spacing", "gives too many probes");
+        g.dims[a] = int(cells) + 1;
+      }
+    }
+    try {
+      checkGrid(g);
+    } catch (const Error& e) {
+      r.fail("volume", e.what());
+    }
+    s.volume = g;
   }
   try {
     validateScene(s);

@@ -1,0 +1,68 @@
+#pragma once
+// Baking radiance volumes on the CPU by ray casting with Embree: incident radiance at a point is
+// projected over the texels of a virtual cube (exact solid angles), the same texels a GL capture
+// renders. Spherical lights enter analytically (exact cap SH) when their centre is visible;
+// the environment (the scene's SH) where rays escape; surfaces are black at 0 bounces and carry
+// albedo/pi times their direct light (spherical lights with a shadow ray, environment unshadowed)
+// at 1 bounce.
+#include <cstddef>
+#include <functional>
+#include <memory>
+
+#include <prtlight/coeffs.hpp>
+#include <prtlight/scene.hpp>
+#include <prtlight/volume.hpp>
+
+namespace prtlight::bake {
+
+struct BakeSettings {
+  VolumeGrid grid;
+  int faceSize = 32; // virtual cube face resolution per probe
+  int bounces = 0;   // 0: emitters and sky only; 1: surfaces lit directly
+  // Gradients: none here (the caller may take them from neighbouring probes, as `prtlight bake`
+  // does), or central differences of extra captures at p +- captureStep along each axis.
+  bool gradientsFromCaptures = false;
+  double captureStep = 0.01;
+  // A probe is invalid (inside geometry) when more than this fraction of its rays hit back faces.
+  double invalidBackFaceFraction = 0.25;
+};
+
+// Triangles of a scene in an Embree BVH (one device, one committed scene).
+class RayScene {
+public:
+  explicit RayScene(const Scene& scene);
+  ~RayScene();
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+
+  struct Hit {
+    bool hit = false;
+    bool backFace = false;
+    float distance = 0.0f;
+    glm::vec3 normal{0.0f}; // unit geometric normal, facing the ray origin's side of the front face
+    int material = 0;
+  };
+  Hit intersect(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;
+  bool occluded(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct ProbeResult {
+  ShRgb radiance;
+  double backFaceFraction = 0.0;
+};
+
+// The probe at p. Deterministic.
+ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm::dvec3& p,
+                             int order, const BakeSettings& settings);
+
+// Bakes probes [probeBegin, probeEnd) of settings.grid (others stay zero); multithreaded over
+// probes, deterministic. `progress(done, total)` is called from the calling thread.
+RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t probeBegin,
+                          std::size_t probeEnd,
+                          const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+} // namespace prtlight::bake

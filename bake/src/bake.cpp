@@ -1,0 +1,246 @@
+#include <prtlight/bake/bake.hpp>
+
+#include <prtlight/error.hpp>
+#include <prtlight/irradiance.hpp>
+#include <prtlight/lights.hpp>
+#include <prtlight/sh.hpp>
+#include <prtlight/shading.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+#include <embree3/rtcore.h>
+#include <glm/geometric.hpp>
+#include <tbb/parallel_for.h>
+
+namespace prtlight::bake {
+
+struct RayScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<int> materialOfGeometry;
+};
+
+RayScene::RayScene(const Scene& s) : impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw Error("Embree: cannot create a device");
+  impl_->scene = rtcNewScene(impl_->device);
+  for (const Mesh& m : s.meshes) {
+    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.positions.size()));
+    for (std::size_t i = 0; i < m.positions.size(); ++i)
+      v[3 * i] = m.positions[i].x, v[3 * i + 1] = m.positions[i].y, v[3 * i + 2] = m.positions[i].z;
+    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.indices.size() / 3));
+    std::copy(m.indices.begin(), m.indices.end(), idx);
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(impl_->scene, g);
+    rtcReleaseGeometry(g);
+    if (impl_->materialOfGeometry.size() <= id) impl_->materialOfGeometry.resize(id + 1, 0);
+    impl_->materialOfGeometry[id] = m.material;
+  }
+  rtcCommitScene(impl_->scene);
+}
+
+RayScene::~RayScene() {
+  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+RayScene::Hit RayScene::intersect(const glm::vec3& o, const glm::vec3& d, float maxDistance) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = maxDistance;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  Hit h;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  h.hit = true;
+  h.distance = rh.ray.tfar;
+  // Embree's Ng follows the counter-clockwise winding's right-hand rule: our outward normal.
+  glm::vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  const float len = glm::length(n);
+  n = len > 0 ? n / len : glm::vec3(0, 1, 0);
+  h.backFace = glm::dot(n, d) > 0.0f;
+  h.normal = h.backFace ? -n : n;
+  h.material = impl_->materialOfGeometry[rh.hit.geomID];
+  return h;
+}
+
+bool RayScene::occluded(const glm::vec3& o, const glm::vec3& d, float maxDistance) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r{};
+  r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+  r.dir_x = d.x, r.dir_y = d.y, r.dir_z = d.z;
+  r.tnear = 0.0f;
+  r.tfar = maxDistance;
+  r.mask = 0xFFFFFFFFu;
+  rtcOccluded1(impl_->scene, &ctx, &r);
+  return r.tfar < 0.0f; // Embree sets tfar to -inf on a hit
+}
+
+namespace {
+
+// Per (face size, order): unit texel directions and y_i(w) * Omega, shared by every probe.
+struct TexelTable {
+  std::vector<glm::vec3> dirs;
+  std::vector<float> weightedBasis; // [texel][coeff]
+};
+
+TexelTable makeTexels(int faceSize, int order) {
+  TexelTable t;
+  const int n = coeffCount(order);
+  std::vector<double> y(n);
+  for (int f = 0; f < 6; ++f)
+    for (int j = 0; j < faceSize; ++j)
+      for (int i = 0; i < faceSize; ++i) {
+        const glm::dvec3 d = glm::normalize(cubeTexelDirection(f, faceSize, i, j));
+        const double w = cubeTexelSolidAngle(faceSize, i, j);
+        evalBasis(order, d, y.data());
+        t.dirs.push_back(glm::vec3(d));
+        for (int k = 0; k < n; ++k) t.weightedBasis.push_back(float(y[k] * w));
+      }
+  return t;
+}
+
+constexpr float kRayEpsilon = 1e-4f;
+constexpr float kFar = 1e30f;
+
+bool lightVisible(const RayScene& rays, const glm::dvec3& p, const SphericalLightSource& l) {
+  const glm::dvec3 toC = glm::dvec3(l.position) - p;
+  const double dist = glm::length(toC);
+  if (dist <= l.radius) return true; // inside the light
+  return !rays.occluded(glm::vec3(p), glm::vec3(toC / dist), float(dist - l.radius));
+}
+
+} // namespace
+
+ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm::dvec3& p,
+                             int order, const BakeSettings& settings) {
+  checkOrder(order);
+  if (settings.bounces < 0 || settings.bounces > 1) throw Error("bake supports 0 or 1 bounces");
+  if (settings.faceSize < 1 || settings.faceSize > 512)
+    throw Error("bake face size must be within 1..512");
+  static thread_local std::pair<int, int> cachedKey{-1, -1};
+  static thread_local TexelTable texels;
+  if (cachedKey != std::pair<int, int>{settings.faceSize, order}) {
+    texels = makeTexels(settings.faceSize, order);
+    cachedKey = {settings.faceSize, order};
+  }
+  const int n = coeffCount(order);
+  ProbeResult out;
+  out.radiance = ShRgb(order);
+  for (const auto& l : scene.sphericalLights)
+    if (lightVisible(rays, p, l))
+      out.radiance +=
+          sphereLight(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
+  const bool hasEnv = scene.environment.order > 0;
+  const ShRgb env =
+      hasEnv ? toConvention(scene.environment, ShConvention::CondonShortley) : ShRgb(1);
+  std::vector<double> y(coeffCount(std::max(1, env.order)));
+  // Direct light at hit points (1 bounce): the environment block and every spherical light.
+  const int shadeOrder = std::clamp(scene.shOrder, 2, 5);
+  ShadingBlocks blocks{};
+  if (settings.bounces > 0) {
+    Scene lightsOnly;
+    lightsOnly.shOrder = shadeOrder;
+    lightsOnly.environment = scene.environment;
+    blocks = makeShadingBlocks(lightsOnly);
+  }
+  std::vector<double> acc(3 * n, 0.0);
+  std::size_t backFaces = 0;
+  const std::size_t count = texels.dirs.size();
+  for (std::size_t t = 0; t < count; ++t) {
+    const glm::vec3 d = texels.dirs[t];
+    const RayScene::Hit h = rays.intersect(glm::vec3(p), d, kFar);
+    glm::dvec3 L(0.0);
+    if (!h.hit) {
+      if (hasEnv) {
+        evalBasis(env.order, glm::dvec3(d), y.data());
+        for (int k = 0; k < coeffCount(env.order); ++k) L += y[k] * env.coeffs[k];
+      }
+    } else if (h.backFace) {
+      ++backFaces;
+    } else if (settings.bounces > 0) {
+      const glm::vec3 x = glm::vec3(p) + h.distance * d + kRayEpsilon * h.normal;
+      glm::vec3 e = shadeEnvironment(shadeOrder, blocks.environment, h.normal);
+      for (const auto& l : scene.sphericalLights) {
+        if (!lightVisible(rays, glm::dvec3(x), l)) continue;
+        const Std140SphericalLight sl{{l.position.x, l.position.y, l.position.z, l.radius},
+                                      {l.radiance.x, l.radiance.y, l.radiance.z, 0}};
+        e += shadeSphericalLight(shadeOrder, sl, x, h.normal);
+      }
+      L = glm::dvec3(scene.materials[h.material].albedo * e / std::numbers::pi_v<float>);
+    }
+    if (L == glm::dvec3(0.0)) continue;
+    const float* wb = texels.weightedBasis.data() + t * n;
+    for (int k = 0; k < n; ++k)
+      for (int c = 0; c < 3; ++c) acc[3 * k + c] += L[c] * wb[k];
+  }
+  for (int k = 0; k < n; ++k)
+    out.radiance.coeffs[k] += glm::dvec3(acc[3 * k], acc[3 * k + 1], acc[3 * k + 2]);
+  out.backFaceFraction = double(backFaces) / double(count);
+  return out;
+}
+
+RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t begin,
+                          std::size_t end,
+                          const std::function<void(std::size_t, std::size_t)>& progress) {
+  RadianceVolume v(settings.grid, true);
+  end = std::min(end, settings.grid.probeCount());
+  if (begin > end) throw Error("bad probe range");
+  const RayScene rays(scene);
+  std::atomic<std::size_t> done{0};
+  std::atomic<bool> finished{false};
+  std::thread reporter;
+  if (progress)
+    reporter = std::thread([&] {
+      while (!finished.load()) {
+        progress(done.load(), end - begin);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      }
+    });
+  try {
+    tbb::parallel_for(begin, end, [&](std::size_t p) {
+      const ProbeResult r = incidentRadiance(rays, scene, settings.grid.probePosition(p),
+                                             settings.grid.order, settings);
+      v.setProbe(p, r.radiance);
+      v.valid[p] = r.backFaceFraction > settings.invalidBackFaceFraction ? 0 : 1;
+      if (settings.gradientsFromCaptures) {
+        const glm::dvec3 pos = settings.grid.probePosition(p);
+        for (int axis = 0; axis < 3; ++axis) {
+          glm::dvec3 h(0.0);
+          h[axis] = settings.captureStep;
+          ShRgb d = incidentRadiance(rays, scene, pos + h, settings.grid.order, settings).radiance;
+          ShRgb minus =
+              incidentRadiance(rays, scene, pos - h, settings.grid.order, settings).radiance;
+          minus *= -1.0;
+          d += minus;
+          d *= 1.0 / (2.0 * settings.captureStep);
+          v.setGradient(p, axis, d);
+        }
+      }
+      ++done;
+    });
+  } catch (...) {
+    finished = true;
+    if (reporter.joinable()) reporter.join();
+    throw;
+  }
+  finished = true;
+  if (reporter.joinable()) reporter.join();
+  if (progress) progress(end - begin, end - begin);
+  return v;
+}
+
+} // namespace prtlight::bake

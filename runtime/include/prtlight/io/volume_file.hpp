@@ -1,0 +1,41 @@
+#pragma once
+// Volume files (docs/volume.md): a 128-byte little-endian header (magic "PRTLVOL1", version,
+// dims, bounds, order, coefficient type, flags, the probe range a shard covers), the float32
+// coefficients, gradients and validity of that range, then an FNV-1a 64-bit checksum of all that
+// precedes it. Arrays are 4-byte aligned after the header, so the file can be memory-mapped.
+// Files are written atomically (temporary file, then rename).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <prtlight/volume.hpp>
+
+namespace prtlight::io {
+
+struct VolumeFileInfo {
+  std::uint32_t version = 0;
+  VolumeGrid grid;
+  bool hasGradients = false, hasValidity = false;
+  std::uint64_t probeBegin = 0, probeEnd = 0; // the range this file holds
+  std::uint32_t shardIndex = 0, shardCount = 1;
+  std::uint64_t fileBytes = 0;
+};
+
+// Writes probes [probeBegin, probeEnd) of `volume` (all of them by default) as shard
+// shardIndex/shardCount. Gradients are written when the volume has them.
+void writeVolume(const std::string& path, const RadianceVolume& volume,
+                 std::uint64_t probeBegin = 0, std::uint64_t probeEnd = UINT64_MAX,
+                 std::uint32_t shardIndex = 0, std::uint32_t shardCount = 1);
+
+// Reads and validates a file (size, header, checksum) through a read-only memory map; throws
+// Error naming what is wrong (truncated, corrupt, wrong magic or version, ...). The probes outside
+// a shard's range are left zero and invalid.
+RadianceVolume readVolume(const std::string& path, VolumeFileInfo* info = nullptr);
+VolumeFileInfo inspectVolume(const std::string& path); // validates too
+
+// Joins shard files that tile the grid's probes exactly (same grid, order and flags); gradients
+// are then computed from neighbouring probes, exactly as a one-piece bake does, so the merged file
+// has the same bytes as a one-piece bake.
+RadianceVolume mergeShards(const std::vector<std::string>& paths);
+
+} // namespace prtlight::io

@@ -1,0 +1,58 @@
+#pragma once
+// Radiance volumes (Greger98, Mantiuk02): a regular grid of probes over a box, each holding RGB SH
+// of the incident radiance, its gradient along x, y, z (Annen04) and a validity flag. Lookups
+// blend the 8 neighbours trilinearly, optionally extrapolating each by its gradient:
+// l(q) = sum_k w_k (l_k + grad l_k . (q - p_k)).
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <prtlight/coeffs.hpp>
+
+namespace prtlight {
+
+struct VolumeGrid {
+  glm::dvec3 boundsMin{0.0}, boundsMax{1.0};
+  glm::ivec3 dims{2, 2, 2}; // probes per axis, each >= 1
+  int order = 3;
+
+  std::size_t probeCount() const { return std::size_t(dims.x) * dims.y * dims.z; }
+  std::size_t index(int i, int j, int k) const {
+    return (std::size_t(k) * dims.y + j) * dims.x + i;
+  }
+  glm::dvec3 probePosition(std::size_t index) const;
+  glm::dvec3 spacing() const; // 0 on an axis with one probe
+};
+
+// Throws Error for non-finite or empty bounds, dims < 1, orders out of 1..kMaxOrder, or a grid
+// whose arrays would exceed 2^31 floats (refused up front, before anything is allocated).
+void checkGrid(const VolumeGrid& grid);
+
+struct RadianceVolume {
+  VolumeGrid grid;
+  std::vector<float> coeffs;       // [probe][coeff][rgb]
+  std::vector<float> gradients;    // [probe][coeff][axis][rgb]; empty when the volume has none
+  std::vector<std::uint8_t> valid; // [probe]; 0 = inside geometry, never used by lookups
+
+  explicit RadianceVolume(const VolumeGrid& g = {}, bool withGradients = true);
+  std::size_t coeffsPerProbe() const { return std::size_t(grid.order) * grid.order; }
+  void setProbe(std::size_t probe, const ShRgb& radiance);
+  void setGradient(std::size_t probe, int axis, const ShRgb& derivative);
+  ShRgb probe(std::size_t probe) const;
+};
+
+enum class LookupMode { Trilinear, Gradient };
+
+// Queries outside the box are clamped to it (the value at the nearest point of the box; no
+// extrapolation beyond it). Invalid probes get weight 0 and the others are renormalised; when all
+// 8 are invalid the result is zero. Gradient mode needs gradients (else Error).
+ShRgb lookup(const RadianceVolume& volume, const glm::dvec3& q,
+             LookupMode mode = LookupMode::Trilinear);
+// The same into out[order^2 * 3] floats, without allocation (the real-time path).
+void lookup(const RadianceVolume& volume, const glm::dvec3& q, LookupMode mode, float* out);
+
+// Gradients by central differences between neighbouring grid probes (one-sided at the faces).
+void gradientsFromNeighbours(RadianceVolume& volume);
+
+} // namespace prtlight

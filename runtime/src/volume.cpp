@@ -1,0 +1,156 @@
+#include <prtlight/volume.hpp>
+
+#include <prtlight/error.hpp>
+#include <prtlight/sh.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/common.hpp>
+
+namespace prtlight {
+
+glm::dvec3 VolumeGrid::spacing() const {
+  glm::dvec3 s(0.0);
+  for (int a = 0; a < 3; ++a)
+    s[a] = dims[a] > 1 ? (boundsMax[a] - boundsMin[a]) / (dims[a] - 1) : 0.0;
+  return s;
+}
+
+glm::dvec3 VolumeGrid::probePosition(std::size_t index) const {
+  const int i = int(index % dims.x), j = int(index / dims.x % dims.y),
+            k = int(index / (std::size_t(dims.x) * dims.y));
+  const glm::dvec3 s = spacing();
+  return boundsMin + glm::dvec3(i * s.x, j * s.y, k * s.z);
+}
+
+void checkGrid(const VolumeGrid& g) {
+  checkOrder(g.order);
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(g.boundsMin[a]) || !std::isfinite(g.boundsMax[a]) ||
+        g.boundsMax[a] < g.boundsMin[a])
+      throw Error("volume bounds must be finite with min <= max");
+    if (g.dims[a] < 1 || g.dims[a] > 1'000'000)
+      throw Error("volume dims must be within 1..1000000 per axis");
+  }
+  const double floats = double(g.dims.x) * g.dims.y * g.dims.z * g.order * g.order * 12.0;
+  if (floats > double(1u << 31))
+    throw Error("volume of " + std::to_string(g.dims.x) + "x" + std::to_string(g.dims.y) + "x" +
+                std::to_string(g.dims.z) + " probes at order " + std::to_string(g.order) +
+                " needs " + std::to_string(floats * 4 / 1e9) + " GB; refused (limit 8 GB)");
+}
+
+RadianceVolume::RadianceVolume(const VolumeGrid& g, bool withGradients) : grid(g) {
+  checkGrid(g);
+  const std::size_t n = g.probeCount() * coeffsPerProbe() * 3;
+  coeffs.assign(n, 0.0f);
+  if (withGradients) gradients.assign(3 * n, 0.0f);
+  valid.assign(g.probeCount(), 1);
+}
+
+void RadianceVolume::setProbe(std::size_t p, const ShRgb& r) {
+  const ShRgb cs = withOrder(toConvention(r, ShConvention::CondonShortley), grid.order);
+  for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
+    for (int c = 0; c < 3; ++c) coeffs[(p * coeffsPerProbe() + i) * 3 + c] = float(cs.coeffs[i][c]);
+}
+
+void RadianceVolume::setGradient(std::size_t p, int axis, const ShRgb& d) {
+  if (gradients.empty()) throw Error("this volume stores no gradients");
+  const ShRgb cs = withOrder(toConvention(d, ShConvention::CondonShortley), grid.order);
+  for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
+    for (int c = 0; c < 3; ++c)
+      gradients[((p * coeffsPerProbe() + i) * 3 + axis) * 3 + c] = float(cs.coeffs[i][c]);
+}
+
+ShRgb RadianceVolume::probe(std::size_t p) const {
+  ShRgb out(grid.order);
+  for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
+    for (int c = 0; c < 3; ++c) out.coeffs[i][c] = coeffs[(p * coeffsPerProbe() + i) * 3 + c];
+  return out;
+}
+
+void lookup(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, float* out) {
+  const VolumeGrid& g = v.grid;
+  if (mode == LookupMode::Gradient && v.gradients.empty())
+    throw Error("gradient lookup needs a volume with gradients");
+  const std::size_t n = v.coeffsPerProbe();
+  const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
+  const glm::dvec3 s = g.spacing();
+  int i0[3];
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    if (g.dims[a] == 1) {
+      i0[a] = 0, t[a] = 0.0;
+      continue;
+    }
+    const double f = (q[a] - g.boundsMin[a]) / s[a];
+    i0[a] = std::clamp(int(std::floor(f)), 0, g.dims[a] - 2);
+    t[a] = std::clamp(f - i0[a], 0.0, 1.0);
+  }
+  std::fill(out, out + n * 3, 0.0f);
+  double wsum = 0.0;
+  double w[8];
+  std::size_t idx[8];
+  glm::dvec3 pos[8];
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    const int ii = std::min(i0[0] + di, g.dims.x - 1), jj = std::min(i0[1] + dj, g.dims.y - 1),
+              kk = std::min(i0[2] + dk, g.dims.z - 1);
+    idx[c] = g.index(ii, jj, kk);
+    pos[c] = g.boundsMin + glm::dvec3(ii * s.x, jj * s.y, kk * s.z);
+    w[c] = (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]);
+    if (!v.valid[idx[c]]) w[c] = 0.0;
+    wsum += w[c];
+  }
+  if (wsum <= 0.0) return;
+  for (int c = 0; c < 8; ++c) {
+    if (w[c] == 0.0) continue;
+    const float wc = float(w[c] / wsum);
+    const float* l = v.coeffs.data() + idx[c] * n * 3;
+    if (mode == LookupMode::Trilinear) {
+      for (std::size_t i = 0; i < n * 3; ++i) out[i] += wc * l[i];
+    } else {
+      const glm::vec3 d(q - pos[c]);
+      const float* gr = v.gradients.data() + idx[c] * n * 9;
+      for (std::size_t i = 0; i < n; ++i)
+        for (int ch = 0; ch < 3; ++ch)
+          out[3 * i + ch] += wc * (l[3 * i + ch] + d.x * gr[9 * i + ch] + d.y * gr[9 * i + 3 + ch] +
+                                   d.z * gr[9 * i + 6 + ch]);
+    }
+  }
+}
+
+ShRgb lookup(const RadianceVolume& v, const glm::dvec3& q, LookupMode mode) {
+  std::vector<float> out(v.coeffsPerProbe() * 3);
+  lookup(v, q, mode, out.data());
+  ShRgb r(v.grid.order);
+  for (std::size_t i = 0; i < v.coeffsPerProbe(); ++i)
+    r.coeffs[i] = glm::dvec3(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
+  return r;
+}
+
+void gradientsFromNeighbours(RadianceVolume& v) {
+  const VolumeGrid& g = v.grid;
+  if (v.gradients.empty()) v.gradients.assign(v.coeffs.size() * 3, 0.0f);
+  const std::size_t n = v.coeffsPerProbe() * 3;
+  const glm::dvec3 s = g.spacing();
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i) {
+        const std::size_t p = g.index(i, j, k);
+        const int ijk[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          if (g.dims[a] == 1) continue;
+          int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+          lo[a] = std::max(0, ijk[a] - 1);
+          hi[a] = std::min(g.dims[a] - 1, ijk[a] + 1);
+          const std::size_t pl = g.index(lo[0], lo[1], lo[2]), ph = g.index(hi[0], hi[1], hi[2]);
+          const double dist = (hi[a] - lo[a]) * s[a];
+          for (std::size_t e = 0; e < n; ++e)
+            v.gradients[(p * (n / 3) + e / 3) * 9 + a * 3 + e % 3] =
+                float((v.coeffs[ph * n + e] - v.coeffs[pl * n + e]) / dist);
+        }
+      }
+}
+
+} // namespace prtlight

@@ -1,0 +1,247 @@
+#include <prtlight/bake/bake.hpp>
+#include <prtlight/envmap.hpp>
+#include <prtlight/error.hpp>
+#include <prtlight/io/volume_file.hpp>
+#include <prtlight/lights.hpp>
+#include <prtlight/sh.hpp>
+#include <prtlight/volume.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "quadrature.hpp"
+
+using namespace prtlight;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("prtlight-volume-" + std::to_string(getpid()));
+  fs::create_directories(d);
+  return d / name;
+}
+
+// A box of six quads; normals point inwards when `inward` (a room), outwards otherwise (a solid).
+Mesh box(const glm::vec3& lo, const glm::vec3& hi, bool inward) {
+  Mesh m;
+  const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+                          {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
+                          {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  // Outward counter-clockwise quads.
+  const int q[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                       {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
+  for (const auto& f : q) {
+    const std::uint32_t base = std::uint32_t(m.positions.size());
+    for (int k = 0; k < 4; ++k)
+      m.positions.push_back(c[f[k]]), m.normals.push_back(glm::vec3(0, 1, 0));
+    if (inward)
+      m.indices.insert(m.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
+    else
+      m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+  }
+  return m;
+}
+
+double energy(const ShRgb& c) {
+  double e = 0;
+  for (const auto& v : c.coeffs) e += v.x * v.x + v.y * v.y + v.z * v.z;
+  return std::sqrt(e);
+}
+
+} // namespace
+
+TEST(VolumeLookup, LinearFieldsAreExactAndQueriesClamp) {
+  VolumeGrid g;
+  g.boundsMin = {-1, 0, 2};
+  g.boundsMax = {1, 3, 4};
+  g.dims = {3, 4, 2};
+  g.order = 2;
+  RadianceVolume v(g, true);
+  auto field = [](const glm::dvec3& p, int i) {
+    return 0.5 + i + 2.0 * p.x - p.y + 0.25 * p.z * (i + 1);
+  };
+  for (std::size_t p = 0; p < g.probeCount(); ++p) {
+    ShRgb c(2), dx(2), dy(2), dz(2);
+    for (int i = 0; i < 4; ++i) {
+      c.coeffs[i] = glm::dvec3(field(g.probePosition(p), i));
+      dx.coeffs[i] = glm::dvec3(2.0), dy.coeffs[i] = glm::dvec3(-1.0),
+      dz.coeffs[i] = glm::dvec3(0.25 * (i + 1));
+    }
+    v.setProbe(p, c);
+    v.setGradient(p, 0, dx), v.setGradient(p, 1, dy), v.setGradient(p, 2, dz);
+  }
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0; k < 100; ++k) {
+    const glm::dvec3 q(-1 + 2 * u(rng), 3 * u(rng), 2 + 2 * u(rng));
+    for (LookupMode mode : {LookupMode::Trilinear, LookupMode::Gradient}) {
+      const ShRgb r = lookup(v, q, mode);
+      for (int i = 0; i < 4; ++i) ASSERT_NEAR(r.coeffs[i].x, field(q, i), 1e-5);
+    }
+  }
+  // Outside: the value at the nearest point of the box.
+  const ShRgb out = lookup(v, glm::dvec3(5, -2, 3), LookupMode::Gradient);
+  EXPECT_NEAR(out.coeffs[1].x, field(glm::dvec3(1, 0, 3), 1), 1e-5);
+  // Invalid probes drop out and the rest are renormalised.
+  std::fill(v.valid.begin(), v.valid.end(), 0);
+  v.valid[g.index(2, 0, 0)] = 1;
+  EXPECT_NEAR(lookup(v, glm::dvec3(0.9, 0.1, 2.1)).coeffs[0].x,
+              field(g.probePosition(g.index(2, 0, 0)), 0), 1e-5);
+  RadianceVolume noGrad(g, false);
+  EXPECT_THROW(lookup(noGrad, glm::dvec3(0), LookupMode::Gradient), Error);
+}
+
+TEST(VolumeLookup, HugeGridsAreRefusedBeforeAllocation) {
+  VolumeGrid g;
+  g.dims = {1000000, 1000000, 1000000};
+  EXPECT_THROW(checkGrid(g), Error);
+  EXPECT_THROW(RadianceVolume{g}, Error);
+  g.dims = {4, 4, 4};
+  g.order = 100000;
+  EXPECT_THROW(checkGrid(g), Error);
+}
+
+TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
+  // No geometry: the bake is the analytic cap SH; the truth at q is a stratified Monte Carlo
+  // projection of the ray-sphere visibility, a different method.
+  Scene s;
+  const glm::dvec3 c(0.0, 1.2, 0.0);
+  const double r = 0.3;
+  s.sphericalLights.push_back({glm::vec3(c), float(r), glm::vec3(10.0f)});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<glm::dvec3> points;
+  for (int k = 0; k < 12; ++k)
+    points.push_back(glm::dvec3(-0.5 + u(rng), -0.5 + 0.9 * u(rng), -0.5 + u(rng)));
+  std::vector<ShRgb> truth;
+  for (const auto& q : points)
+    truth.push_back(projectMonteCarlo(
+        [&](const glm::dvec3& w) {
+          const glm::dvec3 oc = c - q;
+          const double b = glm::dot(oc, w);
+          return (b > 0 && b * b - glm::dot(oc, oc) + r * r >= 0) ? glm::dvec3(10.0)
+                                                                  : glm::dvec3(0.0);
+        },
+        3, 1'000'000, 7));
+  for (int dims : {3, 5, 9}) {
+    bake::BakeSettings settings;
+    settings.grid.boundsMin = {-0.5, -0.5, -0.5};
+    settings.grid.boundsMax = {0.5, 0.4, 0.5};
+    settings.grid.dims = {dims, dims, dims};
+    settings.faceSize = 4; // nothing to hit: the texels only see the (absent) sky
+    RadianceVolume neighbours = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    gradientsFromNeighbours(neighbours);
+    settings.gradientsFromCaptures = true;
+    const RadianceVolume captures = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    double tri = 0, gradN = 0, gradC = 0, norm = 0;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const ShRgb a = lookup(neighbours, points[k], LookupMode::Trilinear);
+      const ShRgb b = lookup(neighbours, points[k], LookupMode::Gradient);
+      const ShRgb c2 = lookup(captures, points[k], LookupMode::Gradient);
+      for (int i = 0; i < 9; ++i) {
+        tri += std::pow(a.coeffs[i].x - truth[k].coeffs[i].x, 2);
+        gradN += std::pow(b.coeffs[i].x - truth[k].coeffs[i].x, 2);
+        gradC += std::pow(c2.coeffs[i].x - truth[k].coeffs[i].x, 2);
+        norm += std::pow(truth[k].coeffs[i].x, 2);
+      }
+    }
+    const std::string tag = "dims" + std::to_string(dims);
+    RecordProperty(tag + "_trilinear_rel_rms", std::to_string(std::sqrt(tri / norm)));
+    RecordProperty(tag + "_gradient_neighbours_rel_rms", std::to_string(std::sqrt(gradN / norm)));
+    RecordProperty(tag + "_gradient_captures_rel_rms", std::to_string(std::sqrt(gradC / norm)));
+    // Both converge as the spacing shrinks; which lookup wins is reported, not assumed.
+    EXPECT_LT(std::sqrt(tri / norm), 0.2) << dims;
+    EXPECT_LT(std::sqrt(gradC / norm), 0.2) << dims;
+  }
+}
+
+TEST(VolumeBake, TwoRoomsDoNotLeakAndSolidsMarkProbesInvalid) {
+  Scene s;
+  s.meshes.push_back(box({-1, 0, 0}, {0, 1, 1}, true));    // room A, lit
+  s.meshes.push_back(box({0.05f, 0, 0}, {1, 1, 1}, true)); // room B, dark, behind a wall 0.05 thick
+  s.meshes.push_back(
+      box({-0.7f, 0.05f, 0.05f}, {-0.5f, 0.45f, 0.45f}, false)); // a solid block in A
+  s.sphericalLights.push_back({glm::vec3(-0.3f, 0.7f, 0.6f), 0.08f, glm::vec3(30.0f)});
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = {-0.875, 0.125, 0.125};
+  settings.grid.boundsMax = {0.875, 0.875, 0.875};
+  settings.grid.dims = {8, 4, 4};
+  settings.bounces = 1;
+  settings.faceSize = 16;
+  const RadianceVolume v = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  double litA = 0, darkB = 0;
+  int invalid = 0;
+  for (std::size_t p = 0; p < settings.grid.probeCount(); ++p) {
+    const glm::dvec3 pos = settings.grid.probePosition(p);
+    const double e = energy(v.probe(p));
+    if (!v.valid[p]) {
+      ++invalid;
+      EXPECT_TRUE(pos.x > -0.7 && pos.x < -0.5 && pos.y < 0.45 && pos.z < 0.45)
+          << "invalid probe outside the solid";
+      continue;
+    }
+    if (pos.x < 0)
+      litA = std::max(litA, e);
+    else
+      darkB = std::max(darkB, e);
+  }
+  EXPECT_GT(invalid, 0);
+  EXPECT_GT(litA, 0.1);
+  EXPECT_LT(darkB, 1e-6 * litA) << "light leaked through the shared wall";
+}
+
+TEST(VolumeFile, RoundTripShardsAndCorruption) {
+  Scene s;
+  s.sphericalLights.push_back({glm::vec3(0.0f, 2.0f, 0.0f), 0.3f, glm::vec3(5.0f)});
+  bake::BakeSettings settings;
+  settings.grid.dims = {4, 3, 5};
+  settings.faceSize = 4;
+  const std::size_t total = settings.grid.probeCount();
+  RadianceVolume full = bake::bakeVolume(s, settings, 0, total);
+  gradientsFromNeighbours(full);
+  const std::string fullPath = scratch("full.vol").string();
+  io::writeVolume(fullPath, full);
+  io::VolumeFileInfo info;
+  const RadianceVolume back = io::readVolume(fullPath, &info);
+  EXPECT_EQ(back.coeffs, full.coeffs);
+  EXPECT_EQ(back.gradients, full.gradients);
+  EXPECT_TRUE(info.hasGradients);
+  // Three shards merge to the same bytes.
+  std::vector<std::string> shards;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    const std::size_t b = total * k / 3, e = total * (k + 1) / 3;
+    RadianceVolume part = bake::bakeVolume(s, settings, b, e);
+    part.gradients.clear();
+    shards.push_back(scratch("shard" + std::to_string(k) + ".vol").string());
+    io::writeVolume(shards.back(), part, b, e, k, 3);
+  }
+  const std::string mergedPath = scratch("merged.vol").string();
+  io::writeVolume(mergedPath, io::mergeShards({shards[2], shards[0], shards[1]}));
+  std::ifstream a(fullPath, std::ios::binary), b(mergedPath, std::ios::binary);
+  const std::string bytesA((std::istreambuf_iterator<char>(a)), {}),
+      bytesB((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_EQ(bytesA, bytesB);
+  EXPECT_THROW(io::mergeShards({shards[0], shards[2]}), Error);                       // a gap
+  EXPECT_THROW(io::mergeShards({shards[0], shards[0], shards[1], shards[2]}), Error); // overlap
+  // Truncation and a flipped byte are caught.
+  const std::string cut = scratch("cut.vol").string(), flipped = scratch("flipped.vol").string();
+  std::ofstream(cut, std::ios::binary) << bytesA.substr(0, bytesA.size() - 10);
+  std::string f = bytesA;
+  f[200] ^= 0x10;
+  std::ofstream(flipped, std::ios::binary) << f;
+  EXPECT_THROW(io::readVolume(cut), Error);
+  try {
+    io::readVolume(flipped);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+  std::ofstream(scratch("junk.vol"), std::ios::binary) << std::string(300, 'x');
+  EXPECT_THROW(io::readVolume(scratch("junk.vol").string()), Error);
+  EXPECT_THROW(io::readVolume("/nonexistent.vol"), Error);
+}
