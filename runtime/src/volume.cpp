@@ -59,7 +59,7 @@ void RadianceVolume::setGradient(std::size_t p, int axis, const ShRgb& d) {
   const ShRgb cs = withOrder(toConvention(d, ShConvention::CondonShortley), grid.order);
   for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
     for (int c = 0; c < 3; ++c)
-      gradients[((p * coeffsPerProbe() + i) * 3 + axis) * 3 + c] = float(cs.coeffs[i][c]);
+      gradients[((p * 3 + axis) * coeffsPerProbe() + i) * 3 + c] = float(cs.coeffs[i][c]);
 }
 
 ShRgb RadianceVolume::probe(std::size_t p) const {
@@ -69,7 +69,22 @@ ShRgb RadianceVolume::probe(std::size_t p) const {
   return out;
 }
 
-void lookup(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, float* out) {
+namespace {
+
+// Kept as plain contiguous loops so that they vectorise.
+[[gnu::always_inline]] inline void blendInto(float* __restrict out, const float* __restrict l, float w, std::size_t m) {
+  for (std::size_t e = 0; e < m; ++e) out[e] += w * l[e];
+}
+[[gnu::always_inline]] inline void blendGradientInto(float* __restrict out, const float* __restrict l, const float* __restrict gx,
+                              const float* __restrict gy, const float* __restrict gz, float w, float dx, float dy,
+                              float dz, std::size_t m) {
+  for (std::size_t e = 0; e < m; ++e) out[e] += w * l[e] + dx * gx[e] + dy * gy[e] + dz * gz[e];
+}
+
+} // namespace
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void
+lookup(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, float* out) {
   const VolumeGrid& g = v.grid;
   if (mode == LookupMode::Gradient && v.gradients.empty())
     throw Error("gradient lookup needs a volume with gradients");
@@ -103,19 +118,18 @@ void lookup(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, flo
     wsum += w[c];
   }
   if (wsum <= 0.0) return;
+  const std::size_t m = n * 3;
   for (int c = 0; c < 8; ++c) {
     if (w[c] == 0.0) continue;
     const float wc = float(w[c] / wsum);
-    const float* l = v.coeffs.data() + idx[c] * n * 3;
+    const float* l = v.coeffs.data() + idx[c] * m;
     if (mode == LookupMode::Trilinear) {
-      for (std::size_t i = 0; i < n * 3; ++i) out[i] += wc * l[i];
+      blendInto(out, l, wc, m);
     } else {
-      const glm::vec3 d(q - pos[c]);
-      const float* gr = v.gradients.data() + idx[c] * n * 9;
-      for (std::size_t i = 0; i < n; ++i)
-        for (int ch = 0; ch < 3; ++ch)
-          out[3 * i + ch] += wc * (l[3 * i + ch] + d.x * gr[9 * i + ch] + d.y * gr[9 * i + 3 + ch] +
-                                   d.z * gr[9 * i + 6 + ch]);
+      // w (l + d . grad l) with the gradient stored as three contiguous rows (x, y, z).
+      const glm::vec3 dw = wc * glm::vec3(q - pos[c]);
+      const float* gr = v.gradients.data() + idx[c] * 3 * m;
+      blendGradientInto(out, l, gr, gr + m, gr + 2 * m, wc, dw.x, dw.y, dw.z, m);
     }
   }
 }
@@ -147,7 +161,7 @@ void gradientsFromNeighbours(RadianceVolume& v) {
           const std::size_t pl = g.index(lo[0], lo[1], lo[2]), ph = g.index(hi[0], hi[1], hi[2]);
           const double dist = (hi[a] - lo[a]) * s[a];
           for (std::size_t e = 0; e < n; ++e)
-            v.gradients[(p * (n / 3) + e / 3) * 9 + a * 3 + e % 3] =
+            v.gradients[(p * 3 + a) * n + e] =
                 float((v.coeffs[ph * n + e] - v.coeffs[pl * n + e]) / dist);
         }
       }
