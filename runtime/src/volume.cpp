@@ -72,22 +72,22 @@ ShRgb RadianceVolume::probe(std::size_t p) const {
 namespace {
 
 // Kept as plain contiguous loops so that they vectorise.
-[[gnu::always_inline]] inline void blendInto(float* __restrict out, const float* __restrict l, float w, std::size_t m) {
+[[gnu::always_inline]] inline void blendInto(float* __restrict out, const float* __restrict l,
+                                             float w, std::size_t m) {
   for (std::size_t e = 0; e < m; ++e) out[e] += w * l[e];
 }
-[[gnu::always_inline]] inline void blendGradientInto(float* __restrict out, const float* __restrict l, const float* __restrict gx,
-                              const float* __restrict gy, const float* __restrict gz, float w, float dx, float dy,
-                              float dz, std::size_t m) {
+[[gnu::always_inline]] inline void
+blendGradientInto(float* __restrict out, const float* __restrict l, const float* __restrict gx,
+                  const float* __restrict gy, const float* __restrict gz, float w, float dx,
+                  float dy, float dz, std::size_t m) {
   for (std::size_t e = 0; e < m; ++e) out[e] += w * l[e] + dx * gx[e] + dy * gy[e] + dz * gz[e];
 }
 
-} // namespace
-
+// No exceptions in here: they do not unwind through target_clones' dispatch (checks are in
+// lookup()).
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void
-lookup(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, float* out) {
+lookupImpl(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, float* out) {
   const VolumeGrid& g = v.grid;
-  if (mode == LookupMode::Gradient && v.gradients.empty())
-    throw Error("gradient lookup needs a volume with gradients");
   const std::size_t n = v.coeffsPerProbe();
   const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
   const glm::dvec3 s = g.spacing();
@@ -132,6 +132,14 @@ lookup(const RadianceVolume& v, const glm::dvec3& qIn, LookupMode mode, float* o
       blendGradientInto(out, l, gr, gr + m, gr + 2 * m, wc, dw.x, dw.y, dw.z, m);
     }
   }
+}
+
+} // namespace
+
+void lookup(const RadianceVolume& v, const glm::dvec3& q, LookupMode mode, float* out) {
+  if (mode == LookupMode::Gradient && v.gradients.empty())
+    throw Error("gradient lookup needs a volume with gradients");
+  lookupImpl(v, q, mode, out);
 }
 
 ShRgb lookup(const RadianceVolume& v, const glm::dvec3& q, LookupMode mode) {
