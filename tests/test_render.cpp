@@ -265,3 +265,15 @@ TEST(GlContexts, HostContextRendersLikeOurOwn) {
   gl::Renderer own(osmesa());
   EXPECT_EQ(a.rgb, own.render(scene, 64, 64).rgb);
 }
+
+TEST(GlRenderer, Rgba8TargetQuantisesTheFloatImage) {
+  const Scene scene = io::loadScene((kSceneDir / "sphere_hemisphere.json").string());
+  gl::Renderer r(osmesa());
+  const Image f = r.render(scene, 64, 64);
+  r.setTargetFormat(gl::TargetFormat::Rgba8);
+  const Image b = r.renderFrame(64, 64);
+  for (std::size_t i = 0; i < f.rgb.size(); ++i) {
+    const float expected = std::round(std::clamp(f.rgb[i], 0.0f, 1.0f) * 255.0f) / 255.0f;
+    ASSERT_NEAR(b.rgb[i], expected, 1.0f / 255.0f + 1e-6f) << i; // GL may round either way at .5
+  }
+}

@@ -31,16 +31,16 @@ struct FrameObjects {
   }
 };
 
-void makeTarget(FrameObjects& f, int width, int height) {
+void makeTarget(FrameObjects& f, int width, int height, GLenum colorFormat = GL_RGBA32F) {
   glCreateTextures(GL_TEXTURE_2D, 1, &f.color);
-  glTextureStorage2D(f.color, 1, GL_RGBA32F, width, height);
+  glTextureStorage2D(f.color, 1, colorFormat, width, height);
   glCreateRenderbuffers(1, &f.depth);
   glNamedRenderbufferStorage(f.depth, GL_DEPTH_COMPONENT24, width, height);
   glCreateFramebuffers(1, &f.fbo);
   glNamedFramebufferTexture(f.fbo, GL_COLOR_ATTACHMENT0, f.color, 0);
   glNamedFramebufferRenderbuffer(f.fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, f.depth);
   if (glCheckNamedFramebufferStatus(f.fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw Error("GL: the RGBA32F framebuffer is incomplete");
+    throw Error("GL: the offscreen framebuffer is incomplete");
   check("creating the framebuffer");
 }
 
@@ -145,7 +145,7 @@ Image Renderer::renderFrame(int width, int height) {
   context_.makeCurrent();
   const GLuint prog = program(scene_.shOrder);
   FrameObjects f;
-  makeTarget(f, width, height);
+  makeTarget(f, width, height, format_ == TargetFormat::Rgba8 ? GL_RGBA8 : GL_RGBA32F);
   uploadBlocks(blocks);
 
   glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);

@@ -11,8 +11,13 @@
 
 namespace prtlight::gl {
 
+// Colour target of renderFrame: RGBA32F keeps linear radiance; RGBA8 stores the shader's output
+// clamped to [0, 1] in 8 bits (read back as value / 255), as an LDR application would.
+enum class TargetFormat { Rgba32F, Rgba8 };
+
 class Renderer {
 public:
+  void setTargetFormat(TargetFormat format) { format_ = format; }
   explicit Renderer(Context& context);
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -52,6 +57,7 @@ private:
   std::vector<GpuMesh> meshes_;
   Scene scene_;
   bool hasScene_ = false;
+  TargetFormat format_ = TargetFormat::Rgba32F;
 };
 
 } // namespace prtlight::gl

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/), called by
+# .ci/run after the plain suite. Leak checking is off for the GL tests only, because Mesa's
+# llvmpipe keeps global allocations alive until exit.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+if [ ! -f build-asan/CMakeCache.txt ]; then
+  cmake -S . -B build-asan "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRTLIGHT_BUILD_BENCH=OFF \
+    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
+    -DCMAKE_C_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
+fi
+cmake --build build-asan --parallel "$(nproc)"
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+# The install/consumer test builds a separate project without the sanitizer runtime: skipped here.
+ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -E 'install_consumer|Gl|RenderScenes|Cli\.ProjectReal|Cli\.Render'
+ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+  ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -R 'Gl|RenderScenes'
