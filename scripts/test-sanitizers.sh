@@ -17,6 +17,6 @@ cmake --build build-asan --parallel "$(nproc)"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 # The install/consumer test builds a separate project without the sanitizer runtime: skipped here.
-ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -E 'install_consumer|Gl|RenderScenes|Cli\.ProjectReal|Cli\.Render'
+ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -E 'install_consumer|Gl|RenderScenes'
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
   ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -R 'Gl|RenderScenes'
