@@ -103,7 +103,9 @@ ShRgb loadCoeffs(const std::string& path) {
   }
 }
 
-void saveText(const std::string& path, const std::string& text) {
+void saveText(const std::string& path, const std::string& text) { saveBytes(path, text.data(), text.size()); }
+
+void saveBytes(const std::string& path, const void* data, std::size_t size) {
   const fs::path target(path);
   std::mt19937_64 rng(std::random_device{}());
   const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp" +
@@ -111,7 +113,7 @@ void saveText(const std::string& path, const std::string& text) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error("cannot write \"" + path + "\"");
-    out << text;
+    out.write(static_cast<const char*>(data), std::streamsize(size));
     out.flush();
     if (!out) {
       std::error_code ec;

@@ -1,5 +1,7 @@
 #include <prtlight/io/volume_file.hpp>
 
+#include <prtlight/io/coeffs_json.hpp>
+
 #include <prtlight/error.hpp>
 #include <prtlight/sh.hpp>
 
@@ -157,25 +159,7 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
   std::memcpy(p, v.valid.data() + begin, probes);
   const std::uint64_t sum = fnv1a(buf.data(), buf.size() - 8);
   std::memcpy(buf.data() + buf.size() - 8, &sum, 8);
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error("cannot write volume \"" + path + "\"");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error("cannot write volume \"" + path + "\": " + ec.message());
-  }
+  saveBytes(path, buf.data(), buf.size());
 }
 
 RadianceVolume readVolume(const std::string& path, VolumeFileInfo* infoOut) {
