@@ -194,3 +194,33 @@ TEST(Cli, FailedWriteKeepsExistingOutput) {
   EXPECT_NE(r.code, 0);
   EXPECT_EQ(slurp(target), "precious");
 }
+
+TEST(Cli, VolumeBakeMergeProbeInfo) {
+  const std::string scene = writeFile("vol_scene.json", R"({
+    "spherical_lights": [{"position": [0, 2, 0], "radius": 0.3, "radiance": [5, 5, 5]}],
+    "volume": {"min": [-1, -1, -1], "max": [1, 1, 1], "dims": [3, 3, 3], "order": 2}})");
+  const std::string full = (scratchDir() / (std::to_string(getpid()) + "-full.vol")).string();
+  ASSERT_EQ(run("bake " + scene + " --face 4 -o " + full).code, 0);
+  std::string shards;
+  for (int k = 0; k < 2; ++k) {
+    const std::string s =
+        (scratchDir() / (std::to_string(getpid()) + "-s" + std::to_string(k) + ".vol")).string();
+    ASSERT_EQ(run("bake " + scene + " --face 4 --shard " + std::to_string(k) + "/2 -o " + s).code,
+              0);
+    shards += " " + s;
+  }
+  const std::string merged = (scratchDir() / (std::to_string(getpid()) + "-merged.vol")).string();
+  ASSERT_EQ(run("merge" + shards + " -o " + merged).code, 0);
+  EXPECT_EQ(slurp(full), slurp(merged));
+  const Result info = run("info " + full);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(json::parse(info.out)["probes"], 27);
+  const Result probe = run("probe " + full + " --at 0,0.5,0 --lookup gradient");
+  ASSERT_EQ(probe.code, 0) << probe.err;
+  EXPECT_EQ(json::parse(probe.out)["coeffs"].size(), 4u);
+  expectCleanFailure("bake " + scene + " --shard 2/2 -o /tmp/x.vol");
+  expectCleanFailure("bake " + scene + " --shard 1 -o /tmp/x.vol");
+  expectCleanFailure("probe " + writeFile("junk.vol", std::string(200, 'j')) + " --at 0,0,0");
+  expectCleanFailure("probe " + full + " --at 0,0 --lookup gradient");
+  expectCleanFailure("merge" + shards.substr(0, shards.find(' ', 1)) + " -o /tmp/x.vol");
+}

@@ -103,7 +103,9 @@ ShRgb loadCoeffs(const std::string& path) {
   }
 }
 
-void saveText(const std::string& path, const std::string& text) { saveBytes(path, text.data(), text.size()); }
+void saveText(const std::string& path, const std::string& text) {
+  saveBytes(path, text.data(), text.size());
+}
 
 void saveBytes(const std::string& path, const void* data, std::size_t size) {
   const fs::path target(path);
