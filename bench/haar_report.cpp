@@ -80,17 +80,7 @@ int main(int argc, char** argv) {
     std::vector<double> truth;
     double mean = 0;
     for (const auto& n : normals) {
-      double e = 0;
-      for (int r = 0; r < map.height; ++r) {
-        const double w = latLongPixelSolidAngle(map.width, map.height, r);
-        for (int c = 0; c < map.width; ++c) {
-          const double cs =
-              glm::dot(n, latLongDirection((c + 0.5) / map.width, (r + 0.5) / map.height));
-          if (cs > 0)
-            e += w * cs *
-                 lum(glm::dvec3(map.pixel(c, r)[0], map.pixel(c, r)[1], map.pixel(c, r)[2]));
-        }
-      }
+      const double e = lum(latLongIrradiance(map, n));
       truth.push_back(e);
       mean += e / normals.size();
     }

@@ -415,6 +415,22 @@ ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radi
   return out;
 }
 
+glm::dvec3 latLongIrradiance(const Image& map, const glm::dvec3& normal) {
+  checkImage(map);
+  const glm::dvec3 n = unitDirection(normal, "normal");
+  glm::dvec3 e(0.0);
+  for (int row = 0; row < map.height; ++row) {
+    const double w = latLongPixelSolidAngle(map.width, map.height, row);
+    for (int col = 0; col < map.width; ++col) {
+      const double c = glm::dot(n, latLongDirection((col + 0.5) / map.width, (row + 0.5) / map.height));
+      if (c <= 0.0) continue;
+      const float* p = map.pixel(col, row);
+      e += w * c * glm::dvec3(p[0], p[1], p[2]);
+    }
+  }
+  return e;
+}
+
 glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir) {
   double u, v;
   directionToLatLong(dir, u, v);

@@ -33,6 +33,10 @@ ShRgb projectCubeMapReference(const CubeMap& cube, int order);
 ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radiance, int order,
                         std::size_t samples, std::uint64_t seed = 1);
 
+// Irradiance E(n) of a lat-long map by brute force over all texels (exact row solid angles):
+// the slow reference for SH irradiance (cubeIrradiance in haar.hpp is the cube-map twin).
+glm::dvec3 latLongIrradiance(const Image& map, const glm::dvec3& normal);
+
 // Resampling helpers used by tests and tools: bilinear lookup of a lat-long map at a direction
 // (wrapping in u, clamped in v), and cube-map construction from any radiance function.
 glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir);
