@@ -164,3 +164,11 @@ TEST(Windowing, HanningLanczosFactorsAndAutoRemovesNegativeLobes) {
   EXPECT_EQ(autoWindowCutoff(ambientLight(3, glm::dvec3(1)), true), 0.0);
   EXPECT_THROW(parseWindowKind("gauss"), Error);
 }
+
+TEST(Irradiance, BruteForceReferenceOfAConstantMapIsPiTimesRadiance) {
+  const Image map = latLongFromFunction(256, 128, [](const glm::dvec3&) { return glm::dvec3(2.0); });
+  // Texel-centre sampling of max(0, n.w) over exact solid angles: O(h) error at the horizon.
+  for (const glm::dvec3 n : {glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, 1, 1))})
+    EXPECT_NEAR(latLongIrradiance(map, n).x, 2.0 * std::numbers::pi, 1e-2);
+  EXPECT_THROW(latLongIrradiance(map, glm::dvec3(0.0)), Error);
+}
