@@ -5,7 +5,9 @@ find_package(OpenImageIO REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(tinyobjloader REQUIRED CONFIG)
 find_package(TinyGLTF REQUIRED CONFIG)
-find_package(embree 3 REQUIRED CONFIG)
+if(PRTLIGHT_BUILD_GL)
+  find_package(embree 3 REQUIRED CONFIG)
+endif()
 
 include(${CMAKE_CURRENT_LIST_DIR}/prtlightFixOpenImageIO.cmake)
 

@@ -277,3 +277,10 @@ TEST(GlRenderer, Rgba8TargetQuantisesTheFloatImage) {
     ASSERT_NEAR(b.rgb[i], expected, 1.0f / 255.0f + 1e-6f) << i; // GL may round either way at .5
   }
 }
+
+TEST(SceneFiles, MalformedGltfFoundByFuzzingIsAnError) {
+  // Regression inputs from fuzz_gltf: a node naming a mesh that does not exist (was an uncaught
+  // std::out_of_range), and a node that is its own child (unbounded recursion).
+  EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_missing_mesh.gltf").string()), Error);
+  EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_cycle.gltf").string()), Error);
+}

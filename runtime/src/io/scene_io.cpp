@@ -144,7 +144,11 @@ Mesh loadGltf(const std::string& path) {
     }
     return v;
   };
-  std::function<void(int, const glm::mat4&)> visit = [&](int nodeIndex, const glm::mat4& parent) {
+  constexpr int kMaxDepth = 64; // node graphs must be trees; a cycle or a deep chain is an error
+  std::function<void(int, const glm::mat4&, int)> visit = [&](int nodeIndex,
+                                                              const glm::mat4& parent, int depth) {
+    if (depth > kMaxDepth)
+      throw Error("glTF \"" + path + "\": node hierarchy deeper than 64 (a cycle?)");
     const auto& node = model.nodes.at(nodeIndex);
     glm::mat4 local(1.0f);
     if (node.matrix.size() == 16) {
@@ -201,11 +205,16 @@ Mesh loadGltf(const std::string& path) {
           for (std::size_t i = 0; i < count; ++i) out.indices.push_back(std::uint32_t(base + i));
         }
       }
-    for (int child : node.children) visit(child, world);
+    for (int child : node.children) visit(child, world, depth + 1);
   };
   const int sceneIndex = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (model.scenes.empty()) throw Error("glTF \"" + path + "\" has no scene");
-  for (int n : model.scenes.at(sceneIndex).nodes) visit(n, glm::mat4(1.0f));
+  try {
+    for (int n : model.scenes.at(sceneIndex).nodes) visit(n, glm::mat4(1.0f), 0);
+  } catch (const std::out_of_range&) {
+    throw Error("glTF \"" + path +
+                "\" refers to a missing node, mesh, accessor, buffer view or buffer");
+  }
   if (out.indices.empty()) throw Error("glTF \"" + path + "\" has no triangles");
   bool missingNormals = false;
   for (const auto& n : out.normals) missingNormals = missingNormals || n == glm::vec3(0.0f);
