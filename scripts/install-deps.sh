@@ -13,6 +13,7 @@ packages=(
   nlohmann-json3-dev    # coefficient JSON
   libcli11-dev          # command-line parsing
   libgtest-dev googletest libbenchmark-dev
+  clang libclang-rt-14-dev  # libFuzzer for scripts/fuzz.sh
   blender-data          # CC0 HDR lat-long maps used by the main job and tests
   glmark2-data          # the Stanford bunny (models/bunny.obj) for the render tests
   libosmesa6-dev        # OSMesa: the software GL fallback
