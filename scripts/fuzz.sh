@@ -25,7 +25,8 @@ for name in "${names[@]}"; do
   ASAN_OPTIONS=detect_leaks=0 ./build-fuzz/fuzz/fuzz_$name -max_total_time="$seconds" -seed="${FUZZ_SEED:-1}" -max_len=65536 -rss_limit_mb=4096 \
     -artifact_prefix=build-fuzz/crashes/$name- -print_final_stats=1 "$work" fuzz/corpus/$name 2>&1 | \
     grep -E 'stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|crash-|Done' || true
-  if ls build-fuzz/crashes/$name-* >/dev/null 2>&1; then
+  # slow-unit-* files are warnings (inputs slower than 10 s), not failures.
+  if ls build-fuzz/crashes/$name-{crash,oom,timeout,leak}-* >/dev/null 2>&1; then
     echo "fuzz_$name found a crash: build-fuzz/crashes/" >&2
     exit 1
   fi

@@ -47,8 +47,12 @@ Image loadImage(const std::string& path) {
   const OIIO::ImageSpec& spec = in->spec();
   const int w = spec.width, h = spec.height, nch = spec.nchannels;
   if (w <= 0 || h <= 0 || nch <= 0) throw Error("image \"" + path + "\" has no pixels");
-  // Refuse absurd sizes up front rather than failing an allocation (2^31 texels = 24 GiB RGB).
-  if (double(w) * h > double(1u << 31)) throw Error("image \"" + path + "\" is too large");
+  // Refuse images whose float copy would not fit comfortably, before allocating it.
+  constexpr double kMaxImageBytes = 4.0 * (1ull << 30);
+  const double bytes = double(w) * h * std::max(nch, 3) * sizeof(float);
+  if (bytes > kMaxImageBytes)
+    throw Error("image \"" + path + "\" is " + std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(nch) +
+                ": " + std::to_string(bytes / (1ull << 30)) + " GiB as float, over the 4 GiB limit");
   std::vector<float> pixels(std::size_t(w) * h * nch);
   if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pixels.data())) {
     std::string why = in->geterror();
