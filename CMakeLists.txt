@@ -11,41 +11,69 @@ endif()
 
 option(PRTLIGHT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PRTLIGHT_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(PRTLIGHT_BUILD_TOOLS "Build the prtlight CLI" ON)
-option(PRTLIGHT_BUILD_GL "Build gl/, cpu_ref/ and bake/ (off for the fuzz build)" ON)
+option(PRTLIGHT_BUILD_TOOLS "Build the prtlight CLI (needs PRTLIGHT_BUILD_BAKE and _GL)" ON)
+option(PRTLIGHT_BUILD_GL "Build gl/ and the samples (OpenGL: EGL, OSMesa)" ON)
+option(PRTLIGHT_BUILD_BAKE "Build bake/ (Embree)" ON)
 option(PRTLIGHT_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 # Warnings live in an INTERFACE target so that consumers of the installed package do not inherit them.
 add_library(prtlight_warnings INTERFACE)
 target_compile_options(prtlight_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
+# Private headers shared between modules (core/internal, sh/internal, gpu/internal, gl/internal),
+# included by their path from the source root; never installed.
+add_library(prtlight_internal INTERFACE)
+target_include_directories(prtlight_internal INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
 include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
-
-add_subdirectory(runtime)
-if(PRTLIGHT_BUILD_GL)
-  add_subdirectory(gl)
-  add_subdirectory(cpu_ref)
-  add_subdirectory(bake)
+include(cmake/Modules.cmake)
+if(PRTLIGHT_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
 endif()
+
+# The data's path, one folder a step (docs/architecture.md).
+add_subdirectory(core)     # errors, images, parallel loops
+add_subdirectory(sh)       # SH basis, coefficients, conventions, rotation
+add_subdirectory(lighting) # analytic lights, env maps, irradiance, windowing, sun, Haar
+add_subdirectory(volume)   # probe grids, lookup, gradients
+add_subdirectory(scene)    # the fixed scene
+add_subdirectory(gpu)      # the GPU contract: std140 blocks, their GLSL, scene -> blocks, CPU twin
+add_subdirectory(io)       # files: images, JSON, scenes, volumes
+add_subdirectory(cpu_ref)  # CPU rasteriser shading through the GPU contract
+if(PRTLIGHT_BUILD_BAKE)
+  add_subdirectory(bake)   # Embree bakes of volumes and transfer
+endif()
+if(PRTLIGHT_BUILD_GL)
+  add_subdirectory(gl)     # contexts, programs, the renderer
+endif()
+add_subdirectory(testing)  # fixtures and image diffs for tests and reports (not installed)
+# One target that reads as "the runtime": everything GL-free a GL application links.
+add_library(prtlight_runtime INTERFACE)
+add_library(prtlight::runtime ALIAS prtlight_runtime)
+set_target_properties(prtlight_runtime PROPERTIES EXPORT_NAME runtime)
+target_link_libraries(prtlight_runtime INTERFACE prtlight_core prtlight_sh prtlight_lighting
+                                                 prtlight_volume prtlight_scene prtlight_gpu)
+set_property(GLOBAL APPEND PROPERTY PRTLIGHT_INSTALL_TARGETS prtlight_runtime)
+
 if(PRTLIGHT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
-if(PRTLIGHT_BUILD_TOOLS)
+if(PRTLIGHT_BUILD_TOOLS AND PRTLIGHT_BUILD_BAKE AND PRTLIGHT_BUILD_GL)
   add_subdirectory(tools)
 endif()
-if(PRTLIGHT_BUILD_GL AND PRTLIGHT_BUILD_TOOLS)
+if(PRTLIGHT_BUILD_GL AND PRTLIGHT_BUILD_TOOLS AND PRTLIGHT_BUILD_BAKE)
   add_subdirectory(samples)
 endif()
 if(PRTLIGHT_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
+  # Every test binary, for the sanitizer scripts (cmake --build ... --target prtlight_test_binaries).
+  get_property(test_targets GLOBAL PROPERTY PRTLIGHT_TEST_TARGETS)
+  add_custom_target(prtlight_test_binaries DEPENDS ${test_targets})
 endif()
 if(PRTLIGHT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-if(PRTLIGHT_BUILD_GL)
-  include(cmake/Install.cmake)
-endif()
+include(cmake/Install.cmake)

@@ -2,26 +2,29 @@
 add_executable(prtlight_bench bench_sh.cpp)
 target_link_libraries(prtlight_bench PRIVATE prtlight::runtime benchmark::benchmark)
 
-add_executable(prtlight_bench_render bench_render.cpp)
-target_link_libraries(prtlight_bench_render PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref prtlight::bake
-                                                    benchmark::benchmark)
-target_compile_definitions(prtlight_bench_render PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
+if(TARGET prtlight_gl AND TARGET prtlight_bake)
+  add_executable(prtlight_bench_render bench_render.cpp)
+  target_link_libraries(prtlight_bench_render PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
+                                                      prtlight::bake prtlight_internal benchmark::benchmark)
+  target_compile_definitions(prtlight_bench_render PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
+  add_executable(prtlight_relight_images relight_images.cpp)
+  target_link_libraries(prtlight_relight_images PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::bake prtlight::testing)
+  target_compile_definitions(prtlight_relight_images PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
+endif()
 
 # Not a benchmark: the program behind the tables of docs/haar.md (run by hand, prints CSV).
 add_executable(prtlight_haar_report haar_report.cpp)
-target_link_libraries(prtlight_haar_report PRIVATE prtlight::runtime prtlight::io)
+target_link_libraries(prtlight_haar_report PRIVATE prtlight::runtime prtlight::io prtlight::testing)
 
 # Not a benchmark: the mapped 256^3 volume figure of docs/reliability.md (run by hand).
 add_executable(prtlight_volume_mmap_report volume_mmap_report.cpp)
-target_link_libraries(prtlight_volume_mmap_report PRIVATE prtlight::runtime prtlight::io)
+target_link_libraries(prtlight_volume_mmap_report PRIVATE prtlight::runtime prtlight::io prtlight::testing)
 
-# Not a benchmark: the shadowed-relighting tables of docs/haar.md (run by hand, prints CSV).
-add_executable(prtlight_relight_report relight_report.cpp)
-target_link_libraries(prtlight_relight_report PRIVATE prtlight::runtime prtlight::io prtlight::bake)
-add_executable(prtlight_relight_images relight_images.cpp)
-target_link_libraries(prtlight_relight_images PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::bake)
-target_compile_definitions(prtlight_relight_images PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
-
-# Not a benchmark: the lookup error vs probe spacing of docs/volume.md (run by hand, prints CSV).
-add_executable(prtlight_volume_report volume_report.cpp)
-target_link_libraries(prtlight_volume_report PRIVATE prtlight::runtime prtlight::bake)
+if(TARGET prtlight_bake)
+  # Not a benchmark: the shadowed-relighting tables of docs/haar.md (run by hand, prints CSV).
+  add_executable(prtlight_relight_report relight_report.cpp)
+  target_link_libraries(prtlight_relight_report PRIVATE prtlight::runtime prtlight::io prtlight::bake prtlight::testing)
+  # Not a benchmark: the lookup error vs probe spacing of docs/volume.md (run by hand, prints CSV).
+  add_executable(prtlight_volume_report volume_report.cpp)
+  target_link_libraries(prtlight_volume_report PRIVATE prtlight::runtime prtlight::bake prtlight::testing)
+endif()

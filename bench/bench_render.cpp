@@ -1,14 +1,16 @@
 // Frame times of the GL renderer (OSMesa, EGL/llvmpipe) and the CPU reference on the same scenes,
 // in one run. Scenes come from tests/scenes (PRTLIGHT_BENCH_SCENES).
+#include "gl/internal/renderer_internals.hpp"
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/bake/transfer.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
-#include <prtlight/envmap.hpp>
-#include <prtlight/error.hpp>
 #include <prtlight/gl/renderer.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/io/scene_io.hpp>
-#include <prtlight/lights.hpp>
-#include <prtlight/volume.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/volume/volume.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -142,7 +144,7 @@ void BM_UploadBlocksOSMesa(benchmark::State& state) {
   gl::Renderer r(*ctx);
   const Scene s = lightsScene(16);
   const ShadingBlocks blocks = makeShadingBlocks(s);
-  for (auto _ : state) r.uploadBlocks(blocks);
+  for (auto _ : state) gl::RendererInternals::uploadBlocks(r, blocks);
   state.SetBytesProcessed(state.iterations() * (sizeof blocks.lights + sizeof blocks.environment +
                                                 sizeof blocks.probes));
 }

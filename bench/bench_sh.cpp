@@ -1,10 +1,10 @@
 // Google Benchmark programs for the figures in docs/benchmarks.md. Each fast path has a naive
 // baseline in the same binary so that ratios come from one run on one machine.
-#include <prtlight/envmap.hpp>
-#include <prtlight/haar.hpp>
-#include <prtlight/lights.hpp>
-#include <prtlight/rotation.hpp>
-#include <prtlight/sh.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/rotation.hpp>
+#include <prtlight/sh/sh.hpp>
 
 #include <random>
 

@@ -3,13 +3,13 @@
 // about K coefficients (order round(sqrt(K))), on the map's relative L2 error and the irradiance
 // error (mean over 64 normals, relative to the mean irradiance, brute force on the face texels).
 // Also the dominant-light split: order-3 irradiance error with and without the extracted sun.
-#include <prtlight/envmap.hpp>
-#include <prtlight/haar.hpp>
 #include <prtlight/io/image_io.hpp>
-#include <prtlight/irradiance.hpp>
-#include <prtlight/lights.hpp>
-#include <prtlight/sh.hpp>
-#include <prtlight/sun.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/lighting/sun.hpp>
+#include <prtlight/sh/sh.hpp>
 
 #include <cmath>
 #include <cstdio>

@@ -4,13 +4,13 @@
 // map) and unshadowed order-3 SH irradiance, all drawn by the GL renderer from per-vertex exit
 // radiance. Usage: prtlight_relight_images OUT_DIR [MAP]. Prints each image's error.
 #include <prtlight/bake/transfer.hpp>
-#include <prtlight/envmap.hpp>
 #include <prtlight/gl/renderer.hpp>
-#include <prtlight/haar.hpp>
-#include <prtlight/image_diff.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
-#include <prtlight/irradiance.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/testing/image_diff.hpp>
 
 #include <chrono>
 #include <cmath>

@@ -5,11 +5,11 @@
 // full-resolution map). Then the relit flicker of one map through 360 one-degree steps, with and
 // without pre-blur. Usage: prtlight_relight_report > docs/data/relight_report.csv
 #include <prtlight/bake/transfer.hpp>
-#include <prtlight/envmap.hpp>
-#include <prtlight/haar.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
-#include <prtlight/rotation.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/sh/rotation.hpp>
 
 #include <chrono>
 #include <cmath>

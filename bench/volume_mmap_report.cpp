@@ -3,7 +3,7 @@
 // resident memory after opening and after batches of random lookups, with the lookup rate.
 // Usage: prtlight_volume_mmap_report [PATH] [DIMS]; the file is removed at the end.
 #include <prtlight/io/volume_file.hpp>
-#include <prtlight/volume.hpp>
+#include <prtlight/volume/volume.hpp>
 
 #include <chrono>
 #include <cstdio>

@@ -6,8 +6,8 @@
 // single sample), trilinear, and gradient-aware trilinear with capture, neighbour or analytic
 // (closed-form) gradients.
 #include <prtlight/bake/bake.hpp>
-#include <prtlight/envmap.hpp>
-#include <prtlight/volume.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/volume/volume.hpp>
 
 #include <cmath>
 #include <cstdio>

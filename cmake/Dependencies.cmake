@@ -5,7 +5,7 @@ find_package(OpenImageIO REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(tinyobjloader REQUIRED CONFIG)
 find_package(TinyGLTF REQUIRED CONFIG)
-if(PRTLIGHT_BUILD_GL)
+if(PRTLIGHT_BUILD_BAKE)
   find_package(embree 3 REQUIRED CONFIG)
 endif()
 

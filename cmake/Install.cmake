@@ -1,19 +1,25 @@
-include(GNUInstallDirs)
+# The installed package: every module library (prtlight_module appends them), their public
+# headers, and the GLSL library (gpu/shaders plus the generated files). Test support, internal/
+# headers and the GLSL generator stay in the build tree. gl/ is installed only when built, so a
+# GL-free build installs a GL-free package.
 include(CMakePackageConfigHelpers)
 
-install(TARGETS prtlight_runtime prtlight_io prtlight_gl prtlight_glad prtlight_cpu_ref prtlight_bake EXPORT prtlightTargets
+get_property(install_targets GLOBAL PROPERTY PRTLIGHT_INSTALL_TARGETS)
+get_property(install_headers GLOBAL PROPERTY PRTLIGHT_INSTALL_HEADERS)
+install(TARGETS ${install_targets} EXPORT prtlightTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY runtime/include/prtlight gl/include/prtlight cpu_ref/include/prtlight bake/include/prtlight
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${install_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The GLSL library, for applications that compile it themselves (docs/gl.md).
-install(DIRECTORY gl/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders FILES_MATCHING PATTERN "*.glsl")
-if(PRTLIGHT_BUILD_TOOLS)
+install(DIRECTORY gpu/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders FILES_MATCHING PATTERN "*.glsl")
+install(FILES ${PRTLIGHT_GENERATED_GLSL} DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders)
+if(TARGET prtlight_cli)
   install(TARGETS prtlight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
+set(PRTLIGHT_WITH_BAKE ${PRTLIGHT_BUILD_BAKE})
 install(EXPORT prtlightTargets NAMESPACE prtlight:: FILE prtlightTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prtlight)
 configure_package_config_file(cmake/prtlightConfig.cmake.in

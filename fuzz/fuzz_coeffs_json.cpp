@@ -1,4 +1,4 @@
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 
 #include <string>

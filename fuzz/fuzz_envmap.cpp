@@ -1,6 +1,6 @@
-#include <prtlight/envmap.hpp>
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/lighting/envmap.hpp>
 
 #include "fuzz_common.hpp"
 

@@ -1,4 +1,4 @@
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/io/scene_io.hpp>
 
 #include "fuzz_common.hpp"

@@ -1,4 +1,5 @@
-# prtlight::gl: contexts (EGL, OSMesa, host), embedded GLSL, uniform blocks, renderer.
+# prtlight::gl: the OpenGL side. Contexts (EGL, OSMesa, host), programs from the GPU contract's
+# embedded GLSL, the renderer, GPU cube capture.
 find_program(PRTLIGHT_GLAD glad PATHS /usr/bin REQUIRED)
 find_library(PRTLIGHT_OSMESA_LIB OSMesa REQUIRED)
 find_library(PRTLIGHT_EGL_LIB EGL REQUIRED)
@@ -13,25 +14,18 @@ add_custom_command(
 add_library(prtlight_glad STATIC ${glad_dir}/src/gl.c)
 target_include_directories(prtlight_glad PUBLIC $<BUILD_INTERFACE:${glad_dir}/include>)
 set_target_properties(prtlight_glad PROPERTIES LINKER_LANGUAGE C)
+set_property(GLOBAL APPEND PROPERTY PRTLIGHT_INSTALL_TARGETS prtlight_glad)
 
-# Shaders are real files in shaders/, embedded as strings at build time.
-file(GLOB shader_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
-set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
-add_custom_command(
-  OUTPUT ${embedded}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded} -DSHADER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/shaders
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
-  DEPENDS ${shader_files} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
-  COMMENT "Embedding GLSL shaders")
+prtlight_module(gl
+  SOURCES src/context.cpp src/program.cpp src/renderer.cpp
+  PUBLIC prtlight_gpu
+  PRIVATE prtlight_glad ${PRTLIGHT_OSMESA_LIB} ${PRTLIGHT_EGL_LIB})
 
-add_library(prtlight_gl
-  src/context.cpp
-  src/program.cpp
-  src/renderer.cpp
-  ${embedded})
-add_library(prtlight::gl ALIAS prtlight_gl)
-set_target_properties(prtlight_gl PROPERTIES EXPORT_NAME gl)
-target_include_directories(prtlight_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(prtlight_gl PUBLIC prtlight_runtime
-  PRIVATE prtlight_glad ${PRTLIGHT_OSMESA_LIB} ${PRTLIGHT_EGL_LIB} $<BUILD_INTERFACE:prtlight_warnings>)
+# Rendering tests: OSMesa against cpu_ref and the goldens, std140 offsets from the linked program,
+# contexts, GPU capture against the Embree bake.
+prtlight_module_tests(gl
+  SOURCES tests/render_test.cpp
+  LIBS prtlight::gl prtlight::cpu_ref prtlight::bake prtlight::io prtlight::testing ${PRTLIGHT_OSMESA_LIB} TBB::tbb
+  DEFINITIONS PRTLIGHT_TEST_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes"
+              PRTLIGHT_TEST_GOLDENS="${PROJECT_SOURCE_DIR}/tests/goldens"
+              PRTLIGHT_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output")

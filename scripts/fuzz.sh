@@ -13,7 +13,7 @@ generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
   CC=clang CXX=clang++ cmake -S . -B build-fuzz "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DPRTLIGHT_BUILD_GL=OFF -DPRTLIGHT_BUILD_TESTS=OFF -DPRTLIGHT_BUILD_BENCH=OFF -DPRTLIGHT_BUILD_TOOLS=OFF \
+    -DPRTLIGHT_BUILD_GL=OFF -DPRTLIGHT_BUILD_BAKE=OFF -DPRTLIGHT_BUILD_TESTS=OFF -DPRTLIGHT_BUILD_BENCH=OFF -DPRTLIGHT_BUILD_TOOLS=OFF \
     -DPRTLIGHT_BUILD_FUZZERS=ON -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined"
 fi
 cmake --build build-fuzz --parallel "$(nproc)"

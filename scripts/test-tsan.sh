@@ -12,7 +12,7 @@ if [ ! -f build-tsan/CMakeCache.txt ]; then
     -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_C_FLAGS="-fsanitize=thread" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread"
 fi
-cmake --build build-tsan --parallel "$(nproc)" --target prtlight_tests prtlight_cli_tests prtlight prtlight_render_tests
+cmake --build build-tsan --parallel "$(nproc)" --target prtlight_test_binaries prtlight_cli
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp"
 export PRTLIGHT_CONCURRENT_LOOKUPS=1000000
 ctest --test-dir build-tsan --output-on-failure --parallel "$(nproc)" --timeout 1800 -E 'install_consumer|Gl|RenderScenes|demo_main_job|viewer_under_xvfb'

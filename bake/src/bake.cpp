@@ -1,10 +1,11 @@
 #include <prtlight/bake/bake.hpp>
 
-#include <prtlight/error.hpp>
-#include <prtlight/irradiance.hpp>
-#include <prtlight/lights.hpp>
-#include <prtlight/sh.hpp>
-#include <prtlight/shading.hpp>
+#include <prtlight/core/error.hpp>
+#include <prtlight/gpu/shading.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -12,9 +13,9 @@
 #include <numbers>
 #include <thread>
 
+#include "core/internal/parallel_for.hpp"
 #include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
-#include <prtlight/detail/parallel_for.hpp>
 
 namespace prtlight::bake {
 

@@ -1,10 +1,10 @@
 #include <prtlight/bake/transfer.hpp>
 
-#include <prtlight/detail/parallel_for.hpp>
-#include <prtlight/envmap.hpp>
-#include <prtlight/error.hpp>
-#include <prtlight/haar.hpp>
-#include <prtlight/sh.hpp>
+#include "core/internal/parallel_for.hpp"
+#include <prtlight/core/error.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/sh/sh.hpp>
 
 #include <algorithm>
 #include <cmath>

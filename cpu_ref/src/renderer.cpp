@@ -1,8 +1,9 @@
 #include <prtlight/cpu_ref/renderer.hpp>
 
-#include <prtlight/error.hpp>
-#include <prtlight/shading.hpp>
-#include <prtlight/volume_texture.hpp>
+#include <prtlight/core/error.hpp>
+#include <prtlight/gpu/shading.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/gpu/volume_texture.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +11,9 @@
 #include <numbers>
 #include <optional>
 
+#include "core/internal/parallel_for.hpp"
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
-#include <prtlight/detail/parallel_for.hpp>
 
 namespace prtlight::cpu_ref {
 

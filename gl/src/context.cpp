@@ -1,6 +1,6 @@
 #include <prtlight/gl/context.hpp>
 
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 
 #include <cstdlib>
 #include <cstring>

@@ -1,6 +1,6 @@
 #include <prtlight/gl/program.hpp>
 
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 
 #include <map>
 #include <set>
@@ -8,16 +8,14 @@
 
 #include <glad/gl.h>
 
-namespace prtlight::gl {
+#include "gpu/internal/embedded_shaders.hpp"
 
-namespace detail {
-const std::map<std::string, std::string>& embeddedShaders();
-}
+namespace prtlight::gl {
 
 namespace {
 
 const std::string& embedded(const std::string& name) {
-  const auto& all = detail::embeddedShaders();
+  const auto& all = gpu::embeddedShaders();
   const auto it = all.find(name);
   if (it == all.end()) throw Error("no embedded shader named \"" + name + "\"");
   return it->second;
@@ -66,7 +64,7 @@ unsigned compile(GLenum type, const std::string& source, const std::string& name
 
 std::vector<std::string> shaderNames() {
   std::vector<std::string> names;
-  for (const auto& [name, text] : detail::embeddedShaders()) names.push_back(name);
+  for (const auto& [name, text] : gpu::embeddedShaders()) names.push_back(name);
   return names;
 }
 

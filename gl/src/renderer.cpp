@@ -1,10 +1,11 @@
 #include <prtlight/gl/renderer.hpp>
 
-#include <prtlight/envmap.hpp>
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/gl/program.hpp>
-#include <prtlight/lights.hpp>
-#include <prtlight/sh.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -70,9 +71,7 @@ Renderer::~Renderer() {
 unsigned Renderer::program(int shOrder, bool gbuffer, bool volume) {
   const int key = shOrder * 4 + (gbuffer ? 1 : 0) + (volume ? 2 : 0);
   if (auto it = programs_.find(key); it != programs_.end()) return it->second;
-  Defines defines = {{"PRT_SH_ORDER", std::to_string(shOrder)},
-                     {"PRT_MAX_SPHERICAL_LIGHTS", std::to_string(kMaxSphericalLights)},
-                     {"PRT_MAX_PROBE_SAMPLES", std::to_string(kMaxProbeSamples)}};
+  Defines defines = {{"PRT_SH_ORDER", std::to_string(shOrder)}};
   if (volume) defines.push_back({"PRT_VOLUME", "1"});
   const unsigned p = gbuffer ? buildProgram("gbuffer_vert.glsl", "gbuffer_frag.glsl", defines)
                              : buildProgram("mesh_vert.glsl", "mesh_frag.glsl", defines);

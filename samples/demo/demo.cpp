@@ -7,16 +7,16 @@
 // (Annen04). The ground truth is cpu_ref's G-buffer shaded per pixel by dense ray casting. Writes
 // out/*.png, out/*.exr and out/demo.json and out/demo_errors.csv, and prints timings and each
 // image's error against the ground truth.
+#include "core/internal/parallel_for.hpp"
 #include <prtlight/bake/bake.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
-#include <prtlight/detail/parallel_for.hpp>
-#include <prtlight/envmap.hpp>
-#include <prtlight/error.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
-#include <prtlight/volume.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/volume/volume.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -4,8 +4,9 @@
 // centre with its gradient. GL calls go straight to the system's libOpenGL.
 //   host_app [--frames N]   (prints the centre pixel of the last frame)
 #include <prtlight/gl/program.hpp>
-#include <prtlight/scene.hpp>
-#include <prtlight/std140.hpp>
+#include <prtlight/gpu/blocks.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/scene/scene.hpp>
 
 #include <cmath>
 #include <cstdio>

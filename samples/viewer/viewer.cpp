@@ -9,17 +9,17 @@
 // the frame time. --offscreen renders one frame through the default embedded backend (no window)
 // and writes --screenshot; without a display the viewer says so and exits 1.
 #include <prtlight/bake/bake.hpp>
-#include <prtlight/envmap.hpp>
-#include <prtlight/error.hpp>
+#include <prtlight/core/error.hpp>
 #include <prtlight/gl/renderer.hpp>
-#include <prtlight/haar.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
-#include <prtlight/irradiance.hpp>
-#include <prtlight/rotation.hpp>
-#include <prtlight/sh.hpp>
-#include <prtlight/volume.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/sh/rotation.hpp>
+#include <prtlight/sh/sh.hpp>
+#include <prtlight/volume/volume.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -2,7 +2,7 @@
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/coeffs_json.hpp>
-#include <prtlight/lights.hpp>
+#include <prtlight/lighting/lights.hpp>
 
 #include <cstdio>
 

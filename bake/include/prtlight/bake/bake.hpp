@@ -10,9 +10,9 @@
 #include <functional>
 #include <memory>
 
-#include <prtlight/coeffs.hpp>
-#include <prtlight/scene.hpp>
-#include <prtlight/volume.hpp>
+#include <prtlight/scene/scene.hpp>
+#include <prtlight/sh/coeffs.hpp>
+#include <prtlight/volume/volume.hpp>
 
 namespace prtlight::bake {
 

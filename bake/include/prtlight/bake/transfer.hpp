@@ -14,8 +14,8 @@
 #include <glm/vec3.hpp>
 
 #include <prtlight/bake/bake.hpp>
-#include <prtlight/coeffs.hpp>
-#include <prtlight/image.hpp>
+#include <prtlight/core/image.hpp>
+#include <prtlight/sh/coeffs.hpp>
 
 namespace prtlight::bake {
 

@@ -8,8 +8,9 @@
 
 #include <glm/vec3.hpp>
 
-#include <prtlight/image.hpp>
-#include <prtlight/scene.hpp>
+#include <prtlight/core/image.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/scene/scene.hpp>
 
 namespace prtlight::cpu_ref {
 

@@ -6,10 +6,11 @@
 #include <string>
 #include <vector>
 
+#include <prtlight/core/image.hpp>
 #include <prtlight/gl/context.hpp>
-#include <prtlight/image.hpp>
-#include <prtlight/scene.hpp>
-#include <prtlight/volume_texture.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/gpu/volume_texture.hpp>
+#include <prtlight/scene/scene.hpp>
 
 namespace prtlight::gl {
 
@@ -32,8 +33,6 @@ public:
   Image renderFrame(int width, int height);
   // setScene + renderFrame. Throws Error for invalid scenes or GL failures.
   Image render(const Scene& scene, int width, int height);
-  // The per-frame upload of the three uniform blocks (public for the benchmarks).
-  void uploadBlocks(const ShadingBlocks& blocks);
 
   // Shades per-pixel world positions and normals (first row on top, width*height each) with
   // per-pixel albedo (albedo < 0 in x marks background) through gbuffer_frag.glsl: the lighting
@@ -54,11 +53,10 @@ public:
   // The current scene (meshes are on the GPU and not kept here).
   const Scene& currentScene() const { return scene_; }
 
-  // GL_UNIFORM_OFFSET of each named block member in the mesh program of the given SH order
-  // (-1 for a name GL does not know). For the layout tests.
-  std::vector<int> uniformOffsets(int shOrder, const std::vector<std::string>& names);
-
 private:
+  friend class RendererInternals; // gl/internal: the layout tests' and benchmarks' access
+  void uploadBlocks(const ShadingBlocks& blocks);
+  std::vector<int> uniformOffsets(int shOrder, const std::vector<std::string>& names);
   unsigned program(int shOrder, bool gbuffer = false, bool volume = false);
   unsigned skyProgram(int order);
   void bindVolume(unsigned prog);

@@ -1,0 +1,347 @@
+#include <prtlight/bake/bake.hpp>
+#include <prtlight/core/error.hpp>
+#include <prtlight/io/volume_file.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
+#include <prtlight/volume/volume.hpp>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include <prtlight/testing/fixtures.hpp>
+#include <prtlight/testing/quadrature.hpp>
+
+using namespace prtlight;
+using namespace prtlight::testing;
+
+namespace {
+
+// Two rooms sharing a wall 0.05 thick, a light in room A (x < 0), and the probe grid over both.
+Scene twoRooms(bake::BakeSettings& settings) {
+  Scene s;
+  s.meshes.push_back(box({-1, 0, 0}, {0, 1, 1}, true));    // room A, lit
+  s.meshes.push_back(box({0.05f, 0, 0}, {1, 1, 1}, true)); // room B, dark
+  s.sphericalLights.push_back({glm::vec3(-0.3f, 0.7f, 0.6f), 0.08f, glm::vec3(30.0f)});
+  settings.grid.boundsMin = {-0.875, 0.125, 0.125};
+  settings.grid.boundsMax = {0.875, 0.875, 0.875};
+  settings.grid.dims = {8, 4, 4};
+  settings.bounces = 1;
+  settings.faceSize = 16;
+  return s;
+}
+
+} // namespace
+
+TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
+  // No geometry: the bake is the analytic cap SH; the truth at q is a stratified Monte Carlo
+  // projection of the ray-sphere visibility, a different method.
+  Scene s;
+  const glm::dvec3 c(0.0, 1.2, 0.0);
+  const double r = 0.3;
+  s.sphericalLights.push_back({glm::vec3(c), float(r), glm::vec3(10.0f)});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<glm::dvec3> points;
+  for (int k = 0; k < 12; ++k)
+    points.push_back(glm::dvec3(-0.5 + u(rng), -0.5 + 0.9 * u(rng), -0.5 + u(rng)));
+  std::vector<ShRgb> truth;
+  for (const auto& q : points)
+    truth.push_back(projectMonteCarlo(
+        [&](const glm::dvec3& w) {
+          const glm::dvec3 oc = c - q;
+          const double b = glm::dot(oc, w);
+          return (b > 0 && b * b - glm::dot(oc, oc) + r * r >= 0) ? glm::dvec3(10.0)
+                                                                  : glm::dvec3(0.0);
+        },
+        3, 1'000'000, 7));
+  for (int dims : {3, 5, 9}) {
+    bake::BakeSettings settings;
+    settings.grid.boundsMin = {-0.5, -0.5, -0.5};
+    settings.grid.boundsMax = {0.5, 0.4, 0.5};
+    settings.grid.dims = {dims, dims, dims};
+    settings.faceSize = 4; // nothing to hit: the texels only see the (absent) sky
+    RadianceVolume neighbours = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    gradientsFromNeighbours(neighbours);
+    settings.gradientsFromCaptures = true;
+    const RadianceVolume captures = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    double tri = 0, gradN = 0, gradC = 0, norm = 0;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const ShRgb a = lookup(neighbours, points[k], LookupMode::Trilinear);
+      const ShRgb b = lookup(neighbours, points[k], LookupMode::Gradient);
+      const ShRgb c2 = lookup(captures, points[k], LookupMode::Gradient);
+      for (int i = 0; i < 9; ++i) {
+        tri += std::pow(a.coeffs[i].x - truth[k].coeffs[i].x, 2);
+        gradN += std::pow(b.coeffs[i].x - truth[k].coeffs[i].x, 2);
+        gradC += std::pow(c2.coeffs[i].x - truth[k].coeffs[i].x, 2);
+        norm += std::pow(truth[k].coeffs[i].x, 2);
+      }
+    }
+    const std::string tag = "dims" + std::to_string(dims);
+    RecordProperty(tag + "_trilinear_rel_rms", std::to_string(std::sqrt(tri / norm)));
+    RecordProperty(tag + "_gradient_neighbours_rel_rms", std::to_string(std::sqrt(gradN / norm)));
+    RecordProperty(tag + "_gradient_captures_rel_rms", std::to_string(std::sqrt(gradC / norm)));
+    // Both converge as the spacing shrinks; which lookup wins is reported, not assumed.
+    EXPECT_LT(std::sqrt(tri / norm), 0.2) << dims;
+    EXPECT_LT(std::sqrt(gradC / norm), 0.2) << dims;
+  }
+}
+
+TEST(VolumeBake, TwoRoomsDoNotLeakAndSolidsMarkProbesInvalid) {
+  bake::BakeSettings settings;
+  Scene s = twoRooms(settings);
+  s.meshes.push_back(
+      box({-0.7f, 0.05f, 0.05f}, {-0.5f, 0.45f, 0.45f}, false)); // a solid block in A
+  const RadianceVolume v = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  double litA = 0, darkB = 0;
+  int invalid = 0;
+  for (std::size_t p = 0; p < settings.grid.probeCount(); ++p) {
+    const glm::dvec3 pos = settings.grid.probePosition(p);
+    const double e = energy(v.probe(p));
+    if (!v.valid[p]) {
+      ++invalid;
+      EXPECT_TRUE(pos.x > -0.7 && pos.x < -0.5 && pos.y < 0.45 && pos.z < 0.45)
+          << "invalid probe outside the solid";
+      continue;
+    }
+    if (pos.x < 0)
+      litA = std::max(litA, e);
+    else
+      darkB = std::max(darkB, e);
+  }
+  EXPECT_GT(invalid, 0);
+  EXPECT_GT(litA, 0.1);
+  EXPECT_LT(darkB, 1e-6 * litA) << "light leaked through the shared wall";
+}
+
+TEST(VolumeFile, RoundTripShardsAndCorruption) {
+  Scene s;
+  s.sphericalLights.push_back({glm::vec3(0.0f, 2.0f, 0.0f), 0.3f, glm::vec3(5.0f)});
+  bake::BakeSettings settings;
+  settings.grid.dims = {4, 3, 5};
+  settings.faceSize = 4;
+  const std::size_t total = settings.grid.probeCount();
+  RadianceVolume full = bake::bakeVolume(s, settings, 0, total);
+  gradientsFromNeighbours(full);
+  const std::string fullPath = scratch("full.vol").string();
+  io::writeVolume(fullPath, full);
+  io::VolumeFileInfo info;
+  const RadianceVolume back = io::readVolume(fullPath, &info);
+  EXPECT_EQ(back.coeffs, full.coeffs);
+  EXPECT_EQ(back.gradients, full.gradients);
+  EXPECT_TRUE(info.hasGradients);
+  // Three shards merge to the same bytes.
+  std::vector<std::string> shards;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    const std::size_t b = total * k / 3, e = total * (k + 1) / 3;
+    RadianceVolume part = bake::bakeVolume(s, settings, b, e);
+    part.gradients.clear();
+    shards.push_back(scratch("shard" + std::to_string(k) + ".vol").string());
+    io::writeVolume(shards.back(), part, b, e, k, 3);
+  }
+  const std::string mergedPath = scratch("merged.vol").string();
+  io::writeVolume(mergedPath, io::mergeShards({shards[2], shards[0], shards[1]}));
+  std::ifstream a(fullPath, std::ios::binary), b(mergedPath, std::ios::binary);
+  const std::string bytesA((std::istreambuf_iterator<char>(a)), {}),
+      bytesB((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_EQ(bytesA, bytesB);
+  EXPECT_THROW(io::mergeShards({shards[0], shards[2]}), Error);                       // a gap
+  EXPECT_THROW(io::mergeShards({shards[0], shards[0], shards[1], shards[2]}), Error); // overlap
+  // Truncation and a flipped byte are caught.
+  const std::string cut = scratch("cut.vol").string(), flipped = scratch("flipped.vol").string();
+  std::ofstream(cut, std::ios::binary) << bytesA.substr(0, bytesA.size() - 10);
+  std::string f = bytesA;
+  f[200] ^= 0x10;
+  std::ofstream(flipped, std::ios::binary) << f;
+  EXPECT_THROW(io::readVolume(cut), Error);
+  try {
+    io::readVolume(flipped);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+  std::ofstream(scratch("junk.vol"), std::ios::binary) << std::string(300, 'x');
+  EXPECT_THROW(io::readVolume(scratch("junk.vol").string()), Error);
+  EXPECT_THROW(io::readVolume("/nonexistent.vol"), Error);
+}
+
+// Annen04's analytic gradient (texel distance + normal, closed form for spherical lights)
+// against central differences of the bake on a scene without occlusion boundaries, where the
+// analytic form is exact: a 2x2 panel above the probe lit by a spherical light the probe also
+// sees, on a black background (a lit sky behind the panel would be an occlusion boundary).
+TEST(VolumeGradients, AnalyticMatchesCentralDifferencesWithoutOcclusionBoundaries) {
+  Scene s;
+  s.shOrder = 3;
+  Mesh panel;
+  panel.positions = {{-1, 1.2f, -1}, {1, 1.2f, -1}, {1, 1.2f, 1}, {-1, 1.2f, 1}};
+  panel.normals.assign(4, glm::vec3(0, -1, 0));
+  panel.indices = {0, 1, 2, 0, 2, 3}; // faces down, towards the probe
+  s.meshes = {panel};
+  s.sphericalLights = {{glm::vec3(0.5f, 0.95f, 0.2f), 0.05f, glm::vec3(200.0f), true}};
+  const bake::RayScene rays(s);
+  bake::BakeSettings settings;
+  settings.faceSize = 128;
+  settings.bounces = 1;
+  settings.analyticGradients = true;
+  const glm::dvec3 p(0.1, 0.2, -0.15);
+  const bake::ProbeResult r = bake::incidentRadiance(rays, s, p, 3, settings);
+  bake::BakeSettings plain = settings;
+  plain.analyticGradients = false;
+  constexpr double h = 0.02;
+  double num = 0, den = 0;
+  for (int a = 0; a < 3; ++a) {
+    glm::dvec3 e(0.0);
+    e[a] = h;
+    const ShRgb hi = bake::incidentRadiance(rays, s, p + e, 3, plain).radiance;
+    const ShRgb lo = bake::incidentRadiance(rays, s, p - e, 3, plain).radiance;
+    for (int i = 0; i < 9; ++i) {
+      const glm::dvec3 fd = (hi.coeffs[i] - lo.coeffs[i]) / (2 * h);
+      const glm::dvec3 d = r.gradient[a].coeffs[i] - fd;
+      num += glm::dot(d, d);
+      den += glm::dot(fd, fd);
+    }
+  }
+  const double rel = std::sqrt(num / den);
+  RecordProperty("analytic_vs_central_rel_rms", std::to_string(rel));
+  EXPECT_LT(rel, 0.02); // measured 0.3-0.7 % at faces 128-256
+  // Without the panel's term (the light only) the gradient would be far off: the test sees it.
+  Scene lightOnly = s;
+  lightOnly.meshes.clear();
+  const bake::RayScene none(lightOnly);
+  const bake::ProbeResult l = bake::incidentRadiance(none, lightOnly, p, 3, settings);
+  double diff = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int i = 0; i < 9; ++i) {
+      const glm::dvec3 d = r.gradient[a].coeffs[i] - l.gradient[a].coeffs[i];
+      diff += glm::dot(d, d);
+    }
+  EXPECT_GT(std::sqrt(diff / den), 0.1);
+  bake::BakeSettings high = settings;
+  EXPECT_THROW(bake::incidentRadiance(rays, s, p, 6, high), Error);
+}
+
+// Multi-bounce bakes against the integrating sphere: inside a closed sphere of albedo rho lit by a
+// small spherical light at its centre, every wall point receives E_dir = pi L (r/R)^2 directly and
+// the walls' radiance after N bounces is rho/pi E_dir (1 + rho + ... + rho^(N-1)), seen uniformly
+// from the centre probe. The bake lights surfaces with the scene's order-3 SH irradiance, whose
+// peak for a near-delta light is 17/16 of the true value (1/4 + 1/2 + 5/16): E_dir carries that.
+TEST(VolumeBake, BouncesConvergeLikeAnIntegratingSphere) {
+  Scene s;
+  s.shOrder = 3;
+  const float R = 2.0f, r = 0.1f, L = 50.0f, rho = 0.5f;
+  s.materials = {Material{"wall", glm::vec3(rho)}};
+  Mesh room = makeSphere(glm::vec3(0.0f), R, 96);
+  for (auto& n : room.normals) n = -n;
+  for (std::size_t i = 0; i < room.indices.size(); i += 3)
+    std::swap(room.indices[i + 1], room.indices[i + 2]);
+  s.meshes = {room};
+  s.sphericalLights = {{glm::vec3(0.0f), r, glm::vec3(L), true}};
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = glm::dvec3(-1.0);
+  settings.grid.boundsMax = glm::dvec3(1.0);
+  settings.grid.dims = {3, 3, 3};
+  settings.grid.order = 3;
+  settings.faceSize = 16;
+  const double eDir = 17.0 / 16.0 * std::numbers::pi * L * (r / R) * (r / R);
+  const std::size_t centre = settings.grid.index(1, 1, 1);
+  // The light's own DC at the centre (analytic), to subtract: the rest is the walls.
+  const double lightDc =
+      sphereLight(3, glm::dvec3(0.0), r, glm::dvec3(0.0), glm::dvec3(L)).coeffs[0].x;
+  double previous = 0.0;
+  for (int bounces : {1, 2, 3}) {
+    settings.bounces = bounces;
+    const RadianceVolume v = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    double sum = 0.0;
+    for (int k = 0; k < bounces; ++k) sum += std::pow(rho, k);
+    const double expect = 2.0 * std::sqrt(std::numbers::pi) * rho / std::numbers::pi * eDir * sum;
+    const double walls = v.probe(centre).coeffs[0].x - lightDc;
+    EXPECT_NEAR(walls, expect, 0.02 * expect) << bounces << " bounces";
+    EXPECT_GT(walls, previous);
+    previous = walls;
+  }
+  settings.bounces = 17;
+  EXPECT_THROW(bake::bakeVolume(s, settings, 0, 1), Error);
+}
+
+// Leaks at lookup time: queries in the dark room next to the shared wall blend probes of the lit
+// room (their 8 neighbours straddle the wall). DDGI-style depth moments cut those probes out;
+// back-face weighting with the wall's normal helps too. Depth survives the volume file.
+TEST(VolumeBake, DepthMomentsStopLeaksThroughAWallAtLookup) {
+  bake::BakeSettings settings;
+  Scene s = twoRooms(settings);
+  const RadianceVolume v = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  ASSERT_EQ(v.depth.size(), settings.grid.probeCount() * 12);
+  double plain = 0, withDepth = 0, withNormal = 0, lit = 0;
+  const glm::dvec3 wallNormal(1, 0, 0); // room B's side of the wall faces +x
+  for (double y : {0.3, 0.5, 0.7})
+    for (double z : {0.3, 0.6}) {
+      const glm::dvec3 q(0.07, y, z); // in room B, just behind the wall (the cell spans it)
+      LookupOptions none;
+      none.useDepth = false;
+      plain = std::max(plain, energy(lookup(v, q, none)));
+      withDepth = std::max(withDepth, energy(lookup(v, q, LookupOptions{})));
+      LookupOptions normalOnly = none;
+      normalOnly.normal = &wallNormal;
+      withNormal = std::max(withNormal, energy(lookup(v, q, normalOnly)));
+      lit = std::max(lit, energy(lookup(v, glm::dvec3(-0.3, y, z), LookupOptions{})));
+    }
+  RecordProperty("leak_plain_depth_normal", std::to_string(plain / lit) + " " +
+                                                std::to_string(withDepth / lit) + " " +
+                                                std::to_string(withNormal / lit));
+  EXPECT_GT(plain, 0.05 * lit) << "the test needs a leak to stop";
+  EXPECT_LT(withDepth, 0.1 * plain); // measured: 12.2 % of the lit room's energy -> 0.9 %
+
+  EXPECT_LT(withNormal, plain);
+  // Round trip through a file keeps the moments (and the leak-free lookups).
+  const std::string path = scratch("depth.vol").string();
+  io::writeVolume(path, v);
+  const io::MappedVolume mapped(path);
+  ASSERT_NE(mapped.view().depth, nullptr);
+  std::vector<float> a(27), b(27);
+  lookup(v.view(), glm::dvec3(0.07, 0.5, 0.3), LookupOptions{}, a.data());
+  lookup(mapped.view(), glm::dvec3(0.07, 0.5, 0.3), LookupOptions{}, b.data());
+  EXPECT_EQ(a, b);
+  fs::remove(path);
+}
+
+// Emissive surfaces: inside a closed sphere whose walls emit E and reflect rho, the centre probe
+// sees uniform radiance E at 0 and 1 bounces (emitted light reaches other surfaces through the
+// volume, from 2 bounces on) and E (1 + rho + ... + rho^(N-1)) at N >= 2 bounces.
+TEST(VolumeBake, EmissiveWallsAndTheirBounces) {
+  Scene s;
+  s.shOrder = 3;
+  const float E = 2.0f, rho = 0.5f;
+  Material glow{"glow", glm::vec3(rho)};
+  glow.emission = glm::vec3(E);
+  s.materials = {glow};
+  Mesh room = makeSphere(glm::vec3(0.0f), 2.0f, 96);
+  for (auto& n : room.normals) n = -n;
+  for (std::size_t i = 0; i < room.indices.size(); i += 3)
+    std::swap(room.indices[i + 1], room.indices[i + 2]);
+  s.meshes = {room};
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = glm::dvec3(-1.0);
+  settings.grid.boundsMax = glm::dvec3(1.0);
+  settings.grid.dims = {3, 3, 3};
+  settings.faceSize = 16;
+  const std::size_t centre = settings.grid.index(1, 1, 1);
+  const double y0 = 2.0 * std::sqrt(std::numbers::pi); // DC of unit radiance
+  for (int bounces : {0, 1, 2, 3}) {
+    settings.bounces = bounces;
+    const RadianceVolume v = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    double sum = 1.0;
+    for (int k = 1; k < bounces; ++k) sum += std::pow(rho, k);
+    const double expect = E * sum * y0;
+    EXPECT_NEAR(v.probe(centre).coeffs[0].x, expect, 0.01 * expect) << bounces << " bounces";
+    EXPECT_NEAR(v.probe(centre).coeffs[4].x, 0.0, 0.01 * expect); // uniform: no band 2
+  }
+}
+

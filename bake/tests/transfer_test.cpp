@@ -1,0 +1,118 @@
+// Shadowed relighting (issue 5): transfer vectors in SH and Haar against closed forms and an
+// independent finer quadrature.
+#include <prtlight/bake/transfer.hpp>
+#include <prtlight/core/error.hpp>
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+using namespace prtlight;
+
+namespace {
+
+// A horizontal quad at height h over x in [x0, x1], z in [-w, w], facing down (towards y < h).
+Mesh ceiling(float h, float x0, float x1, float w) {
+  Mesh m;
+  m.positions = {{x0, h, -w}, {x1, h, -w}, {x1, h, w}, {x0, h, w}};
+  m.normals.assign(4, glm::vec3(0, -1, 0));
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+ShRgb constantLight(double value) {
+  ShRgb c(1);
+  c.coeffs[0] = glm::dvec3(value * 2.0 * std::sqrt(std::numbers::pi));
+  return c;
+}
+
+} // namespace
+
+// Under a constant sky, an open vertex receives pi; at the edge of a plane over the x > 0 half
+// (100 units wide, 1 above), pi/2 up to the sliver near the horizon (atan(1/100): under 0.03 %).
+TEST(Transfer, OpenAndHalfCoveredVerticesUnderAConstantSky) {
+  Scene scene;
+  scene.meshes = {ceiling(1.0f, 0.0f, 100.0f, 100.0f)};
+  const bake::RayScene rays(scene);
+  const std::vector<glm::vec3> pos = {{-200, 0, 0}, {0, 0, 0}}, nrm = {{0, 1, 0}, {0, 1, 0}};
+  bake::TransferSettings s;
+  s.shOrder = 6;
+  s.faceSize = 32;
+  const bake::VertexTransfer t = bake::computeTransfer(rays, pos, nrm, s);
+  const auto sh = bake::relightSh(t, constantLight(1.0));
+  CubeMap sky = cubeMapFromFunction(32, [](const glm::dvec3&) { return glm::dvec3(1.0); });
+  const auto haar = bake::relightHaar(t, bake::sparseHaarLight(sky, 6 * 32 * 32));
+  const double pi = std::numbers::pi;
+  EXPECT_NEAR(sh[0].x, pi, 2e-3 * pi);
+  EXPECT_NEAR(haar[0].x, pi, 2e-3 * pi);
+  // The vertex at x = 0 sees the open half (and the covered half's horizon sliver).
+  EXPECT_NEAR(haar[1].x, pi / 2, 0.01 * pi);
+  EXPECT_NEAR(sh[1].x, pi / 2, 0.01 * pi);
+  // The same quadrature as the reference at face 32 (Parseval through the Haar transform).
+  Image flat(64, 32);
+  std::fill(flat.rgb.begin(), flat.rgb.end(), 1.0f);
+  const bake::ShadowedReference ref32(rays, pos, nrm, 32), ref128(rays, pos, nrm, 128);
+  const auto r32 = ref32.irradiance(flat, glm::dmat3(1.0));
+  const auto r128 = ref128.irradiance(flat, glm::dmat3(1.0));
+  for (int v = 0; v < 2; ++v) {
+    EXPECT_NEAR(haar[v].x, r32[v].x, 1e-4 * pi);
+    EXPECT_NEAR(r128[v].x, v == 0 ? pi : pi / 2, 0.005 * pi);
+  }
+}
+
+// On a real map and a shadowed vertex set, relit errors against the finer reference fall as K
+// and the SH order grow, and Haar with every term equals the face-32 reference integral.
+TEST(Transfer, RelightingErrorFallsWithTermsOnARealMap) {
+  Scene scene;
+  scene.meshes = {ceiling(1.0f, 0.0f, 3.0f, 3.0f), ceiling(0.5f, -2.0f, -0.5f, 0.5f)};
+  const bake::RayScene rays(scene);
+  std::vector<glm::vec3> pos, nrm;
+  for (int i = 0; i < 40; ++i) {
+    pos.push_back({-3.0f + 0.15f * i, 0.0f, 0.1f * (i % 7) - 0.3f});
+    nrm.push_back(glm::normalize(glm::vec3(0.2f * std::sin(float(i)), 1.0f, 0.1f)));
+  }
+  const Image map = io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunrise.exr");
+  bake::TransferSettings s;
+  s.shOrder = 10;
+  s.faceSize = 32;
+  const bake::VertexTransfer t = bake::computeTransfer(rays, pos, nrm, s);
+  const bake::ShadowedReference ref(rays, pos, nrm, 128);
+  const auto truth = ref.irradiance(map, glm::dmat3(1.0));
+  auto error = [&](const std::vector<glm::vec3>& got) {
+    double num = 0, den = 0;
+    for (std::size_t v = 0; v < got.size(); ++v) {
+      const glm::dvec3 d = glm::dvec3(got[v]) - glm::dvec3(truth[v]);
+      num += glm::dot(d, d);
+      den += glm::dot(glm::dvec3(truth[v]), glm::dvec3(truth[v]));
+    }
+    return std::sqrt(num / den);
+  };
+  const CubeMap cube = resampleToCube(map, 32);
+  const double h10 = error(bake::relightHaar(t, bake::sparseHaarLight(cube, 10)));
+  const double h100 = error(bake::relightHaar(t, bake::sparseHaarLight(cube, 100)));
+  const double hall = error(bake::relightHaar(t, bake::sparseHaarLight(cube, 6 * 32 * 32)));
+  const ShRgb light = projectLatLong(map, 10);
+  const double sh3 = error(bake::relightSh(t, withOrder(light, 3)));
+  const double sh10 = error(bake::relightSh(t, light));
+  EXPECT_LT(h100, h10);
+  EXPECT_LT(hall, h100);
+  // Every term: what is left is the face-32 quadrature itself against face 128 (visibility
+  // steps of 2.8 degrees at the shadow edges this sun crosses): measured 3.9 %.
+  EXPECT_LT(hall, 0.08) << "face-32 quadrature vs the face-128 reference";
+  EXPECT_LT(sh10, sh3);
+  RecordProperty("haar_10_100_all",
+                 std::to_string(h10) + " " + std::to_string(h100) + " " + std::to_string(hall));
+  RecordProperty("sh_3_10", std::to_string(sh3) + " " + std::to_string(sh10));
+  std::printf("relit error: Haar K=10 %.4f, 100 %.4f, all %.4f; SH order 3 %.4f, 10 %.4f\n", h10,
+              h100, hall, sh3, sh10);
+  EXPECT_THROW(bake::computeTransfer(rays, pos, {}, s), Error);
+  bake::TransferSettings bad = s;
+  bad.faceSize = 24;
+  EXPECT_THROW(bake::computeTransfer(rays, pos, nrm, bad), Error);
+}

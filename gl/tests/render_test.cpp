@@ -1,0 +1,368 @@
+// The GL runtime against the CPU reference: image diffs (OSMesa vs cpu_ref, both vs committed
+// goldens), shading of one G-buffer through both paths, std140 layout, EGL vs OSMesa.
+#include "gl/internal/renderer_internals.hpp"
+#include <prtlight/bake/bake.hpp>
+#include <prtlight/core/error.hpp>
+#include <prtlight/cpu_ref/renderer.hpp>
+#include <prtlight/gl/context.hpp>
+#include <prtlight/gl/program.hpp>
+#include <prtlight/gl/renderer.hpp>
+#include <prtlight/gpu/blocks.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/io/scene_io.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/testing/image_diff.hpp>
+#include <prtlight/volume/volume.hpp>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include <GL/osmesa.h>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+using namespace prtlight;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Image thresholds in 1/255 of display (sRGB 8-bit) values, from the issue: at most 0.1% of the
+// pixels may differ by more than 2/255 (silhouette pixels where llvmpipe's and our coverage of
+// an exactly-on-centre edge can differ), and the mean difference stays under 0.25/255.
+constexpr double kPixelThreshold = 2.0;
+constexpr double kMaxFractionOver = 1e-3;
+constexpr double kMaxMean = 0.25;
+// Shading one G-buffer: same inputs, float math on both sides; llvmpipe may contract into FMA and
+// reorder, so allow a few float ulps of relative error.
+constexpr float kShadingRelTol = 2e-5f;
+
+const fs::path kSceneDir = PRTLIGHT_TEST_SCENES;
+const fs::path kGoldenDir = PRTLIGHT_TEST_GOLDENS;
+const fs::path kOutputDir = PRTLIGHT_TEST_OUTPUT;
+
+gl::Context& osmesa() {
+  static std::unique_ptr<gl::Context> ctx = gl::createContext(gl::Backend::OSMesa);
+  return *ctx;
+}
+
+void writeFailureImages(const std::string& name, const Image& actual, const Image& expected) {
+  fs::create_directories(kOutputDir);
+  io::saveImage((kOutputDir / (name + "_actual.png")).string(), actual);
+  io::saveImage((kOutputDir / (name + "_expected.png")).string(), expected);
+  io::saveImage((kOutputDir / (name + "_diff.png")).string(), diffImage(actual, expected, 32.0f));
+}
+
+void expectImagesMatch(const std::string& name, const Image& actual, const Image& expected) {
+  const ImageDiff d = diffImages(actual, expected, kPixelThreshold);
+  ::testing::Test::RecordProperty(name + "_max", std::to_string(d.maxAbs));
+  ::testing::Test::RecordProperty(name + "_mean", std::to_string(d.mean));
+  ::testing::Test::RecordProperty(name + "_over", std::to_string(d.fractionOver));
+  const bool ok = d.fractionOver <= kMaxFractionOver && d.mean <= kMaxMean;
+  if (!ok) writeFailureImages(name, actual, expected);
+  EXPECT_LE(d.fractionOver, kMaxFractionOver)
+      << name << ": max " << d.maxAbs << "/255, images in " << kOutputDir;
+  EXPECT_LE(d.mean, kMaxMean) << name << ": images in " << kOutputDir;
+}
+
+// A committed golden is 8-bit sRGB; turn it back into linear values that re-encode to the same
+// bytes so that diffImages compares display values.
+Image goldenAsLinear(const Image& golden8) {
+  Image out = golden8;
+  for (float& v : out.rgb) {
+    const float s = v; // OpenImageIO gives bytes / 255
+    v = s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+  }
+  return out;
+}
+
+struct SceneCase {
+  const char* file;
+  int size;
+};
+
+class RenderScenes : public ::testing::TestWithParam<SceneCase> {};
+
+} // namespace
+
+TEST_P(RenderScenes, OSMesaMatchesCpuRefAndGolden) {
+  const SceneCase c = GetParam();
+  const Scene scene = io::loadScene((kSceneDir / c.file).string());
+  gl::Renderer renderer(osmesa());
+  const Image gpu = renderer.render(scene, c.size, c.size);
+  const Image cpu = cpu_ref::render(scene, c.size, c.size);
+  const std::string name = fs::path(c.file).stem().string();
+  expectImagesMatch(name + "_osmesa_vs_cpu_ref", gpu, cpu);
+  const fs::path golden = kGoldenDir / (name + ".png");
+  ASSERT_TRUE(fs::exists(golden)) << golden << " is missing: run scripts/approve-goldens.sh";
+  const Image g = goldenAsLinear(io::loadImage(golden.string()));
+  expectImagesMatch(name + "_cpu_ref_vs_golden", cpu, g);
+  expectImagesMatch(name + "_osmesa_vs_golden", gpu, g);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, RenderScenes,
+    ::testing::Values(SceneCase{"sphere_spherical.json", 256},
+                      SceneCase{"sphere_directional.json", 256}, SceneCase{"sphere_disc.json", 256},
+                      SceneCase{"sphere_hemisphere.json", 256},
+                      SceneCase{"sphere_envmap.json", 256}, SceneCase{"probe.json", 256},
+                      SceneCase{"bunny.json", 512}),
+    [](const auto& info) { return fs::path(info.param.file).stem().string(); });
+
+TEST(GlShading, OneGBufferThroughBothPaths) {
+  Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
+  scene.probeSamples.push_back(probeSampleFromLights(scene, glm::vec3(0.2f, 0.1f, 0.3f)));
+  for (int order = 2; order <= 5; ++order) {
+    scene.shOrder = order;
+    scene.environment = withOrder(scene.environment, order);
+    scene.probeSamples = {probeSampleFromLights(scene, glm::vec3(0.2f, 0.1f, 0.3f))};
+    const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, 128, 128);
+    std::vector<glm::vec3> albedo(g.material.size());
+    for (std::size_t i = 0; i < albedo.size(); ++i)
+      albedo[i] = g.material[i] < 0 ? glm::vec3(-1.0f) : scene.materials[g.material[i]].albedo;
+    gl::Renderer renderer(osmesa());
+    const Image gpu = renderer.shadeGBuffer(scene, 128, 128, g.position, g.normal, albedo);
+    const Image cpu = cpu_ref::shade(scene, makeShadingBlocks(scene), g);
+    float worst = 0.0f;
+    for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
+      const float ref = cpu.rgb[i];
+      worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
+    }
+    EXPECT_LT(worst, kShadingRelTol) << "order " << order;
+  }
+}
+
+TEST(GlLayout, Std140OffsetsMatchTheLinkedProgram) {
+  gl::Renderer renderer(osmesa());
+  struct Member {
+    const char* name;
+    std::size_t offset;
+  };
+  const std::size_t sample = sizeof(Std140ProbeSample), light = sizeof(Std140SphericalLight);
+  const Member members[] = {
+      {"SphericalLights.count", offsetof(SphericalLightsBlock, count)},
+      {"SphericalLights.lights[0].positionRadius", offsetof(SphericalLightsBlock, lights)},
+      {"SphericalLights.lights[0].radiance",
+       offsetof(SphericalLightsBlock, lights) + offsetof(Std140SphericalLight, radiance)},
+      {"SphericalLights.lights[15].radiance", offsetof(SphericalLightsBlock, lights) + 15 * light +
+                                                  offsetof(Std140SphericalLight, radiance)},
+      {"EnvironmentSh.irradiance[0]", offsetof(EnvironmentShBlock, irradiance)},
+      {"ProbeSamples.count", offsetof(ProbeSamplesBlock, count)},
+      {"ProbeSamples.samples[0].position", offsetof(ProbeSamplesBlock, samples)},
+      {"ProbeSamples.samples[0].coeffs[0]",
+       offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, coeffs)},
+      {"ProbeSamples.samples[0].gradX[0]",
+       offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradX)},
+      {"ProbeSamples.samples[0].gradY[0]",
+       offsetof(ProbeSamplesBlock, samples) + offsetof(Std140ProbeSample, gradY)},
+      {"ProbeSamples.samples[7].gradZ[0]",
+       offsetof(ProbeSamplesBlock, samples) + 7 * sample + offsetof(Std140ProbeSample, gradZ)},
+  };
+  std::vector<std::string> names;
+  for (const Member& m : members) names.push_back(m.name);
+  for (int order = 2; order <= 5; ++order) {
+    const std::vector<int> offsets = gl::RendererInternals::uniformOffsets(renderer, order, names);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      EXPECT_EQ(offsets[i], int(members[i].offset)) << names[i] << " at order " << order;
+  }
+}
+
+TEST(GlContexts, EglMatchesOSMesaBitForBit) {
+  std::unique_ptr<gl::Context> egl;
+  try {
+    egl = gl::createContext(gl::Backend::Egl);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no EGL context here: " << e.what();
+  }
+  if (egl->isHardware())
+    GTEST_SKIP() << "EGL runs on a GPU (" << egl->description() << "): not bit-comparable";
+  const Scene scene = io::loadScene((kSceneDir / "sphere_envmap.json").string());
+  Image a, b;
+  {
+    gl::Renderer r(*egl);
+    a = r.render(scene, 128, 128);
+  }
+  {
+    gl::Renderer r(osmesa());
+    b = r.render(scene, 128, 128);
+  }
+  EXPECT_EQ(a.rgb, b.rgb) << egl->description() << " vs " << osmesa().description();
+}
+
+TEST(GlContexts, GpuBackendSkipsWithoutGpu) {
+  std::unique_ptr<gl::Context> gpu;
+  try {
+    gpu = gl::createContext(gl::Backend::EglGpu);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no GPU: " << e.what();
+  }
+  const Scene scene = io::loadScene((kSceneDir / "sphere_envmap.json").string());
+  gl::Renderer r(*gpu);
+  expectImagesMatch("sphere_envmap_gpu_vs_cpu_ref", r.render(scene, 256, 256),
+                    cpu_ref::render(scene, 256, 256));
+}
+
+TEST(GlContexts, BadBackendNamesAndShaderNames) {
+  EXPECT_THROW(gl::parseBackend("vulkan"), Error);
+  EXPECT_THROW(gl::shaderSource("missing.glsl", {}), Error);
+  const std::string src = gl::shaderSource("spherical_light.glsl", {{"PRT_SH_ORDER", "4"}});
+  EXPECT_NE(src.find("#define PRT_SH_ORDER 4"), std::string::npos);
+  EXPECT_EQ(src.find("#include"), std::string::npos);
+}
+
+TEST(GlContexts, EnvironmentVariableChoosesTheBackend) {
+  ::setenv("PRTLIGHT_GL", "osmesa", 1);
+  const auto ctx = gl::createContext(gl::Backend::Auto);
+  ::unsetenv("PRTLIGHT_GL");
+  EXPECT_EQ(ctx->description().rfind("osmesa", 0), 0u) << ctx->description();
+}
+
+TEST(GlContexts, HostContextRendersLikeOurOwn) {
+  // The plugin case: the "host" made an OSMesa context current; prtlight only loads entry points.
+  const Scene scene = io::loadScene((kSceneDir / "sphere_disc.json").string());
+  osmesa().makeCurrent();
+  const auto host = gl::useHostContext(reinterpret_cast<gl::ProcAddressFn>(OSMesaGetProcAddress));
+  gl::Renderer viaHost(*host);
+  const Image a = viaHost.render(scene, 64, 64);
+  gl::Renderer own(osmesa());
+  EXPECT_EQ(a.rgb, own.render(scene, 64, 64).rgb);
+}
+
+TEST(GlRenderer, Rgba8TargetQuantisesTheFloatImage) {
+  const Scene scene = io::loadScene((kSceneDir / "sphere_hemisphere.json").string());
+  gl::Renderer r(osmesa());
+  const Image f = r.render(scene, 64, 64);
+  r.setTargetFormat(gl::TargetFormat::Rgba8);
+  const Image b = r.renderFrame(64, 64);
+  for (std::size_t i = 0; i < f.rgb.size(); ++i) {
+    const float expected = std::round(std::clamp(f.rgb[i], 0.0f, 1.0f) * 255.0f) / 255.0f;
+    ASSERT_NEAR(b.rgb[i], expected, 1.0f / 255.0f + 1e-6f) << i; // GL may round either way at .5
+  }
+}
+
+// cpu_ref's tiles run in parallel (oneTBB); a frame must not depend on how they were scheduled.
+// Also the cpu_ref case of the ThreadSanitizer pass (scripts/test-tsan.sh).
+TEST(CpuRef, FrameIsIndependentOfTheThreadCount) {
+  const Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
+  const Image parallel = cpu_ref::render(scene, 160, 120);
+  Image serial;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    serial = cpu_ref::render(scene, 160, 120);
+  }
+  ASSERT_EQ(parallel.rgb.size(), serial.rgb.size());
+  EXPECT_EQ(std::memcmp(parallel.rgb.data(), serial.rgb.data(), serial.rgb.size() * 4), 0);
+  double sum = 0;
+  for (float v : parallel.rgb) sum += v;
+  EXPECT_GT(sum, 0.0); // not a blank frame
+}
+
+// Precomputed per-vertex exit radiance (relit colours from transfer vectors) goes through both
+// paths the same way, on top of the per-pixel lighting; a mesh without it gets none.
+TEST(GlRenderer, VertexRadianceMatchesCpuRef) {
+  Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
+  Mesh& m = scene.meshes[0];
+  for (std::size_t v = 0; v < m.positions.size(); ++v)
+    m.vertexRadiance.push_back(0.25f * (glm::normalize(m.normals[v]) + 1.0f));
+  scene.materials[m.material].emission = glm::vec3(0.05f, 0.02f, 0.0f); // and an emissive material
+  gl::Renderer renderer(osmesa());
+  const Image gpu = renderer.render(scene, 256, 256);
+  const Image cpu = cpu_ref::render(scene, 256, 256);
+  expectImagesMatch("vertex_radiance_osmesa_vs_cpu_ref", gpu, cpu);
+  Scene plain = io::loadScene((kSceneDir / "bunny.json").string());
+  const Image without = cpu_ref::render(plain, 256, 256);
+  const ImageDiff d = diffImages(cpu, without, 2.0);
+  EXPECT_GT(d.mean, 5.0) << "the vertex radiance did not show";
+  m.vertexRadiance.pop_back();
+  EXPECT_THROW(renderer.setScene(scene), Error);
+}
+
+// The per-pixel volume lookup: OSMesa samples the packed 3D texture with hardware trilinear
+// filtering, cpu_ref runs the mirror (volume_texture.hpp); one probe is invalid (filled).
+TEST(GlRenderer, VolumeLookupThroughA3DTextureMatchesCpuRef) {
+  Scene scene;
+  scene.shOrder = 3;
+  scene.meshes = {makeSphere(glm::vec3(0.0f), 1.0f, 64)};
+  scene.camera.position = {0.5f, 0.8f, 3.5f};
+  VolumeGrid g;
+  g.boundsMin = glm::dvec3(-1.5);
+  g.boundsMax = glm::dvec3(1.5);
+  g.dims = {5, 4, 6};
+  g.order = 3;
+  auto volume = std::make_shared<RadianceVolume>(g, true);
+  const glm::dvec3 light(1.6, 1.3, 1.1);
+  for (std::size_t p = 0; p < g.probeCount(); ++p) {
+    ShRgb l = sphereLight(3, light, 0.3, g.probePosition(p), glm::dvec3(20.0, 12.0, 6.0));
+    l += hemisphereLight(3, {0, 1, 0}, {0.2, 0.3, 0.5}, {0.1, 0.05, 0.0});
+    volume->setProbe(p, l);
+  }
+  gradientsFromNeighbours(*volume);
+  volume->valid[g.index(2, 2, 3)] = 0;
+  scene.lightingVolume = volume;
+  gl::Renderer renderer(osmesa());
+  const Image gpu = renderer.render(scene, 256, 256);
+  const Image cpu = cpu_ref::render(scene, 256, 256);
+  expectImagesMatch("volume_lookup_osmesa_vs_cpu_ref", gpu, cpu);
+  double sum = 0;
+  for (float v : cpu.rgb) sum += v;
+  EXPECT_GT(sum / double(cpu.rgb.size()), 0.02) << "the volume did not light the sphere";
+  scene.lightingVolume = std::make_shared<RadianceVolume>(g, false);
+  EXPECT_THROW(renderer.setScene(scene), Error);
+}
+
+// The two capture paths of the bake: GL (six faces rendered at p, projected with the texel solid
+// angles) against Embree ray casting through the same texels, one bounce, a scene without
+// shadowing between lights and surfaces. Tolerance: 0.1 % relative L2 over the coefficients
+// (measured 0.007 %: the same texel centres, float shading on both sides).
+TEST(GlCapture, AgreesWithTheEmbreeBake) {
+  Scene scene;
+  scene.shOrder = 3;
+  scene.materials = {Material{"a", glm::vec3(0.8f, 0.6f, 0.4f)},
+                     Material{"b", glm::vec3(0.3f, 0.5f, 0.9f)}};
+  scene.meshes = {makeSphere({0.0f, 0.0f, 1.5f}, 0.6f, 96, 0),
+                  makeSphere({-1.2f, 0.4f, -0.6f}, 0.4f, 96, 1)};
+  scene.environment = hemisphereLight(3, {0, 1, 0}, {0.3, 0.4, 0.6}, {0.2, 0.15, 0.1});
+  scene.sphericalLights = {
+      {glm::vec3(1.5f, 1.2f, 0.2f), 0.15f, glm::vec3(20.0f, 18.0f, 14.0f), true}};
+  const glm::vec3 p(0.1f, -0.1f, 0.0f);
+  gl::Renderer renderer(osmesa());
+  const ShRgb gpu = gl::captureRadiance(renderer, scene, p, 3, 32);
+  const bake::RayScene rays(scene);
+  bake::BakeSettings settings;
+  settings.faceSize = 32;
+  settings.bounces = 1;
+  const ShRgb cpu = bake::incidentRadiance(rays, scene, glm::dvec3(p), 3, settings).radiance;
+  double num = 0, den = 0;
+  for (int i = 0; i < 9; ++i) {
+    const glm::dvec3 d = gpu.coeffs[i] - cpu.coeffs[i];
+    num += glm::dot(d, d);
+    den += glm::dot(cpu.coeffs[i], cpu.coeffs[i]);
+  }
+  const double rel = std::sqrt(num / den);
+  RecordProperty("gl_vs_embree_rel_l2", std::to_string(rel));
+  EXPECT_LT(rel, 1e-3);
+  // The compute-shader projection against the CPU projection of the same six faces.
+  renderer.setScene(gl::captureScene(scene));
+  const ShRgb onGpu = renderer.captureProjected(p, 32, 3);
+  const ShRgb onCpu = projectCubeMap(renderer.captureCube(p, 32), 3);
+  double pn = 0, pd = 0;
+  for (int i = 0; i < 9; ++i) {
+    pn += glm::dot(onGpu.coeffs[i] - onCpu.coeffs[i], onGpu.coeffs[i] - onCpu.coeffs[i]);
+    pd += glm::dot(onCpu.coeffs[i], onCpu.coeffs[i]);
+  }
+  RecordProperty("gpu_vs_cpu_projection_rel_l2", std::to_string(std::sqrt(pn / pd)));
+  EXPECT_LT(std::sqrt(pn / pd), 1e-5);
+  EXPECT_THROW(renderer.captureProjected(p, 32, 6), Error);
+  // The surfaces matter: without them the two differ by much more than the tolerance.
+  Scene empty = scene;
+  empty.meshes.clear();
+  const ShRgb sky = gl::captureRadiance(renderer, empty, p, 3, 32);
+  double off = 0;
+  for (int i = 0; i < 9; ++i)
+    off += glm::dot(sky.coeffs[i] - cpu.coeffs[i], sky.coeffs[i] - cpu.coeffs[i]);
+  EXPECT_GT(std::sqrt(off / den), 0.05);
+}

@@ -1,0 +1,53 @@
+#include <prtlight/core/error.hpp>
+#include <prtlight/gpu/volume_texture.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/volume/volume.hpp>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include <prtlight/testing/fixtures.hpp>
+#include <prtlight/testing/quadrature.hpp>
+
+using namespace prtlight;
+using namespace prtlight::testing;
+
+// The GPU layout (c_k = l_k - grad l_k . p_k, filtered like the gradients) gives the gradient
+// lookup's irradiance: a different evaluation of the same blend, in float.
+TEST(VolumeTexture, PackedLookupEqualsTheGradientLookup) {
+  RadianceVolume v = noisyVolume({5, 4, 6}, 3);
+  std::fill(v.valid.begin(), v.valid.end(), 1);
+  const VolumeTexture t = packVolumeTexture(v, 3);
+  EXPECT_EQ(t.slabs, 27);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> x(-2.6, 2.6), y(-1.5, 1.5), z(-0.4, 3.4);
+  double worst = 0;
+  for (int k = 0; k < 500; ++k) {
+    const glm::dvec3 q(x(rng), y(rng), z(rng));
+    const glm::dvec3 n = glm::normalize(glm::dvec3(x(rng), y(rng), z(rng) - 1.5));
+    const glm::dvec3 expect = evalIrradiance(lookup(v, q, LookupMode::Gradient), n);
+    const glm::vec3 got = shadeVolumeTexture(t, glm::vec3(q), glm::vec3(n));
+    worst = std::max(worst, glm::length(glm::dvec3(got) - expect) / (1.0 + glm::length(expect)));
+  }
+  EXPECT_LT(worst, 2e-4);
+  RecordProperty("worst_relative", std::to_string(worst));
+  // Invalid probes are filled from their neighbours: a field constant over valid probes stays so.
+  RadianceVolume flat = noisyVolume({4, 4, 4}, 2);
+  for (std::size_t p = 0; p < flat.grid.probeCount(); ++p) {
+    for (std::size_t i = 0; i < 4 * 3; ++i)
+      flat.coeffs[p * 12 + i] = flat.valid[p] ? (i < 3 ? 1.0f : 0.0f) : 50.0f;
+  }
+  std::fill(flat.gradients.begin(), flat.gradients.end(), 0.0f);
+  const VolumeTexture ft = packVolumeTexture(flat, 2);
+  const glm::vec3 e = shadeVolumeTexture(ft, glm::vec3(0.1f, 0.2f, 1.3f), glm::vec3(0, 1, 0));
+  EXPECT_NEAR(e.x, 1.0 * std::numbers::pi * 0.28209479177387814, 1e-5); // A_0 l_0 y_0
+  EXPECT_THROW(packVolumeTexture(RadianceVolume(flat.grid, false), 3), Error);
+}
+

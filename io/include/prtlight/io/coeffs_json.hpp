@@ -1,0 +1,26 @@
+#pragma once
+// Coefficient JSON: {"order": N, "convention": "condon-shortley", "coeffs": [[r,g,b], ...]} with
+// N^2 rows, index l(l+1)+m. Numbers print with 17 significant digits, enough to round-trip.
+#include <cstddef>
+#include <string>
+
+#include <prtlight/sh/coeffs.hpp>
+
+namespace prtlight::io {
+
+std::string coeffsToJson(const ShRgb& coeffs);
+// Throws Error with the reason for malformed JSON, a missing field, a wrong row count or a
+// non-finite value.
+ShRgb coeffsFromJson(const std::string& text);
+ShRgb loadCoeffs(const std::string& path);
+// Atomic writes: a temporary file in the same folder, then a rename, so an existing file is
+// never left half-written.
+void saveText(const std::string& path, const std::string& text);
+void saveBytes(const std::string& path, const void* data, std::size_t size);
+
+// three.js LightProbe JSON ({"type": "LightProbe", "intensity": 1, "sh": [27 floats]}), which
+// LightProbe.fromJSON reads. three.js uses no Condon-Shortley phase and order 3 only: the set is
+// converted, and truncated or zero-padded to order 3.
+std::string toThreeJsLightProbe(const ShRgb& coeffs);
+
+} // namespace prtlight::io

@@ -1,0 +1,465 @@
+#include <prtlight/io/scene_io.hpp>
+
+#include <prtlight/gpu/blocks.hpp>
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/io/coeffs_json.hpp>
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/lights.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+#include <tiny_obj_loader.h>
+
+namespace prtlight::io {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Reads typed fields with errors that name them.
+struct Reader {
+  std::string label;
+  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+    throw Error(label + ": " + field + ": " + what);
+  }
+  double number(const json& j, const std::string& field) const {
+    if (!j.is_number()) fail(field, "must be a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(field, "must be finite");
+    return v;
+  }
+  glm::vec3 vec3(const json& j, const std::string& field) const {
+    if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
+    return {float(number(j[0], field + "[0]")), float(number(j[1], field + "[1]")),
+            float(number(j[2], field + "[2]"))};
+  }
+  std::string string(const json& j, const std::string& field) const {
+    if (!j.is_string()) fail(field, "must be a string");
+    return j.get<std::string>();
+  }
+  void onlyKeys(const json& j, const std::string& field,
+                std::initializer_list<const char*> keys) const {
+    if (!j.is_object()) fail(field, "must be an object");
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      bool known = false;
+      for (const char* k : keys) known = known || it.key() == k;
+      if (!known) fail(field + "." + it.key(), "unknown field");
+    }
+  }
+};
+
+void fixWinding(Mesh& m) {
+  double volume = 0.0; // divergence theorem: positive for outward counter-clockwise faces
+  for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
+    const glm::dvec3 a(m.positions[m.indices[i]]), b(m.positions[m.indices[i + 1]]),
+        c(m.positions[m.indices[i + 2]]);
+    volume += glm::dot(a, glm::cross(b, c));
+  }
+  if (volume < 0.0)
+    for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3)
+      std::swap(m.indices[i + 1], m.indices[i + 2]);
+}
+
+void smoothNormals(Mesh& m) {
+  m.normals.assign(m.positions.size(), glm::vec3(0.0f));
+  for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
+    const glm::vec3 &a = m.positions[m.indices[i]], &b = m.positions[m.indices[i + 1]],
+                    &c = m.positions[m.indices[i + 2]];
+    const glm::vec3 n = glm::cross(b - a, c - a); // length = 2 area: area-weighted
+    for (int k = 0; k < 3; ++k) m.normals[m.indices[i + k]] += n;
+  }
+  for (auto& n : m.normals) {
+    const float len = glm::length(n);
+    n = len > 0.0f ? n / len : glm::vec3(0, 1, 0);
+  }
+}
+
+} // namespace
+
+Mesh loadObj(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error("cannot open mesh \"" + path + "\": no such file");
+  tinyobj::ObjReader reader;
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  if (!reader.ParseFromFile(path, config)) {
+    std::string why = reader.Error();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw Error("cannot read mesh \"" + path + "\": " + why);
+  }
+  const auto& attrib = reader.GetAttrib();
+  Mesh m;
+  m.positions.resize(attrib.vertices.size() / 3);
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    m.positions[i] = {attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
+                      attrib.vertices[3 * i + 2]};
+  for (const auto& shape : reader.GetShapes())
+    for (const auto& idx : shape.mesh.indices) {
+      if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= m.positions.size())
+        throw Error("mesh \"" + path + "\" has a face index out of range");
+      m.indices.push_back(std::uint32_t(idx.vertex_index));
+    }
+  if (m.indices.empty()) throw Error("mesh \"" + path + "\" has no triangles");
+  // Shared positions with per-position smooth normals (the OBJ's own normals are per corner and
+  // may split vertices; recomputing keeps one normal per position).
+  fixWinding(m);
+  smoothNormals(m);
+  return m;
+}
+
+Mesh loadGltf(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error("cannot open mesh \"" + path + "\": no such file");
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  const bool binary = fs::path(path).extension() == ".glb";
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok) throw Error("cannot read glTF \"" + path + "\": " + err);
+  Mesh out;
+  auto accessorFloats = [&](int index, int components) {
+    const auto& acc = model.accessors.at(index);
+    const auto& view = model.bufferViews.at(acc.bufferView);
+    const auto& buf = model.buffers.at(view.buffer);
+    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      throw Error("glTF \"" + path + "\": attribute is not float");
+    const std::size_t stride = view.byteStride ? view.byteStride : sizeof(float) * components;
+    std::vector<float> v(acc.count * components);
+    for (std::size_t i = 0; i < acc.count; ++i) {
+      const std::size_t off = view.byteOffset + acc.byteOffset + i * stride;
+      if (off + sizeof(float) * components > buf.data.size())
+        throw Error("glTF \"" + path + "\": accessor out of range");
+      std::memcpy(&v[i * components], buf.data.data() + off, sizeof(float) * components);
+    }
+    return v;
+  };
+  constexpr int kMaxDepth = 64; // node graphs must be trees; a cycle or a deep chain is an error
+  std::function<void(int, const glm::mat4&, int)> visit = [&](int nodeIndex,
+                                                              const glm::mat4& parent, int depth) {
+    if (depth > kMaxDepth)
+      throw Error("glTF \"" + path + "\": node hierarchy deeper than 64 (a cycle?)");
+    const auto& node = model.nodes.at(nodeIndex);
+    glm::mat4 local(1.0f);
+    if (node.matrix.size() == 16) {
+      for (int k = 0; k < 16; ++k) local[k / 4][k % 4] = float(node.matrix[k]);
+    } else {
+      if (node.translation.size() == 3)
+        local = glm::translate(
+            local, glm::vec3(node.translation[0], node.translation[1], node.translation[2]));
+      if (node.rotation.size() == 4)
+        local *= glm::mat4_cast(glm::quat(float(node.rotation[3]), float(node.rotation[0]),
+                                          float(node.rotation[1]), float(node.rotation[2])));
+      if (node.scale.size() == 3)
+        local = glm::scale(local, glm::vec3(node.scale[0], node.scale[1], node.scale[2]));
+    }
+    const glm::mat4 world = parent * local;
+    const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(world)));
+    if (node.mesh >= 0)
+      for (const auto& prim : model.meshes.at(node.mesh).primitives) {
+        if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
+        const auto pos = prim.attributes.find("POSITION");
+        if (pos == prim.attributes.end()) continue;
+        const std::vector<float> p = accessorFloats(pos->second, 3);
+        const std::size_t base = out.positions.size(), count = p.size() / 3;
+        for (std::size_t i = 0; i < count; ++i)
+          out.positions.push_back(
+              glm::vec3(world * glm::vec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0f)));
+        const auto nrm = prim.attributes.find("NORMAL");
+        std::vector<float> nv =
+            nrm != prim.attributes.end() ? accessorFloats(nrm->second, 3) : std::vector<float>();
+        for (std::size_t i = 0; i < count; ++i)
+          out.normals.push_back(
+              nv.size() == p.size()
+                  ? glm::normalize(normalMatrix *
+                                   glm::vec3(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]))
+                  : glm::vec3(0.0f));
+        if (prim.indices >= 0) {
+          const auto& acc = model.accessors.at(prim.indices);
+          const auto& view = model.bufferViews.at(acc.bufferView);
+          const auto& buf = model.buffers.at(view.buffer);
+          const int size = acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT     ? 4
+                           : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                                                                                         : 1;
+          for (std::size_t i = 0; i < acc.count; ++i) {
+            const std::size_t off =
+                view.byteOffset + acc.byteOffset + i * (view.byteStride ? view.byteStride : size);
+            if (off + size > buf.data.size())
+              throw Error("glTF \"" + path + "\": index accessor out of range");
+            std::uint32_t v = 0;
+            std::memcpy(&v, buf.data.data() + off, size);
+            if (v >= count) throw Error("glTF \"" + path + "\": index out of range");
+            out.indices.push_back(std::uint32_t(base + v));
+          }
+        } else {
+          for (std::size_t i = 0; i < count; ++i) out.indices.push_back(std::uint32_t(base + i));
+        }
+      }
+    for (int child : node.children) visit(child, world, depth + 1);
+  };
+  const int sceneIndex = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (model.scenes.empty()) throw Error("glTF \"" + path + "\" has no scene");
+  try {
+    for (int n : model.scenes.at(sceneIndex).nodes) visit(n, glm::mat4(1.0f), 0);
+  } catch (const std::out_of_range&) {
+    throw Error("glTF \"" + path +
+                "\" refers to a missing node, mesh, accessor, buffer view or buffer");
+  }
+  if (out.indices.empty()) throw Error("glTF \"" + path + "\" has no triangles");
+  bool missingNormals = false;
+  for (const auto& n : out.normals) missingNormals = missingNormals || n == glm::vec3(0.0f);
+  if (missingNormals) smoothNormals(out);
+  return out;
+}
+
+Scene parseScene(const std::string& text, const std::string& baseDir, const std::string& label) {
+  const Reader r{label};
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(label + ": malformed JSON: " + e.what());
+  }
+  r.onlyKeys(j, "scene",
+             {"sh_order", "camera", "materials", "meshes", "spherical_lights", "environment",
+              "probe_samples", "volume"});
+  auto resolve = [&](const std::string& p) { return (fs::path(baseDir) / p).string(); };
+  Scene s;
+  if (j.contains("sh_order")) {
+    if (!j["sh_order"].is_number_integer()) r.fail("sh_order", "must be an integer 2..5");
+    s.shOrder = j["sh_order"].get<int>();
+    if (s.shOrder < 2 || s.shOrder > 5) r.fail("sh_order", "must be an integer 2..5");
+  }
+  if (j.contains("camera")) {
+    const json& c = j["camera"];
+    r.onlyKeys(c, "camera", {"position", "target", "up", "fov_y_degrees", "near", "far"});
+    if (c.contains("position")) s.camera.position = r.vec3(c["position"], "camera.position");
+    if (c.contains("target")) s.camera.target = r.vec3(c["target"], "camera.target");
+    if (c.contains("up")) s.camera.up = r.vec3(c["up"], "camera.up");
+    if (c.contains("fov_y_degrees"))
+      s.camera.fovYDegrees = float(r.number(c["fov_y_degrees"], "camera.fov_y_degrees"));
+    if (c.contains("near")) s.camera.nearPlane = float(r.number(c["near"], "camera.near"));
+    if (c.contains("far")) s.camera.farPlane = float(r.number(c["far"], "camera.far"));
+  }
+  std::map<std::string, int> materialIndex{{"default", 0}};
+  if (j.contains("materials")) {
+    if (!j["materials"].is_array()) r.fail("materials", "must be an array");
+    for (std::size_t i = 0; i < j["materials"].size(); ++i) {
+      const json& m = j["materials"][i];
+      const std::string f = "materials[" + std::to_string(i) + "]";
+      r.onlyKeys(m, f, {"name", "albedo", "emission"});
+      Material mat;
+      mat.name = r.string(m.value("name", json()), f + ".name");
+      if (m.contains("albedo")) mat.albedo = r.vec3(m["albedo"], f + ".albedo");
+      if (m.contains("emission")) {
+        mat.emission = r.vec3(m["emission"], f + ".emission");
+        if (mat.emission.x < 0 || mat.emission.y < 0 || mat.emission.z < 0)
+          r.fail(f + ".emission", "must be >= 0");
+      }
+      if (materialIndex.count(mat.name) && mat.name != "default")
+        r.fail(f + ".name", "duplicate material \"" + mat.name + "\"");
+      if (mat.name == "default")
+        s.materials[0] = mat;
+      else {
+        materialIndex[mat.name] = int(s.materials.size());
+        s.materials.push_back(mat);
+      }
+    }
+  }
+  if (j.contains("meshes")) {
+    if (!j["meshes"].is_array()) r.fail("meshes", "must be an array");
+    for (std::size_t i = 0; i < j["meshes"].size(); ++i) {
+      const json& m = j["meshes"][i];
+      const std::string f = "meshes[" + std::to_string(i) + "]";
+      r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate"});
+      Mesh mesh;
+      try {
+        if (m.contains("obj"))
+          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")));
+        else if (m.contains("gltf"))
+          mesh = loadGltf(resolve(r.string(m["gltf"], f + ".gltf")));
+        else if (m.contains("sphere")) {
+          const json& sp = m["sphere"];
+          r.onlyKeys(sp, f + ".sphere", {"center", "radius", "segments"});
+          const glm::vec3 c =
+              sp.contains("center") ? r.vec3(sp["center"], f + ".sphere.center") : glm::vec3(0.0f);
+          const double radius =
+              sp.contains("radius") ? r.number(sp["radius"], f + ".sphere.radius") : 1.0;
+          const double seg =
+              sp.contains("segments") ? r.number(sp["segments"], f + ".sphere.segments") : 64.0;
+          if (!(radius > 0)) r.fail(f + ".sphere.radius", "must be > 0");
+          if (!(seg >= 4 && seg <= 4096)) r.fail(f + ".sphere.segments", "must be within 4..4096");
+          mesh = makeSphere(c, float(radius), int(seg));
+        } else {
+          r.fail(f, "needs one of \"obj\", \"gltf\" or \"sphere\"");
+        }
+      } catch (const Error& e) {
+        if (std::string(e.what()).rfind(label, 0) == 0) throw;
+        r.fail(f, e.what());
+      }
+      const float scale = m.contains("scale") ? float(r.number(m["scale"], f + ".scale")) : 1.0f;
+      const glm::vec3 t =
+          m.contains("translate") ? r.vec3(m["translate"], f + ".translate") : glm::vec3(0.0f);
+      if (!(scale > 0.0f)) r.fail(f + ".scale", "must be > 0");
+      for (auto& p : mesh.positions) p = scale * p + t;
+      const std::string matName =
+          m.contains("material") ? r.string(m["material"], f + ".material") : "default";
+      const auto it = materialIndex.find(matName);
+      if (it == materialIndex.end())
+        r.fail(f + ".material", "unknown material \"" + matName + "\"");
+      mesh.material = it->second;
+      s.meshes.push_back(std::move(mesh));
+    }
+  }
+  if (j.contains("spherical_lights")) {
+    if (!j["spherical_lights"].is_array()) r.fail("spherical_lights", "must be an array");
+    for (std::size_t i = 0; i < j["spherical_lights"].size(); ++i) {
+      const json& l = j["spherical_lights"][i];
+      const std::string f = "spherical_lights[" + std::to_string(i) + "]";
+      r.onlyKeys(l, f, {"position", "radius", "radiance", "shade_direct"});
+      SphericalLightSource src;
+      src.position = r.vec3(l.value("position", json()), f + ".position");
+      src.radius = float(r.number(l.value("radius", json()), f + ".radius"));
+      if (src.radius < 0) r.fail(f + ".radius", "must be >= 0");
+      src.radiance = r.vec3(l.value("radiance", json()), f + ".radiance");
+      if (l.contains("shade_direct")) {
+        if (!l["shade_direct"].is_boolean()) r.fail(f + ".shade_direct", "must be true or false");
+        src.shadeDirect = l["shade_direct"].get<bool>();
+      }
+      s.sphericalLights.push_back(src);
+    }
+    if (s.sphericalLights.size() > std::size_t(kMaxSphericalLights))
+      r.fail("spherical_lights", "at most " + std::to_string(kMaxSphericalLights) + " lights");
+  }
+  if (j.contains("environment")) {
+    const json& env = j["environment"];
+    if (!env.is_array())
+      r.fail("environment",
+             "must be an array of terms (map, coeffs, directional, disc, hemisphere)");
+    const int order = 8; // analytic terms are projected at this order, then truncated to sh_order
+    ShRgb sum(order);
+    for (std::size_t i = 0; i < env.size(); ++i) {
+      const json& e = env[i];
+      const std::string f = "environment[" + std::to_string(i) + "]";
+      r.onlyKeys(e, f, {"map", "coeffs", "directional", "disc", "hemisphere", "intensity"});
+      const double intensity =
+          e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
+      ShRgb term(order);
+      try {
+        if (e.contains("map")) {
+          const EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
+          term = m.layout == EnvLayout::LatLong ? projectLatLong(m.latLong, order)
+                                                : projectCubeMap(m.cube, order);
+        } else if (e.contains("coeffs")) {
+          term = withOrder(toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
+                                        ShConvention::CondonShortley),
+                           order);
+        } else if (e.contains("directional")) {
+          const json& d = e["directional"];
+          r.onlyKeys(d, f + ".directional", {"dir", "color"});
+          term = directionalLight(
+              order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")),
+              d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".directional.color"))
+                                  : glm::dvec3(1.0));
+        } else if (e.contains("disc")) {
+          const json& d = e["disc"];
+          r.onlyKeys(d, f + ".disc", {"dir", "half_angle", "color"});
+          term = discLight(order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")),
+                           r.number(d.value("half_angle", json()), f + ".disc.half_angle"),
+                           d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".disc.color"))
+                                               : glm::dvec3(1.0));
+        } else if (e.contains("hemisphere")) {
+          const json& h = e["hemisphere"];
+          r.onlyKeys(h, f + ".hemisphere", {"up", "sky", "ground"});
+          term = hemisphereLight(
+              order,
+              glm::dvec3(h.contains("up") ? r.vec3(h["up"], f + ".hemisphere.up")
+                                          : glm::vec3(0, 1, 0)),
+              glm::dvec3(r.vec3(h.value("sky", json()), f + ".hemisphere.sky")),
+              glm::dvec3(r.vec3(h.value("ground", json()), f + ".hemisphere.ground")));
+        } else {
+          r.fail(f, "needs one of \"map\", \"coeffs\", \"directional\", \"disc\", \"hemisphere\"");
+        }
+      } catch (const Error& ex) {
+        if (std::string(ex.what()).rfind(label, 0) == 0) throw;
+        r.fail(f, ex.what());
+      }
+      term *= intensity;
+      sum += term;
+    }
+    s.environment = withOrder(sum, s.shOrder);
+  }
+  if (j.contains("probe_samples")) {
+    if (!j["probe_samples"].is_array()) r.fail("probe_samples", "must be an array");
+    if (j["probe_samples"].size() > std::size_t(kMaxProbeSamples))
+      r.fail("probe_samples", "at most " + std::to_string(kMaxProbeSamples) + " samples");
+    for (std::size_t i = 0; i < j["probe_samples"].size(); ++i) {
+      const json& p = j["probe_samples"][i];
+      const std::string f = "probe_samples[" + std::to_string(i) + "]";
+      r.onlyKeys(p, f, {"position"});
+      s.probeSamples.push_back(
+          probeSampleFromLights(s, r.vec3(p.value("position", json()), f + ".position")));
+    }
+  }
+  if (j.contains("volume")) {
+    const json& v = j["volume"];
+    r.onlyKeys(v, "volume", {"min", "max", "dims", "spacing", "order"});
+    VolumeGrid g;
+    g.boundsMin = glm::dvec3(r.vec3(v.value("min", json()), "volume.min"));
+    g.boundsMax = glm::dvec3(r.vec3(v.value("max", json()), "volume.max"));
+    g.order = v.contains("order") ? int(r.number(v["order"], "volume.order")) : 3;
+    if (v.contains("dims") == v.contains("spacing"))
+      r.fail("volume", "needs exactly one of \"dims\" or \"spacing\"");
+    if (v.contains("dims")) {
+      const glm::vec3 d = r.vec3(v["dims"], "volume.dims");
+      for (int a = 0; a < 3; ++a) {
+        if (!(d[a] >= 1 && d[a] <= 1e6) || d[a] != std::floor(d[a]))
+          r.fail("volume.dims", "must be integers within 1..1000000");
+        g.dims[a] = int(d[a]);
+      }
+    } else {
+      const double sp = r.number(v["spacing"], "volume.spacing");
+      if (!(sp > 0)) r.fail("volume.spacing", "must be > 0");
+      for (int a = 0; a < 3; ++a) {
+        const double cells = std::ceil((g.boundsMax[a] - g.boundsMin[a]) / sp - 1e-9);
+        if (!(cells >= 0 && cells < 1e6)) r.fail("volume.spacing", "gives too many probes");
+        g.dims[a] = int(cells) + 1;
+      }
+    }
+    try {
+      checkGrid(g);
+    } catch (const Error& e) {
+      r.fail("volume", e.what());
+    }
+    s.volume = g;
+  }
+  try {
+    validateScene(s);
+  } catch (const Error& e) {
+    throw Error(label + ": " + e.what());
+  }
+  return s;
+}
+
+Scene loadScene(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error("cannot open scene \"" + path + "\": no such file");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseScene(ss.str(), fs::path(path).parent_path().string(),
+                    fs::path(path).filename().string());
+}
+
+} // namespace prtlight::io

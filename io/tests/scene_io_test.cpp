@@ -1,0 +1,64 @@
+// Scene files: errors that name the field, glTF node transforms, OBJ winding, and regression
+// inputs found by fuzzing. GL-free.
+#include <prtlight/core/error.hpp>
+#include <prtlight/io/scene_io.hpp>
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+using namespace prtlight;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kSceneDir = PRTLIGHT_TEST_SCENES;
+} // namespace
+
+TEST(SceneFiles, ErrorsNameTheField) {
+  auto expectError = [](const std::string& json, const std::string& field) {
+    try {
+      io::parseScene(json, "/tmp", "s.json");
+      ADD_FAILURE() << "no error for " << json;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expectError(R"({"meshes": [{"sphere": {}, "material": "nope"}]})", "meshes[0].material");
+  expectError(R"({"camera": {"position": [0, 0]}})", "camera.position");
+  expectError(R"({"spherical_lights": [{"position": [0,0,0], "radius": -1, "radiance": [1,1,1]}]})",
+              "spherical_lights[0].radius");
+  expectError(R"({"meshes": [{"obj": "missing.obj"}]})", "meshes[0]");
+  expectError(R"({"sh_order": 9})", "sh_order");
+  expectError(R"({"colour": 1})", "scene.colour");
+  expectError(R"({"environment": [{"map": "nope.exr"}]})", "environment[0]");
+  expectError("{", "malformed");
+}
+
+TEST(SceneFiles, GltfWithNodeTransform) {
+  const Mesh m = io::loadGltf((kSceneDir / "triangle.gltf").string());
+  ASSERT_EQ(m.positions.size(), 3u);
+  ASSERT_EQ(m.indices.size(), 3u);
+  // translation (0, 0, -2) after scale 2: vertex (1, 0, 0) lands at (2, 0, -2).
+  EXPECT_EQ(m.positions[1], glm::vec3(2, 0, -2));
+  EXPECT_NEAR(m.normals[0].z, 1.0f, 1e-6f);
+  EXPECT_THROW(io::loadGltf("/nonexistent.gltf"), Error);
+}
+
+TEST(SceneFiles, ObjWindingIsMadeOutward) {
+  const Mesh bunny = io::loadObj("/usr/share/glmark2/models/bunny.obj");
+  double volume = 0.0;
+  for (std::size_t i = 0; i < bunny.indices.size(); i += 3) {
+    const glm::dvec3 a(bunny.positions[bunny.indices[i]]), b(bunny.positions[bunny.indices[i + 1]]),
+        c(bunny.positions[bunny.indices[i + 2]]);
+    volume += glm::dot(a, glm::cross(b, c)) / 6.0;
+  }
+  EXPECT_GT(volume, 0.0);
+  EXPECT_EQ(bunny.normals.size(), bunny.positions.size());
+}
+
+TEST(SceneFiles, MalformedGltfFoundByFuzzingIsAnError) {
+  // Regression inputs from fuzz_gltf: a node naming a mesh that does not exist (was an uncaught
+  // std::out_of_range), and a node that is its own child (unbounded recursion).
+  EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_missing_mesh.gltf").string()), Error);
+  EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_cycle.gltf").string()), Error);
+}

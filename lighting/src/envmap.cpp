@@ -1,0 +1,525 @@
+#include <prtlight/lighting/envmap.hpp>
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/sh/rotation.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include "core/internal/simd_dispatch.hpp"
+#include "sh/internal/sh_bands.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <random>
+
+#include "core/internal/parallel_for.hpp"
+#include <glm/geometric.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace prtlight {
+
+namespace {
+
+constexpr int kLanes = 8; // accumulator width; row buffers are padded to a multiple of it
+
+std::size_t padded(std::size_t n) {
+  return (n + kLanes - 1) / kLanes * kLanes;
+}
+
+// sum_i a[i] b[i] with kLanes independent partial sums, so the compiler can vectorise the loop
+// without reassociating floating-point math. n is a multiple of kLanes.
+[[gnu::always_inline]] inline float dot(const float* __restrict a, const float* __restrict b,
+                                        std::size_t n) {
+  float acc[kLanes] = {};
+  for (std::size_t i = 0; i < n; i += kLanes)
+    for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k] * b[i + k];
+  float s = 0.0f;
+  for (int k = 0; k < kLanes; ++k) s += acc[k];
+  return s;
+}
+[[gnu::always_inline]] inline float sum(const float* __restrict a, std::size_t n) {
+  float acc[kLanes] = {};
+  for (std::size_t i = 0; i < n; i += kLanes)
+    for (int k = 0; k < kLanes; ++k) acc[k] += a[i + k];
+  float s = 0.0f;
+  for (int k = 0; k < kLanes; ++k) s += acc[k];
+  return s;
+}
+
+// Splits planar RGB out of interleaved pixels, scaled by w; zero-pads to `padTo`.
+[[gnu::always_inline]] inline void deinterleave(const float* __restrict px, std::size_t n,
+                                                std::size_t padTo, float w, bool zeroNonFinite,
+                                                float* __restrict r, float* __restrict g,
+                                                float* __restrict b) {
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = px[3 * i] * w;
+    g[i] = px[3 * i + 1] * w;
+    b[i] = px[3 * i + 2] * w;
+  }
+  if (zeroNonFinite)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(r[i])) r[i] = 0.0f;
+      if (!std::isfinite(g[i])) g[i] = 0.0f;
+      if (!std::isfinite(b[i])) b[i] = 0.0f;
+    }
+  for (std::size_t i = n; i < padTo; ++i) r[i] = g[i] = b[i] = 0.0f;
+}
+
+template <class Body> void forChunks(int chunks, int threads, const Body& body) {
+  if (threads == 1 || chunks == 1) {
+    for (int c = 0; c < chunks; ++c) body(c);
+    return;
+  }
+#if defined(__SANITIZE_THREAD__)
+  detail::parallelFor(0, chunks, body); // see parallel_for.hpp
+#else
+  auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int c = r.begin(); c != r.end(); ++c) body(c);
+    });
+  };
+  if (threads > 1) {
+    tbb::task_arena arena(threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
+#endif
+}
+
+// A NaN or Inf texel always reaches the DC sum, so a finite result proves a finite map and the
+// (full-pass) count is only taken on failure.
+template <class CountFn> void failOnNonFinite(const ShRgb& result, const CountFn& countBad) {
+  for (const auto& c : result.coeffs)
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z)) {
+      throw Error("environment map has " + std::to_string(countBad()) +
+                  " non-finite (NaN/Inf) values; fix the map or skip them explicitly");
+    }
+}
+
+void checkImage(const Image& map) {
+  if (map.width <= 0 || map.height <= 0 ||
+      map.rgb.size() != std::size_t(map.width) * map.height * 3)
+    throw Error("environment map is empty or malformed");
+}
+
+// ---- lat-long ---------------------------------------------------------------------------------
+
+// Rows [row0, row1): accumulates into sums (order^2 x 3 doubles, local frame).
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void latLongRows(const float* band, int bandRow0, int width, int height, int order, int row0,
+                 int row1, bool zeroNonFinite, const float* cosTable, const float* sinTable,
+                 double* sums) {
+  const std::size_t w = width, wp = padded(w);
+  std::vector<float> buf(3 * wp);
+  float *r = buf.data(), *g = r + wp, *b = g + wp;
+  std::vector<double> basis(coeffCount(order));
+  std::vector<float> fc(3 * order), fs(3 * order);
+  for (int row = row0; row < row1; ++row) {
+    const double theta = std::numbers::pi * (row + 0.5) / height;
+    const float weight = float(latLongPixelSolidAngle(width, height, row));
+    deinterleave(band + std::size_t(row - bandRow0) * w * 3, w, wp, weight, zeroNonFinite, r, g, b);
+    // Fourier sums F_m = sum L cos(m phi), G_m = sum L sin(m phi).
+    fc[0] = sum(r, wp);
+    fc[1] = sum(g, wp);
+    fc[2] = sum(b, wp);
+    for (int m = 1; m < order; ++m) {
+      const float* c = cosTable + m * wp;
+      const float* s = sinTable + m * wp;
+      fc[3 * m] = dot(r, c, wp);
+      fc[3 * m + 1] = dot(g, c, wp);
+      fc[3 * m + 2] = dot(b, c, wp);
+      fs[3 * m] = dot(r, s, wp);
+      fs[3 * m + 1] = dot(g, s, wp);
+      fs[3 * m + 2] = dot(b, s, wp);
+    }
+    // In the local frame (pole = world +Y, phi' = -phi) the basis at (sin t, 0, cos t) gives
+    // sqrt2 Q_l^m sin^m t for m > 0 and Q_l^0 for m = 0 (see evalBasis).
+    evalBasis(order, glm::dvec3(std::sin(theta), 0.0, std::cos(theta)), basis.data());
+    for (int l = 0; l < order; ++l) {
+      for (int ch = 0; ch < 3; ++ch) sums[3 * shIndex(l, 0) + ch] += basis[shIndex(l, 0)] * fc[ch];
+      for (int m = 1; m <= l; ++m) {
+        const double bl = basis[shIndex(l, m)];
+        for (int ch = 0; ch < 3; ++ch) {
+          sums[3 * shIndex(l, m) + ch] += bl * fc[3 * m + ch];
+          sums[3 * shIndex(l, -m) + ch] -= bl * fs[3 * m + ch]; // sin(m phi') = -sin(m phi)
+        }
+      }
+    }
+  }
+}
+
+// ---- cube map ---------------------------------------------------------------------------------
+
+// Per face size: unit-direction components of the canonical face (sc inv, tc inv, inv) and the
+// exact solid angle of every texel, shared by all six faces.
+struct CubeTables {
+  std::vector<float> u, v, w, solidAngle; // size * padded(size)
+};
+
+std::shared_ptr<const CubeTables> cubeTables(int size) {
+  static std::mutex mutex;
+  static std::map<int, std::shared_ptr<const CubeTables>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(size); it != cache.end()) return it->second;
+  auto t = std::make_shared<CubeTables>();
+  const std::size_t sp = padded(size), n = std::size_t(size) * sp;
+  t->u.assign(n, 0.0f);
+  t->v.assign(n, 0.0f);
+  t->w.assign(n, 0.0f);
+  t->solidAngle.assign(n, 0.0f);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double sc = 2.0 * (i + 0.5) / size - 1.0, tc = 2.0 * (j + 0.5) / size - 1.0;
+      const double inv = 1.0 / std::sqrt(1.0 + sc * sc + tc * tc);
+      const std::size_t k = j * sp + i;
+      t->u[k] = float(sc * inv);
+      t->v[k] = float(tc * inv);
+      t->w[k] = float(inv);
+      t->solidAngle[k] = float(cubeTexelSolidAngle(size, i, j));
+    }
+  if (cache.size() > 16) cache.clear(); // bound the cache; sizes in use are few
+  cache.emplace(size, t);
+  return t;
+}
+
+// Face mapping of the GL major-axis table (cubeFaceDirection) as a matrix on the canonical unit
+// components (sc inv, tc inv, inv): world = map * (u, v, w).
+constexpr float kFaceMap[6][3][3] = {
+    {{0, 0, 1}, {0, -1, 0}, {-1, 0, 0}},  // +X: (1, -tc, -sc)
+    {{0, 0, -1}, {0, -1, 0}, {1, 0, 0}},  // -X: (-1, -tc, sc)
+    {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}},    // +Y: (sc, 1, tc)
+    {{1, 0, 0}, {0, 0, -1}, {0, -1, 0}},  // -Y: (sc, -1, -tc)
+    {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}},   // +Z: (sc, -tc, 1)
+    {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}, // -Z: (-sc, -tc, -1)
+};
+
+using detail::Float8;
+[[gnu::always_inline]] inline Float8 load8(const float* p) {
+  Float8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// Fused kernel for orders 2-5: direction, unrolled basis and weighted radiance stay in registers;
+// 3 order^2 vector accumulators persist over the chunk's rows and are reduced once at the end.
+template <int Order>
+[[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int face, int row0,
+                                                     int row1, bool zeroNonFinite,
+                                                     const CubeTables& t, double* sums) {
+  constexpr int nc = Order * Order;
+  const int size = faceImage.width;
+  const std::size_t sp = padded(size);
+  std::vector<float> buf(3 * sp);
+  float *r = buf.data(), *g = r + sp, *b = g + sp;
+  const float(&M)[3][3] = kFaceMap[face];
+  Float8 acc[3 * nc] = {};
+  for (int row = row0; row < row1; ++row) {
+    deinterleave(faceImage.pixel(0, row), size, sp, 1.0f, zeroNonFinite, r, g, b);
+    const float* U = t.u.data() + row * sp;
+    const float* V = t.v.data() + row * sp;
+    const float* W = t.w.data() + row * sp;
+    const float* SA = t.solidAngle.data() + row * sp;
+    for (std::size_t i = 0; i < sp; i += kLanes) {
+      const Float8 u = load8(U + i), v = load8(V + i), w = load8(W + i), sa = load8(SA + i);
+      const Float8 x = M[0][0] * u + M[0][1] * v + M[0][2] * w;
+      const Float8 y = M[1][0] * u + M[1][1] * v + M[1][2] * w;
+      const Float8 z = M[2][0] * u + M[2][1] * v + M[2][2] * w;
+      const Float8 lr = load8(r + i) * sa, lg = load8(g + i) * sa, lb = load8(b + i) * sa;
+      detail::evalUnrolled<Order>(x, y, z, [&](int k, Float8 yk) {
+        acc[3 * k] += yk * lr;
+        acc[3 * k + 1] += yk * lg;
+        acc[3 * k + 2] += yk * lb;
+      });
+    }
+  }
+  for (int k = 0; k < 3 * nc; ++k) {
+    double s = 0.0;
+    for (int lane = 0; lane < kLanes; ++lane) s += acc[k][lane];
+    sums[k] += s;
+  }
+}
+
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v4", "arch=x86-64-v3", "default")
+void cubeFaceRowsFusedDispatch(const Image& faceImage, int face, int order, int row0, int row1,
+                               bool zeroNonFinite, const CubeTables& t, double* sums) {
+  switch (order) {
+  case 2:
+    cubeFaceRowsFused<2>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  case 3:
+    cubeFaceRowsFused<3>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  case 4:
+    cubeFaceRowsFused<4>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  case 5:
+    cubeFaceRowsFused<5>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+    return;
+  default:
+    return;
+  }
+}
+
+// General orders (> 5): rows [row0, row1) of one face through the batched basis.
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void cubeFaceRows(const Image& faceImage, int face, int order, int row0, int row1,
+                  bool zeroNonFinite, const CubeTables& t, double* sums) {
+  const int size = faceImage.width;
+  const std::size_t sp = padded(size);
+  const int nc = coeffCount(order);
+  std::vector<float> buf(6 * sp + std::size_t(nc) * sp);
+  float *r = buf.data(), *g = r + sp, *b = g + sp, *x = b + sp, *y = x + sp, *z = y + sp;
+  float* basis = z + sp;
+  for (int row = row0; row < row1; ++row) {
+    const float* U = t.u.data() + row * sp;
+    const float* V = t.v.data() + row * sp;
+    const float* W = t.w.data() + row * sp;
+    const float(&M)[3][3] = kFaceMap[face];
+    for (std::size_t i = 0; i < sp; ++i) {
+      x[i] = M[0][0] * U[i] + M[0][1] * V[i] + M[0][2] * W[i];
+      y[i] = M[1][0] * U[i] + M[1][1] * V[i] + M[1][2] * W[i];
+      z[i] = M[2][0] * U[i] + M[2][1] * V[i] + M[2][2] * W[i];
+    }
+    evalBasisBatch(order, sp, x, y, z, basis);
+    deinterleave(faceImage.pixel(0, row), size, sp, 1.0f, zeroNonFinite, r, g, b);
+    const float* sa = t.solidAngle.data() + row * sp;
+    for (std::size_t i = 0; i < sp; ++i) r[i] *= sa[i], g[i] *= sa[i], b[i] *= sa[i];
+    for (int k = 0; k < nc; ++k) {
+      const float* bk = basis + k * sp;
+      sums[3 * k] += dot(bk, r, sp);
+      sums[3 * k + 1] += dot(bk, g, sp);
+      sums[3 * k + 2] += dot(bk, b, sp);
+    }
+  }
+}
+
+ShRgb sumsToRgb(int order, const std::vector<std::vector<double>>& chunks) {
+  ShRgb out(order);
+  for (const auto& c : chunks) // fixed order: deterministic for any thread count
+    for (int i = 0; i < coeffCount(order); ++i)
+      out.coeffs[i] += glm::dvec3(c[3 * i], c[3 * i + 1], c[3 * i + 2]);
+  return out;
+}
+
+} // namespace
+
+LatLongStream::LatLongStream(int width, int height, int order, const ProjectOptions& options)
+    : width_(width), height_(height), order_(order), options_(options) {
+  checkOrder(order);
+  if (width <= 0 || height <= 0 || double(width) * height > double(1ull << 40))
+    throw Error("environment map is empty or malformed");
+  const std::size_t wp = padded(width);
+  cosTable_.assign(std::size_t(order) * wp, 0.0f);
+  sinTable_.assign(cosTable_.size(), 0.0f);
+  for (int m = 0; m < order; ++m)
+    for (int i = 0; i < width; ++i) {
+      const double phi = 2.0 * std::numbers::pi * ((i + 0.5) / width - 0.5);
+      cosTable_[m * wp + i] = float(std::cos(m * phi));
+      sinTable_[m * wp + i] = float(std::sin(m * phi));
+    }
+  const int chunks = (height + kRowAlignment - 1) / kRowAlignment;
+  partial_.assign(chunks, std::vector<double>(3 * coeffCount(order), 0.0));
+}
+
+void LatLongStream::addRows(int row0, int rowCount, const float* rgb) {
+  if (row0 != nextRow_ || rowCount <= 0 || row0 + rowCount > height_ ||
+      (row0 + rowCount != height_ && rowCount % kRowAlignment != 0))
+    throw Error("lat-long rows must come in order, in bands of a multiple of " +
+                std::to_string(kRowAlignment) + " rows");
+  // Chunks of kRowAlignment rows, as projectLatLong always cuts them: the same partial sums in the
+  // same order, so streaming gives the bits of the in-memory projection.
+  const int c0 = row0 / kRowAlignment, c1 = (row0 + rowCount + kRowAlignment - 1) / kRowAlignment;
+  forChunks(c1 - c0, options_.threads, [&](int k) {
+    const int c = c0 + k;
+    latLongRows(rgb, row0, width_, height_, order_, c * kRowAlignment,
+                std::min(row0 + rowCount, (c + 1) * kRowAlignment), options_.skipNonFinite,
+                cosTable_.data(), sinTable_.data(), partial_[c].data());
+  });
+  // A NaN or Inf texel always reaches its chunk's DC sum, so the count pass runs only then.
+  bool finite = true;
+  for (int c = c0; c < c1; ++c)
+    for (int ch = 0; ch < 3; ++ch) finite = finite && std::isfinite(partial_[c][ch]);
+  if (!options_.skipNonFinite && !finite)
+    for (std::size_t i = 0; i < std::size_t(rowCount) * width_ * 3; ++i)
+      nonFinite_ += !std::isfinite(rgb[i]);
+  nextRow_ = row0 + rowCount;
+}
+
+ShRgb LatLongStream::finish() const {
+  if (nextRow_ != height_)
+    throw Error("lat-long stream ended after " + std::to_string(nextRow_) + " of " +
+                std::to_string(height_) + " rows");
+  if (nonFinite_ > 0)
+    throw Error("environment map has " + std::to_string(nonFinite_) +
+                " non-finite (NaN/Inf) values; fix the map or skip them explicitly");
+  const ShRgb local = sumsToRgb(order_, partial_);
+  // Local frame to world: local (x, y, z) -> world (x, z, -y), a proper rotation.
+  const glm::dmat3 worldFromLocal(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
+  return rotate(local, worldFromLocal);
+}
+
+ShRgb projectLatLong(const Image& map, int order, const ProjectOptions& options) {
+  checkOrder(order);
+  checkImage(map);
+  LatLongStream stream(map.width, map.height, order, options);
+  stream.addRows(0, map.height, map.rgb.data());
+  return stream.finish();
+}
+
+ShRgb projectCubeMap(const CubeMap& cube, int order, const ProjectOptions& options) {
+  checkOrder(order);
+  checkCubeMap(cube);
+  const auto tables = cubeTables(cube.size);
+  const int rowsPerChunk = std::max(1, 4096 / cube.size);
+  const int chunksPerFace = (cube.size + rowsPerChunk - 1) / rowsPerChunk;
+  std::vector<std::vector<double>> partial(6 * chunksPerFace,
+                                           std::vector<double>(3 * coeffCount(order), 0.0));
+  forChunks(6 * chunksPerFace, options.threads, [&](int c) {
+    const int face = c / chunksPerFace, row0 = (c % chunksPerFace) * rowsPerChunk;
+    const int row1 = std::min(cube.size, row0 + rowsPerChunk);
+    if (order >= 2 && order <= 5)
+      cubeFaceRowsFusedDispatch(cube.faces[face], face, order, row0, row1, options.skipNonFinite,
+                                *tables, partial[c].data());
+    else
+      cubeFaceRows(cube.faces[face], face, order, row0, row1, options.skipNonFinite, *tables,
+                   partial[c].data());
+  });
+  ShRgb out = sumsToRgb(order, partial);
+  if (!options.skipNonFinite)
+    failOnNonFinite(out, [&] {
+      std::size_t bad = 0;
+      for (const Image& f : cube.faces) bad += countNonFinite(f);
+      return bad;
+    });
+  return out;
+}
+
+ShRgb projectLatLongReference(const Image& map, int order) {
+  checkOrder(order);
+  checkImage(map);
+  ShRgb out(order);
+  std::vector<double> y(coeffCount(order));
+  for (int row = 0; row < map.height; ++row) {
+    const double w = latLongPixelSolidAngle(map.width, map.height, row);
+    for (int col = 0; col < map.width; ++col) {
+      const glm::dvec3 d = latLongDirection((col + 0.5) / map.width, (row + 0.5) / map.height);
+      evalBasis(order, d, y.data());
+      const float* p = map.pixel(col, row);
+      const glm::dvec3 L(p[0], p[1], p[2]);
+      for (int i = 0; i < coeffCount(order); ++i) out.coeffs[i] += w * y[i] * L;
+    }
+  }
+  return out;
+}
+
+ShRgb projectCubeMapReference(const CubeMap& cube, int order) {
+  checkOrder(order);
+  checkCubeMap(cube);
+  ShRgb out(order);
+  std::vector<double> y(coeffCount(order));
+  for (int face = 0; face < 6; ++face)
+    for (int j = 0; j < cube.size; ++j)
+      for (int i = 0; i < cube.size; ++i) {
+        const glm::dvec3 d = glm::normalize(cubeTexelDirection(face, cube.size, i, j));
+        const double w = cubeTexelSolidAngle(cube.size, i, j);
+        evalBasis(order, d, y.data());
+        const float* p = cube.faces[face].pixel(i, j);
+        const glm::dvec3 L(p[0], p[1], p[2]);
+        for (int k = 0; k < coeffCount(order); ++k) out.coeffs[k] += w * y[k] * L;
+      }
+  return out;
+}
+
+ShRgb projectMonteCarlo(const std::function<glm::dvec3(const glm::dvec3&)>& radiance, int order,
+                        std::size_t samples, std::uint64_t seed) {
+  checkOrder(order);
+  const std::size_t side = std::max<std::size_t>(1, std::size_t(std::sqrt(double(samples))));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  ShRgb out(order);
+  std::vector<double> y(coeffCount(order));
+  const double weight = 4.0 * std::numbers::pi / double(side * side);
+  for (std::size_t a = 0; a < side; ++a)
+    for (std::size_t b = 0; b < side; ++b) {
+      const double z =
+          1.0 - 2.0 * (double(a) + uni(rng)) / double(side); // uniform in cos theta: equal area
+      const double phi = 2.0 * std::numbers::pi * (double(b) + uni(rng)) / double(side);
+      const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const glm::dvec3 d(s * std::cos(phi), s * std::sin(phi), z);
+      evalBasis(order, d, y.data());
+      const glm::dvec3 L = radiance(d);
+      for (int k = 0; k < coeffCount(order); ++k) out.coeffs[k] += weight * y[k] * L;
+    }
+  return out;
+}
+
+glm::dvec3 latLongIrradiance(const Image& map, const glm::dvec3& normal) {
+  checkImage(map);
+  const glm::dvec3 n = unitDirection(normal, "normal");
+  glm::dvec3 e(0.0);
+  for (int row = 0; row < map.height; ++row) {
+    const double w = latLongPixelSolidAngle(map.width, map.height, row);
+    for (int col = 0; col < map.width; ++col) {
+      const double c =
+          glm::dot(n, latLongDirection((col + 0.5) / map.width, (row + 0.5) / map.height));
+      if (c <= 0.0) continue;
+      const float* p = map.pixel(col, row);
+      e += w * c * glm::dvec3(p[0], p[1], p[2]);
+    }
+  }
+  return e;
+}
+
+glm::dvec3 sampleLatLong(const Image& map, const glm::dvec3& dir) {
+  double u, v;
+  directionToLatLong(dir, u, v);
+  const double fx = u * map.width - 0.5,
+               fy = std::clamp(v * map.height - 0.5, 0.0, map.height - 1.0);
+  const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+  const double tx = fx - x0, ty = fy - y0;
+  auto texel = [&](int x, int y) {
+    x = ((x % map.width) + map.width) % map.width;
+    y = std::clamp(y, 0, map.height - 1);
+    const float* p = map.pixel(x, y);
+    return glm::dvec3(p[0], p[1], p[2]);
+  };
+  return glm::mix(glm::mix(texel(x0, y0), texel(x0 + 1, y0), tx),
+                  glm::mix(texel(x0, y0 + 1), texel(x0 + 1, y0 + 1), tx), ty);
+}
+
+CubeMap cubeMapFromFunction(int size,
+                            const std::function<glm::dvec3(const glm::dvec3&)>& radiance) {
+  CubeMap cube;
+  cube.size = size;
+  for (int face = 0; face < 6; ++face) {
+    cube.faces[face] = Image(size, size);
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i) {
+        const glm::dvec3 L = radiance(glm::normalize(cubeTexelDirection(face, size, i, j)));
+        float* p = cube.faces[face].pixel(i, j);
+        p[0] = float(L.x), p[1] = float(L.y), p[2] = float(L.z);
+      }
+  }
+  return cube;
+}
+
+Image latLongFromFunction(int width, int height,
+                          const std::function<glm::dvec3(const glm::dvec3&)>& radiance) {
+  Image img(width, height);
+  for (int j = 0; j < height; ++j)
+    for (int i = 0; i < width; ++i) {
+      const glm::dvec3 L = radiance(latLongDirection((i + 0.5) / width, (j + 0.5) / height));
+      float* p = img.pixel(i, j);
+      p[0] = float(L.x), p[1] = float(L.y), p[2] = float(L.z);
+    }
+  return img;
+}
+
+} // namespace prtlight

@@ -1,0 +1,201 @@
+#include <prtlight/core/error.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <prtlight/testing/quadrature.hpp>
+
+using namespace prtlight;
+
+namespace {
+// The seed prints its constants to 10 significant digits.
+constexpr double kSeedTableTol = 5e-9;
+// 200-point Gauss-Legendre of a smooth integrand: near machine precision.
+constexpr double kQuadratureTol = 1e-11;
+// Stratified Monte Carlo with 4M samples of a discontinuous (cap) integrand: error ~ 1e-4.
+constexpr double kMonteCarloTol = 2e-3;
+// Float fast path against the double path.
+constexpr double kFastPathTol = 2e-5;
+
+// The seed's table ("Analytical Solutions (SH)"), bands 0-4, as printed.
+double seedDisc(int l, double t) {
+  const double c = std::cos(t), s = std::sin(t);
+  switch (l) {
+  case 0:
+    return -1.772453851 * c + 1.772453851;
+  case 1:
+    return 1.534990062 * s * s;
+  case 2:
+    return -1.981663648 * c * c * c + 1.981663648 * c;
+  case 3:
+    return -2.930920064 * std::pow(c, 4) + 3.517104076 * c * c - .5861840127;
+  case 4:
+    return -4.652691359 * std::pow(c, 5) + 6.646701941 * std::pow(c, 3) - 1.994010582 * c;
+  }
+  return NAN;
+}
+} // namespace
+
+TEST(DiscLight, ReproducesSeedTable) {
+  for (double tau = 0.0; tau <= std::numbers::pi + 1e-12; tau += std::numbers::pi / 64) {
+    const auto z = discZonal(5, tau);
+    for (int l = 0; l < 5; ++l)
+      EXPECT_NEAR(z[l], seedDisc(l, tau), kSeedTableTol) << "l=" << l << " tau=" << tau;
+  }
+}
+
+TEST(DiscLight, ZonalMatchesDefiningIntegralToBand40) {
+  // z_l = 2 pi integral_0^tau y_l0(theta) sin(theta) dtheta, with y_l0 from std::sph_legendre.
+  test::GaussLegendre gl(200);
+  for (double tau : {0.01, 0.3, 1.0, 2.0, 3.1}) {
+    const auto z = discZonal(41, tau);
+    for (int l = 0; l < 41; ++l) {
+      const double ref = 2 * std::numbers::pi * gl.integrate(0.0, tau, [&](double t) {
+        return std::sph_legendre(unsigned(l), 0u, t) * std::sin(t);
+      });
+      ASSERT_NEAR(z[l], ref, kQuadratureTol) << "l=" << l << " tau=" << tau;
+    }
+  }
+}
+
+TEST(DiscLight, RotatedDiscMatchesMonteCarloOfCap) {
+  const glm::dvec3 axis = glm::normalize(glm::dvec3(0.3, -0.5, 0.8));
+  const double tau = 0.6;
+  const glm::dvec3 color(1.0, 0.5, 2.0);
+  const ShRgb analytic = discLight(6, axis, tau, color);
+  const ShRgb mc = projectMonteCarlo(
+      [&](const glm::dvec3& d) {
+        return glm::dot(d, axis) > std::cos(tau) ? color : glm::dvec3(0.0);
+      },
+      6, 4'000'000, 11);
+  for (int i = 0; i < 36; ++i)
+    for (int ch = 0; ch < 3; ++ch)
+      EXPECT_NEAR(analytic.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol * color[ch]) << i;
+}
+
+TEST(DirectionalLight, IsTheBasisAtTheDirection) {
+  const glm::dvec3 d(-1, 0, 0);
+  const ShRgb l = directionalLight(4, d, glm::dvec3(2, 3, 4));
+  std::vector<double> y(16);
+  evalBasis(4, d, y.data());
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_DOUBLE_EQ(l.coeffs[i].x, 2 * y[i]);
+    EXPECT_DOUBLE_EQ(l.coeffs[i].z, 4 * y[i]);
+  }
+  // Non-unit directions are normalised.
+  const ShRgb l2 = directionalLight(4, glm::dvec3(-5, 0, 0), glm::dvec3(2, 3, 4));
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(l.coeffs[i].y, l2.coeffs[i].y, 1e-15);
+}
+
+TEST(SphereLight, IsADiscWithSinTauEqualsROverD) {
+  const glm::dvec3 c(1, 2, 3), p(-1, 0.5, 0.25);
+  const double r = 0.7, d = glm::length(c - p);
+  const ShRgb s = sphereLight(5, c, r, p, glm::dvec3(1));
+  const ShRgb disc = discLight(5, c - p, std::asin(r / d), glm::dvec3(1));
+  for (int i = 0; i < 25; ++i) EXPECT_NEAR(s.coeffs[i].x, disc.coeffs[i].x, 1e-14);
+  // Independently: the cap seen from p by Monte Carlo of the ray-sphere test.
+  const ShRgb mc = projectMonteCarlo(
+      [&](const glm::dvec3& w) {
+        const glm::dvec3 oc = c - p;
+        const double b = glm::dot(oc, w), disc2 = b * b - glm::dot(oc, oc) + r * r;
+        return (disc2 >= 0 && b > 0) ? glm::dvec3(1) : glm::dvec3(0);
+      },
+      5, 4'000'000, 5);
+  for (int i = 0; i < 25; ++i) EXPECT_NEAR(s.coeffs[i].x, mc.coeffs[i].x, kMonteCarloTol);
+}
+
+TEST(SphereLight, OnOrInsideIsDocumentedAndFinite) {
+  const glm::dvec3 c(0, 0, 0);
+  // Inside: uniform radiance everywhere, only the DC term, sqrt(4 pi).
+  for (const glm::dvec3 p : {glm::dvec3(0.0), glm::dvec3(0.2, 0, 0)}) {
+    const ShRgb s = sphereLight(4, c, 1.0, p, glm::dvec3(1));
+    EXPECT_NEAR(s.coeffs[0].x, std::sqrt(4 * std::numbers::pi), 1e-12);
+    for (int i = 1; i < 16; ++i) EXPECT_NEAR(s.coeffs[i].x, 0.0, 1e-12);
+  }
+  // On the surface: a hemisphere (tau = pi/2), the limit from outside.
+  const ShRgb on = sphereLight(4, c, 1.0, glm::dvec3(1, 0, 0), glm::dvec3(1));
+  const ShRgb hemi = discLight(4, glm::dvec3(-1, 0, 0), std::numbers::pi / 2, glm::dvec3(1));
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(on.coeffs[i].x, hemi.coeffs[i].x, 1e-12);
+  // Zero radius: nothing.
+  const ShRgb none = sphereLight(3, c, 0.0, glm::dvec3(0, 0, 5), glm::dvec3(1));
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(none.coeffs[i].x, 0.0, 1e-15);
+}
+
+TEST(SphereLight, FastFloatPathMatches) {
+  std::mt19937_64 rng(9);
+  for (int k = 0; k < 200; ++k) {
+    const glm::dvec3 c = 3.0 * test::randomUnit(rng), p = 0.5 * test::randomUnit(rng);
+    const double r = 0.2 + 0.01 * k; // crosses inside at large k
+    for (int order = 1; order <= 5; ++order) {
+      const ShRgb ref = sphereLight(order, c, r, p, glm::dvec3(1, 2, 3));
+      glm::vec3 out[25];
+      sphereLightFast(order, glm::vec3(c), float(r), glm::vec3(p), glm::vec3(1, 2, 3), out);
+      for (int i = 0; i < order * order; ++i)
+        for (int ch = 0; ch < 3; ++ch)
+          ASSERT_NEAR(out[i][ch], ref.coeffs[i][ch], kFastPathTol * (ch + 1)) << order << ":" << i;
+    }
+  }
+}
+
+TEST(HemisphereAndAmbient, MatchMonteCarlo) {
+  const glm::dvec3 up(0, 1, 0), sky(0.5, 0.7, 1.0), ground(0.3, 0.2, 0.1);
+  const ShRgb h = hemisphereLight(5, up, sky, ground);
+  const ShRgb mc = projectMonteCarlo([&](const glm::dvec3& d) { return d.y > 0 ? sky : ground; }, 5,
+                                     4'000'000, 3);
+  for (int i = 0; i < 25; ++i)
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(h.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol);
+  const ShRgb a = ambientLight(3, glm::dvec3(2.0));
+  const ShRgb amc =
+      projectMonteCarlo([](const glm::dvec3&) { return glm::dvec3(2.0); }, 3, 1'000'000, 1);
+  EXPECT_NEAR(a.coeffs[0].x, amc.coeffs[0].x, 1e-9); // the DC weight sum is exact
+  for (int i = 1; i < 9; ++i) EXPECT_NEAR(a.coeffs[i].x, amc.coeffs[i].x, kMonteCarloTol);
+}
+
+TEST(Lights, RejectBadInput) {
+  EXPECT_THROW(discLight(3, glm::dvec3(0, 0, 1), -0.1), Error);
+  EXPECT_THROW(discLight(3, glm::dvec3(0, 0, 1), 4.0), Error);
+  EXPECT_THROW(discLight(3, glm::dvec3(0, 0, 1), NAN), Error);
+  EXPECT_THROW(discLight(3, glm::dvec3(0, 0, 0), 0.5), Error);
+  EXPECT_THROW(directionalLight(0, glm::dvec3(0, 0, 1)), Error);
+  EXPECT_THROW(directionalLight(3, glm::dvec3(NAN, 0, 1)), Error);
+  EXPECT_THROW(sphereLight(3, glm::dvec3(0), -1.0, glm::dvec3(1)), Error);
+  EXPECT_THROW(sphereLight(3, glm::dvec3(0), 1.0, glm::dvec3(INFINITY)), Error);
+  EXPECT_THROW(directionalLight(3, glm::dvec3(0, 0, 1), glm::dvec3(NAN)), Error);
+}
+
+// The closed-form gradient of a spherical light against central differences of the exact
+// sphereLight (its value at p +- h e_a), where the closed form is exact.
+TEST(SphereLight, ClosedFormGradientMatchesCentralDifferences) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int order = 1 + trial % 5;
+    const glm::dvec3 c(u(rng), u(rng), u(rng)), color(1.0, 0.5, 2.0);
+    const double r = 0.1 + 0.3 * (u(rng) + 1.0);
+    glm::dvec3 p =
+        c + (r * 1.3 + 1.5 * (u(rng) + 1.0)) * glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    const auto g = sphereLightGradient(order, c, r, p, color);
+    constexpr double h = 1e-5;
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 e(0.0);
+      e[a] = h;
+      const ShRgb hi = sphereLight(order, c, r, p + e, color),
+                  lo = sphereLight(order, c, r, p - e, color);
+      for (int i = 0; i < order * order; ++i) {
+        const glm::dvec3 fd = (hi.coeffs[i] - lo.coeffs[i]) / (2 * h);
+        worst = std::max(worst, glm::length(fd - g[a].coeffs[i]) / (1e-3 + glm::length(fd)));
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+  // Inside the sphere the field is constant.
+  const auto inside = sphereLightGradient(3, glm::dvec3(0), 1.0, glm::dvec3(0.2, 0, 0));
+  for (const auto& g : inside)
+    for (const auto& c : g.coeffs) EXPECT_EQ(glm::length(c), 0.0);
+  EXPECT_THROW(sphereLightGradient(6, glm::dvec3(0), 1.0, glm::dvec3(3, 0, 0)), Error);
+}

@@ -1,0 +1,78 @@
+#pragma once
+// A fixed scene to render: meshes with normals and per-material albedo, a camera, spherical
+// lights, environment SH and per-object probe samples. GL-free; gl/ and cpu_ref/ both draw it.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include <prtlight/sh/coeffs.hpp>
+#include <prtlight/volume/volume.hpp>
+
+namespace prtlight {
+
+struct Mesh {
+  std::vector<glm::vec3> positions, normals; // one normal per position
+  std::vector<std::uint32_t> indices;        // triangles, counter-clockwise front faces
+  int material = 0;
+  // Optional precomputed exit radiance per vertex (linear RGB), added to the shaded colour and
+  // interpolated like the normals: relit colours from transfer vectors (bake/transfer.hpp).
+  std::vector<glm::vec3> vertexRadiance;
+};
+
+struct Material {
+  std::string name;
+  glm::vec3 albedo{0.8f};
+  glm::vec3 emission{
+      0.0f}; // emitted radiance (uniform, both sides seen from the front): an area light
+};
+
+struct SphericalLightSource {
+  glm::vec3 position{0.0f};
+  float radius = 0.1f;
+  glm::vec3 radiance{1.0f};
+  bool shadeDirect = true; // false: reaches surfaces only through probe samples taken from it
+};
+
+struct Camera {
+  glm::vec3 position{0, 0, 4}, target{0, 0, 0}, up{0, 1, 0};
+  float fovYDegrees = 45.0f, nearPlane = 0.1f, farPlane = 100.0f;
+  glm::mat4 clipFromWorld(float aspect) const;
+};
+
+struct ProbeSampleSource {
+  glm::vec3 position{0.0f};
+  ShRgb radiance;                   // radiance SH at position
+  std::vector<glm::dvec3> gradient; // 3 per coefficient: d/dx, d/dy, d/dz (index 3*i + axis)
+};
+
+struct Scene {
+  int shOrder = 3; // 2..5: the GLSL and the CPU shading evaluate this many bands
+  Camera camera;
+  std::vector<Material> materials{Material{"default", glm::vec3(0.8f)}};
+  std::vector<Mesh> meshes;
+  std::vector<SphericalLightSource> sphericalLights;
+  ShRgb environment; // radiance SH of the distant environment; order 0 = none
+  std::vector<ProbeSampleSource> probeSamples;
+  std::optional<VolumeGrid> volume; // the probe grid `prtlight bake` fills
+  // A baked volume (with gradients) looked up per pixel, gradient-aware: on the GPU through a 3D
+  // texture (gl/shaders/volume.glsl), in cpu_ref through its mirror (volume_texture.hpp).
+  std::shared_ptr<const RadianceVolume> lightingVolume;
+};
+
+// A UV sphere with outward normals.
+Mesh makeSphere(const glm::vec3& center, float radius, int segments, int material = 0);
+
+// A probe sample at p from the scene's spherical lights (exact SH) and environment (constant),
+// with the gradient by central differences of step h (the analytic form belongs to the volume
+// issue). Order as the scene's.
+ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, double h = 1e-3);
+
+// Throws Error naming what is wrong (empty mesh, index out of range, NaN position, ...).
+void validateScene(const Scene& scene);
+
+} // namespace prtlight

@@ -1,0 +1,111 @@
+#include <prtlight/scene/scene.hpp>
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace prtlight {
+
+glm::mat4 Camera::clipFromWorld(float aspect) const {
+  const glm::mat4 viewFromWorld = glm::lookAt(position, target, up);
+  const glm::mat4 clipFromView =
+      glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane);
+  return clipFromView * viewFromWorld;
+}
+
+Mesh makeSphere(const glm::vec3& center, float radius, int segments, int material) {
+  Mesh m;
+  m.material = material;
+  const int rings = segments / 2;
+  for (int i = 0; i <= rings; ++i) {
+    const float theta = std::numbers::pi_v<float> * float(i) / float(rings);
+    for (int j = 0; j <= segments; ++j) {
+      const float phi = 2.0f * std::numbers::pi_v<float> * float(j) / float(segments);
+      const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
+                        -std::sin(theta) * std::sin(phi));
+      m.normals.push_back(n);
+      m.positions.push_back(center + radius * n);
+    }
+  }
+  const int stride = segments + 1;
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const std::uint32_t a = i * stride + j, b = a + stride, c = b + 1, d = a + 1;
+      if (i != 0) m.indices.insert(m.indices.end(), {a, b, d});
+      if (i != rings - 1) m.indices.insert(m.indices.end(), {d, b, c});
+    }
+  return m;
+}
+
+namespace {
+
+ShRgb lightsAt(const Scene& scene, const glm::dvec3& p) {
+  ShRgb sum(scene.shOrder);
+  for (const auto& l : scene.sphericalLights)
+    sum += sphereLight(scene.shOrder, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
+  if (scene.environment.order > 0)
+    sum += withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder);
+  return sum;
+}
+
+} // namespace
+
+ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, double h) {
+  ProbeSampleSource s;
+  s.position = p;
+  s.radiance = lightsAt(scene, glm::dvec3(p));
+  const int n = coeffCount(scene.shOrder);
+  s.gradient.assign(3 * n, glm::dvec3(0.0));
+  for (int axis = 0; axis < 3; ++axis) {
+    glm::dvec3 step(0.0);
+    step[axis] = h;
+    const ShRgb plus = lightsAt(scene, glm::dvec3(p) + step),
+                minus = lightsAt(scene, glm::dvec3(p) - step);
+    for (int i = 0; i < n; ++i)
+      s.gradient[3 * i + axis] = (plus.coeffs[i] - minus.coeffs[i]) / (2.0 * h);
+  }
+  return s;
+}
+
+void validateScene(const Scene& scene) {
+  if (scene.shOrder < 2 || scene.shOrder > 5) throw Error("scene sh_order must be 2..5");
+  for (std::size_t k = 0; k < scene.meshes.size(); ++k) {
+    const Mesh& m = scene.meshes[k];
+    const std::string name = "mesh " + std::to_string(k);
+    if (m.positions.empty() || m.indices.empty()) throw Error(name + " is empty");
+    if (m.normals.size() != m.positions.size())
+      throw Error(name + " needs one normal per position");
+    if (m.indices.size() % 3) throw Error(name + " index count is not a multiple of 3");
+    for (std::uint32_t i : m.indices)
+      if (i >= m.positions.size()) throw Error(name + " has an index out of range");
+    for (const auto& p : m.positions)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        throw Error(name + " has a non-finite position");
+    if (!m.vertexRadiance.empty() && m.vertexRadiance.size() != m.positions.size())
+      throw Error(name + " needs one vertex radiance per position (or none)");
+    for (const auto& c : m.vertexRadiance)
+      if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
+        throw Error(name + " has a non-finite vertex radiance");
+    if (m.material < 0 || m.material >= int(scene.materials.size()))
+      throw Error(name + " names a missing material");
+  }
+  const Camera& c = scene.camera;
+  if (!(c.fovYDegrees > 0.0f && c.fovYDegrees < 180.0f))
+    throw Error("camera.fov_y_degrees must be in (0, 180)");
+  if (!(c.nearPlane > 0.0f && c.farPlane > c.nearPlane)) throw Error("camera needs 0 < near < far");
+  if (glm::length(c.target - c.position) == 0.0f)
+    throw Error("camera.target equals camera.position");
+  if (scene.lightingVolume && scene.lightingVolume->gradients.empty())
+    throw Error("the lighting volume needs gradients");
+  for (const auto& l : scene.sphericalLights)
+    if (!(l.radius >= 0.0f) || !std::isfinite(l.radius))
+      throw Error("spherical light radius must be finite and >= 0");
+}
+
+} // namespace prtlight

@@ -1,0 +1,272 @@
+#include <prtlight/sh/sh.hpp>
+
+#include <prtlight/core/error.hpp>
+
+#include "core/internal/simd_dispatch.hpp"
+#include "sh/internal/sh_bands.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+namespace prtlight {
+
+void checkOrder(int order) {
+  if (order < 1 || order > kMaxOrder)
+    throw Error("SH order " + std::to_string(order) + " is out of range (1.." +
+                std::to_string(kMaxOrder) + ")");
+}
+
+glm::dvec3 unitDirection(const glm::dvec3& dir, const char* what) {
+  const double len = glm::length(dir);
+  if (!std::isfinite(len) || len < 1e-300)
+    throw Error(std::string(what) + " must be a finite, non-zero vector");
+  return dir / len;
+}
+
+namespace {
+
+using detail::evalUnrolled;
+
+// Recurrence constants for the normalised associated Legendre functions, with the s^m factor
+// taken out (Q_l^m = Pbar_l^m / sin^m theta) so that no trigonometry or division is needed:
+//   Q_m^m     = -sqrt((2m+1)/(2m)) Q_{m-1}^{m-1},  Q_0^0 = 1/sqrt(4 pi)
+//   Q_{m+1}^m = sqrt(2m+3) z Q_m^m
+//   Q_l^m     = a_lm (z Q_{l-1}^m - b_lm Q_{l-2}^m)
+//   a_lm = sqrt((4l^2-1)/(l^2-m^2)),  b_lm = sqrt(((l-1)^2-m^2)/(4(l-1)^2-1))
+// and y_lm = sqrt2 Q_l^m Re((x+iy)^m), y_l,-m = sqrt2 Q_l^m Im((x+iy)^m), y_l0 = Q_l^0.
+struct LegendreTable {
+  double diag[kMaxOrder];          // Q_m^m
+  double a[kMaxOrder * kMaxOrder]; // indexed l*kMaxOrder+m
+  double b[kMaxOrder * kMaxOrder];
+  LegendreTable() {
+    diag[0] = 0.5 / std::sqrt(std::numbers::pi);
+    for (int m = 1; m < kMaxOrder; ++m)
+      diag[m] = -std::sqrt((2.0 * m + 1.0) / (2.0 * m)) * diag[m - 1];
+    for (int l = 0; l < kMaxOrder; ++l)
+      for (int m = 0; m < l; ++m) {
+        const double l2 = double(l) * l, m2 = double(m) * m, lm1 = double(l - 1) * (l - 1);
+        a[l * kMaxOrder + m] = std::sqrt((4.0 * l2 - 1.0) / (l2 - m2));
+        b[l * kMaxOrder + m] = l >= 2 ? std::sqrt((lm1 - m2) / (4.0 * lm1 - 1.0)) : 0.0;
+      }
+  }
+};
+
+const LegendreTable& legendreTable() {
+  static const LegendreTable table;
+  return table;
+}
+
+template <class T> void evalBasisGeneral(int order, const glm::vec<3, T>& d, T* out) {
+  const LegendreTable& t = legendreTable();
+  const T sqrt2 = T(std::numbers::sqrt2);
+  T re = 1, im = 0; // (x + i y)^m
+  for (int m = 0; m < order; ++m) {
+    auto store = [&](int l, T q) {
+      if (m == 0) {
+        out[shIndex(l, 0)] = q;
+      } else {
+        out[shIndex(l, m)] = sqrt2 * q * re;
+        out[shIndex(l, -m)] = sqrt2 * q * im;
+      }
+    };
+    T q2 = 0, q1 = T(t.diag[m]); // Q_{l-2}^m, Q_{l-1}^m
+    store(m, q1);
+    if (m + 1 < order) {
+      const T q = T(std::sqrt(2.0 * m + 3.0)) * d.z * q1;
+      store(m + 1, q);
+      q2 = q1;
+      q1 = q;
+    }
+    for (int l = m + 2; l < order; ++l) {
+      const T q = T(t.a[l * kMaxOrder + m]) * (d.z * q1 - T(t.b[l * kMaxOrder + m]) * q2);
+      store(l, q);
+      q2 = q1;
+      q1 = q;
+    }
+    const T nre = re * d.x - im * d.y;
+    im = re * d.y + im * d.x;
+    re = nre;
+  }
+}
+
+template <int Order> inline void evalUnrolledTo(const glm::vec3& d, float* out) {
+  evalUnrolled<Order>(d.x, d.y, d.z, [out](int k, float v) { out[k] = v; });
+}
+
+// Directions go through a small tile first: with a power-of-two count the order^2 output rows are
+// a multiple of 4 KiB apart, and writing them one element at a time thrashes the L1 sets.
+template <int Order>
+[[gnu::always_inline]] inline void batchUnrolled(std::size_t n, const float* __restrict x,
+                                                 const float* __restrict y,
+                                                 const float* __restrict z, float* __restrict out) {
+  constexpr std::size_t kTile = 64;
+  alignas(32) float tile[Order * Order][kTile];
+  std::size_t i0 = 0;
+  for (; i0 + kTile <= n; i0 += kTile) {
+    const float *xs = x + i0, *ys = y + i0, *zs = z + i0;
+    for (std::size_t i = 0; i < kTile; ++i)
+      evalUnrolled<Order>(xs[i], ys[i], zs[i], [&tile, i](int k, float v) { tile[k][i] = v; });
+    for (int k = 0; k < Order * Order; ++k) std::memcpy(out + k * n + i0, tile[k], sizeof tile[k]);
+  }
+  for (std::size_t i = i0; i < n; ++i)
+    evalUnrolled<Order>(x[i], y[i], z[i], [out, i, n](int k, float v) { out[k * n + i] = v; });
+}
+
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void batchDispatch(int order, std::size_t n, const float* x, const float* y, const float* z,
+                   float* out) {
+  switch (order) {
+  case 2:
+    batchUnrolled<2>(n, x, y, z, out);
+    return;
+  case 3:
+    batchUnrolled<3>(n, x, y, z, out);
+    return;
+  case 4:
+    batchUnrolled<4>(n, x, y, z, out);
+    return;
+  case 5:
+    batchUnrolled<5>(n, x, y, z, out);
+    return;
+  default:
+    break;
+  }
+}
+
+} // namespace
+
+void evalBasis(int order, const glm::dvec3& dir, double* out) {
+  evalBasisGeneral(order, dir, out);
+}
+void evalBasis(int order, const glm::vec3& dir, float* out) {
+  evalBasisGeneral(order, dir, out);
+}
+
+void evalBasis2(const glm::vec3& d, float* out) {
+  evalUnrolledTo<2>(d, out);
+}
+void evalBasis3(const glm::vec3& d, float* out) {
+  evalUnrolledTo<3>(d, out);
+}
+void evalBasis4(const glm::vec3& d, float* out) {
+  evalUnrolledTo<4>(d, out);
+}
+void evalBasis5(const glm::vec3& d, float* out) {
+  evalUnrolledTo<5>(d, out);
+}
+
+void evalBasisFast(int order, const glm::vec3& d, float* out) {
+  switch (order) {
+  case 1:
+    out[0] = 0.28209479177387814f;
+    return;
+  case 2:
+    evalUnrolledTo<2>(d, out);
+    return;
+  case 3:
+    evalUnrolledTo<3>(d, out);
+    return;
+  case 4:
+    evalUnrolledTo<4>(d, out);
+    return;
+  case 5:
+    evalUnrolledTo<5>(d, out);
+    return;
+  default:
+    evalBasis(order, d, out);
+  }
+}
+
+void evalBasisBatch(int order, std::size_t count, const float* x, const float* y, const float* z,
+                    float* out) {
+  if (order >= 2 && order <= 5) {
+    batchDispatch(order, count, x, y, z, out);
+    return;
+  }
+  std::vector<float> tmp(coeffCount(order));
+  for (std::size_t i = 0; i < count; ++i) {
+    evalBasisFast(order, glm::vec3(x[i], y[i], z[i]), tmp.data());
+    for (int k = 0; k < coeffCount(order); ++k) out[k * count + i] = tmp[k];
+  }
+}
+
+void legendreP(int n, double x, double* out) {
+  if (n <= 0) return;
+  out[0] = 1.0;
+  if (n > 1) out[1] = x;
+  for (int l = 2; l < n; ++l) out[l] = ((2 * l - 1) * x * out[l - 1] - (l - 1) * out[l - 2]) / l;
+}
+
+} // namespace prtlight
+
+namespace prtlight {
+
+namespace {
+
+// Forward-mode dual numbers over R^3: the unrolled polynomials evaluated on (value, gradient)
+// pairs give y_i and the gradient of their polynomial extension in one pass.
+struct Dual3 {
+  double v = 0.0;
+  glm::dvec3 d{0.0};
+};
+Dual3 operator+(Dual3 a, Dual3 b) {
+  return {a.v + b.v, a.d + b.d};
+}
+Dual3 operator-(Dual3 a, Dual3 b) {
+  return {a.v - b.v, a.d - b.d};
+}
+Dual3 operator*(Dual3 a, Dual3 b) {
+  return {a.v * b.v, a.v * b.d + b.v * a.d};
+}
+Dual3 operator*(double s, Dual3 a) {
+  return {s * a.v, s * a.d};
+}
+Dual3 operator+(Dual3 a, double s) {
+  return {a.v + s, a.d};
+}
+Dual3 operator-(Dual3 a, double s) {
+  return {a.v - s, a.d};
+}
+
+} // namespace
+
+namespace detail {
+template <> struct ScalarOf<Dual3> { using type = double; };
+template <> struct Zero<Dual3> {
+  static Dual3 value() { return {}; }
+};
+} // namespace detail
+
+void evalBasisGradient(int order, const glm::dvec3& dirIn, double* y, glm::dvec3* grad) {
+  if (order < 1 || order > 5) throw Error("basis gradients are available for orders 1..5");
+  const glm::dvec3 w = unitDirection(dirIn);
+  const Dual3 x{w.x, {1, 0, 0}}, yy{w.y, {0, 1, 0}}, z{w.z, {0, 0, 1}};
+  auto store = [&](int k, Dual3 v) {
+    y[k] = v.v;
+    grad[k] = v.d - glm::dot(v.d, w) * w; // tangential: independent of the extension
+  };
+  switch (order) {
+  case 1:
+    detail::evalUnrolled<1>(x, yy, z, store);
+    break;
+  case 2:
+    detail::evalUnrolled<2>(x, yy, z, store);
+    break;
+  case 3:
+    detail::evalUnrolled<3>(x, yy, z, store);
+    break;
+  case 4:
+    detail::evalUnrolled<4>(x, yy, z, store);
+    break;
+  default:
+    detail::evalUnrolled<5>(x, yy, z, store);
+    break;
+  }
+}
+
+} // namespace prtlight

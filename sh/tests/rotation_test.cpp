@@ -1,0 +1,152 @@
+#include <prtlight/core/error.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/rotation.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <random>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <gtest/gtest.h>
+
+#include <prtlight/testing/quadrature.hpp>
+
+using namespace prtlight;
+
+namespace {
+// Issue contract: an order-30 rotation in double stays orthogonal to 1e-9.
+constexpr double kOrthogonalityTol = 1e-9;
+// y(R d) = M y(d) in double; rounding grows slowly with the band.
+constexpr double kDoubleTol = 1e-10;
+// Float fast path through up to 8 bands.
+constexpr double kFloatTol = 5e-5;
+
+glm::dmat3 randomRotation(std::mt19937_64& rng) {
+  const glm::dvec3 axis = test::randomUnit(rng);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  return glm::dmat3(glm::rotate(glm::dmat4(1.0), angle(rng), axis));
+}
+} // namespace
+
+TEST(ShRotation, BasisAtRotatedDirectionToOrder30) {
+  std::mt19937_64 rng(1);
+  constexpr int order = 30;
+  std::vector<double> yr(coeffCount(order)), y(coeffCount(order)), my(coeffCount(order));
+  for (int k = 0; k < 10; ++k) {
+    const glm::dmat3 R = randomRotation(rng);
+    const ShRotation rot = ShRotation::fromMatrix(order, R);
+    for (int j = 0; j < 5; ++j) {
+      const glm::dvec3 d = test::randomUnit(rng);
+      evalBasis(order, R * d, yr.data());
+      evalBasis(order, d, y.data());
+      rot.apply(y.data(), my.data());
+      for (int i = 0; i < coeffCount(order); ++i) ASSERT_NEAR(my[i], yr[i], kDoubleTol * 10) << i;
+    }
+  }
+}
+
+TEST(ShRotation, OrthogonalAtOrder30) {
+  std::mt19937_64 rng(2);
+  constexpr int order = 30;
+  const ShRotation rot = ShRotation::fromMatrix(order, randomRotation(rng));
+  double worst = 0.0;
+  for (int l = 0; l < order; ++l)
+    for (int a = -l; a <= l; ++a)
+      for (int b = -l; b <= l; ++b) {
+        double s = 0.0;
+        for (int k = -l; k <= l; ++k) s += rot.element(l, a, k) * rot.element(l, b, k);
+        worst = std::max(worst, std::abs(s - (a == b ? 1.0 : 0.0)));
+      }
+  EXPECT_LT(worst, kOrthogonalityTol);
+}
+
+TEST(ShRotation, RotatedDirectionalLightIsLightAtRotatedDirection) {
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 20; ++k) {
+    const glm::dmat3 R = randomRotation(rng);
+    const glm::dvec3 d = test::randomUnit(rng);
+    const ShRgb moved = rotate(directionalLight(8, d, glm::dvec3(1, 2, 3)), R);
+    const ShRgb expected = directionalLight(8, R * d, glm::dvec3(1, 2, 3));
+    for (int i = 0; i < 64; ++i)
+      for (int ch = 0; ch < 3; ++ch)
+        ASSERT_NEAR(moved.coeffs[i][ch], expected.coeffs[i][ch], kDoubleTol * 3);
+  }
+}
+
+TEST(ShRotation, FastPathMatchesMatrixDoubleAndFloat) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 30; ++k) {
+    glm::dmat3 R = randomRotation(rng);
+    if (k == 0) R = glm::dmat3(1.0); // beta = 0
+    if (k == 1) R = glm::dmat3(glm::rotate(glm::dmat4(1.0), 1.0, glm::dvec3(0, 0, 1)));
+    if (k == 2)
+      R = glm::dmat3(
+          glm::rotate(glm::dmat4(1.0), std::numbers::pi, glm::dvec3(1, 0, 0))); // beta = pi
+    if (k == 3) R = glm::dmat3(glm::rotate(glm::dmat4(1.0), 1e-9, glm::dvec3(1, 0, 0))); // near 0
+    for (int order : {1, 2, 3, 4, 5, 8, 12}) {
+      const int n = coeffCount(order);
+      std::vector<double> in(n), ref(n), fast(n);
+      std::vector<float> inf(n), fastf(n);
+      for (int i = 0; i < n; ++i) inf[i] = float(in[i] = u(rng));
+      ShRotation::fromMatrix(order, R).apply(in.data(), ref.data());
+      rotateCoeffs(order, R, in.data(), fast.data());
+      rotateCoeffs(order, glm::mat3(R), inf.data(), fastf.data());
+      for (int i = 0; i < n; ++i) {
+        ASSERT_NEAR(fast[i], ref[i], kDoubleTol) << "k=" << k << " order=" << order << " i=" << i;
+        if (order <= 8)
+          ASSERT_NEAR(fastf[i], ref[i], kFloatTol) << "k=" << k << " order=" << order << " i=" << i;
+      }
+    }
+  }
+}
+
+TEST(ShRotation, CompositionInverseAndBandEnergy) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  constexpr int order = 10, n = order * order;
+  const glm::dmat3 A = randomRotation(rng), B = randomRotation(rng);
+  std::vector<double> c(n), t(n), ab(n), composed(n), back(n);
+  for (auto& v : c) v = u(rng);
+  const ShRotation ra = ShRotation::fromMatrix(order, A), rb = ShRotation::fromMatrix(order, B);
+  rb.apply(c.data(), t.data());
+  ra.apply(t.data(), ab.data());
+  ShRotation::fromMatrix(order, A * B).apply(c.data(), composed.data());
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(ab[i], composed[i], kDoubleTol);
+  ShRotation::fromMatrix(order, glm::transpose(A)).apply(ab.data(), t.data());
+  ShRotation::fromMatrix(order, glm::transpose(B)).apply(t.data(), back.data());
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], c[i], kDoubleTol);
+  for (int l = 0; l < order; ++l) {
+    double e0 = 0, e1 = 0;
+    for (int m = -l; m <= l; ++m)
+      e0 += c[shIndex(l, m)] * c[shIndex(l, m)], e1 += ab[shIndex(l, m)] * ab[shIndex(l, m)];
+    EXPECT_NEAR(e0, e1, kDoubleTol);
+  }
+}
+
+TEST(ShRotation, QuaternionAndZRotationAgreeWithMatrix) {
+  constexpr int order = 7, n = order * order;
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> c(n), a(n), b(n);
+  for (auto& v : c) v = u(rng);
+  const glm::dquat q = glm::angleAxis(0.8, glm::normalize(glm::dvec3(1, 2, -1)));
+  ShRotation::fromQuaternion(order, q * 3.0).apply(c.data(), a.data()); // not normalised on purpose
+  ShRotation::fromMatrix(order, glm::mat3_cast(q)).apply(c.data(), b.data());
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(a[i], b[i], kDoubleTol);
+  std::vector<double> z = c;
+  rotateZ(order, 0.7, z.data());
+  ShRotation::fromMatrix(order, glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.7, glm::dvec3(0, 0, 1))))
+      .apply(c.data(), b.data());
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(z[i], b[i], kDoubleTol);
+}
+
+TEST(ShRotation, RejectsBadMatrices) {
+  EXPECT_THROW(ShRotation::fromMatrix(3, glm::dmat3(2.0)), Error);  // scaled
+  EXPECT_THROW(ShRotation::fromMatrix(3, glm::dmat3(-1.0)), Error); // reflection
+  glm::dmat3 nanM(1.0);
+  nanM[1][1] = NAN;
+  EXPECT_THROW(ShRotation::fromMatrix(3, nanM), Error);
+  EXPECT_THROW(ShRotation::fromMatrix(0, glm::dmat3(1.0)), Error);
+  EXPECT_THROW(ShRotation::fromQuaternion(3, glm::dquat(0, 0, 0, 0)), Error);
+  EXPECT_THROW(rotate(ShRgb(3), glm::dmat3(0.0)), Error);
+}

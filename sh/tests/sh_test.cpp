@@ -1,0 +1,165 @@
+#include <prtlight/core/error.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <prtlight/testing/quadrature.hpp>
+
+using namespace prtlight;
+using prtlight::test::referenceSh;
+
+namespace {
+// Double basis vs std::sph_legendre: both are accurate to a few ulps times the recurrence length.
+constexpr double kBasisTolDouble = 1e-11;
+// Float basis: single precision over up to 30 recurrence steps.
+constexpr double kBasisTolFloat = 2e-4;
+// Unrolled float polynomials vs the double reference: float rounding of ~10 operations.
+constexpr double kUnrolledTol = 2e-6;
+// Orthonormality by exact quadrature: only rounding remains.
+constexpr double kOrthoTol = 1e-11;
+} // namespace
+
+TEST(ShBasis, MatchesStdSphLegendreUpToOrder30) {
+  std::mt19937_64 rng(7);
+  constexpr int order = 30;
+  std::vector<double> y(coeffCount(order));
+  std::vector<float> yf(coeffCount(order));
+  for (int k = 0; k < 200; ++k) {
+    const glm::dvec3 d = test::randomUnit(rng);
+    evalBasis(order, d, y.data());
+    evalBasis(order, glm::vec3(d), yf.data());
+    for (int l = 0; l < order; ++l)
+      for (int m = -l; m <= l; ++m) {
+        const double ref = referenceSh(l, m, d);
+        ASSERT_NEAR(y[shIndex(l, m)], ref, kBasisTolDouble) << "l=" << l << " m=" << m;
+        ASSERT_NEAR(yf[shIndex(l, m)], ref, kBasisTolFloat) << "l=" << l << " m=" << m;
+      }
+  }
+}
+
+TEST(ShBasis, ConventionSignsOfBandOne) {
+  // design.md: y1-1 = -0.488603 y, y10 = +0.488603 z, y11 = -0.488603 x.
+  double y[4];
+  evalBasis(2, glm::dvec3(0, 1, 0), y);
+  EXPECT_NEAR(y[1], -0.488603, 1e-6);
+  evalBasis(2, glm::dvec3(0, 0, 1), y);
+  EXPECT_NEAR(y[2], 0.488603, 1e-6);
+  evalBasis(2, glm::dvec3(1, 0, 0), y);
+  EXPECT_NEAR(y[3], -0.488603, 1e-6);
+}
+
+TEST(ShBasis, OrthonormalByQuadratureAtOrder30) {
+  constexpr int order = 30;
+  const int n = coeffCount(order);
+  std::vector<double> gram(std::size_t(n) * n, 0.0), y(n);
+  test::sphereQuadrature(order + 2, 2 * order + 2, [&](const glm::dvec3& d, double w) {
+    evalBasis(order, d, y.data());
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) gram[i * n + j] += w * y[i] * y[j];
+  });
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j)
+      ASSERT_NEAR(gram[i * n + j], i == j ? 1.0 : 0.0, kOrthoTol) << i << "," << j;
+}
+
+TEST(ShBasis, HighOrderStaysFiniteAndNormalised) {
+  // At kMaxOrder the float path must not overflow or lose normalisation near the poles.
+  std::vector<float> y(coeffCount(kMaxOrder));
+  for (const glm::vec3 d :
+       {glm::vec3(0, 0, 1), glm::vec3(1, 0, 0), glm::normalize(glm::vec3(1e-4f, 0, 1))}) {
+    evalBasis(kMaxOrder, d, y.data());
+    // Addition theorem: sum_m y_lm(d)^2 = (2l+1)/(4 pi) for every band.
+    for (int l = 0; l < kMaxOrder; ++l) {
+      double s = 0;
+      for (int m = -l; m <= l; ++m) {
+        ASSERT_TRUE(std::isfinite(y[shIndex(l, m)]));
+        s += double(y[shIndex(l, m)]) * y[shIndex(l, m)];
+      }
+      ASSERT_NEAR(s, (2 * l + 1) / (4 * std::numbers::pi), 1e-3 * (2 * l + 1)) << "l=" << l;
+    }
+  }
+}
+
+TEST(ShBasis, UnrolledOrders2To5MatchGeneralPath) {
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 500; ++k) {
+    const glm::dvec3 d = test::randomUnit(rng);
+    std::vector<double> ref(25);
+    evalBasis(5, d, ref.data());
+    float out[25];
+    void (*fns[4])(const glm::vec3&, float*) = {evalBasis2, evalBasis3, evalBasis4, evalBasis5};
+    for (int order = 2; order <= 5; ++order) {
+      fns[order - 2](glm::vec3(d), out);
+      for (int i = 0; i < order * order; ++i)
+        ASSERT_NEAR(out[i], ref[i], kUnrolledTol) << order << ":" << i;
+      evalBasisFast(order, glm::vec3(d), out);
+      for (int i = 0; i < order * order; ++i) ASSERT_NEAR(out[i], ref[i], kUnrolledTol);
+    }
+  }
+}
+
+TEST(ShBasis, BatchMatchesSingle) {
+  std::mt19937_64 rng(5);
+  constexpr std::size_t n = 37; // not a multiple of any vector width
+  std::vector<float> x(n), y(n), z(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 d = test::randomUnit(rng);
+    x[i] = float(d.x), y[i] = float(d.y), z[i] = float(d.z);
+  }
+  for (int order : {1, 2, 3, 4, 5, 6, 9}) {
+    std::vector<float> out(coeffCount(order) * n), single(coeffCount(order));
+    evalBasisBatch(order, n, x.data(), y.data(), z.data(), out.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      evalBasis(order, glm::vec3(x[i], y[i], z[i]), single.data());
+      for (int k = 0; k < coeffCount(order); ++k)
+        ASSERT_NEAR(out[k * n + i], single[k], kUnrolledTol);
+    }
+  }
+}
+
+TEST(ShBasis, LegendreMatchesStd) {
+  double p[41];
+  for (double x : {-1.0, -0.3, 0.0, 0.7, 1.0}) {
+    legendreP(41, x, p);
+    for (int l = 0; l < 41; ++l) ASSERT_NEAR(p[l], std::legendre(unsigned(l), x), 1e-12);
+  }
+}
+
+TEST(ShBasis, RejectsBadOrderAndDirection) {
+  EXPECT_THROW(checkOrder(0), Error);
+  EXPECT_THROW(checkOrder(kMaxOrder + 1), Error);
+  EXPECT_NO_THROW(checkOrder(kMaxOrder));
+  EXPECT_THROW(unitDirection(glm::dvec3(0.0)), Error);
+  EXPECT_THROW(unitDirection(glm::dvec3(NAN, 0, 1)), Error);
+  EXPECT_THROW(unitDirection(glm::dvec3(INFINITY, 0, 1)), Error);
+  const glm::dvec3 u = unitDirection(glm::dvec3(0, 3, 4));
+  EXPECT_DOUBLE_EQ(u.y, 0.6);
+}
+
+// The basis gradient on the sphere against central differences of evalBasis along two tangent
+// directions (a great-circle step of +-h).
+TEST(ShBasis, GradientMatchesCentralDifferencesOnTheSphere) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const glm::dvec3 w = glm::normalize(glm::dvec3(n(rng), n(rng), n(rng)));
+    glm::dvec3 t = glm::normalize(glm::cross(w, glm::dvec3(n(rng), n(rng), n(rng))));
+    double y[25], yp[25], ym[25];
+    glm::dvec3 g[25];
+    evalBasisGradient(5, w, y, g);
+    constexpr double h = 1e-5;
+    evalBasis(5, std::cos(h) * w + std::sin(h) * t, yp);
+    evalBasis(5, std::cos(h) * w - std::sin(h) * t, ym);
+    for (int i = 0; i < 25; ++i) {
+      EXPECT_NEAR(glm::dot(g[i], w), 0.0, 1e-12); // tangential
+      worst = std::max(worst, std::abs((yp[i] - ym[i]) / (2 * h) - glm::dot(g[i], t)));
+    }
+  }
+  EXPECT_LT(worst, 1e-6);
+  double y[36];
+  glm::dvec3 g[36];
+  EXPECT_THROW(evalBasisGradient(6, glm::dvec3(0, 0, 1), y, g), Error);
+}

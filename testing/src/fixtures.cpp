@@ -1,0 +1,64 @@
+#include <prtlight/testing/fixtures.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <random>
+
+#include <unistd.h>
+
+namespace prtlight::testing {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("prtlight-test-" + std::to_string(getpid()));
+  fs::create_directories(d);
+  return d / name;
+}
+
+Mesh box(const glm::vec3& lo, const glm::vec3& hi, bool inward) {
+  Mesh m;
+  const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+                          {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
+                          {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  // Outward counter-clockwise quads.
+  const int q[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                       {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
+  for (const auto& f : q) {
+    const std::uint32_t base = std::uint32_t(m.positions.size());
+    for (int k = 0; k < 4; ++k)
+      m.positions.push_back(c[f[k]]), m.normals.push_back(glm::vec3(0, 1, 0));
+    if (inward)
+      m.indices.insert(m.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
+    else
+      m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+  }
+  return m;
+}
+
+double energy(const ShRgb& c) {
+  double e = 0;
+  for (const auto& v : c.coeffs) e += v.x * v.x + v.y * v.y + v.z * v.z;
+  return std::sqrt(e);
+}
+
+RadianceVolume noisyVolume(glm::ivec3 dims, int order) {
+  VolumeGrid g;
+  g.boundsMin = {-2, -1, 0};
+  g.boundsMax = {2, 1, 3};
+  g.dims = dims;
+  g.order = order;
+  RadianceVolume v(g, true);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (auto& c : v.coeffs) c = u(rng);
+  for (auto& c : v.gradients) c = u(rng);
+  for (std::size_t p = 0; p < v.valid.size(); ++p) v.valid[p] = (p % 11) != 3;
+  return v;
+}
+
+std::size_t countEnv(const char* name, std::size_t fallback) {
+  const char* s = std::getenv(name);
+  return s ? std::size_t(std::stoull(s)) : fallback;
+}
+
+} // namespace prtlight::testing

@@ -1,0 +1,84 @@
+#include "cli_util.hpp"
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/lighting/envmap.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+namespace prtlight::cli {
+
+void addOrder(CLI::App* command, int& order) {
+  command->add_option("--order", order, "SH order N (bands l < N, N^2 coefficients)")->required();
+}
+
+void addOut(CLI::App* command, std::string& out, bool required) {
+  auto* o = command->add_option("-o,--output", out, "output file (default: JSON on stdout)");
+  if (required) o->required();
+}
+// Parses exactly n comma-separated finite numbers; names the option in the error.
+std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string tok; std::getline(ss, tok, ',');) {
+    const char* begin = tok.c_str();
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(begin, &end);
+    if (tok.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(x))
+      throw Error(what + " expects " + std::to_string(n) +
+                  " finite comma-separated numbers, got \"" + text + "\"");
+    v.push_back(x);
+  }
+  if (v.size() != n || (!text.empty() && text.back() == ','))
+    throw Error(what + " expects " + std::to_string(n) + " comma-separated numbers, got \"" + text +
+                "\"");
+  return v;
+}
+
+glm::dvec3 parseVec3(const std::string& text, const std::string& what) {
+  const auto v = parseNumbers(text, 3, what);
+  return {v[0], v[1], v[2]};
+}
+
+void parseSize(const std::string& text, int& w, int& h) {
+  const auto x = text.find('x');
+  auto toInt = [&](const std::string& s) {
+    if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos)
+      throw Error("--size expects WxH with positive integers, got \"" + text + "\"");
+    return std::stoi(s);
+  };
+  if (x == std::string::npos) throw Error("--size expects WxH, got \"" + text + "\"");
+  w = toInt(text.substr(0, x));
+  h = toInt(text.substr(x + 1));
+  if (w <= 0 || h <= 0 || w > 65536 || h > 65536)
+    throw Error("--size must be within 1..65536 per side, got \"" + text + "\"");
+}
+
+bool isEightBit(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  for (auto& ch : ext) ch = char(std::tolower((unsigned char)ch));
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+}
+
+// Writes JSON to -o when given, else to stdout.
+void emit(const std::string& text, const std::string& outPath) {
+  if (outPath.empty())
+    std::cout << text << std::flush;
+  else
+    io::saveText(outPath, text);
+}
+
+ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {
+  ProjectOptions opt;
+  opt.skipNonFinite = skipNonFinite;
+  return env.layout == io::EnvLayout::LatLong ? projectLatLong(env.latLong, order, opt)
+                                              : projectCubeMap(env.cube, order, opt);
+}
+
+} // namespace prtlight::cli

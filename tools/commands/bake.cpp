@@ -1,0 +1,196 @@
+// `prtlight bake`: bake the scene's radiance volume by ray casting (Embree).
+#include "commands.hpp"
+
+#include <prtlight/bake/bake.hpp>
+#include <prtlight/core/error.hpp>
+#include <prtlight/io/scene_io.hpp>
+#include <prtlight/io/volume_file.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <string>
+#include <unistd.h>
+
+#include "cli_util.hpp"
+
+namespace prtlight::cli {
+
+namespace {
+
+struct Options {
+  std::string out;
+  std::string input;
+  int bakeFace = 32;
+  int bounces = 0;
+  int checkpoints = 1;
+  std::string shard;
+  std::string gradients = "neighbours";
+};
+
+// Checkpointed bakes: the probe range is cut into `pieces` equal runs, each written atomically as
+// OUT.partK-of-N once baked. A rerun after an interruption reuses every piece file that is valid
+// (checksum) and covers the expected probes of the same grid, and bakes the rest. Probes are
+// deterministic, so the result has the same bytes as an uninterrupted bake.
+std::string checkpointPath(const std::string& out, int k, int pieces) {
+  return out + ".part" + std::to_string(k) + "-of-" + std::to_string(pieces);
+}
+
+RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings& settings,
+                                   std::size_t begin, std::size_t end, const std::string& out,
+                                   int pieces,
+                                   const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (pieces <= 1) return bake::bakeVolume(scene, settings, begin, end, progress);
+  RadianceVolume v(settings.grid, settings.analyticGradients);
+  const std::size_t n = v.coeffsPerProbe() * 3, total = end - begin;
+  // Fault injection for the resume test: die by SIGKILL after writing this many pieces.
+  const char* killAfter = std::getenv("PRTLIGHT_FAULT_KILL_AFTER_PIECES");
+  int written = 0, reused = 0;
+  std::size_t done = 0;
+  for (int k = 0; k < pieces; ++k) {
+    const std::size_t b = begin + total * k / pieces, e = begin + total * (k + 1) / pieces;
+    const std::string path = checkpointPath(out, k, pieces);
+    RadianceVolume piece;
+    bool have = false;
+    if (std::filesystem::exists(path)) {
+      try {
+        io::VolumeFileInfo info;
+        piece = io::readVolume(path, &info);
+        const auto& g = info.grid;
+        have = info.probeBegin == b && info.probeEnd == e && g.dims == settings.grid.dims &&
+               g.order == settings.grid.order && g.boundsMin == settings.grid.boundsMin &&
+               g.boundsMax == settings.grid.boundsMax;
+      } catch (const Error&) {
+        have = false; // corrupt or foreign: baked again below
+      }
+      if (!have) std::cerr << "prtlight: re-baking checkpoint " << path << " (unusable)\n";
+    }
+    if (have) {
+      ++reused;
+    } else {
+      piece = bake::bakeVolume(scene, settings, b, e, [&](std::size_t d, std::size_t) {
+        if (progress) progress(done + d, total);
+      });
+      if (!settings.analyticGradients) piece.gradients.clear();
+      io::writeVolume(path, piece, b, e, std::uint32_t(k), std::uint32_t(pieces));
+      ++written;
+      if (killAfter && written >= std::atoi(killAfter)) std::raise(SIGKILL);
+    }
+    std::copy(piece.coeffs.begin() + b * n, piece.coeffs.begin() + e * n, v.coeffs.begin() + b * n);
+    std::copy(piece.valid.begin() + b, piece.valid.begin() + e, v.valid.begin() + b);
+    if (!piece.depth.empty()) {
+      if (v.depth.empty()) v.depth.assign(v.grid.probeCount() * 12, 0.0f);
+      std::copy(piece.depth.begin() + b * 12, piece.depth.begin() + e * 12,
+                v.depth.begin() + b * 12);
+    }
+    if (settings.analyticGradients) {
+      if (piece.gradients.empty()) { // a checkpoint from a bake without them: bake it again
+        throw Error("checkpoint " + path + " has no gradients; delete it to re-bake");
+      }
+      std::copy(piece.gradients.begin() + b * 3 * n, piece.gradients.begin() + e * 3 * n,
+                v.gradients.begin() + b * 3 * n);
+    }
+    done += e - b;
+    if (progress) progress(done, total);
+  }
+  if (reused > 0)
+    std::cerr << "prtlight: resumed: " << reused << " of " << pieces
+              << " checkpoints were already baked\n";
+  return v;
+}
+
+void removeCheckpoints(const std::string& out, int pieces) {
+  if (pieces <= 1) return;
+  for (int k = 0; k < pieces; ++k) {
+    std::error_code ec;
+    std::filesystem::remove(checkpointPath(out, k, pieces), ec);
+  }
+}
+
+} // namespace
+
+Subcommand addBake(CLI::App& app) {
+  auto stored = std::make_shared<Options>();
+  Options& o = *stored;
+  auto* bakeCmd =
+      app.add_subcommand("bake", "bake the scene's radiance volume by ray casting (Embree)");
+  bakeCmd->add_option("scene", o.input, "scene JSON with a \"volume\" section")->required();
+  bakeCmd->add_option("--shard", o.shard,
+                      "K/N: bake only the K-th of N equal probe ranges (0-based)");
+  bakeCmd->add_option("--face", o.bakeFace, "virtual cube face size per probe")->default_str("32");
+  bakeCmd
+      ->add_option("--gradients", o.gradients,
+                   "neighbours (central differences between probes) or analytic (Annen04, "
+                   "orders 2..5)")
+      ->default_str("neighbours");
+  bakeCmd
+      ->add_option("--bounces", o.bounces,
+                   "0: emitters and sky; 1: surfaces lit directly; N (up to 16): N bounces through "
+                   "the volume")
+      ->default_str("0");
+  bakeCmd
+      ->add_option("--checkpoints", o.checkpoints,
+                   "bake in N pieces, each saved as OUT.partK-of-N; a rerun resumes from them")
+      ->default_str("1")
+      ->check(CLI::Range(1, 100000));
+  addOut(bakeCmd, o.out, true);
+  return {
+      bakeCmd, [stored] {
+        Options& a = *stored;
+        std::uint32_t shardIndex = 0, shardCount = 1;
+        if (!a.shard.empty()) {
+          const auto slash = a.shard.find('/');
+          auto toUint = [&](const std::string& t) {
+            if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
+              throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
+            return std::uint32_t(std::stoul(t));
+          };
+          if (slash == std::string::npos)
+            throw Error("--shard expects K/N, got \"" + a.shard + "\"");
+          shardIndex = toUint(a.shard.substr(0, slash));
+          shardCount = toUint(a.shard.substr(slash + 1));
+          if (shardCount == 0 || shardIndex >= shardCount)
+            throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
+        }
+        const Scene scene = io::loadScene(a.input);
+        if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");
+        bake::BakeSettings settings;
+        settings.grid = *scene.volume;
+        settings.faceSize = a.bakeFace;
+        settings.bounces = a.bounces;
+        if (a.gradients != "neighbours" && a.gradients != "analytic")
+          throw Error("--gradients must be neighbours or analytic, got \"" + a.gradients + "\"");
+        settings.analyticGradients = a.gradients == "analytic";
+        const std::size_t total = settings.grid.probeCount();
+        const std::size_t begin = total * shardIndex / shardCount,
+                          end = total * (shardIndex + 1) / shardCount;
+        const bool terminal = isatty(2);
+        const auto start = std::chrono::steady_clock::now();
+        auto progress = [&](std::size_t done, std::size_t all) {
+          if (!terminal) return;
+          const double s =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          const double eta = done > 0 ? s * double(all - done) / double(done) : 0.0;
+          std::fprintf(stderr, "\rbaking %zu/%zu probes (%.0f%%), ETA %.0f s   ", done, all,
+                       all ? 100.0 * double(done) / double(all) : 100.0, eta);
+          if (done == all) std::fprintf(stderr, "\n");
+        };
+        RadianceVolume v =
+            bakeWithCheckpoints(scene, settings, begin, end, a.out, a.checkpoints, progress);
+        if (settings.analyticGradients) {
+          // per probe: kept in every shard
+        } else if (shardCount == 1) {
+          gradientsFromNeighbours(v);
+        } else {
+          v.gradients.clear(); // neighbours across shards are only known at merge time
+        }
+        io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
+        removeCheckpoints(a.out, a.checkpoints);
+      }};
+}
+
+} // namespace prtlight::cli

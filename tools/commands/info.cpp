@@ -1,0 +1,47 @@
+// `prtlight info`: describe a volume file.
+#include "commands.hpp"
+
+#include <prtlight/io/volume_file.hpp>
+
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+
+namespace prtlight::cli {
+
+namespace {
+
+struct Options {
+  std::string input;
+};
+
+} // namespace
+
+Subcommand addInfo(CLI::App& app) {
+  auto stored = std::make_shared<Options>();
+  Options& o = *stored;
+  auto* infoCmd = app.add_subcommand("info", "describe a volume file");
+  infoCmd->add_option("volume", o.input, "volume file")->required();
+  return {infoCmd, [stored] {
+            Options& a = *stored;
+            const io::VolumeFileInfo i = io::inspectVolume(a.input);
+            const auto& g = i.grid;
+            nlohmann::json j = {{"version", i.version},
+                                {"dims", {g.dims.x, g.dims.y, g.dims.z}},
+                                {"order", g.order},
+                                {"bounds_min", {g.boundsMin.x, g.boundsMin.y, g.boundsMin.z}},
+                                {"bounds_max", {g.boundsMax.x, g.boundsMax.y, g.boundsMax.z}},
+                                {"probes", g.probeCount()},
+                                {"probe_range", {i.probeBegin, i.probeEnd}},
+                                {"shard", {i.shardIndex, i.shardCount}},
+                                {"gradients", i.hasGradients},
+                                {"validity", i.hasValidity},
+                                {"bytes", i.fileBytes},
+                                {"checksum", "ok"}};
+            std::cout << j.dump() << "\n";
+          }};
+}
+
+} // namespace prtlight::cli

@@ -1,0 +1,31 @@
+// `prtlight merge`: join shard files into one volume.
+#include "commands.hpp"
+
+#include <prtlight/io/volume_file.hpp>
+
+#include "cli_util.hpp"
+
+namespace prtlight::cli {
+
+namespace {
+
+struct Options {
+  std::string out;
+  std::vector<std::string> inputs;
+};
+
+} // namespace
+
+Subcommand addMerge(CLI::App& app) {
+  auto stored = std::make_shared<Options>();
+  Options& o = *stored;
+  auto* mergeCmd = app.add_subcommand("merge", "join shard files into one volume");
+  mergeCmd->add_option("shards", o.inputs, "shard files")->required();
+  addOut(mergeCmd, o.out, true);
+  return {mergeCmd, [stored] {
+            Options& a = *stored;
+            io::writeVolume(a.out, io::mergeShards(a.inputs));
+          }};
+}
+
+} // namespace prtlight::cli

@@ -1,0 +1,99 @@
+// `prtlight project`: project an environment map to SH.
+#include "commands.hpp"
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/io/coeffs_json.hpp>
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/sun.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+
+namespace prtlight::cli {
+
+namespace {
+
+struct Options {
+  int order = 3;
+  std::string window = "none";
+  std::string out;
+  std::string input;
+  double cutoff = 0.0;
+  bool skipNonFinite = false;
+  bool extractSun = false;
+  bool stream = false;
+};
+
+} // namespace
+
+Subcommand addProject(CLI::App& app) {
+  auto stored = std::make_shared<Options>();
+  Options& o = *stored;
+  auto* project = app.add_subcommand("project", "project an environment map to SH");
+  project
+      ->add_option("envmap", o.input,
+                   "lat-long (2:1), cross (4:3, 3:4) or six files +X,-X,+Y,-Y,+Z,-Z")
+      ->required();
+  addOrder(project, o.order);
+  project
+      ->add_option("--window", o.window,
+                   "none|hanning|lanczos|auto (auto: non-negative irradiance)")
+      ->default_str("none");
+  project->add_option("--cutoff", o.cutoff, "window cutoff w (default: the order)");
+  project->add_flag("--skip-nonfinite", o.skipNonFinite,
+                    "count NaN/Inf texels as zero instead of failing");
+  project->add_flag("--stream", o.stream,
+                    "read a lat-long map in bands of rows instead of loading it (automatic over "
+                    "1 GiB as float)");
+  project->add_flag(
+      "--extract-sun", o.extractSun,
+      "lat-long only: split off the brightest region as a disc light; coeffs are the residual's");
+  addOut(project, o.out);
+  return {project, [stored] {
+            Options& a = *stored;
+            checkOrder(a.order);
+            const WindowKind wk = parseWindowKind(a.window.c_str());
+            // Lat-long files over 1 GiB as float (or with --stream) are read in bands, not loaded.
+            if (!a.extractSun && a.input.find(',') == std::string::npos) {
+              const io::ImageInfo info = io::inspectImage(a.input);
+              const double bytes =
+                  double(info.width) * info.height * std::max(info.channels, 3) * 4;
+              if (std::int64_t(info.width) == 2 * std::int64_t(info.height) &&
+                  (a.stream || bytes > double(1ull << 30))) {
+                ProjectOptions options;
+                options.skipNonFinite = a.skipNonFinite;
+                emit(io::coeffsToJson(applyWindow(io::projectLatLongFile(a.input, a.order, options),
+                                                  wk, a.cutoff)),
+                     a.out);
+                return;
+              }
+            }
+            io::EnvMap env = io::loadEnvMap(a.input);
+            if (!a.extractSun) {
+              emit(io::coeffsToJson(
+                       applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)),
+                   a.out);
+            } else {
+              if (env.layout != io::EnvLayout::LatLong)
+                throw Error("--extract-sun needs a lat-long map");
+              const SunSplit split = extractSun(env.latLong);
+              env.latLong = split.residual;
+              std::string json = io::coeffsToJson(
+                  applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff));
+              const DiscLightFit& s = split.sun;
+              nlohmann::json sun = {{"dir", {s.direction.x, s.direction.y, s.direction.z}},
+                                    {"half_angle", s.halfAngle},
+                                    {"radiance", {s.radiance.x, s.radiance.y, s.radiance.z}},
+                                    {"solid_angle", s.solidAngle}};
+              json.insert(json.rfind('}'), ",\n \"sun\": " + sun.dump());
+              emit(json, a.out);
+            }
+          }};
+}
+
+} // namespace prtlight::cli

@@ -1,0 +1,63 @@
+// The prtlight command-line tool. Every subcommand prints one JSON object on stdout unless -o is
+// given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
+// The subcommands live in commands/, one file each; this file holds their table.
+#include <prtlight/core/error.hpp>
+
+#include <algorithm>
+#include <iostream>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands/commands.hpp"
+
+namespace {
+
+using AddSubcommand = prtlight::cli::Subcommand (*)(CLI::App&);
+
+// In the order `prtlight --help` lists them.
+constexpr AddSubcommand kSubcommands[] = {
+    prtlight::cli::addLight, prtlight::cli::addProject,       prtlight::cli::addRotate,
+    prtlight::cli::addEval,  prtlight::cli::addIrradianceMap, prtlight::cli::addExport,
+    prtlight::cli::addHaar,  prtlight::cli::addBake,          prtlight::cli::addMerge,
+    prtlight::cli::addProbe, prtlight::cli::addInfo,          prtlight::cli::addRender,
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"prtlight: spherical-harmonic lighting tools (docs/cli.md)"};
+  app.require_subcommand(1);
+  std::vector<prtlight::cli::Subcommand> subcommands;
+  for (AddSubcommand add : kSubcommands) subcommands.push_back(add(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    std::cerr << "prtlight: error: " << msg << " (see prtlight --help)\n";
+    return 2;
+  }
+
+  try {
+    for (const auto& s : subcommands)
+      if (s.command->parsed()) s.run();
+  } catch (const prtlight::Error& e) {
+    std::cerr << "prtlight: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "prtlight: error: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "prtlight: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

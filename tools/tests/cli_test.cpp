@@ -1,0 +1,276 @@
+// The CLI contract of issue #2, run as a user would: one JSON object on stdout, or one line on
+// stderr and a non-zero exit.
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+fs::path scratchDir() {
+  const fs::path d = fs::temp_directory_path() / "prtlight-cli-tests";
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result run(const std::string& args, const std::string& env = "") {
+  // Unique per process and call: ctest runs test cases in parallel processes.
+  static int counter = 0;
+  const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter++);
+  const fs::path out = scratchDir() / ("stdout-" + tag), err = scratchDir() / ("stderr-" + tag);
+  const std::string cmd = env + (env.empty() ? "" : " ") + std::string(PRTLIGHT_CLI) + " " + args +
+                          " >" + out.string() + " 2>" + err.string() + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+std::string writeFile(const std::string& name, const std::string& text) {
+  const fs::path p = scratchDir() / (std::to_string(getpid()) + "-" + name);
+  std::ofstream(p, std::ios::binary) << text;
+  return p.string();
+}
+
+const std::string kForest = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
+
+void expectCleanFailure(const std::string& args) {
+  const Result r = run(args);
+  EXPECT_NE(r.code, 0) << args;
+  EXPECT_NE(r.code, 128) << "crashed: " << args;
+  EXPECT_TRUE(r.out.empty()) << args << " printed: " << r.out;
+  ASSERT_FALSE(r.err.empty()) << args;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << " stderr: " << r.err;
+}
+
+} // namespace
+
+TEST(Cli, LightDirectionalPrintsContractJson) {
+  const Result r = run("light directional --dir -1,0,0 --order 3 --color 1,2,3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["order"], 3);
+  EXPECT_EQ(j["convention"], "condon-shortley");
+  ASSERT_EQ(j["coeffs"].size(), 9u);
+  // y_1^1 = -0.488603 x at x = -1, times colour.
+  EXPECT_NEAR(j["coeffs"][3][1].get<double>(), 2 * 0.4886025119029199, 1e-15);
+}
+
+TEST(Cli, DiscAndSphere) {
+  const Result d = run("light disc --dir 0,0,2 --half-angle 0.5 --order 5");
+  ASSERT_EQ(d.code, 0) << d.err;
+  const auto z = prtlight::discZonal(5, 0.5);
+  const json jd = json::parse(d.out);
+  EXPECT_NEAR(jd["coeffs"][prtlight::shIndex(4, 0)][0].get<double>(), z[4], 1e-14);
+  const Result s = run("light sphere --center 0,0,2 --radius 1 --at 0,0,0 --order 4 --color 2,2,2");
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto zs = prtlight::discZonal(4, std::asin(0.5));
+  EXPECT_NEAR(json::parse(s.out)["coeffs"][0][2].get<double>(), 2 * zs[0], 1e-14);
+}
+
+TEST(Cli, RotateIsActiveAndEvalWorks) {
+  const std::string light =
+      writeFile("dir.json", run("light directional --dir 1,0,0 --order 4").out);
+  // 90 degrees about z: +X goes to +Y.
+  const Result r = run("rotate " + light + " --matrix 0,-1,0,1,0,0,0,0,1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Result expected = run("light directional --dir 0,1,0 --order 4");
+  const json a = json::parse(r.out), b = json::parse(expected.out);
+  for (int i = 0; i < 16; ++i)
+    EXPECT_NEAR(a["coeffs"][i][0].get<double>(), b["coeffs"][i][0].get<double>(), 1e-12);
+  const Result neg = run("rotate " + light + " --matrix -1,0,0,0,-1,0,0,0,1");
+  EXPECT_EQ(neg.code, 0) << neg.err;
+  const Result e = run("eval " + light + " --dir 1,0,0 --irradiance");
+  ASSERT_EQ(e.code, 0) << e.err;
+  // Order-4 irradiance of a unit directional light straight on: sum_l A_l (2l+1)/(4pi).
+  double expectE = 0;
+  for (int l = 0; l < 4; ++l)
+    expectE += prtlight::clampedCosineFactor(l) * (2 * l + 1) / (4 * std::numbers::pi);
+  EXPECT_NEAR(json::parse(e.out)["irradiance"][0].get<double>(), expectE, 1e-12);
+}
+
+TEST(Cli, ProjectRealMapAndIrradianceMap) {
+  const Result p = run("project " + kForest + " --order 3 --window hanning");
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(json::parse(p.out)["coeffs"].size(), 9u);
+  const std::string exr = (scratchDir() / (std::to_string(getpid()) + "-irr.exr")).string();
+  const Result m = run("irradiance-map " + kForest + " --order 3 --size 64x32 -o " + exr);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_TRUE(m.out.empty());
+  EXPECT_GT(fs::file_size(exr), 0u);
+  const Result t = run("export " + writeFile("p.json", p.out) + " --format threejs");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_EQ(json::parse(t.out)["sh"].size(), 27u);
+}
+
+TEST(Cli, HelpForEverySubcommand) {
+  for (const char* sub : {"", "light", "light directional", "light disc", "light sphere", "project",
+                          "rotate", "eval", "irradiance-map", "export", "render"}) {
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, BadInputGivesOneLineAndNonZeroExit) {
+  const std::string light =
+      writeFile("ok.json", run("light directional --dir 0,0,1 --order 2").out);
+  const std::string empty = writeFile("empty.json", "");
+  const std::string corrupt = writeFile("corrupt.json", "{\"order\": 2, \"coeffs\": [[1,2,3]");
+  const std::string junkExr = writeFile("junk.exr", "not an exr at all");
+  expectCleanFailure("");
+  expectCleanFailure("frobnicate");
+  expectCleanFailure("light directional --dir 1,0 --order 3");
+  expectCleanFailure("light directional --dir a,b,c --order 3");
+  expectCleanFailure("light directional --dir 0,0,0 --order 3");
+  expectCleanFailure("light directional --dir nan,0,1 --order 3");
+  expectCleanFailure("light directional --dir 0,0,1 --order 0");
+  expectCleanFailure("light directional --dir 0,0,1 --order 100000");
+  expectCleanFailure("light directional --dir 0,0,1 --order three");
+  expectCleanFailure("light directional --dir 0,0,1 --order 3 --color 1,1");
+  expectCleanFailure("light disc --dir 0,0,1 --half-angle -0.1 --order 3");
+  expectCleanFailure("light disc --dir 0,0,1 --half-angle nan --order 3");
+  expectCleanFailure("light sphere --center 0,0,0 --radius -1 --at 1,0,0 --order 3");
+  expectCleanFailure("rotate " + light + " --matrix 1,0,0,0,1,0,0,0");
+  expectCleanFailure("rotate " + light + " --matrix 2,0,0,0,2,0,0,0,2");
+  expectCleanFailure("rotate " + light + " --matrix -1,0,0,0,1,0,0,0,1");
+  expectCleanFailure("rotate /nonexistent.json --matrix 1,0,0,0,1,0,0,0,1");
+  expectCleanFailure("eval " + empty + " --dir 0,0,1");
+  expectCleanFailure("eval " + corrupt + " --dir 0,0,1");
+  expectCleanFailure("eval " + light + " --dir 0,0,0");
+  expectCleanFailure("project /nonexistent.exr --order 3");
+  expectCleanFailure("project " + junkExr + " --order 3");
+  expectCleanFailure("project " + kForest + " --order 3 --window gauss");
+  expectCleanFailure("irradiance-map " + kForest + " --order 3 --size 0x10 -o /tmp/x.exr");
+  expectCleanFailure("irradiance-map " + kForest + " --order 3 --size 10 -o /tmp/x.exr");
+  expectCleanFailure("export " + light + " --format yaml");
+}
+
+TEST(Cli, NonFiniteTexelsAreRejectedUnlessSkipped) {
+  prtlight::Image img(16, 8);
+  for (float& v : img.rgb) v = 1.0f;
+  img.pixel(2, 3)[0] = NAN;
+  img.pixel(5, 1)[2] = INFINITY;
+  img.pixel(9, 7)[1] = -INFINITY;
+  const std::string path = (scratchDir() / (std::to_string(getpid()) + "-nan.exr")).string();
+  prtlight::io::saveImage(path, img);
+  const Result r = run("project " + path + " --order 2");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("3 non-finite"), std::string::npos) << r.err;
+  const Result s = run("project " + path + " --order 2 --skip-nonfinite");
+  EXPECT_EQ(s.code, 0) << s.err;
+}
+
+TEST(Cli, FailedWriteKeepsExistingOutput) {
+  const std::string target = writeFile("keep.json", "precious");
+  // A failing command never truncates the file that -o names.
+  const Result r = run("light directional --dir 0,0,0 --order 3 -o " + target);
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(slurp(target), "precious");
+}
+
+TEST(Cli, VolumeBakeMergeProbeInfo) {
+  const std::string scene = writeFile("vol_scene.json", R"({
+    "spherical_lights": [{"position": [0, 2, 0], "radius": 0.3, "radiance": [5, 5, 5]}],
+    "volume": {"min": [-1, -1, -1], "max": [1, 1, 1], "dims": [3, 3, 3], "order": 2}})");
+  const std::string full = (scratchDir() / (std::to_string(getpid()) + "-full.vol")).string();
+  ASSERT_EQ(run("bake " + scene + " --face 4 -o " + full).code, 0);
+  std::string shards;
+  for (int k = 0; k < 2; ++k) {
+    const std::string s =
+        (scratchDir() / (std::to_string(getpid()) + "-s" + std::to_string(k) + ".vol")).string();
+    ASSERT_EQ(run("bake " + scene + " --face 4 --shard " + std::to_string(k) + "/2 -o " + s).code,
+              0);
+    shards += " " + s;
+  }
+  const std::string merged = (scratchDir() / (std::to_string(getpid()) + "-merged.vol")).string();
+  ASSERT_EQ(run("merge" + shards + " -o " + merged).code, 0);
+  EXPECT_EQ(slurp(full), slurp(merged));
+  const Result info = run("info " + full);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(json::parse(info.out)["probes"], 27);
+  const Result probe = run("probe " + full + " --at 0,0.5,0 --lookup gradient");
+  ASSERT_EQ(probe.code, 0) << probe.err;
+  EXPECT_EQ(json::parse(probe.out)["coeffs"].size(), 4u);
+  expectCleanFailure("bake " + scene + " --shard 2/2 -o /tmp/x.vol");
+  expectCleanFailure("bake " + scene + " --shard 1 -o /tmp/x.vol");
+  expectCleanFailure("probe " + writeFile("junk.vol", std::string(200, 'j')) + " --at 0,0,0");
+  expectCleanFailure("probe " + full + " --at 0,0 --lookup gradient");
+  expectCleanFailure("probe " + full + " --at 0,0,0 --normal 0,0,0");
+  EXPECT_EQ(run("probe " + full + " --at 0,0.5,0 --normal 0,1,0").code, 0);
+  expectCleanFailure("merge" + shards.substr(0, shards.find(' ', 1)) + " -o /tmp/x.vol");
+
+  // Interrupted checkpointed bake (SIGKILL after 2 of 5 pieces, injected): no volume file, two
+  // valid pieces; a rerun resumes from them and gives the bytes of the uninterrupted bake.
+  const std::string resumed = (scratchDir() / (std::to_string(getpid()) + "-resumed.vol")).string();
+  const Result killed = run("bake " + scene + " --face 4 --checkpoints 5 -o " + resumed,
+                            "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
+  EXPECT_NE(killed.code, 0);
+  EXPECT_FALSE(fs::exists(resumed));
+  EXPECT_TRUE(fs::exists(resumed + ".part1-of-5"));
+  EXPECT_FALSE(fs::exists(resumed + ".part2-of-5"));
+  std::ofstream(resumed + ".part1-of-5", std::ios::binary | std::ios::app) << "x"; // corrupt one
+  const Result again = run("bake " + scene + " --face 4 --checkpoints 5 -o " + resumed);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("1 of 5 checkpoints were already baked"), std::string::npos)
+      << again.err;
+  EXPECT_NE(again.err.find("re-baking checkpoint"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp(resumed), slurp(full));
+  for (int k = 0; k < 5; ++k)
+    EXPECT_FALSE(fs::exists(resumed + ".part" + std::to_string(k) + "-of-5"));
+
+  // Analytic gradients: shards keep them, and merging gives the one-piece bake's bytes.
+  const std::string analytic = (scratchDir() / (std::to_string(getpid()) + "-an.vol")).string();
+  ASSERT_EQ(run("bake " + scene + " --face 4 --gradients analytic -o " + analytic).code, 0);
+  std::string anShards;
+  for (int k = 0; k < 3; ++k) {
+    const std::string sh =
+        (scratchDir() / (std::to_string(getpid()) + "-an" + std::to_string(k) + ".vol")).string();
+    ASSERT_EQ(run("bake " + scene + " --face 4 --gradients analytic --shard " + std::to_string(k) +
+                  "/3 -o " + sh)
+                  .code,
+              0);
+    anShards += " " + sh;
+  }
+  const std::string anMerged = (scratchDir() / (std::to_string(getpid()) + "-anm.vol")).string();
+  ASSERT_EQ(run("merge" + anShards + " -o " + anMerged).code, 0);
+  EXPECT_EQ(slurp(analytic), slurp(anMerged));
+  EXPECT_NE(slurp(analytic), slurp(full)); // different gradients than the neighbour differences
+  expectCleanFailure("bake " + scene + " --gradients magic -o /tmp/x.vol");
+}
+
+TEST(Cli, StreamedProjectionPrintsTheSameJson) {
+  const std::string map = "/usr/share/blender/datafiles/studiolights/world/city.exr";
+  const Result loaded = run("project " + map + " --order 4");
+  const Result streamed = run("project " + map + " --order 4 --stream");
+  ASSERT_EQ(loaded.code, 0) << loaded.err;
+  ASSERT_EQ(streamed.code, 0) << streamed.err;
+  EXPECT_EQ(loaded.out, streamed.out);
+  expectCleanFailure("project " + writeFile("tall.exr", "not an image") + " --stream");
+}

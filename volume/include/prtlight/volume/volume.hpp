@@ -1,0 +1,113 @@
+#pragma once
+// Radiance volumes (Greger98, Mantiuk02): a regular grid of probes over a box, each holding RGB SH
+// of the incident radiance, its gradient along x, y, z (Annen04) and a validity flag. Lookups
+// blend the 8 neighbours trilinearly, optionally extrapolating each by its gradient:
+// l(q) = sum_k w_k (l_k + grad l_k . (q - p_k)).
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <prtlight/sh/coeffs.hpp>
+
+namespace prtlight {
+
+struct VolumeGrid {
+  glm::dvec3 boundsMin{0.0}, boundsMax{1.0};
+  glm::ivec3 dims{2, 2, 2}; // probes per axis, each >= 1
+  int order = 3;
+
+  std::size_t probeCount() const { return std::size_t(dims.x) * dims.y * dims.z; }
+  std::size_t index(int i, int j, int k) const {
+    return (std::size_t(k) * dims.y + j) * dims.x + i;
+  }
+  glm::dvec3 probePosition(std::size_t index) const;
+  glm::dvec3 spacing() const; // 0 on an axis with one probe
+};
+
+// Throws Error for non-finite or empty bounds, dims < 1, orders out of 1..kMaxOrder, or a grid
+// whose arrays would exceed 2^31 floats (refused up front, before anything is allocated).
+void checkGrid(const VolumeGrid& grid);
+
+// Read-only views of probe arrays with RadianceVolume's layout, owned elsewhere (a RadianceVolume
+// or a memory-mapped file, io::MappedVolume). gradients may be null; valid has probeCount() bytes.
+struct VolumeView {
+  VolumeGrid grid;
+  const float* coeffs = nullptr;
+  const float* gradients = nullptr;
+  const std::uint8_t* valid = nullptr;
+  const float* depth = nullptr; // [probe][cube face][mean, mean^2] hit distances, or null
+  std::size_t coeffsPerProbe() const { return std::size_t(grid.order) * grid.order; }
+};
+
+struct RadianceVolume {
+  VolumeGrid grid;
+  std::vector<float> coeffs;       // [probe][coeff][rgb]
+  std::vector<float> gradients;    // [probe][axis][coeff][rgb]; empty when the volume has none
+  std::vector<std::uint8_t> valid; // [probe]; 0 = inside geometry, never used by lookups
+  // DDGI-style visibility (Majercik et al. 2019, at cube-face resolution): per probe and cube face
+  // (+X, -X, +Y, -Y, +Z, -Z) the mean and mean square of the bake's hit distances in that face;
+  // empty when the volume has none.
+  std::vector<float> depth;
+
+  explicit RadianceVolume(const VolumeGrid& g = {}, bool withGradients = true);
+  std::size_t coeffsPerProbe() const { return std::size_t(grid.order) * grid.order; }
+  void setProbe(std::size_t probe, const ShRgb& radiance);
+  void setGradient(std::size_t probe, int axis, const ShRgb& derivative);
+  ShRgb probe(std::size_t probe) const;
+  VolumeView view() const {
+    return {grid, coeffs.data(), gradients.empty() ? nullptr : gradients.data(), valid.data(),
+            depth.empty() ? nullptr : depth.data()};
+  }
+};
+
+enum class LookupMode { Trilinear, Gradient };
+
+// Queries outside the box are clamped to it (the value at the nearest point of the box; no
+// extrapolation beyond it). Invalid probes get weight 0 and the others are renormalised; when all
+// 8 are invalid the result is zero. Gradient mode needs gradients (else Error).
+ShRgb lookup(const RadianceVolume& volume, const glm::dvec3& q,
+             LookupMode mode = LookupMode::Trilinear);
+// The same into out[order^2 * 3] floats, without allocation (the real-time path).
+// Leak-aware weights on top of validity (DDGI): with a surface normal n, each neighbour's weight is
+// multiplied by ((1 + n . dir)/2)^2 + 0.2 with dir the unit vector from q to the probe (probes
+// behind the surface count less); with depth moments, a neighbour whose distance to q exceeds the
+// mean hit distance in that direction gets the Chebyshev bound var / (var + (d - mean)^2), cubed
+// (probes on the far side of a wall count ~0). Weights are renormalised as for validity.
+struct LookupOptions {
+  LookupMode mode = LookupMode::Trilinear;
+  const glm::dvec3* normal = nullptr; // the receiving surface's normal, if any
+  bool useDepth = true;               // when the volume has depth moments
+};
+void lookup(const VolumeView& volume, const glm::dvec3& q, const LookupOptions& options,
+            float* out);
+ShRgb lookup(const RadianceVolume& volume, const glm::dvec3& q, const LookupOptions& options);
+
+// Thread-safe: lookups only read the volume, so any number may run concurrently.
+void lookup(const RadianceVolume& volume, const glm::dvec3& q, LookupMode mode, float* out);
+void lookup(const VolumeView& volume, const glm::dvec3& q, LookupMode mode, float* out);
+
+// The gradient of the radiance SH at q: the blend (lookup's default weights: trilinear, validity,
+// depth moments when present) of the stored
+// probe gradients, into out[3 * order^2 * 3] floats laid out [axis][coeff][rgb]. Needs gradients.
+// Per-object probe samples (ProbeSampleSource) take their value from lookup and this gradient.
+void lookupGradient(const VolumeView& volume, const glm::dvec3& q, float* out);
+
+// Numerical gradients where the probes are not a 3D grid (the seed's "Numerical Gradient"):
+// along a 1D path, the derivative with respect to arc length at each sample (non-uniform central
+// differences, second order; one-sided at the ends), and across a 2D plane sampled on a regular
+// nu x nv grid (samples[v * nu + u], spacings du, dv along the plane's two axes), the two in-plane
+// components at each sample. Throws Error for fewer than 2 samples per direction, repeated path
+// points, mismatched sizes or orders.
+std::vector<ShRgb> pathDerivative(const std::vector<glm::dvec3>& points,
+                                  const std::vector<ShRgb>& samples);
+struct PlaneGradient {
+  ShRgb alongU, alongV;
+};
+std::vector<PlaneGradient> planeGradient(int nu, int nv, double du, double dv,
+                                         const std::vector<ShRgb>& samples);
+
+// Gradients by central differences between neighbouring grid probes (one-sided at the faces).
+void gradientsFromNeighbours(RadianceVolume& volume);
+
+} // namespace prtlight

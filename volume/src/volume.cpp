@@ -1,0 +1,338 @@
+#include <prtlight/volume/volume.hpp>
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include "core/internal/simd_dispatch.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+namespace prtlight {
+
+glm::dvec3 VolumeGrid::spacing() const {
+  glm::dvec3 s(0.0);
+  for (int a = 0; a < 3; ++a)
+    s[a] = dims[a] > 1 ? (boundsMax[a] - boundsMin[a]) / (dims[a] - 1) : 0.0;
+  return s;
+}
+
+glm::dvec3 VolumeGrid::probePosition(std::size_t index) const {
+  const int i = int(index % dims.x), j = int(index / dims.x % dims.y),
+            k = int(index / (std::size_t(dims.x) * dims.y));
+  const glm::dvec3 s = spacing();
+  return boundsMin + glm::dvec3(i * s.x, j * s.y, k * s.z);
+}
+
+void checkGrid(const VolumeGrid& g) {
+  checkOrder(g.order);
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(g.boundsMin[a]) || !std::isfinite(g.boundsMax[a]) ||
+        g.boundsMax[a] < g.boundsMin[a])
+      throw Error("volume bounds must be finite with min <= max");
+    if (g.dims[a] < 1 || g.dims[a] > 1'000'000)
+      throw Error("volume dims must be within 1..1000000 per axis");
+  }
+  const double floats = double(g.dims.x) * g.dims.y * g.dims.z * g.order * g.order * 12.0;
+  if (floats > double(1u << 31))
+    throw Error("volume of " + std::to_string(g.dims.x) + "x" + std::to_string(g.dims.y) + "x" +
+                std::to_string(g.dims.z) + " probes at order " + std::to_string(g.order) +
+                " needs " + std::to_string(floats * 4 / 1e9) + " GB; refused (limit 8 GB)");
+}
+
+RadianceVolume::RadianceVolume(const VolumeGrid& g, bool withGradients) : grid(g) {
+  checkGrid(g);
+  const std::size_t n = g.probeCount() * coeffsPerProbe() * 3;
+  coeffs.assign(n, 0.0f);
+  if (withGradients) gradients.assign(3 * n, 0.0f);
+  valid.assign(g.probeCount(), 1);
+}
+
+void RadianceVolume::setProbe(std::size_t p, const ShRgb& r) {
+  const ShRgb cs = withOrder(toConvention(r, ShConvention::CondonShortley), grid.order);
+  for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
+    for (int c = 0; c < 3; ++c) coeffs[(p * coeffsPerProbe() + i) * 3 + c] = float(cs.coeffs[i][c]);
+}
+
+void RadianceVolume::setGradient(std::size_t p, int axis, const ShRgb& d) {
+  if (gradients.empty()) throw Error("this volume stores no gradients");
+  const ShRgb cs = withOrder(toConvention(d, ShConvention::CondonShortley), grid.order);
+  for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
+    for (int c = 0; c < 3; ++c)
+      gradients[((p * 3 + axis) * coeffsPerProbe() + i) * 3 + c] = float(cs.coeffs[i][c]);
+}
+
+ShRgb RadianceVolume::probe(std::size_t p) const {
+  ShRgb out(grid.order);
+  for (std::size_t i = 0; i < coeffsPerProbe(); ++i)
+    for (int c = 0; c < 3; ++c) out.coeffs[i][c] = coeffs[(p * coeffsPerProbe() + i) * 3 + c];
+  return out;
+}
+
+namespace {
+
+// Kept as plain contiguous loops so that they vectorise.
+[[gnu::always_inline]] inline void blendInto(float* __restrict out, const float* __restrict l,
+                                             float w, std::size_t m) {
+  for (std::size_t e = 0; e < m; ++e) out[e] += w * l[e];
+}
+[[gnu::always_inline]] inline void
+blendGradientInto(float* __restrict out, const float* __restrict l, const float* __restrict gx,
+                  const float* __restrict gy, const float* __restrict gz, float w, float dx,
+                  float dy, float dz, std::size_t m) {
+  for (std::size_t e = 0; e < m; ++e) out[e] += w * l[e] + dx * gx[e] + dy * gy[e] + dz * gz[e];
+}
+
+// The 8 corners of q's cell (q inside the box): probe indices, positions and trilinear weights;
+// axes with one probe repeat it with weight on the first corner.
+[[gnu::always_inline]] inline void cellCorners(const VolumeGrid& g, const glm::dvec3& q,
+                                               std::size_t idx[8], double w[8], glm::dvec3 pos[8]) {
+  const glm::dvec3 s = g.spacing();
+  int i0[3];
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    if (g.dims[a] == 1) {
+      i0[a] = 0, t[a] = 0.0;
+      continue;
+    }
+    const double f = (q[a] - g.boundsMin[a]) / s[a];
+    i0[a] = std::clamp(int(std::floor(f)), 0, g.dims[a] - 2);
+    t[a] = std::clamp(f - i0[a], 0.0, 1.0);
+  }
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    const int ii = std::min(i0[0] + di, g.dims.x - 1), jj = std::min(i0[1] + dj, g.dims.y - 1),
+              kk = std::min(i0[2] + dk, g.dims.z - 1);
+    idx[c] = g.index(ii, jj, kk);
+    pos[c] = g.boundsMin + glm::dvec3(ii * s.x, jj * s.y, kk * s.z);
+    w[c] = (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]);
+  }
+}
+
+// The 8 neighbours of q with their weights: trilinear, 0 for invalid probes, then the leak-aware
+// factors of LookupOptions (see volume.hpp). Returns the sum, for renormalisation; lookup and
+// lookupGradient share it so that a sample's value and gradient blend the same probes.
+[[gnu::always_inline]] inline double neighbourWeights(const VolumeView& v, const glm::dvec3& qIn,
+                                                      const glm::dvec3* normal, bool useDepth,
+                                                      std::size_t idx[8], double w[8],
+                                                      glm::dvec3 pos[8]) {
+  cellCorners(v.grid, glm::clamp(qIn, v.grid.boundsMin, v.grid.boundsMax), idx, w, pos);
+  double wsum = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    if (!v.valid[idx[c]]) w[c] = 0.0;
+    if ((normal || (useDepth && v.depth)) && w[c] > 0.0) {
+      const glm::dvec3 toProbe = pos[c] - qIn;
+      const double dist =
+          std::sqrt(toProbe.x * toProbe.x + toProbe.y * toProbe.y + toProbe.z * toProbe.z);
+      if (normal && dist > 1e-12) {
+        const double b =
+            0.5 *
+            (1.0 + (toProbe.x * normal->x + toProbe.y * normal->y + toProbe.z * normal->z) / dist);
+        w[c] *= b * b + 0.2;
+      }
+      if (useDepth && v.depth && dist > 0.0) {
+        // The probe's face that looks towards q: the major axis of q - p.
+        const glm::dvec3 d = -toProbe;
+        const int axis = std::abs(d.x) >= std::abs(d.y) && std::abs(d.x) >= std::abs(d.z) ? 0
+                         : std::abs(d.y) >= std::abs(d.z)                                 ? 1
+                                                                                          : 2;
+        const int face = 2 * axis + (d[axis] < 0.0 ? 1 : 0);
+        const double mean = v.depth[(idx[c] * 6 + face) * 2],
+                     mean2 = v.depth[(idx[c] * 6 + face) * 2 + 1];
+        if (dist > mean) {
+          const double var = std::max(mean2 - mean * mean, 1e-4 * mean * mean + 1e-8);
+          const double cheb = var / (var + (dist - mean) * (dist - mean));
+          w[c] *= std::max(cheb * cheb * cheb, 1e-6);
+        }
+      }
+    }
+    wsum += w[c];
+  }
+  return wsum;
+}
+
+// No exceptions in here: they do not unwind through target_clones' dispatch (checks are in
+// lookup()).
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void lookupImpl(const VolumeView& v, const glm::dvec3& qIn, LookupMode mode,
+                const glm::dvec3* normal, bool useDepth, float* out) {
+  const VolumeGrid& g = v.grid;
+  const std::size_t n = v.coeffsPerProbe();
+  const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
+  std::fill(out, out + n * 3, 0.0f);
+  double w[8];
+  std::size_t idx[8];
+  glm::dvec3 pos[8];
+  const double wsum = neighbourWeights(v, qIn, normal, useDepth, idx, w, pos);
+  if (wsum <= 0.0) return;
+  const std::size_t m = n * 3;
+  for (int c = 0; c < 8; ++c) {
+    if (w[c] == 0.0) continue;
+    const float wc = float(w[c] / wsum);
+    const float* l = v.coeffs + idx[c] * m;
+    if (mode == LookupMode::Trilinear) {
+      blendInto(out, l, wc, m);
+    } else {
+      // w (l + d . grad l) with the gradient stored as three contiguous rows (x, y, z).
+      const glm::vec3 dw = wc * glm::vec3(q - pos[c]);
+      const float* gr = v.gradients + idx[c] * 3 * m;
+      blendGradientInto(out, l, gr, gr + m, gr + 2 * m, wc, dw.x, dw.y, dw.z, m);
+    }
+  }
+}
+
+} // namespace
+
+void lookup(const VolumeView& v, const glm::dvec3& q, const LookupOptions& o, float* out) {
+  if (o.mode == LookupMode::Gradient && !v.gradients)
+    throw Error("gradient lookup needs a volume with gradients");
+  if (!v.coeffs || !v.valid) throw Error("lookup in an empty volume view");
+  glm::dvec3 n;
+  if (o.normal) {
+    const double len = std::sqrt(glm::dot(*o.normal, *o.normal));
+    if (!(len > 0.0) || !std::isfinite(len))
+      throw Error("lookup normal must be finite and non-zero");
+    n = *o.normal / len;
+  }
+  lookupImpl(v, q, o.mode, o.normal ? &n : nullptr, o.useDepth, out);
+}
+
+ShRgb lookup(const RadianceVolume& v, const glm::dvec3& q, const LookupOptions& o) {
+  std::vector<float> out(v.coeffsPerProbe() * 3);
+  lookup(v.view(), q, o, out.data());
+  ShRgb r(v.grid.order);
+  for (std::size_t i = 0; i < v.coeffsPerProbe(); ++i)
+    r.coeffs[i] = glm::dvec3(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
+  return r;
+}
+
+void lookup(const VolumeView& v, const glm::dvec3& q, LookupMode mode, float* out) {
+  LookupOptions o;
+  o.mode = mode;
+  lookup(v, q, o, out);
+}
+
+void lookup(const RadianceVolume& v, const glm::dvec3& q, LookupMode mode, float* out) {
+  lookup(v.view(), q, mode, out);
+}
+
+void lookupGradient(const VolumeView& v, const glm::dvec3& q, float* out) {
+  if (!v.gradients) throw Error("gradient lookup needs a volume with gradients");
+  if (!v.coeffs || !v.valid) throw Error("lookup in an empty volume view");
+  // The gradient rows blended with lookup()'s default weights, computed once for the three axes.
+  const std::size_t m = v.coeffsPerProbe() * 3;
+  std::fill(out, out + 3 * m, 0.0f);
+  double w[8];
+  std::size_t idx[8];
+  glm::dvec3 pos[8];
+  const double wsum = neighbourWeights(v, q, nullptr, true, idx, w, pos);
+  if (wsum <= 0.0) return;
+  for (int c = 0; c < 8; ++c) {
+    if (w[c] == 0.0) continue;
+    const float wc = float(w[c] / wsum);
+    // Gradients are [probe][axis][coeff][rgb]: the three axes' rows are contiguous.
+    const float* gr = v.gradients + idx[c] * 3 * m;
+    for (std::size_t e = 0; e < 3 * m; ++e) out[e] += wc * gr[e];
+  }
+}
+
+ShRgb lookup(const RadianceVolume& v, const glm::dvec3& q, LookupMode mode) {
+  std::vector<float> out(v.coeffsPerProbe() * 3);
+  lookup(v, q, mode, out.data());
+  ShRgb r(v.grid.order);
+  for (std::size_t i = 0; i < v.coeffsPerProbe(); ++i)
+    r.coeffs[i] = glm::dvec3(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
+  return r;
+}
+
+void gradientsFromNeighbours(RadianceVolume& v) {
+  const VolumeGrid& g = v.grid;
+  if (v.gradients.empty()) v.gradients.assign(v.coeffs.size() * 3, 0.0f);
+  const std::size_t n = v.coeffsPerProbe() * 3;
+  const glm::dvec3 s = g.spacing();
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i) {
+        const std::size_t p = g.index(i, j, k);
+        const int ijk[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          if (g.dims[a] == 1) continue;
+          int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+          lo[a] = std::max(0, ijk[a] - 1);
+          hi[a] = std::min(g.dims[a] - 1, ijk[a] + 1);
+          const std::size_t pl = g.index(lo[0], lo[1], lo[2]), ph = g.index(hi[0], hi[1], hi[2]);
+          const double dist = (hi[a] - lo[a]) * s[a];
+          for (std::size_t e = 0; e < n; ++e)
+            v.gradients[(p * 3 + a) * n + e] =
+                float((v.coeffs[ph * n + e] - v.coeffs[pl * n + e]) / dist);
+        }
+      }
+}
+
+namespace {
+
+ShRgb combine(const ShRgb& a, double wa, const ShRgb& b, double wb, const ShRgb& c, double wc) {
+  ShRgb out(a.order, a.convention);
+  for (std::size_t i = 0; i < out.coeffs.size(); ++i)
+    out.coeffs[i] = wa * a.coeffs[i] + wb * b.coeffs[i] + wc * c.coeffs[i];
+  return out;
+}
+
+void checkSamples(const std::vector<ShRgb>& samples) {
+  for (const auto& s : samples)
+    if (s.order != samples[0].order || s.convention != samples[0].convention)
+      throw Error("gradient samples must share order and convention");
+}
+
+} // namespace
+
+std::vector<ShRgb> pathDerivative(const std::vector<glm::dvec3>& points,
+                                  const std::vector<ShRgb>& samples) {
+  const std::size_t n = points.size();
+  if (n < 2 || samples.size() != n)
+    throw Error("a path gradient needs >= 2 points, one sample each");
+  checkSamples(samples);
+  std::vector<double> h(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    h[k] = glm::length(points[k + 1] - points[k]);
+    if (!(h[k] > 0.0) || !std::isfinite(h[k]))
+      throw Error("path points must be distinct and finite");
+  }
+  std::vector<ShRgb> out(n);
+  const ShRgb zero(samples[0].order, samples[0].convention);
+  out[0] = combine(samples[0], -1.0 / h[0], samples[1], 1.0 / h[0], zero, 0.0);
+  out[n - 1] = combine(samples[n - 2], -1.0 / h[n - 2], samples[n - 1], 1.0 / h[n - 2], zero, 0.0);
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    // f'(x_k) for unequal steps a = h[k-1], b = h[k]: exact for quadratics.
+    const double a = h[k - 1], b = h[k];
+    out[k] = combine(samples[k - 1], -b / (a * (a + b)), samples[k], (b - a) / (a * b),
+                     samples[k + 1], a / (b * (a + b)));
+  }
+  return out;
+}
+
+std::vector<PlaneGradient> planeGradient(int nu, int nv, double du, double dv,
+                                         const std::vector<ShRgb>& samples) {
+  if (nu < 2 || nv < 2 || samples.size() != std::size_t(nu) * nv || !(du > 0.0) || !(dv > 0.0))
+    throw Error("a plane gradient needs a grid of >= 2 x 2 samples with positive spacings");
+  checkSamples(samples);
+  std::vector<PlaneGradient> out(samples.size());
+  const ShRgb zero(samples[0].order, samples[0].convention);
+  auto at = [&](int u, int v) -> const ShRgb& { return samples[std::size_t(v) * nu + u]; };
+  for (int v = 0; v < nv; ++v)
+    for (int u = 0; u < nu; ++u) {
+      const int u0 = std::max(0, u - 1), u1 = std::min(nu - 1, u + 1);
+      const int v0 = std::max(0, v - 1), v1 = std::min(nv - 1, v + 1);
+      PlaneGradient& g = out[std::size_t(v) * nu + u];
+      g.alongU =
+          combine(at(u0, v), -1.0 / ((u1 - u0) * du), at(u1, v), 1.0 / ((u1 - u0) * du), zero, 0.0);
+      g.alongV =
+          combine(at(u, v0), -1.0 / ((v1 - v0) * dv), at(u, v1), 1.0 / ((v1 - v0) * dv), zero, 0.0);
+    }
+  return out;
+}
+
+} // namespace prtlight

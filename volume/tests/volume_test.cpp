@@ -1,0 +1,138 @@
+#include <prtlight/core/error.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
+#include <prtlight/volume/volume.hpp>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include <prtlight/testing/fixtures.hpp>
+#include <prtlight/testing/quadrature.hpp>
+
+using namespace prtlight;
+using namespace prtlight::testing;
+
+TEST(VolumeLookup, LinearFieldsAreExactAndQueriesClamp) {
+  VolumeGrid g;
+  g.boundsMin = {-1, 0, 2};
+  g.boundsMax = {1, 3, 4};
+  g.dims = {3, 4, 2};
+  g.order = 2;
+  RadianceVolume v(g, true);
+  auto field = [](const glm::dvec3& p, int i) {
+    return 0.5 + i + 2.0 * p.x - p.y + 0.25 * p.z * (i + 1);
+  };
+  for (std::size_t p = 0; p < g.probeCount(); ++p) {
+    ShRgb c(2), dx(2), dy(2), dz(2);
+    for (int i = 0; i < 4; ++i) {
+      c.coeffs[i] = glm::dvec3(field(g.probePosition(p), i));
+      dx.coeffs[i] = glm::dvec3(2.0), dy.coeffs[i] = glm::dvec3(-1.0),
+      dz.coeffs[i] = glm::dvec3(0.25 * (i + 1));
+    }
+    v.setProbe(p, c);
+    v.setGradient(p, 0, dx), v.setGradient(p, 1, dy), v.setGradient(p, 2, dz);
+  }
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0; k < 100; ++k) {
+    const glm::dvec3 q(-1 + 2 * u(rng), 3 * u(rng), 2 + 2 * u(rng));
+    for (LookupMode mode : {LookupMode::Trilinear, LookupMode::Gradient}) {
+      const ShRgb r = lookup(v, q, mode);
+      for (int i = 0; i < 4; ++i) ASSERT_NEAR(r.coeffs[i].x, field(q, i), 1e-5);
+    }
+  }
+  // Outside: the value at the nearest point of the box.
+  const ShRgb out = lookup(v, glm::dvec3(5, -2, 3), LookupMode::Gradient);
+  EXPECT_NEAR(out.coeffs[1].x, field(glm::dvec3(1, 0, 3), 1), 1e-5);
+  // Invalid probes drop out and the rest are renormalised.
+  std::fill(v.valid.begin(), v.valid.end(), 0);
+  v.valid[g.index(2, 0, 0)] = 1;
+  EXPECT_NEAR(lookup(v, glm::dvec3(0.9, 0.1, 2.1)).coeffs[0].x,
+              field(g.probePosition(g.index(2, 0, 0)), 0), 1e-5);
+  RadianceVolume noGrad(g, false);
+  EXPECT_THROW(lookup(noGrad, glm::dvec3(0), LookupMode::Gradient), Error);
+}
+
+TEST(VolumeLookup, HugeGridsAreRefusedBeforeAllocation) {
+  VolumeGrid g;
+  g.dims = {1000000, 1000000, 1000000};
+  EXPECT_THROW(checkGrid(g), Error);
+  EXPECT_THROW(RadianceVolume{g}, Error);
+  g.dims = {4, 4, 4};
+  g.order = 100000;
+  EXPECT_THROW(checkGrid(g), Error);
+}
+
+// 1D-path and 2D-plane numerical gradients (the seed's "Numerical Gradient") against the
+// closed-form spherical-light gradient projected on the path tangent / the plane's axes, and
+// exactness of the unequal-step path formula on a quadratic field.
+TEST(VolumeGradients, PathAndPlaneDerivativesMatchTheClosedForm) {
+  const glm::dvec3 c(0.0, 1.5, 0.0);
+  std::vector<glm::dvec3> path;
+  std::vector<ShRgb> samples;
+  for (int k = 0; k <= 40; ++k) {
+    const double t = 0.025 * k + 0.004 * (k % 3); // unequal steps along an arc
+    path.push_back({std::cos(t), 0.3 * t, std::sin(t)});
+    samples.push_back(sphereLight(3, c, 0.2, path.back(), glm::dvec3(5.0)));
+  }
+  const auto d = pathDerivative(path, samples);
+  double worst = 0;
+  for (int k = 1; k < 40; ++k) {
+    const glm::dvec3 tangent = glm::normalize(path[k + 1] - path[k - 1]);
+    const auto g = sphereLightGradient(3, c, 0.2, path[k], glm::dvec3(5.0));
+    for (int i = 0; i < 9; ++i) {
+      const double exact = tangent.x * g[0].coeffs[i].x + tangent.y * g[1].coeffs[i].x +
+                           tangent.z * g[2].coeffs[i].x;
+      worst = std::max(worst, std::abs(d[k].coeffs[i].x - exact) / (0.05 + std::abs(exact)));
+    }
+  }
+  EXPECT_LT(worst, 0.03); // second order in the step (0.025-0.033 here): measured 1.4 %
+  // Quadratic field along a straight line with unequal steps: exact inside.
+  std::vector<glm::dvec3> line = {{0, 0, 0}, {0.1, 0, 0}, {0.35, 0, 0}, {0.4, 0, 0}};
+  std::vector<ShRgb> quad;
+  for (const auto& p : line) {
+    ShRgb s(1);
+    s.coeffs[0] = glm::dvec3(2 * p.x * p.x - p.x + 1);
+    quad.push_back(s);
+  }
+  const auto dq = pathDerivative(line, quad);
+  for (int k = 1; k < 3; ++k) EXPECT_NEAR(dq[k].coeffs[0].x, 4 * line[k].x - 1, 1e-12);
+  // Plane y = 0, u = x, v = z, 21 x 21 samples 0.02 apart.
+  std::vector<ShRgb> plane;
+  for (int v = 0; v < 21; ++v)
+    for (int u = 0; u < 21; ++u)
+      plane.push_back(sphereLight(3, c, 0.2, glm::dvec3(-0.2 + 0.02 * u, 0.0, -0.2 + 0.02 * v),
+                                  glm::dvec3(5.0)));
+  const auto pg = planeGradient(21, 21, 0.02, 0.02, plane);
+  const auto g = sphereLightGradient(3, c, 0.2, glm::dvec3(0.0), glm::dvec3(5.0));
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_NEAR(pg[10 * 21 + 10].alongU.coeffs[i].x, g[0].coeffs[i].x,
+                1e-3 * (1 + std::abs(g[0].coeffs[i].x)));
+    EXPECT_NEAR(pg[10 * 21 + 10].alongV.coeffs[i].x, g[2].coeffs[i].x,
+                1e-3 * (1 + std::abs(g[2].coeffs[i].x)));
+  }
+  EXPECT_THROW(pathDerivative({{0, 0, 0}, {0, 0, 0}}, {ShRgb(2), ShRgb(2)}), Error);
+  EXPECT_THROW(planeGradient(1, 3, 0.1, 0.1, std::vector<ShRgb>(3, ShRgb(2))), Error);
+}
+
+// lookupGradient blends the stored gradients with lookup's weights: a constant gradient field
+// comes back exactly, also with invalid probes and depth moments (weights renormalise).
+TEST(VolumeLookup, GradientLookupReturnsAConstantGradientField) {
+  RadianceVolume v = noisyVolume({4, 5, 3}, 2);
+  for (std::size_t p = 0; p < v.grid.probeCount(); ++p)
+    for (int a = 0; a < 3; ++a)
+      for (std::size_t e = 0; e < 12; ++e)
+        v.gradients[(p * 3 + a) * 12 + e] = float(a + 1) * 0.5f + float(e);
+  v.depth.assign(v.grid.probeCount() * 12, 0.3f);
+  std::vector<float> g(36);
+  lookupGradient(v.view(), glm::dvec3(0.3, -0.2, 1.1), g.data());
+  for (int a = 0; a < 3; ++a)
+    for (int e = 0; e < 12; ++e) EXPECT_NEAR(g[a * 12 + e], float(a + 1) * 0.5f + float(e), 1e-5);
+}
