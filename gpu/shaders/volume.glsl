@@ -1,7 +1,8 @@
 // Per-pixel lookup in a baked radiance volume (Greger98/Mantiuk02 with Annen04 gradients) through
-// one RGBA32F 3D texture with hardware trilinear filtering. Each probe stores c = l - grad l . p
-// and grad l (irradiance SH), so the gradient-aware blend sum_k w_k (l_k + grad l_k . (q - p_k))
-// is c(q) + grad l(q) . q with c and grad l filtered by the same weights. Slab s of every probe
+// one RGBA32F 3D texture with hardware trilinear filtering. Each probe stores
+// c = l - grad l . (p - uVolumeMin) and grad l (irradiance SH), so the gradient-aware blend
+// sum_k w_k (l_k + grad l_k . (q - p_k)) is c(q) + grad l(q) . (q - uVolumeMin) with c and grad l
+// filtered by the same weights; relative to the corner, so nothing cancels far from the origin. Slab s of every probe
 // sits at z = s * dims.z + k, so z filtering stays inside a slab. Mirrors shadeVolumeTexture().
 #ifdef PRT_VOLUME
 layout(binding = 0) uniform sampler3D uVolume;
@@ -15,7 +16,8 @@ vec3 prtShadeVolume(vec3 qIn, vec3 n) {
   vec3 q = clamp(qIn, uVolumeMin, uVolumeMax);
   float y[PRT_SH_COEFFS];
   prtShBasis(n, y);
-  vec3 f = clamp((q - uVolumeMin) * uVolumeInvSpacing, vec3(0.0), uVolumeDims - 1.0);
+  vec3 local = q - uVolumeMin;
+  vec3 f = clamp(local * uVolumeInvSpacing, vec3(0.0), uVolumeDims - 1.0);
   float tx = (f.x + 0.5) / uVolumeDims.x, ty = (f.y + 0.5) / uVolumeDims.y;
   float rec[12 * PRT_SH_COEFFS];
   for (int s = 0; s < kVolumeSlabs; ++s) {
@@ -33,7 +35,7 @@ vec3 prtShadeVolume(vec3 qIn, vec3 n) {
     vec3 gx = vec3(rec[n3 + 3 * i], rec[n3 + 3 * i + 1], rec[n3 + 3 * i + 2]);
     vec3 gy = vec3(rec[2 * n3 + 3 * i], rec[2 * n3 + 3 * i + 1], rec[2 * n3 + 3 * i + 2]);
     vec3 gz = vec3(rec[3 * n3 + 3 * i], rec[3 * n3 + 3 * i + 1], rec[3 * n3 + 3 * i + 2]);
-    e += y[i] * (c + q.x * gx + q.y * gy + q.z * gz);
+    e += y[i] * (c + local.x * gx + local.y * gy + local.z * gz);
   }
   return e;
 }

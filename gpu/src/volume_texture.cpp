@@ -19,10 +19,12 @@ VolumeTexture packVolumeTexture(const RadianceVolume& v, int order) {
   const std::size_t probes = g.probeCount(), nv = v.coeffsPerProbe(),
                     n = std::size_t(order) * order;
   const std::size_t record = 12 * n; // c (3n) then grad x, y, z (3n each)
-  // Per probe: irradiance coefficients l and gradients, at the shading order, then c = l - g.p.
+  // Per probe: irradiance coefficients l and gradients, at the shading order, then c = l - g.p
+  // with p relative to the volume's corner: in world coordinates, far from the origin, the two
+  // large terms of c + g.q would cancel in float (about 1e-4 relative at 1 km).
   std::vector<float> data(probes * record, 0.0f);
   for (std::size_t p = 0; p < probes; ++p) {
-    const glm::dvec3 pos = g.probePosition(p);
+    const glm::dvec3 pos = g.probePosition(p) - g.boundsMin;
     for (std::size_t i = 0; i < std::min(n, nv); ++i) {
       const double a = clampedCosineFactor(int(std::sqrt(double(i))));
       for (int ch = 0; ch < 3; ++ch) {
@@ -108,7 +110,8 @@ glm::vec3 shadeVolumeTexture(const VolumeTexture& t, const glm::vec3& qIn, const
   float y[25];
   shBasisF(t.order, nrm, y);
   const glm::vec3 dims(t.dims);
-  const glm::vec3 f = glm::clamp((q - t.boundsMin) * t.invSpacing, glm::vec3(0.0f), dims - 1.0f);
+  const glm::vec3 local = q - t.boundsMin;
+  const glm::vec3 f = glm::clamp(local * t.invSpacing, glm::vec3(0.0f), dims - 1.0f);
   const float tx = (f.x + 0.5f) / dims.x, ty = (f.y + 0.5f) / dims.y;
   int x0, x1, y0, y1;
   float wx, wy;
@@ -140,7 +143,7 @@ glm::vec3 shadeVolumeTexture(const VolumeTexture& t, const glm::vec3& qIn, const
     const glm::vec3 gx(rec[3 * n + 3 * i], rec[3 * n + 3 * i + 1], rec[3 * n + 3 * i + 2]);
     const glm::vec3 gy(rec[6 * n + 3 * i], rec[6 * n + 3 * i + 1], rec[6 * n + 3 * i + 2]);
     const glm::vec3 gz(rec[9 * n + 3 * i], rec[9 * n + 3 * i + 1], rec[9 * n + 3 * i + 2]);
-    e += y[i] * (c + q.x * gx + q.y * gy + q.z * gz);
+    e += y[i] * (c + local.x * gx + local.y * gy + local.z * gz);
   }
   return e;
 }
