@@ -224,26 +224,26 @@ Mesh loadGltf(const std::string& path) {
   return out;
 }
 
-Scene parseScene(const std::string& text, const std::string& baseDir, const std::string& label) {
-  const Reader r{label};
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw Error(label + ": malformed JSON: " + e.what());
-  }
-  r.onlyKeys(j, "scene",
-             {"sh_order", "camera", "materials", "meshes", "spherical_lights", "environment",
-              "probe_samples", "volume"});
-  auto resolve = [&](const std::string& p) { return (fs::path(baseDir) / p).string(); };
+namespace {
+
+// One parser per top-level key of a scene file, run in the order of kSceneKeys: materials before
+// the meshes that name them, sh_order and the lights before the probe samples taken from them.
+struct SceneParser {
+  Reader r;
+  std::string baseDir;
   Scene s;
-  if (j.contains("sh_order")) {
-    if (!j["sh_order"].is_number_integer()) r.fail("sh_order", "must be an integer 2..5");
-    s.shOrder = j["sh_order"].get<int>();
+  std::map<std::string, int> materialIndex{{"default", 0}};
+
+  std::string resolve(const std::string& p) const { return (fs::path(baseDir) / p).string(); }
+
+  void shOrder(const json& v) {
+    if (!v.is_number_integer()) r.fail("sh_order", "must be an integer 2..5");
+    s.shOrder = v.get<int>();
     if (s.shOrder < 2 || s.shOrder > 5) r.fail("sh_order", "must be an integer 2..5");
   }
-  if (j.contains("camera")) {
-    const json& c = j["camera"];
+
+  void camera(const json& v) {
+    const json& c = v;
     r.onlyKeys(c, "camera", {"position", "target", "up", "fov_y_degrees", "near", "far"});
     if (c.contains("position")) s.camera.position = r.vec3(c["position"], "camera.position");
     if (c.contains("target")) s.camera.target = r.vec3(c["target"], "camera.target");
@@ -253,11 +253,11 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
     if (c.contains("near")) s.camera.nearPlane = float(r.number(c["near"], "camera.near"));
     if (c.contains("far")) s.camera.farPlane = float(r.number(c["far"], "camera.far"));
   }
-  std::map<std::string, int> materialIndex{{"default", 0}};
-  if (j.contains("materials")) {
-    if (!j["materials"].is_array()) r.fail("materials", "must be an array");
-    for (std::size_t i = 0; i < j["materials"].size(); ++i) {
-      const json& m = j["materials"][i];
+
+  void materials(const json& v) {
+    if (!v.is_array()) r.fail("materials", "must be an array");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const json& m = v[i];
       const std::string f = "materials[" + std::to_string(i) + "]";
       r.onlyKeys(m, f, {"name", "albedo", "emission"});
       Material mat;
@@ -278,10 +278,11 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
       }
     }
   }
-  if (j.contains("meshes")) {
-    if (!j["meshes"].is_array()) r.fail("meshes", "must be an array");
-    for (std::size_t i = 0; i < j["meshes"].size(); ++i) {
-      const json& m = j["meshes"][i];
+
+  void meshes(const json& v) {
+    if (!v.is_array()) r.fail("meshes", "must be an array");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const json& m = v[i];
       const std::string f = "meshes[" + std::to_string(i) + "]";
       r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate"});
       Mesh mesh;
@@ -306,7 +307,7 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
           r.fail(f, "needs one of \"obj\", \"gltf\" or \"sphere\"");
         }
       } catch (const Error& e) {
-        if (std::string(e.what()).rfind(label, 0) == 0) throw;
+        if (std::string(e.what()).rfind(r.label, 0) == 0) throw;
         r.fail(f, e.what());
       }
       const float scale = m.contains("scale") ? float(r.number(m["scale"], f + ".scale")) : 1.0f;
@@ -323,10 +324,11 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
       s.meshes.push_back(std::move(mesh));
     }
   }
-  if (j.contains("spherical_lights")) {
-    if (!j["spherical_lights"].is_array()) r.fail("spherical_lights", "must be an array");
-    for (std::size_t i = 0; i < j["spherical_lights"].size(); ++i) {
-      const json& l = j["spherical_lights"][i];
+
+  void sphericalLights(const json& v) {
+    if (!v.is_array()) r.fail("spherical_lights", "must be an array");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const json& l = v[i];
       const std::string f = "spherical_lights[" + std::to_string(i) + "]";
       r.onlyKeys(l, f, {"position", "radius", "radiance", "shade_direct"});
       SphericalLightSource src;
@@ -343,57 +345,61 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
     if (s.sphericalLights.size() > std::size_t(kMaxSphericalLights))
       r.fail("spherical_lights", "at most " + std::to_string(kMaxSphericalLights) + " lights");
   }
-  if (j.contains("environment")) {
-    const json& env = j["environment"];
-    if (!env.is_array())
+
+  // One term of "environment": a map, a coefficient file or an analytic light, at `order`.
+  ShRgb environmentTerm(const json& e, const std::string& f, int order) const {
+    if (e.contains("map")) {
+      const EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
+      return m.layout == EnvLayout::LatLong ? projectLatLong(m.latLong, order)
+                                            : projectCubeMap(m.cube, order);
+    } else if (e.contains("coeffs")) {
+      return withOrder(toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
+                                    ShConvention::CondonShortley),
+                       order);
+    } else if (e.contains("directional")) {
+      const json& d = e["directional"];
+      r.onlyKeys(d, f + ".directional", {"dir", "color"});
+      return directionalLight(
+          order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")),
+          d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".directional.color"))
+                              : glm::dvec3(1.0));
+    } else if (e.contains("disc")) {
+      const json& d = e["disc"];
+      r.onlyKeys(d, f + ".disc", {"dir", "half_angle", "color"});
+      return discLight(order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")),
+                       r.number(d.value("half_angle", json()), f + ".disc.half_angle"),
+                       d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".disc.color"))
+                                           : glm::dvec3(1.0));
+    } else if (e.contains("hemisphere")) {
+      const json& h = e["hemisphere"];
+      r.onlyKeys(h, f + ".hemisphere", {"up", "sky", "ground"});
+      return hemisphereLight(
+          order,
+          glm::dvec3(h.contains("up") ? r.vec3(h["up"], f + ".hemisphere.up") : glm::vec3(0, 1, 0)),
+          glm::dvec3(r.vec3(h.value("sky", json()), f + ".hemisphere.sky")),
+          glm::dvec3(r.vec3(h.value("ground", json()), f + ".hemisphere.ground")));
+    } else {
+      r.fail(f, "needs one of \"map\", \"coeffs\", \"directional\", \"disc\", \"hemisphere\"");
+    }
+  }
+
+  void environment(const json& v) {
+    if (!v.is_array())
       r.fail("environment",
              "must be an array of terms (map, coeffs, directional, disc, hemisphere)");
     const int order = 8; // analytic terms are projected at this order, then truncated to sh_order
     ShRgb sum(order);
-    for (std::size_t i = 0; i < env.size(); ++i) {
-      const json& e = env[i];
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const json& e = v[i];
       const std::string f = "environment[" + std::to_string(i) + "]";
       r.onlyKeys(e, f, {"map", "coeffs", "directional", "disc", "hemisphere", "intensity"});
       const double intensity =
           e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
       ShRgb term(order);
       try {
-        if (e.contains("map")) {
-          const EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
-          term = m.layout == EnvLayout::LatLong ? projectLatLong(m.latLong, order)
-                                                : projectCubeMap(m.cube, order);
-        } else if (e.contains("coeffs")) {
-          term = withOrder(toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
-                                        ShConvention::CondonShortley),
-                           order);
-        } else if (e.contains("directional")) {
-          const json& d = e["directional"];
-          r.onlyKeys(d, f + ".directional", {"dir", "color"});
-          term = directionalLight(
-              order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")),
-              d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".directional.color"))
-                                  : glm::dvec3(1.0));
-        } else if (e.contains("disc")) {
-          const json& d = e["disc"];
-          r.onlyKeys(d, f + ".disc", {"dir", "half_angle", "color"});
-          term = discLight(order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")),
-                           r.number(d.value("half_angle", json()), f + ".disc.half_angle"),
-                           d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".disc.color"))
-                                               : glm::dvec3(1.0));
-        } else if (e.contains("hemisphere")) {
-          const json& h = e["hemisphere"];
-          r.onlyKeys(h, f + ".hemisphere", {"up", "sky", "ground"});
-          term = hemisphereLight(
-              order,
-              glm::dvec3(h.contains("up") ? r.vec3(h["up"], f + ".hemisphere.up")
-                                          : glm::vec3(0, 1, 0)),
-              glm::dvec3(r.vec3(h.value("sky", json()), f + ".hemisphere.sky")),
-              glm::dvec3(r.vec3(h.value("ground", json()), f + ".hemisphere.ground")));
-        } else {
-          r.fail(f, "needs one of \"map\", \"coeffs\", \"directional\", \"disc\", \"hemisphere\"");
-        }
+        term = environmentTerm(e, f, order);
       } catch (const Error& ex) {
-        if (std::string(ex.what()).rfind(label, 0) == 0) throw;
+        if (std::string(ex.what()).rfind(r.label, 0) == 0) throw;
         r.fail(f, ex.what());
       }
       term *= intensity;
@@ -401,20 +407,21 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
     }
     s.environment = withOrder(sum, s.shOrder);
   }
-  if (j.contains("probe_samples")) {
-    if (!j["probe_samples"].is_array()) r.fail("probe_samples", "must be an array");
-    if (j["probe_samples"].size() > std::size_t(kMaxProbeSamples))
+
+  void probeSamples(const json& v) {
+    if (!v.is_array()) r.fail("probe_samples", "must be an array");
+    if (v.size() > std::size_t(kMaxProbeSamples))
       r.fail("probe_samples", "at most " + std::to_string(kMaxProbeSamples) + " samples");
-    for (std::size_t i = 0; i < j["probe_samples"].size(); ++i) {
-      const json& p = j["probe_samples"][i];
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const json& p = v[i];
       const std::string f = "probe_samples[" + std::to_string(i) + "]";
       r.onlyKeys(p, f, {"position"});
       s.probeSamples.push_back(
           probeSampleFromLights(s, r.vec3(p.value("position", json()), f + ".position")));
     }
   }
-  if (j.contains("volume")) {
-    const json& v = j["volume"];
+
+  void volume(const json& v) {
     r.onlyKeys(v, "volume", {"min", "max", "dims", "spacing", "order"});
     VolumeGrid g;
     g.boundsMin = glm::dvec3(r.vec3(v.value("min", json()), "volume.min"));
@@ -445,12 +452,44 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
     }
     s.volume = g;
   }
+};
+
+using KeyParser = void (SceneParser::*)(const json&);
+const std::pair<const char*, KeyParser> kSceneKeys[] = {
+    {"sh_order", &SceneParser::shOrder},
+    {"camera", &SceneParser::camera},
+    {"materials", &SceneParser::materials},
+    {"meshes", &SceneParser::meshes},
+    {"spherical_lights", &SceneParser::sphericalLights},
+    {"environment", &SceneParser::environment},
+    {"probe_samples", &SceneParser::probeSamples},
+    {"volume", &SceneParser::volume},
+};
+
+} // namespace
+
+Scene parseScene(const std::string& text, const std::string& baseDir, const std::string& label) {
+  SceneParser parser{Reader{label}, baseDir, Scene{}};
+  json j;
   try {
-    validateScene(s);
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(label + ": malformed JSON: " + e.what());
+  }
+  if (!j.is_object()) parser.r.fail("scene", "must be an object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool known = false;
+    for (const auto& [key, parse] : kSceneKeys) known = known || it.key() == key;
+    if (!known) parser.r.fail("scene." + it.key(), "unknown field");
+  }
+  for (const auto& [key, parse] : kSceneKeys)
+    if (j.contains(key)) (parser.*parse)(j[key]);
+  try {
+    validateScene(parser.s);
   } catch (const Error& e) {
     throw Error(label + ": " + e.what());
   }
-  return s;
+  return std::move(parser.s);
 }
 
 Scene loadScene(const std::string& path) {
