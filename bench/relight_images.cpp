@@ -10,6 +10,7 @@
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/haar.hpp>
 #include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/image_diff.hpp>
 
 #include <chrono>
@@ -51,12 +52,7 @@ int main(int argc, char** argv) {
   scene.sphericalLights.clear();
   scene.environment = ShRgb();
   Mesh& bunny = scene.meshes[0];
-  float minY = 1e30f;
-  for (const auto& p : bunny.positions) minY = std::min(minY, p.y);
-  Mesh floor;
-  floor.positions = {{-5, minY, -5}, {5, minY, -5}, {5, minY, 5}, {-5, minY, 5}};
-  floor.normals.assign(4, glm::vec3(0, 1, 0));
-  floor.indices = {0, 2, 1, 0, 3, 2};
+  const Mesh floor = testing::floorBelow(bunny);
   Scene occluders = scene;
   occluders.meshes.push_back(floor);
   const bake::RayScene rays(occluders);

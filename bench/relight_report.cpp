@@ -10,6 +10,7 @@
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/haar.hpp>
 #include <prtlight/sh/rotation.hpp>
+#include <prtlight/testing/fixtures.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -21,18 +22,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 using namespace prtlight;
+using prtlight::testing::relativeRms;
 
 namespace {
-
-double relativeRms(const std::vector<glm::vec3>& got, const std::vector<glm::vec3>& truth) {
-  double num = 0, den = 0;
-  for (std::size_t v = 0; v < got.size(); ++v) {
-    const glm::dvec3 d = glm::dvec3(got[v]) - glm::dvec3(truth[v]);
-    num += glm::dot(d, d);
-    den += glm::dot(glm::dvec3(truth[v]), glm::dvec3(truth[v]));
-  }
-  return std::sqrt(num / den);
-}
 
 glm::dmat3 yaw(double degrees) {
   return glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(degrees), glm::dvec3(0, 1, 0)));
@@ -44,12 +36,7 @@ int main() {
   const auto start = std::chrono::steady_clock::now();
   Scene scene;
   Mesh bunny = io::loadObj("/usr/share/glmark2/models/bunny.obj");
-  float minY = 1e30f;
-  for (const auto& p : bunny.positions) minY = std::min(minY, p.y);
-  Mesh floor;
-  floor.positions = {{-5, minY, -5}, {5, minY, -5}, {5, minY, 5}, {-5, minY, 5}};
-  floor.normals.assign(4, glm::vec3(0, 1, 0));
-  floor.indices = {0, 2, 1, 0, 3, 2};
+  const Mesh floor = testing::floorBelow(bunny);
   scene.meshes = {bunny, floor};
   const bake::RayScene rays(scene);
   std::vector<glm::vec3> pos, nrm;

@@ -7,6 +7,7 @@
 // (closed-form) gradients.
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/lighting/envmap.hpp>
+#include <prtlight/testing/fixtures.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <cmath>
@@ -17,6 +18,7 @@
 #include <glm/geometric.hpp>
 
 using namespace prtlight;
+using prtlight::testing::sphereLightMonteCarlo;
 
 int main() {
   Scene s;
@@ -30,14 +32,7 @@ int main() {
     points.push_back({-0.5 + u(rng), -0.5 + 0.9 * u(rng), -0.5 + u(rng)});
   std::vector<ShRgb> truth;
   for (const auto& q : points)
-    truth.push_back(projectMonteCarlo(
-        [&](const glm::dvec3& w) {
-          const glm::dvec3 oc = c - q;
-          const double b = glm::dot(oc, w);
-          return (b > 0 && b * b - glm::dot(oc, oc) + r * r >= 0) ? glm::dvec3(10.0)
-                                                                  : glm::dvec3(0.0);
-        },
-        3, 1'000'000, 7));
+    truth.push_back(sphereLightMonteCarlo(c, r, 10.0, q, 3, 1'000'000, 7));
   std::printf("probes_per_axis,spacing,method,relative_rms\n");
   for (int dims : {3, 5, 9, 17}) {
     bake::BakeSettings settings;

@@ -26,6 +26,7 @@ packages=(
   libimgui-dev          # the sample viewer's controls (Dear ImGui with GLFW/OpenGL 3 backends)
   xvfb xauth            # runs the viewer test without a real display (xvfb-run)
   gnuplot-nox           # docs/ plots from the data the project writes (scripts/make-docs.sh)
+  graphviz              # docs/images/architecture.svg from the CMake targets (scripts/architecture-graph.sh)
 )
 
 missing=()

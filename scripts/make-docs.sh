@@ -34,4 +34,5 @@ gnuplot docs/plots/relight_vs_k.gp
 ./build/bench/prtlight_volume_report > docs/data/volume_lookup_error.csv
 gnuplot docs/plots/volume_lookup_error.gp
 gnuplot docs/plots/demo_errors.gp
+bash scripts/architecture-graph.sh
 echo "wrote docs/images/{demo_figure,hero,viewer,haar_vs_sh,demo_errors,relight_figure,relight_vs_k,volume_lookup_error}.png" >&2

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The multithreaded parts under ThreadSanitizer (build-tsan/): projection, Haar, bake, lookups
-# (prtlight_tests, incl. 10^6 concurrent lookups), the CLI's bakes, and cpu_ref's tiled renderer
-# (prtlight_render_tests' cpu_ref cases). Called by .ci/run after the ASan pass.
+# (the module test binaries, incl. 10^6 concurrent lookups), the CLI's bakes, and cpu_ref's tiled
+# renderer (prtlight_gl_tests' cpu_ref case). Called by .ci/run after the ASan pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

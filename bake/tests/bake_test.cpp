@@ -55,14 +55,7 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
     points.push_back(glm::dvec3(-0.5 + u(rng), -0.5 + 0.9 * u(rng), -0.5 + u(rng)));
   std::vector<ShRgb> truth;
   for (const auto& q : points)
-    truth.push_back(projectMonteCarlo(
-        [&](const glm::dvec3& w) {
-          const glm::dvec3 oc = c - q;
-          const double b = glm::dot(oc, w);
-          return (b > 0 && b * b - glm::dot(oc, oc) + r * r >= 0) ? glm::dvec3(10.0)
-                                                                  : glm::dvec3(0.0);
-        },
-        3, 1'000'000, 7));
+    truth.push_back(sphereLightMonteCarlo(c, r, 10.0, q, 3, 1'000'000, 7));
   for (int dims : {3, 5, 9}) {
     bake::BakeSettings settings;
     settings.grid.boundsMin = {-0.5, -0.5, -0.5};
@@ -344,4 +337,3 @@ TEST(VolumeBake, EmissiveWallsAndTheirBounces) {
     EXPECT_NEAR(v.probe(centre).coeffs[4].x, 0.0, 0.01 * expect); // uniform: no band 2
   }
 }
-

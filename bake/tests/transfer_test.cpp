@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <prtlight/testing/fixtures.hpp>
+
 using namespace prtlight;
 
 namespace {
@@ -85,13 +87,7 @@ TEST(Transfer, RelightingErrorFallsWithTermsOnARealMap) {
   const bake::ShadowedReference ref(rays, pos, nrm, 128);
   const auto truth = ref.irradiance(map, glm::dmat3(1.0));
   auto error = [&](const std::vector<glm::vec3>& got) {
-    double num = 0, den = 0;
-    for (std::size_t v = 0; v < got.size(); ++v) {
-      const glm::dvec3 d = glm::dvec3(got[v]) - glm::dvec3(truth[v]);
-      num += glm::dot(d, d);
-      den += glm::dot(glm::dvec3(truth[v]), glm::dvec3(truth[v]));
-    }
-    return std::sqrt(num / den);
+    return prtlight::testing::relativeRms(got, truth);
   };
   const CubeMap cube = resampleToCube(map, 32);
   const double h10 = error(bake::relightHaar(t, bake::sparseHaarLight(cube, 10)));

@@ -1,9 +1,14 @@
 #include <prtlight/testing/fixtures.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <random>
+
+#include <glm/geometric.hpp>
+
+#include <prtlight/lighting/envmap.hpp>
 
 #include <unistd.h>
 
@@ -54,6 +59,38 @@ RadianceVolume noisyVolume(glm::ivec3 dims, int order) {
   for (auto& c : v.gradients) c = u(rng);
   for (std::size_t p = 0; p < v.valid.size(); ++p) v.valid[p] = (p % 11) != 3;
   return v;
+}
+
+Mesh floorBelow(const Mesh& mesh) {
+  float minY = 1e30f;
+  for (const auto& p : mesh.positions) minY = std::min(minY, p.y);
+  Mesh floor;
+  floor.positions = {{-5, minY, -5}, {5, minY, -5}, {5, minY, 5}, {-5, minY, 5}};
+  floor.normals.assign(4, glm::vec3(0, 1, 0));
+  floor.indices = {0, 2, 1, 0, 3, 2};
+  return floor;
+}
+
+double relativeRms(const std::vector<glm::vec3>& got, const std::vector<glm::vec3>& truth) {
+  double num = 0, den = 0;
+  for (std::size_t v = 0; v < got.size(); ++v) {
+    const glm::dvec3 d = glm::dvec3(got[v]) - glm::dvec3(truth[v]);
+    num += glm::dot(d, d);
+    den += glm::dot(glm::dvec3(truth[v]), glm::dvec3(truth[v]));
+  }
+  return std::sqrt(num / den);
+}
+
+ShRgb sphereLightMonteCarlo(const glm::dvec3& c, double r, double radiance, const glm::dvec3& q,
+                            int order, int samples, unsigned seed) {
+  return projectMonteCarlo(
+      [&](const glm::dvec3& w) {
+        const glm::dvec3 oc = c - q;
+        const double b = glm::dot(oc, w);
+        return (b > 0 && b * b - glm::dot(oc, oc) + r * r >= 0) ? glm::dvec3(radiance)
+                                                                : glm::dvec3(0.0);
+      },
+      order, samples, seed);
 }
 
 std::size_t countEnv(const char* name, std::size_t fallback) {

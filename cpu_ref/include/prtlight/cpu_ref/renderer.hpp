@@ -3,7 +3,7 @@
 // The rasteriser follows GL's rules (pixel centres, 8-bit sub-pixel snapping as llvmpipe does,
 // a top-left style tie rule, back-face culling of clockwise triangles, near-plane clipping,
 // perspective-correct attributes, linear window-space depth with GL_LESS), so images can be
-// compared pixel by pixel. Shading calls runtime/shading.hpp, which the GLSL mirrors.
+// compared pixel by pixel. Shading calls gpu/shading.hpp, which the GLSL mirrors.
 #include <vector>
 
 #include <glm/vec3.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// The GLSL library in gl/shaders/*.glsl, embedded at build time. A GL application can use the
+// The GLSL library in gpu/shaders/*.glsl, embedded at build time. A GL application can use the
 // pieces in its own shaders: take shaderSource("spherical_light.glsl", ...) (includes resolved)
 // or concatenate the files it needs in the order common, blocks, sh_basis, then any of
 // irradiance, spherical_light, probe_sample (docs/gl.md).

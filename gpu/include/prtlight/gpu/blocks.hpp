@@ -1,5 +1,5 @@
 #pragma once
-// The std140 uniform blocks shared with gl/shaders/blocks.glsl, as plain C++ (no GL here): gl/
+// The std140 uniform blocks shared with gpu/shaders/blocks.glsl, as plain C++ (no GL here): gl/
 // uploads them as they are. Mirrored by hand member for member; tests compare offsetof() with
 // the offsets glGetActiveUniformsiv(GL_UNIFORM_OFFSET) reports for the linked program.
 #include <cstddef>

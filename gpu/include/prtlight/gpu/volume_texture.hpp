@@ -30,7 +30,7 @@ struct VolumeTexture {
 // Throws Error when the volume has no gradients or the order is not 2..5.
 VolumeTexture packVolumeTexture(const RadianceVolume& volume, int shadeOrder);
 
-// Irradiance at q with normal n, as gl/shaders/volume.glsl computes it (same texel addressing,
+// Irradiance at q with normal n, as gpu/shaders/volume.glsl computes it (same texel addressing,
 // clamp-to-edge trilinear filtering in float, same order of operations).
 glm::vec3 shadeVolumeTexture(const VolumeTexture& texture, const glm::vec3& q, const glm::vec3& n);
 

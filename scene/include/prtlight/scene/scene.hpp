@@ -60,7 +60,7 @@ struct Scene {
   std::vector<ProbeSampleSource> probeSamples;
   std::optional<VolumeGrid> volume; // the probe grid `prtlight bake` fills
   // A baked volume (with gradients) looked up per pixel, gradient-aware: on the GPU through a 3D
-  // texture (gl/shaders/volume.glsl), in cpu_ref through its mirror (volume_texture.hpp).
+  // texture (gpu/shaders/volume.glsl), in cpu_ref through its mirror (volume_texture.hpp).
   std::shared_ptr<const RadianceVolume> lightingVolume;
 };
 

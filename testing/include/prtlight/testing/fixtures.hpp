@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -27,6 +28,18 @@ double energy(const ShRgb& c);
 // A volume with every coefficient, gradient and validity bit set from a fixed random stream, some
 // probes invalid: lookups then mix all 8 neighbours with distinct values.
 RadianceVolume noisyVolume(glm::ivec3 dims, int order);
+
+// A 10 x 10 floor quad (facing +y) under the lowest point of `mesh`: the bunny-on-a-floor scene
+// of the shadowed-relighting tests and reports.
+Mesh floorBelow(const Mesh& mesh);
+
+// sqrt(sum |got - truth|^2 / sum |truth|^2) over per-vertex colours.
+double relativeRms(const std::vector<glm::vec3>& got, const std::vector<glm::vec3>& truth);
+
+// The radiance SH at q of a sphere (centre c, radius r, uniform radiance) by Monte Carlo of the
+// defining integral with ray-sphere visibility: a truth that shares no code with sphereLight().
+ShRgb sphereLightMonteCarlo(const glm::dvec3& c, double r, double radiance, const glm::dvec3& q,
+                            int order, int samples, unsigned seed);
 
 // An environment variable read as a count (PRTLIGHT_CONCURRENT_LOOKUPS and the like), or fallback.
 std::size_t countEnv(const char* name, std::size_t fallback);
