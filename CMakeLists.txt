@@ -44,6 +44,7 @@ add_subdirectory(io)       # files: images, JSON, scenes, volumes
 add_subdirectory(cpu_ref)  # CPU rasteriser shading through the GPU contract
 if(PRTLIGHT_BUILD_BAKE)
   add_subdirectory(bake)   # Embree bakes of volumes and transfer
+  add_subdirectory(reference) # Monte Carlo of the light itself: what accuracy is measured against
 endif()
 if(PRTLIGHT_BUILD_GL)
   add_subdirectory(gl)     # contexts, programs, the renderer

@@ -5,7 +5,7 @@ add_executable(prtlight_cli main.cpp cli_util.cpp
   commands/merge.cpp commands/probe.cpp commands/info.cpp commands/render.cpp)
 target_include_directories(prtlight_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(prtlight_cli PROPERTIES OUTPUT_NAME prtlight)
-target_link_libraries(prtlight_cli PRIVATE prtlight::runtime prtlight::io prtlight::cpu_ref prtlight::bake prtlight::gl
+target_link_libraries(prtlight_cli PRIVATE prtlight::runtime prtlight::io prtlight::cpu_ref prtlight::bake prtlight::reference prtlight::gl
                                            CLI11::CLI11 nlohmann_json::nlohmann_json prtlight_warnings)
 
 # The CLI as users run it: exit codes, messages, files written.

@@ -7,6 +7,7 @@
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/sh.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include <glm/geometric.hpp>
@@ -347,40 +349,68 @@ struct SceneParser {
   }
 
   // One term of "environment": a map, a coefficient file or an analytic light, at `order`.
-  ShRgb environmentTerm(const json& e, const std::string& f, int order) const {
+  // One term of "environment" as given (a map, a coefficient file or an analytic light), and its
+  // projection to SH at `order`.
+  EnvironmentSource environmentSource(const json& e, const std::string& f) const {
+    EnvironmentSource src;
+    using Kind = EnvironmentSource::Kind;
     if (e.contains("map")) {
-      const EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
-      return m.layout == EnvLayout::LatLong ? projectLatLong(m.latLong, order)
-                                            : projectCubeMap(m.cube, order);
+      EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
+      src.kind = m.layout == EnvLayout::LatLong ? Kind::LatLongMap : Kind::CubeMap;
+      if (src.kind == Kind::LatLongMap)
+        src.latLong = std::make_shared<const Image>(std::move(m.latLong));
+      else
+        src.cube = std::make_shared<const CubeMap>(std::move(m.cube));
     } else if (e.contains("coeffs")) {
-      return withOrder(toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
-                                    ShConvention::CondonShortley),
-                       order);
+      src.kind = Kind::Coefficients;
+      src.coefficients = toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
+                                      ShConvention::CondonShortley);
     } else if (e.contains("directional")) {
       const json& d = e["directional"];
       r.onlyKeys(d, f + ".directional", {"dir", "color"});
-      return directionalLight(
-          order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")),
-          d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".directional.color"))
-                              : glm::dvec3(1.0));
+      src.kind = Kind::Directional;
+      src.direction =
+          unitDirection(glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")), "dir");
+      if (d.contains("color")) src.color = r.vec3(d["color"], f + ".directional.color");
     } else if (e.contains("disc")) {
       const json& d = e["disc"];
       r.onlyKeys(d, f + ".disc", {"dir", "half_angle", "color"});
-      return discLight(order, glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")),
-                       r.number(d.value("half_angle", json()), f + ".disc.half_angle"),
-                       d.contains("color") ? glm::dvec3(r.vec3(d["color"], f + ".disc.color"))
-                                           : glm::dvec3(1.0));
+      src.kind = Kind::Disc;
+      src.direction =
+          unitDirection(glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")), "dir");
+      src.halfAngle = r.number(d.value("half_angle", json()), f + ".disc.half_angle");
+      if (d.contains("color")) src.color = r.vec3(d["color"], f + ".disc.color");
     } else if (e.contains("hemisphere")) {
       const json& h = e["hemisphere"];
       r.onlyKeys(h, f + ".hemisphere", {"up", "sky", "ground"});
-      return hemisphereLight(
-          order,
-          glm::dvec3(h.contains("up") ? r.vec3(h["up"], f + ".hemisphere.up") : glm::vec3(0, 1, 0)),
-          glm::dvec3(r.vec3(h.value("sky", json()), f + ".hemisphere.sky")),
-          glm::dvec3(r.vec3(h.value("ground", json()), f + ".hemisphere.ground")));
+      src.kind = Kind::Hemisphere;
+      if (h.contains("up"))
+        src.direction = unitDirection(glm::dvec3(r.vec3(h["up"], f + ".hemisphere.up")), "up");
+      src.sky = r.vec3(h.value("sky", json()), f + ".hemisphere.sky");
+      src.ground = r.vec3(h.value("ground", json()), f + ".hemisphere.ground");
     } else {
       r.fail(f, "needs one of \"map\", \"coeffs\", \"directional\", \"disc\", \"hemisphere\"");
     }
+    return src;
+  }
+
+  static ShRgb project(const EnvironmentSource& src, int order) {
+    using Kind = EnvironmentSource::Kind;
+    switch (src.kind) {
+    case Kind::LatLongMap:
+      return projectLatLong(*src.latLong, order);
+    case Kind::CubeMap:
+      return projectCubeMap(*src.cube, order);
+    case Kind::Coefficients:
+      return withOrder(src.coefficients, order);
+    case Kind::Directional:
+      return directionalLight(order, src.direction, src.color);
+    case Kind::Disc:
+      return discLight(order, src.direction, src.halfAngle, src.color);
+    case Kind::Hemisphere:
+      return hemisphereLight(order, src.direction, src.sky, src.ground);
+    }
+    return ShRgb(order);
   }
 
   void environment(const json& v) {
@@ -397,7 +427,10 @@ struct SceneParser {
           e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
       ShRgb term(order);
       try {
-        term = environmentTerm(e, f, order);
+        EnvironmentSource src = environmentSource(e, f);
+        src.intensity = intensity;
+        term = project(src, order);
+        s.environmentSources.push_back(std::move(src));
       } catch (const Error& ex) {
         if (std::string(ex.what()).rfind(r.label, 0) == 0) throw;
         r.fail(f, ex.what());

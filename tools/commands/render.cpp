@@ -1,13 +1,19 @@
 // `prtlight render`: render a scene file offscreen (docs/scene.md).
 #include "commands.hpp"
 
+#include <prtlight/core/error.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
+#include <prtlight/reference/renderer.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <iostream>
+
+#include <unistd.h>
 
 #include "cli_util.hpp"
 
@@ -21,7 +27,30 @@ struct Options {
   std::string input;
   std::string backend = "auto";
   double exposure = 0.0;
+  int spp = 64, bounces = 1, bandLimit = 0;
+  std::uint64_t seed = 1;
+  std::string mode = "full";
 };
+
+Image renderReference(const Scene& scene, int w, int h, const Options& a) {
+  reference::Settings settings;
+  if (a.mode != "full" && a.mode != "unshadowed")
+    throw Error("--mode must be full or unshadowed, got \"" + a.mode + "\"");
+  settings.mode = a.mode == "full" ? reference::Mode::Full : reference::Mode::Unshadowed;
+  settings.samplesPerPixel = a.spp;
+  settings.bounces = a.bounces;
+  settings.bandLimit = a.bandLimit;
+  settings.seed = a.seed;
+  if (isatty(2))
+    settings.progress = [](int done, int total) {
+      std::fprintf(stderr, "\rreference: %d/%d rows", done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  const reference::Result r = reference::render(scene, w, h, settings);
+  std::cerr << "reference: mean radiance " << r.meanRadiance << ", mean standard error "
+            << r.meanStandardError << " (" << a.spp << " spp)\n";
+  return r.image;
+}
 
 } // namespace
 
@@ -30,7 +59,23 @@ Subcommand addRender(CLI::App& app) {
   Options& o = *stored;
   auto* renderCmd = app.add_subcommand("render", "render a scene file offscreen (docs/scene.md)");
   renderCmd->add_option("scene", o.input, "scene JSON file")->required();
-  renderCmd->add_option("--backend", o.backend, "auto|egl|egl-gpu|osmesa|cpu")->default_str("auto");
+  renderCmd->add_option("--backend", o.backend, "auto|egl|egl-gpu|osmesa|cpu|reference")
+      ->default_str("auto");
+  renderCmd->add_option("--spp", o.spp, "reference: samples per pixel")
+      ->default_str("64")
+      ->check(CLI::Range(1, 1 << 20));
+  renderCmd->add_option("--mode", o.mode, "reference: full (shadows, bounces) or unshadowed")
+      ->default_str("full");
+  renderCmd
+      ->add_option("--bounces", o.bounces, "reference, full: reflections along a path (1: direct)")
+      ->default_str("1")
+      ->check(CLI::Range(1, 64));
+  renderCmd
+      ->add_option("--band-limit", o.bandLimit,
+                   "reference, unshadowed: weigh light by the clamped cosine cut to bands l < N")
+      ->default_str("0")
+      ->check(CLI::Range(0, 16));
+  renderCmd->add_option("--seed", o.seed, "reference: random seed")->default_str("1");
   renderCmd->add_option("--size", o.size, "output size WxH")->default_str("512x512");
   renderCmd->add_option("--exposure", o.exposure, "8-bit outputs only: scale by 2^exposure");
   addOut(renderCmd, o.out, true);
@@ -38,11 +83,14 @@ Subcommand addRender(CLI::App& app) {
             Options& a = *stored;
             int w = 512, h = 512;
             if (!a.size.empty()) parseSize(a.size, w, h);
-            if (a.backend != "cpu") gl::parseBackend(a.backend); // validate before loading anything
+            if (a.backend != "cpu" && a.backend != "reference")
+              gl::parseBackend(a.backend); // validate before loading anything
             const Scene scene = io::loadScene(a.input);
             Image img;
             if (a.backend == "cpu") {
               img = cpu_ref::render(scene, w, h);
+            } else if (a.backend == "reference") {
+              img = renderReference(scene, w, h, a);
             } else {
               std::string log;
               auto context = gl::createContext(gl::parseBackend(a.backend), &log);

@@ -10,6 +10,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <prtlight/core/image.hpp>
 #include <prtlight/sh/coeffs.hpp>
 #include <prtlight/volume/volume.hpp>
 
@@ -50,6 +51,22 @@ struct ProbeSampleSource {
   std::vector<glm::dvec3> gradient; // 3 per coefficient: d/dx, d/dy, d/dz (index 3*i + axis)
 };
 
+// One term of the distant environment as the scene file gave it, before projection to SH. The SH
+// renderers use `Scene::environment`; the reference renderer samples these: the full-resolution
+// map, the sun as a cone, and so on.
+struct EnvironmentSource {
+  enum class Kind { LatLongMap, CubeMap, Coefficients, Directional, Disc, Hemisphere };
+  Kind kind = Kind::Coefficients;
+  double intensity = 1.0;               // scales the whole term
+  std::shared_ptr<const Image> latLong; // LatLongMap: radiance, first row +Y
+  std::shared_ptr<const CubeMap> cube;  // CubeMap: radiance, GL face order
+  ShRgb coefficients;                   // Coefficients: radiance SH, Condon-Shortley
+  glm::dvec3 direction{0.0, 1.0, 0.0};  // Directional, Disc: towards the light; Hemisphere: up
+  glm::dvec3 color{1.0};                // Directional: intensity E_perp; Disc: radiance
+  double halfAngle = 0.0;               // Disc
+  glm::dvec3 sky{0.0}, ground{0.0};     // Hemisphere: radiance above and below the horizon
+};
+
 struct Scene {
   int shOrder = 3; // 2..5: the GLSL and the CPU shading evaluate this many bands
   Camera camera;
@@ -57,6 +74,9 @@ struct Scene {
   std::vector<Mesh> meshes;
   std::vector<SphericalLightSource> sphericalLights;
   ShRgb environment; // radiance SH of the distant environment; order 0 = none
+  // What `environment` was projected from (scene files fill it). Empty: `environment` is the
+  // light itself, as for scenes built in code.
+  std::vector<EnvironmentSource> environmentSources;
   std::vector<ProbeSampleSource> probeSamples;
   std::optional<VolumeGrid> volume; // the probe grid `prtlight bake` fills
   // A baked volume (with gradients) looked up per pixel, gradient-aware: on the GPU through a 3D
