@@ -24,8 +24,8 @@ prtlight_module(gl
 # Rendering tests: OSMesa against cpu_ref and the goldens, std140 offsets from the linked program,
 # contexts, GPU capture against the Embree bake.
 prtlight_module_tests(gl
-  SOURCES tests/render_test.cpp
-  LIBS prtlight::gl prtlight::cpu_ref prtlight::bake prtlight::io prtlight::testing ${PRTLIGHT_OSMESA_LIB} TBB::tbb
+  SOURCES tests/render_test.cpp tests/levels_test.cpp
+  LIBS prtlight::gl prtlight::cpu_ref prtlight::bake prtlight::reference prtlight::io prtlight::testing ${PRTLIGHT_OSMESA_LIB} TBB::tbb
   DEFINITIONS PRTLIGHT_TEST_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes"
               PRTLIGHT_TEST_GOLDENS="${PROJECT_SOURCE_DIR}/tests/goldens"
               PRTLIGHT_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output")
