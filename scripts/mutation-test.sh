@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Mutation test of the lighting path (run by hand, not in CI: about a minute a mutation on 2 cores).
+# Each mutation below is a small change a real bug could make (a factor of 0.95 on A_2, a flipped
+# sign, a radius 5 % off, ...). For each: apply it to the source, rebuild the test binaries
+# incrementally in build-mutation/, run the suite (less the install, demo, viewer and CLI tests),
+# and record whether some test failed ("killed") or all passed ("SURVIVED"). The source is restored
+# after every mutation, and on exit. Writes the table to stdout and <build>/mutations.md.
+#   bash scripts/mutation-test.sh            # all mutations
+#   bash scripts/mutation-test.sh 3 8        # only mutations 3 and 8
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+build=${MUTATION_BUILD:-build-mutation} # MUTATION_BUILD=build reuses the main build folder
+[ -f $build/CMakeCache.txt ] || cmake -S . -B $build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DPRTLIGHT_BUILD_BENCH=OFF >/dev/null
+
+# file | text to find (exactly once) | replacement | what a bug like this would be
+mutations=(
+  "lighting/src/irradiance.cpp|    const double a = clampedCosineFactor(l);|    const double a = clampedCosineFactor(l) * (l == 2 ? 0.95 : 1.0);|A_2 x 0.95 in convolveIrradiance"
+  "lighting/src/irradiance.cpp|    const double a = clampedCosineFactor(l);|    const double a = clampedCosineFactor(l) * (l == 1 ? 0.97 : 1.0);|band 1 x 0.97 in convolveIrradiance"
+  "gpu/src/shading_blocks.cpp|out.radiance = {l.radiance.x, l.radiance.y, l.radiance.z, 0.0f};|out.radiance = {0.98f * l.radiance.x, 0.98f * l.radiance.y, 0.98f * l.radiance.z, 0.0f};|light radiance x 0.98 in the block"
+  "gpu/src/shading_blocks.cpp|l.position.z, l.radius};|l.position.z, 1.05f * l.radius};|light radius x 1.05 in the block"
+  "gpu/src/shading_blocks.cpp|toConvention(scene.environment, ShConvention::CondonShortley)|toConvention(scene.environment, ShConvention::NoCondonShortley)|environment converted to the wrong sign convention"
+  "gpu/src/shading_blocks.cpp|out.gradX[i] = vec4(a * s.gradient[3 * i + 0]);|out.gradX[i] = vec4(s.gradient[3 * i + 0]);|probe x-gradient without A_l"
+  "gpu/src/shading_blocks.cpp|for (int i = 0; i < n; ++i) b.environment.irradiance[i]|for (int i = 0; i < n - 1; ++i) b.environment.irradiance[i]|last environment coefficient dropped"
+  "sh/internal/sh_bands.hpp|o(1, S(-0.4886025119029199) * y);|o(1, S(0.4886025119029199) * y);|sign of y_1^-1 flipped (CPU and generated GLSL)"
+  "sh/internal/sh_bands.hpp|S(0.9461746957575601) * z2 - S(0.31539156525252005)|S(0.9461746957575601) * z2 - S(0.30539156525252005)|a band-2 constant mistyped"
+  "gpu/generator/generate_glsl.cpp|literal(double(float(prtlight::clampedCosineFactor(l))))|literal(double(float(prtlight::clampedCosineFactor(l) * (l == 1 ? 1.02 : 1.0))))|GLSL A_1 x 1.02 (generated table only)"
+  "gpu/src/shading.cpp|cosTau = std::sqrt(d2 - r * r) * invD;|cosTau = std::sqrt(d2 - 0.9f * r * r) * invD;|CPU twin: spherical light tau off"
+  "gpu/shaders/spherical_light.glsl|cosTau = sqrt(d2 - r * r) * invD;|cosTau = sqrt(d2 - 0.9 * r * r) * invD;|GLSL: spherical light tau off"
+  "gpu/shaders/irradiance.glsl|for (int i = 0; i < PRT_SH_COEFFS; ++i) e +=|for (int i = 0; i < PRT_SH_COEFFS - 1; ++i) e +=|GLSL: environment sum stops one short"
+  "gpu/shaders/mesh_frag.glsl|uAlbedo * (1.0 / PRT_PI) * e|uAlbedo * (0.99 / PRT_PI) * e|GLSL: albedo/pi x 0.99"
+  "gpu/src/shading.cpp|1.0f / (glm::dot(d, d) + kProbeWeightEpsilon)|1.0f / (glm::dot(d, d) + 0.1f)|CPU twin: probe blend epsilon"
+  "lighting/src/lights.cpp|return std::asin(radius / dist);|return std::asin(0.98 * radius / dist);|sphereLight (double): sin tau = 0.98 r/d"
+  "lighting/src/lights.cpp|out += zonalToRgb(order, z.data(), -u, ground);|out += zonalToRgb(order, z.data(), -u, 0.9 * ground);|hemisphere light: ground x 0.9"
+  "lighting/src/lights.cpp|discZonalFromCos(order, std::cos(halfAngle), z.data());|discZonalFromCos(order, std::cos(1.03 * halfAngle), z.data());|disc light: half-angle x 1.03"
+  "lighting/src/envmap.cpp|const float weight = float(latLongPixelSolidAngle(width, height, row));|const float weight = 0.98f * float(latLongPixelSolidAngle(width, height, row));|lat-long projection: solid angle x 0.98"
+  "gpu/src/volume_texture.cpp|c -= grad * pos[axis];|c -= 0.99 * grad * pos[axis];|volume texture packing: c off by 1 % of the gradient term"
+  "volume/src/volume.cpp|if (!v.valid[idx[c]]) w[c] = 0.0;|(void)idx;|volume lookup: invalid probes keep their weight"
+  "bake/src/bake.cpp|return glm::dvec3(scene.materials[h.material].albedo * e / std::numbers::pi_v<float>);|return glm::dvec3(0.95f * scene.materials[h.material].albedo * e / std::numbers::pi_v<float>);|bake: bounced radiance x 0.95"
+  "sh/src/rotation.cpp|const double c1 = std::cos(angle), s1 = std::sin(angle);|const double c1 = std::cos(angle), s1 = -std::sin(angle);|rotation about z in the wrong direction"
+)
+
+selected=("$@")
+backup=$build/mutation-backup
+mkdir -p "$backup"
+current=""
+restore() { if [ -n "$current" ]; then cp "$backup/file" "$current"; current=""; fi; }
+trap restore EXIT
+
+report=$build/mutations.md
+{
+  echo "| # | mutation | file | result | first failing test |"
+  echo "|---|---|---|---|---|"
+} > "$report"
+killed=0
+total=0
+for k in "${!mutations[@]}"; do
+  n=$((k + 1))
+  if [ ${#selected[@]} -gt 0 ] && [[ ! " ${selected[*]} " =~ " $n " ]]; then continue; fi
+  IFS='|' read -r file find replace what <<< "${mutations[$k]}"
+  cp "$file" "$backup/file"
+  current=$file
+  if ! python3 - "$file" "$find" "$replace" <<'PY'
+import sys
+path, find, replace = sys.argv[1:4]
+text = open(path).read()
+if text.count(find) != 1:
+    sys.exit(f"mutation text found {text.count(find)} times in {path}")
+open(path, "w").write(text.replace(find, replace))
+PY
+  then
+    echo "| $n | $what | \`$file\` | NOT APPLIED (text not found once) | |" >> "$report"
+    restore
+    continue
+  fi
+  total=$((total + 1))
+  result="SURVIVED"
+  first=""
+  if ! cmake --build $build --parallel "$(nproc)" --target prtlight_test_binaries >$build/mutation-build.log 2>&1; then
+    result="killed (build)"
+  else
+    log=$build/mutation-$n.log
+    if ! ctest --test-dir $build --parallel "$(nproc)" --timeout 600 \
+        -E 'install_consumer|demo_main_job|viewer_under_xvfb|^Cli\.' >"$log" 2>&1; then
+      result="killed"
+      first=$(grep -m1 -E '^\s+[0-9]+ - .*\((Failed|SEGFAULT|Subprocess aborted|Timeout)\)' "$log" |
+        sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/')
+    fi
+  fi
+  [ "$result" != "SURVIVED" ] && killed=$((killed + 1))
+  echo "| $n | $what | \`$file\` | $result | \`$first\` |" >> "$report"
+  echo "mutation $n ($what): $result $first" >&2
+  restore
+done
+cmake --build $build --parallel "$(nproc)" --target prtlight_test_binaries >/dev/null 2>&1 || true
+echo >> "$report"
+echo "Killed $killed of $total mutations." >> "$report"
+cat "$report"
