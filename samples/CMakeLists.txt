@@ -1,7 +1,7 @@
 # The demo (the README's main job) and the sample viewer.
 add_executable(prtlight_demo demo/demo.cpp)
 target_link_libraries(prtlight_demo PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
-                                            prtlight::bake prtlight_internal TBB::tbb nlohmann_json::nlohmann_json prtlight_warnings)
+                                            prtlight::bake prtlight::reference prtlight_internal TBB::tbb nlohmann_json::nlohmann_json prtlight_warnings)
 
 # The sample viewer: GLFW window + Dear ImGui (Debian's libimgui-dev ships the GLFW and OpenGL 3
 # backends in libimgui.a).

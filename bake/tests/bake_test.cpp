@@ -56,7 +56,17 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
   std::vector<ShRgb> truth;
   for (const auto& q : points)
     truth.push_back(sphereLightMonteCarlo(c, r, 10.0, q, 3, 1'000'000, 7));
-  for (int dims : {3, 5, 9}) {
+  // Relative RMS errors measured (trilinear, gradient from captures): 0.128 / 0.131 at 3^3,
+  // 0.016 / 0.018 at 5^3, 0.0059 / 0.0056 at 9^3. Each bound is within 3x of its measurement,
+  // and the sweep must converge: the 9^3 error under a tenth of the 3^3 error.
+  struct Step {
+    int dims;
+    double bound;
+  };
+  const Step steps[] = {{3, 0.2}, {5, 0.05}, {9, 0.018}};
+  double first[2] = {0, 0}, last[2] = {0, 0};
+  for (const Step& step : steps) {
+    const int dims = step.dims;
     bake::BakeSettings settings;
     settings.grid.boundsMin = {-0.5, -0.5, -0.5};
     settings.grid.boundsMax = {0.5, 0.4, 0.5};
@@ -83,9 +93,13 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
     RecordProperty(tag + "_gradient_neighbours_rel_rms", std::to_string(std::sqrt(gradN / norm)));
     RecordProperty(tag + "_gradient_captures_rel_rms", std::to_string(std::sqrt(gradC / norm)));
     // Both converge as the spacing shrinks; which lookup wins is reported, not assumed.
-    EXPECT_LT(std::sqrt(tri / norm), 0.2) << dims;
-    EXPECT_LT(std::sqrt(gradC / norm), 0.2) << dims;
+    EXPECT_LT(std::sqrt(tri / norm), step.bound) << dims;
+    EXPECT_LT(std::sqrt(gradC / norm), step.bound) << dims;
+    if (dims == steps[0].dims) first[0] = std::sqrt(tri / norm), first[1] = std::sqrt(gradC / norm);
+    last[0] = std::sqrt(tri / norm), last[1] = std::sqrt(gradC / norm);
   }
+  EXPECT_LT(last[0], 0.1 * first[0]) << "trilinear lookups do not converge";
+  EXPECT_LT(last[1], 0.1 * first[1]) << "gradient lookups do not converge";
 }
 
 TEST(VolumeBake, TwoRoomsDoNotLeakAndSolidsMarkProbesInvalid) {

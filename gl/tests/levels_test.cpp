@@ -110,7 +110,11 @@ TEST(GlTwin, OSMesaMatchesCpuRefOffSilhouettes) {
   for (const char* file :
        {"sphere_spherical.json", "sphere_directional.json", "sphere_disc.json",
         "sphere_hemisphere.json", "sphere_envmap.json", "probe.json", "bunny.json"}) {
-    const Scene scene = io::loadScene((kSceneDir / file).string());
+    Scene scene = io::loadScene((kSceneDir / file).string());
+    // A second probe sample, so that the blend weights 1/(d^2 + epsilon) matter (with one sample
+    // they normalise to 1 whatever they are).
+    if (!scene.probeSamples.empty())
+      scene.probeSamples.push_back(probeSampleFromLights(scene, glm::vec3(0.6f, 0.3f, 0.2f)));
     const int size = 256;
     gl::Renderer renderer(osmesa());
     const Image gpu = renderer.render(scene, size, size);

@@ -175,14 +175,24 @@ TEST(HaarRotation, ImageSpaceRotationMatchesTheRotatedFunction) {
   EXPECT_THROW(rotateCubeMap(flat, R, -1.0), Error);
 }
 
+// About 3x the mean relative L2 error measured for 60 kept terms on the 16^2 sunset cube.
+constexpr double kHaarFlickerL2Bound = 0.5; // measured 0.165
+
 TEST(HaarFlicker, MeasuredOnARealMap) {
   const CubeMap cube = resampleToCube(
       io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunset.exr"), 16);
   const FlickerStats sharp = measureFlicker(cube, glm::dvec3(0, 1, 0), 12, 1.0, 60, 0.0);
   const FlickerStats soft = measureFlicker(cube, glm::dvec3(0, 1, 0), 12, 1.0, 60, 0.1);
-  EXPECT_GE(sharp.meanChurn, 0.0);
+  // What a bug would break: turning the map changes which coefficients are kept (measured churn
+  // 0.036 a degree), pre-blurring makes the selection steadier (0.027), and the kept 60 of 1536
+  // terms still reconstruct the map (relative L2 measured below, bound 3x).
+  EXPECT_GT(sharp.meanChurn, 0.01) << "turning the map changed nothing";
   EXPECT_LE(sharp.maxChurn, 1.0);
+  EXPECT_LT(soft.meanChurn, sharp.meanChurn) << "the blur did not steady the selection";
+  EXPECT_LT(soft.meanExcessChange, sharp.meanExcessChange);
   EXPECT_GT(sharp.meanRelativeL2, 0.0);
+  EXPECT_LT(sharp.meanRelativeL2, kHaarFlickerL2Bound);
+  RecordProperty("relative_l2_sharp", std::to_string(sharp.meanRelativeL2));
   RecordProperty("churn_sharp", std::to_string(sharp.meanChurn));
   RecordProperty("churn_blur0.1", std::to_string(soft.meanChurn));
   RecordProperty("excess_sharp", std::to_string(sharp.meanExcessChange));

@@ -227,9 +227,11 @@ struct Renderer::Impl {
     if (device) rtcReleaseDevice(device);
   }
 
-  double kernel(double cosine) const {
-    return settings.bandLimit > 0 ? bandLimitedCosine(settings.bandLimit, cosine)
-                                  : std::max(0.0, cosine);
+  // The band limit weighs only the light arriving at the point asked about; light reflected on
+  // the way there is always weighed by the clamped cosine (that is the physics).
+  double kernel(double cosine, bool top) const {
+    return top && settings.bandLimit > 0 ? bandLimitedCosine(settings.bandLimit, cosine)
+                                         : std::max(0.0, cosine);
   }
   bool full() const { return settings.mode == Mode::Full; }
 
@@ -339,8 +341,8 @@ struct Renderer::Impl {
   }
 
   // One estimate of E(p, n); `reflections` reflections remain for light reaching p.
-  glm::dvec3 irradianceSample(const glm::dvec3& p, const glm::dvec3& n, int reflections,
-                              Rng& rng) const {
+  glm::dvec3 irradianceSample(const glm::dvec3& p, const glm::dvec3& n, int reflections, Rng& rng,
+                              bool top = true) const {
     glm::dvec3 e(0.0);
     const glm::dvec3 origin = p + epsilon * n;
     std::vector<Cone> cs;
@@ -350,7 +352,7 @@ struct Renderer::Impl {
     for (const Cone& c : cs) {
       const double cosTheta = 1.0 - rng.uniform() * (1.0 - c.cosHalfAngle);
       const glm::dvec3 w = around(c.axis, cosTheta, 2.0 * kPi * rng.uniform());
-      const double weight = kernel(glm::dot(n, w));
+      const double weight = kernel(glm::dot(n, w), top);
       if (weight == 0.0) continue;
       if (full()) {
         const double distance =
@@ -362,13 +364,13 @@ struct Renderer::Impl {
       e += c.radiance * weight * (2.0 * kPi * (1.0 - c.cosHalfAngle));
     }
     for (const EnvironmentSource* s : directionals) {
-      const double weight = kernel(glm::dot(n, s->direction));
+      const double weight = kernel(glm::dot(n, s->direction), top);
       if (weight == 0.0) continue;
       if (full() && occluded(origin, s->direction, std::numeric_limits<double>::infinity()))
         continue;
       e += s->intensity * s->color * weight;
     }
-    const bool uniformSphere = settings.bandLimit > 0;
+    const bool uniformSphere = top && settings.bandLimit > 0;
     auto strategyPdf = [&](const glm::dvec3& w) {
       return uniformSphere ? 1.0 / (4.0 * kPi) : std::max(0.0, glm::dot(n, w)) / kPi;
     };
@@ -376,7 +378,7 @@ struct Renderer::Impl {
     if (mapSampler && !smooth.empty()) {
       double pMap;
       const glm::dvec3 w = mapSampler->sample(rng, pMap);
-      const double weight = kernel(glm::dot(n, w));
+      const double weight = kernel(glm::dot(n, w), top);
       if (weight != 0.0 && pMap > 0 &&
           !(full() && occluded(origin, w, std::numeric_limits<double>::infinity())))
         e += smoothRadiance(w) * weight / (pMap + strategyPdf(w));
@@ -392,7 +394,7 @@ struct Renderer::Impl {
     const double pStrategy = strategyPdf(w);
     if (pStrategy <= 0) return e;
     const double pMap = mapSampler && !smooth.empty() ? mapSampler->pdf(w) : 0.0;
-    const double weight = kernel(glm::dot(n, w));
+    const double weight = kernel(glm::dot(n, w), top);
     if (full()) {
       const Hit h = intersect(origin, w);
       if (h.found) {
@@ -400,7 +402,7 @@ struct Renderer::Impl {
         glm::dvec3 exit = glm::dvec3(m.emission);
         if (reflections > 1)
           exit += glm::dvec3(m.albedo) / kPi *
-                  irradianceSample(h.position, h.normal, reflections - 1, rng);
+                  irradianceSample(h.position, h.normal, reflections - 1, rng, false);
         return e + exit * weight / pStrategy;
       }
     }
@@ -416,8 +418,6 @@ void checkSettings(const Settings& s) {
   if (s.samplesPerPixel < 1) throw Error("reference: samples per pixel must be >= 1");
   if (s.mode == Mode::Full && s.bounces < 1) throw Error("reference: bounces must be >= 1");
   if (s.bandLimit < 0 || s.bandLimit > 16) throw Error("reference: band limit must be 0..16");
-  if (s.bandLimit > 0 && s.mode == Mode::Full)
-    throw Error("reference: a band limit needs the unshadowed mode");
 }
 
 } // namespace

@@ -175,19 +175,22 @@ TEST(Reference, BandLimitedModeEqualsTheShClosedForm) {
   const double radius = 0.5;
   Scene s;
   s.sphericalLights.push_back({glm::vec3(centre), float(radius), glm::vec3(3.0f, 2.0f, 1.0f)});
-  for (int order : {2, 3, 5}) {
-    reference::Settings settings;
-    settings.mode = reference::Mode::Unshadowed;
-    settings.bandLimit = order;
-    const reference::Renderer r(s, settings);
-    for (const glm::dvec3 n :
-         {glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, -0.3, 0.2)), glm::dvec3(0, -1, 0)}) {
-      const glm::dvec3 sh =
-          evalIrradiance(sphereLight(order, centre, radius, p, glm::dvec3(3, 2, 1)), n);
-      const auto e = r.irradiance(p, n, 8192);
-      expectWithinNoise(e, sh, 1e-9, "order " + std::to_string(order));
+  // Nothing to shadow here, so the full mode's band-limited estimate (a perfect order-N probe at
+  // p) is the same integral.
+  for (int order : {2, 3, 5})
+    for (auto mode : {reference::Mode::Unshadowed, reference::Mode::Full}) {
+      reference::Settings settings;
+      settings.mode = mode;
+      settings.bandLimit = order;
+      const reference::Renderer r(s, settings);
+      for (const glm::dvec3 n :
+           {glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, -0.3, 0.2)), glm::dvec3(0, -1, 0)}) {
+        const glm::dvec3 sh =
+            evalIrradiance(sphereLight(order, centre, radius, p, glm::dvec3(3, 2, 1)), n);
+        const auto e = r.irradiance(p, n, 8192);
+        expectWithinNoise(e, sh, 1e-9, "order " + std::to_string(order));
+      }
     }
-  }
 }
 
 TEST(Reference, DeterministicPerSeedAndRejectsBadSettings) {
@@ -206,9 +209,6 @@ TEST(Reference, DeterministicPerSeedAndRejectsBadSettings) {
   settings.samplesPerPixel = 0;
   EXPECT_THROW(reference::Renderer(s, settings), Error);
   settings.samplesPerPixel = 4;
-  settings.bandLimit = 3; // needs the unshadowed mode
-  EXPECT_THROW(reference::Renderer(s, settings), Error);
-  settings.mode = reference::Mode::Unshadowed;
   settings.bandLimit = 40;
   EXPECT_THROW(reference::Renderer(s, settings), Error);
 }

@@ -16,6 +16,7 @@
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 #include <prtlight/lighting/envmap.hpp>
+#include <prtlight/reference/renderer.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <algorithm>
@@ -155,7 +156,13 @@ int main(int argc, char** argv) {
         {glm::vec3(0.55f, 0.28f, 0.55f), 0.08f, glm::vec3(90.0f, 55.0f, 25.0f), false},
         {glm::vec3(-0.55f, 0.75f, -0.55f), 0.1f, glm::vec3(15.0f, 25.0f, 60.0f), false}};
     auto t = Clock::now();
-    scene.environment = projectLatLong(io::loadImage(sky), 5);
+    const auto skyMap = std::make_shared<const Image>(io::loadImage(sky));
+    scene.environment = projectLatLong(*skyMap, 5);
+    // The map itself, for the ground truth (the bake and the renderers use its SH).
+    EnvironmentSource skySource;
+    skySource.kind = EnvironmentSource::Kind::LatLongMap;
+    skySource.latLong = skyMap;
+    scene.environmentSources = {skySource};
     report["sky"] = sky;
     report["seconds_project_sky"] = seconds(t);
 
@@ -206,23 +213,50 @@ int main(int argc, char** argv) {
     for (const auto& p : view.meshes[0].positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
     const glm::vec3 centre = (lo + hi) * 0.5f;
 
-    // Ground truth: per-pixel dense ray casting at cpu_ref's G-buffer positions and normals.
+    // Ground truth: the reference renderer at cpu_ref's G-buffer positions and normals. It
+    // shares nothing with the bake: the full HDR map through the skylight (not its SH), the lights
+    // as spheres with shadow rays, and as many reflections as the bake's bounces give the bunny
+    // (the bake's 1 bounce lights the room, which the bunny then reflects: 2). Beside it, the
+    // method's error floor: a perfect order-3 irradiance per pixel, i.e. the same incident light
+    // weighed by the order-3 kernel (the best any order-3 probe at that point could do).
     t = Clock::now();
     const cpu_ref::GBuffer gb = cpu_ref::rasterize(view, size, size);
-    const bake::RayScene rays(lighting);
-    Image truth(size, size);
+    reference::Settings truthSettings;
+    truthSettings.mode = reference::Mode::Full;
+    truthSettings.bounces = settings.bounces + 1;
+    const reference::Renderer truthRenderer(lighting, truthSettings);
+    reference::Settings floorSettings = truthSettings;
+    floorSettings.bandLimit = scene.shOrder;
+    const reference::Renderer floorRenderer(lighting, floorSettings);
+    const int truthSamples = 256;
+    Image truth(size, size), floorImage(size, size), truthNoise(size, size);
     detail::parallelFor(0, size, [&](int y) {
       for (int x = 0; x < size; ++x) {
         const std::size_t i = std::size_t(y) * size + x;
         if (gb.material[i] < 0) continue;
-        const glm::dvec3 e =
-            bake::irradianceByRayCasting(rays, lighting, glm::dvec3(gb.position[i]),
-                                         glm::dvec3(gb.normal[i]), settings, 256, 64);
-        const glm::dvec3 c =
-            glm::dvec3(view.materials[gb.material[i]].albedo) * e / std::numbers::pi;
-        for (int k = 0; k < 3; ++k) truth.rgb[3 * i + k] = float(c[k]);
+        const glm::dvec3 p(gb.position[i]), n(gb.normal[i]);
+        const glm::dvec3 albedo =
+            glm::dvec3(view.materials[gb.material[i]].albedo) / std::numbers::pi;
+        const auto e = truthRenderer.irradiance(p, n, truthSamples, i);
+        const auto f = floorRenderer.irradiance(p, n, truthSamples, i);
+        for (int k = 0; k < 3; ++k) {
+          truth.rgb[3 * i + k] = float(albedo[k] * e.value[k]);
+          truthNoise.rgb[3 * i + k] = float(albedo[k] * e.standardError[k]);
+          floorImage.rgb[3 * i + k] = float(albedo[k] * f.value[k]);
+        }
       }
     });
+    double noise2 = 0, truth2 = 0; // the truth's own noise: its standard errors against it
+    for (std::size_t i = 0; i < truth.rgb.size(); ++i)
+      noise2 += double(truthNoise.rgb[i]) * truthNoise.rgb[i],
+          truth2 += double(truth.rgb[i]) * truth.rgb[i];
+    const double truthNoiseRms = truth2 > 0 ? std::sqrt(noise2 / truth2) : 0.0;
+    const double errorFloor = relativeRms(floorImage, truth, gb.material);
+    report["ground_truth"] = {{"renderer", "reference, full mode"},
+                              {"samples_per_pixel", truthSamples},
+                              {"bounces", truthSettings.bounces},
+                              {"relative_noise", truthNoiseRms}};
+    report["error_floor_order3"] = errorFloor;
     report["seconds_ground_truth"] = seconds(t);
 
     // Exposure from the ground truth: its 99th-percentile luminance maps to 0.9.
@@ -250,8 +284,8 @@ int main(int argc, char** argv) {
                                 {"eight_samples_gradient", true, true}};
     std::vector<Image> panels;
     std::ofstream csv(outDir / "demo_errors.csv");
-    csv << "image,samples,gradients,relative_rms,render_ms\n";
-    std::printf("%-24s %10s %12s\n", "image", "render ms", "rel. RMS");
+    csv << "image,samples,gradients,relative_rms,render_ms,error_floor\n";
+    std::printf("%-24s %10s %12s %12s\n", "image", "render ms", "rel. RMS", "SH floor");
     for (const Variant& var : variants) {
       view.probeSamples.clear();
       if (!var.eight) {
@@ -267,10 +301,11 @@ int main(int argc, char** argv) {
       const Image img = renderer.renderFrame(size, size);
       const double ms = 1e3 * seconds(t);
       const double err = relativeRms(img, truth, gb.material);
-      std::printf("%-24s %10.1f %11.2f%%\n", var.name, ms, 100 * err);
-      report["images"][var.name] = {{"render_ms", ms}, {"relative_rms", err}};
+      std::printf("%-24s %10.1f %11.2f%% %11.2f%%\n", var.name, ms, 100 * err, 100 * errorFloor);
+      report["images"][var.name] = {
+          {"render_ms", ms}, {"relative_rms", err}, {"error_floor", errorFloor}};
       csv << var.name << "," << (var.eight ? 8 : 1) << "," << (var.gradients ? 1 : 0) << "," << err
-          << "," << ms << "\n";
+          << "," << ms << "," << errorFloor << "\n";
       io::saveImage((outDir / (std::string(var.name) + ".exr")).string(), img);
       io::saveImage((outDir / (std::string(var.name) + ".png")).string(), scaled(img, exposure));
       panels.push_back(scaled(img, exposure));
@@ -284,15 +319,19 @@ int main(int argc, char** argv) {
       const Image img = renderer.renderFrame(size, size);
       const double ms = 1e3 * seconds(t);
       const double err = relativeRms(img, truth, gb.material);
-      std::printf("%-24s %10.1f %11.2f%%\n", "volume_per_pixel", ms, 100 * err);
-      report["images"]["volume_per_pixel"] = {{"render_ms", ms}, {"relative_rms", err}};
-      csv << "volume_per_pixel,0,1," << err << "," << ms << "\n";
+      std::printf("%-24s %10.1f %11.2f%% %11.2f%%\n", "volume_per_pixel", ms, 100 * err,
+                  100 * errorFloor);
+      report["images"]["volume_per_pixel"] = {
+          {"render_ms", ms}, {"relative_rms", err}, {"error_floor", errorFloor}};
+      csv << "volume_per_pixel,0,1," << err << "," << ms << "," << errorFloor << "\n";
       io::saveImage((outDir / "volume_per_pixel.exr").string(), img);
       io::saveImage((outDir / "volume_per_pixel.png").string(), scaled(img, exposure));
       view.lightingVolume.reset();
     }
-    std::printf("%-24s %10.1f %12s\n", "ground_truth (ray cast)",
-                1e3 * report["seconds_ground_truth"].get<double>(), "-");
+    std::printf("%-24s %10.1f %12s   (reference, %d spp, relative noise %.2f%%)\n", "ground_truth",
+                1e3 * report["seconds_ground_truth"].get<double>(), "-", truthSamples,
+                100 * truthNoiseRms);
+    io::saveImage((outDir / "error_floor_order3.exr").string(), floorImage);
     io::saveImage((outDir / "ground_truth.exr").string(), truth);
     io::saveImage((outDir / "ground_truth.png").string(), scaled(truth, exposure));
     panels.push_back(scaled(truth, exposure));

@@ -33,9 +33,12 @@ struct Settings {
   // direct light (sky, lights, emitters seen by the surface); N gives a furnace L (1 + ... +
   // rho^N).
   int bounces = 1;
-  // Unshadowed: > 0 weights incident light by the clamped cosine truncated to bands l < bandLimit
-  // instead of the clamped cosine. By Funk-Hecke that is exactly what an order-bandLimit SH
-  // renderer computes from the light's SH, so the two then differ by noise alone.
+  // > 0 weighs the light arriving at the shaded point by the clamped cosine truncated to bands
+  // l < bandLimit instead of the clamped cosine. By Funk-Hecke that is exactly what an
+  // order-bandLimit SH renderer computes from that light's SH: unshadowed, the two then differ by
+  // noise alone; in full mode it is the order-N irradiance of the true incident light at the
+  // point (a perfect probe there), the error floor of any order-N method. Light reflected on the
+  // way is always weighed by the clamped cosine.
   int bandLimit = 0;
   std::uint64_t seed = 1; // images are a function of (scene, settings), whatever the thread count
   // Rows done so far; called from worker threads, one call at a time.
@@ -49,8 +52,8 @@ struct Result {
   double meanRadiance = 0;      // likewise
 };
 
-// Throws Error for bad settings (spp < 1, bounces < 1 in Full mode, bandLimit outside 0..16, or
-// bandLimit with Full mode) or an invalid scene.
+// Throws Error for bad settings (spp < 1, bounces < 1 in Full mode, bandLimit outside 0..16) or
+// an invalid scene.
 class Renderer {
 public:
   Renderer(const Scene& scene, Settings settings);
