@@ -102,7 +102,7 @@ NoiseStats compare(const Image& sh, const reference::Result& ref, const std::vec
   return s;
 }
 
-class ReferenceScenes : public ::testing::TestWithParam<const char*> {};
+class GlReferenceScenes : public ::testing::TestWithParam<const char*> {};
 
 } // namespace
 
@@ -139,7 +139,7 @@ TEST(GlTwin, OSMesaMatchesCpuRefOffSilhouettes) {
 
 // (b) Every scene without probe samples (they are not light: the reference has nothing to
 // compare them with).
-TEST_P(ReferenceScenes, ShRenderersEqualTheBandLimitedReferenceWithinNoise) {
+TEST_P(GlReferenceScenes, ShRenderersEqualTheBandLimitedReferenceWithinNoise) {
   const Scene scene = io::loadScene((kSceneDir / GetParam()).string());
   reference::Settings settings;
   settings.mode = reference::Mode::Unshadowed;
@@ -169,7 +169,7 @@ TEST_P(ReferenceScenes, ShRenderersEqualTheBandLimitedReferenceWithinNoise) {
                  std::to_string(ref.meanStandardError / ref.meanRadiance));
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceScenes,
+INSTANTIATE_TEST_SUITE_P(Scenes, GlReferenceScenes,
                          ::testing::Values("sphere_spherical.json", "sphere_directional.json",
                                            "sphere_disc.json", "sphere_hemisphere.json",
                                            "sphere_envmap.json", "bunny.json"),
