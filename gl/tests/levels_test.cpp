@@ -58,48 +58,14 @@ gl::Context& osmesa() {
   return *ctx;
 }
 
-// Pixels whose 3 x 3 neighbourhood mixes meshes or background: where llvmpipe and cpu_ref may
-// cover an edge differently.
 std::vector<bool> silhouette(const cpu_ref::GBuffer& g) {
-  std::vector<bool> edge(g.material.size(), false);
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const int m = g.material[std::size_t(y) * g.width + x];
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = std::clamp(x + dx, 0, g.width - 1),
-                    yy = std::clamp(y + dy, 0, g.height - 1);
-          if (g.material[std::size_t(yy) * g.width + xx] != m)
-            edge[std::size_t(y) * g.width + x] = true;
-        }
-    }
-  return edge;
+  return silhouettePixels(g.material, g.width, g.height);
 }
 
-struct NoiseStats {
-  double meanSquaredZ = 0, totalZ = 0;
-  std::size_t count = 0;
-};
-
-NoiseStats compare(const Image& sh, const reference::Result& ref, const std::vector<bool>& skip) {
-  NoiseStats s;
-  double sum = 0, variance = 0;
-  const double rounding = kFloatRelative * ref.meanRadiance;
-  for (std::size_t i = 0; i < skip.size(); ++i) {
-    if (skip[i]) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double sigma = ref.standardError.rgb[3 * i + c];
-      const double var = sigma * sigma + rounding * rounding;
-      const double d = sh.rgb[3 * i + c] - ref.image.rgb[3 * i + c];
-      s.meanSquaredZ += d * d / var;
-      sum += d;
-      variance += var;
-      ++s.count;
-    }
-  }
-  if (s.count) s.meanSquaredZ /= double(s.count);
-  if (variance > 0) s.totalZ = sum / std::sqrt(variance);
-  return s;
+NoiseComparison compare(const Image& sh, const reference::Result& ref,
+                        const std::vector<bool>& skip) {
+  return compareWithinNoise(sh, ref.image, ref.standardError, skip,
+                            kFloatRelative * ref.meanRadiance);
 }
 
 class GlReferenceScenes : public ::testing::TestWithParam<const char*> {};
@@ -156,7 +122,7 @@ TEST_P(GlReferenceScenes, ShRenderersEqualTheBandLimitedReferenceWithinNoise) {
   for (const auto& [name, image, skip] :
        {std::tuple{"cpu_ref", cpu_ref::render(scene, kReferenceSize, kReferenceSize), background},
         std::tuple{"osmesa", gpu, edge}}) {
-    const NoiseStats s = compare(image, ref, skip);
+    const NoiseComparison s = compare(image, ref, skip);
     RecordProperty(std::string(name) + "_mean_squared_z", std::to_string(s.meanSquaredZ));
     RecordProperty(std::string(name) + "_total_z", std::to_string(s.totalZ));
     RecordProperty(std::string(name) + "_count", std::to_string(s.count));

@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <tuple>
 
 #include <GL/osmesa.h>
 
@@ -40,6 +41,19 @@ constexpr double kMaxMean = 0.25;
 // Shading one G-buffer: same inputs, float math on both sides; llvmpipe may contract into FMA and
 // reorder, so allow a few float ulps of relative error.
 constexpr float kShadingRelTol = 2e-5f;
+
+// The reference goldens: as levels_test's level (b), mean z^2 and the total z, with llvmpipe's
+// float rounding (3e-5 of the mean radiance measured) in quadrature.
+constexpr double kGoldenMaxMeanSquaredZ = 1.25;
+constexpr double kGoldenMaxTotalZ = 5.0;
+constexpr double kGoldenFloatRelative = 1e-4;
+// With 1024 spp the goldens resolve what noise hid at 256: sphere_envmap's total z is -4.2, a
+// mean bias of -0.08 % of the radiance (both SH renderers alike). The SH projection's midpoint
+// rule per texel against the reference's exact integral of the piecewise-constant map is the
+// suspect, but its estimate, O((l h)^2) = 1.5e-4 for l <= 2 and h = pi / 512, is five times
+// smaller, so the cause is not settled. A systematic difference passes when under this share of
+// the radiance: 2.5x the measured bias, and 5x below the 1 % mutations of mutation-test.sh.
+constexpr double kGoldenMaxRelativeBias = 2e-3;
 
 const fs::path kSceneDir = PRTLIGHT_TEST_SCENES;
 const fs::path kGoldenDir = PRTLIGHT_TEST_GOLDENS;
@@ -69,17 +83,6 @@ void expectImagesMatch(const std::string& name, const Image& actual, const Image
   EXPECT_LE(d.mean, kMaxMean) << name << ": images in " << kOutputDir;
 }
 
-// A committed golden is 8-bit sRGB; turn it back into linear values that re-encode to the same
-// bytes so that diffImages compares display values.
-Image goldenAsLinear(const Image& golden8) {
-  Image out = golden8;
-  for (float& v : out.rgb) {
-    const float s = v; // OpenImageIO gives bytes / 255
-    v = s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
-  }
-  return out;
-}
-
 struct SceneCase {
   const char* file;
   int size;
@@ -89,7 +92,11 @@ class RenderScenes : public ::testing::TestWithParam<SceneCase> {};
 
 } // namespace
 
-TEST_P(RenderScenes, OSMesaMatchesCpuRefAndGolden) {
+// The goldens come from the reference renderer (scripts/approve-goldens.sh: unshadowed, the light
+// weighed by the scene's SH order, 1024 spp, float EXR with per-pixel standard errors), never from
+// the code under test; both SH renderers must agree with them within that noise. probe.json has
+// no golden (probe samples are not light): it gets the twin check only.
+TEST_P(RenderScenes, OSMesaMatchesCpuRefAndBothMatchTheReferenceGolden) {
   const SceneCase c = GetParam();
   const Scene scene = io::loadScene((kSceneDir / c.file).string());
   gl::Renderer renderer(osmesa());
@@ -97,11 +104,40 @@ TEST_P(RenderScenes, OSMesaMatchesCpuRefAndGolden) {
   const Image cpu = cpu_ref::render(scene, c.size, c.size);
   const std::string name = fs::path(c.file).stem().string();
   expectImagesMatch(name + "_osmesa_vs_cpu_ref", gpu, cpu);
-  const fs::path golden = kGoldenDir / (name + ".png");
-  ASSERT_TRUE(fs::exists(golden)) << golden << " is missing: run scripts/approve-goldens.sh";
-  const Image g = goldenAsLinear(io::loadImage(golden.string()));
-  expectImagesMatch(name + "_cpu_ref_vs_golden", cpu, g);
-  expectImagesMatch(name + "_osmesa_vs_golden", gpu, g);
+  if (name == "probe") return;
+  const fs::path golden = kGoldenDir / (name + ".exr"), error = kGoldenDir / (name + "_error.exr");
+  ASSERT_TRUE(fs::exists(golden) && fs::exists(error))
+      << golden << " is missing: run scripts/approve-goldens.sh";
+  const Image reference = io::loadImage(golden.string()),
+              standardError = io::loadImage(error.string());
+  const int size = reference.width;
+  const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, size, size);
+  std::vector<bool> background(g.material.size()), edge = silhouettePixels(g.material, size, size);
+  double mean = 0;
+  std::size_t covered = 0;
+  for (std::size_t i = 0; i < background.size(); ++i) {
+    background[i] = g.material[i] < 0;
+    edge[i] = edge[i] || background[i];
+    if (!background[i])
+      mean += reference.rgb[3 * i] + reference.rgb[3 * i + 1] + reference.rgb[3 * i + 2], ++covered;
+  }
+  mean /= double(3 * std::max<std::size_t>(covered, 1));
+  const Image cpuSmall = cpu_ref::render(scene, size, size),
+              gpuSmall = renderer.render(scene, size, size);
+  for (const auto& [who, image, skip] :
+       {std::tuple{"cpu_ref", cpuSmall, background}, std::tuple{"osmesa", gpuSmall, edge}}) {
+    const NoiseComparison n =
+        compareWithinNoise(image, reference, standardError, skip, kGoldenFloatRelative * mean);
+    RecordProperty(name + "_" + who + "_mean_squared_z", std::to_string(n.meanSquaredZ));
+    RecordProperty(name + "_" + who + "_total_z", std::to_string(n.totalZ));
+    EXPECT_GT(n.count, 1000u) << who;
+    EXPECT_LT(n.meanSquaredZ, kGoldenMaxMeanSquaredZ)
+        << name << " " << who << " total z " << n.totalZ;
+    RecordProperty(name + "_" + who + "_relative_bias", std::to_string(n.relativeBias));
+    EXPECT_TRUE(std::abs(n.totalZ) < kGoldenMaxTotalZ ||
+                std::abs(n.relativeBias) < kGoldenMaxRelativeBias)
+        << name << " " << who << ": total z " << n.totalZ << ", relative bias " << n.relativeBias;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(

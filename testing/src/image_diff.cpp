@@ -49,4 +49,47 @@ Image diffImage(const Image& a, const Image& b, float gain, float exposure) {
   return out;
 }
 
+NoiseComparison compareWithinNoise(const Image& image, const Image& reference,
+                                   const Image& standardError, const std::vector<bool>& skip,
+                                   double rounding) {
+  if (image.width != reference.width || image.height != reference.height ||
+      standardError.width != reference.width || standardError.height != reference.height ||
+      skip.size() != std::size_t(reference.width) * reference.height)
+    throw Error("compareWithinNoise: sizes differ");
+  NoiseComparison s;
+  double sum = 0, variance = 0, magnitude = 0;
+  for (std::size_t i = 0; i < skip.size(); ++i) {
+    if (skip[i]) continue;
+    for (int c = 0; c < 3; ++c) {
+      magnitude += std::abs(double(reference.rgb[3 * i + c]));
+      const double sigma = standardError.rgb[3 * i + c];
+      const double var = sigma * sigma + rounding * rounding;
+      const double d = double(image.rgb[3 * i + c]) - reference.rgb[3 * i + c];
+      if (!(var > 0)) continue;
+      s.meanSquaredZ += d * d / var;
+      sum += d;
+      variance += var;
+      ++s.count;
+    }
+  }
+  if (s.count) s.meanSquaredZ /= double(s.count);
+  if (variance > 0) s.totalZ = sum / std::sqrt(variance);
+  if (magnitude > 0) s.relativeBias = sum / magnitude;
+  return s;
+}
+
+std::vector<bool> silhouettePixels(const std::vector<int>& material, int width, int height) {
+  std::vector<bool> edge(material.size(), false);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const int m = material[std::size_t(y) * width + x];
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = std::clamp(x + dx, 0, width - 1), yy = std::clamp(y + dy, 0, height - 1);
+          if (material[std::size_t(yy) * width + xx] != m) edge[std::size_t(y) * width + x] = true;
+        }
+    }
+  return edge;
+}
+
 } // namespace prtlight

@@ -30,6 +30,7 @@ struct Options {
   int spp = 64, bounces = 1, bandLimit = 0;
   std::uint64_t seed = 1;
   std::string mode = "full";
+  std::string errorOutput;
 };
 
 Image renderReference(const Scene& scene, int w, int h, const Options& a) {
@@ -47,6 +48,7 @@ Image renderReference(const Scene& scene, int w, int h, const Options& a) {
       if (done == total) std::fprintf(stderr, "\n");
     };
   const reference::Result r = reference::render(scene, w, h, settings);
+  if (!a.errorOutput.empty()) io::saveImage(a.errorOutput, r.standardError);
   std::cerr << "reference: mean radiance " << r.meanRadiance << ", mean standard error "
             << r.meanStandardError << " (" << a.spp << " spp)\n";
   return r.image;
@@ -76,6 +78,8 @@ Subcommand addRender(CLI::App& app) {
       ->default_str("0")
       ->check(CLI::Range(0, 16));
   renderCmd->add_option("--seed", o.seed, "reference: random seed")->default_str("1");
+  renderCmd->add_option("--error-output", o.errorOutput,
+                        "reference: also write the per-pixel standard error (EXR)");
   renderCmd->add_option("--size", o.size, "output size WxH")->default_str("512x512");
   renderCmd->add_option("--exposure", o.exposure, "8-bit outputs only: scale by 2^exposure");
   addOut(renderCmd, o.out, true);
