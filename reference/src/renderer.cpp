@@ -143,8 +143,7 @@ glm::dvec3 shRadiance(const ShRgb& c, const glm::dvec3& d) {
 // uniform in solid angle (phi and cos theta uniform).
 class LatLongSampler {
 public:
-  LatLongSampler(const Image& map, double intensity)
-      : map_(map), width_(map.width), height_(map.height) {
+  LatLongSampler(const Image& map, double intensity) : width_(map.width), height_(map.height) {
     rowCdf_.assign(height_ + 1, 0.0);
     columnCdf_.assign(std::size_t(height_) * (width_ + 1), 0.0);
     for (int j = 0; j < height_; ++j) {
@@ -189,7 +188,6 @@ private:
     while (index < n - 1 && cdf[index + 1] == cdf[index]) ++index;
     return index;
   }
-  const Image& map_;
   int width_, height_;
   std::vector<double> rowCdf_, columnCdf_;
   double total_ = 0;
