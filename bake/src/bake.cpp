@@ -1,8 +1,6 @@
 #include <prtlight/bake/bake.hpp>
 
 #include <prtlight/core/error.hpp>
-#include <prtlight/gpu/shading.hpp>
-#include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -10,7 +8,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numbers>
+#include <mutex>
 #include <thread>
 
 #include "core/internal/parallel_for.hpp"
@@ -74,6 +75,7 @@ RayScene::Hit RayScene::intersect(const glm::vec3& o, const glm::vec3& d, float 
   h.backFace = glm::dot(n, d) > 0.0f;
   h.normal = h.backFace ? -n : n;
   h.material = impl_->materialOfGeometry[rh.hit.geomID];
+  h.mesh = int(rh.hit.geomID);
   return h;
 }
 
@@ -118,40 +120,28 @@ TexelTable makeTexels(int faceSize, int order) {
 
 constexpr float kRayEpsilon = 1e-4f;
 constexpr float kFar = 1e30f;
+constexpr double kPi = std::numbers::pi;
 
-bool lightVisible(const RayScene& rays, const glm::dvec3& p, const SphericalLightSource& l) {
-  const glm::dvec3 toC = glm::dvec3(l.position) - p;
-  const double dist = glm::length(toC);
-  if (dist <= l.radius) return true; // inside the light
-  return !rays.occluded(glm::vec3(p), glm::vec3(toC / dist), float(dist - l.radius));
-}
-
-// Radiance leaving a front-face hit towards the ray origin at 1 bounce: albedo/pi times the
-// direct irradiance there (environment unshadowed, spherical lights if their centre is visible).
-glm::dvec3 bouncedRadiance(const RayScene& rays, const Scene& scene, const ShadingBlocks& blocks,
-                           int shadeOrder, const glm::vec3& origin, const glm::vec3& d,
-                           const RayScene::Hit& h, const RadianceVolume* indirect = nullptr) {
-  const glm::vec3 x = origin + h.distance * d + kRayEpsilon * h.normal;
-  glm::vec3 e = shadeEnvironment(shadeOrder, blocks.environment, h.normal);
-  if (indirect)
-    e += glm::vec3(evalIrradiance(lookup(*indirect, glm::dvec3(x)), glm::dvec3(h.normal)));
-  for (const auto& l : scene.sphericalLights) {
-    if (!lightVisible(rays, glm::dvec3(x), l)) continue;
-    const Std140SphericalLight sl{{l.position.x, l.position.y, l.position.z, l.radius},
-                                  {l.radiance.x, l.radiance.y, l.radiance.z, 0}};
-    e += shadeSphericalLight(shadeOrder, sl, x, h.normal);
+// Deterministic per-(probe, texel) random numbers: bakes are a function of the scene and settings,
+// whatever the thread count. SplitMix64 (Steele et al. 2014) of a running state.
+struct Rng {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
   }
-  return glm::dvec3(scene.materials[h.material].albedo * e / std::numbers::pi_v<float>);
-}
+  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
+};
 
-// The environment block that lights surfaces at a bounce (spherical lights are shaded one by one,
-// with their shadow ray); empty at 0 bounces.
-ShadingBlocks bounceBlocks(const Scene& scene, const BakeSettings& settings, int shadeOrder) {
-  if (settings.bounces <= 0) return {};
-  Scene lightsOnly;
-  lightsOnly.shOrder = shadeOrder;
-  lightsOnly.environment = scene.environment;
-  return makeShadingBlocks(lightsOnly);
+std::uint64_t seedOf(const glm::dvec3& p, std::uint64_t salt) {
+  std::uint64_t bits[3];
+  std::memcpy(bits, &p, sizeof bits);
+  Rng r{salt};
+  for (std::uint64_t b : bits) r.state ^= b + 0x632BE59BD9B4E019ull + (r.state << 6);
+  r.next();
+  return r.state;
 }
 
 // An orthonormal frame around n (Duff et al. 2017).
@@ -161,82 +151,223 @@ void basisAround(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) {
   b = {c, sign + n.y * n.y * a, -n.y};
 }
 
+// Distance along unit d from o to where the ray enters the light's sphere; 0 from inside it,
+// +inf when the ray misses it.
+double sphereEntry(const glm::dvec3& o, const glm::dvec3& d, const SphericalLightSource& l) {
+  const glm::dvec3 oc = glm::dvec3(l.position) - o;
+  const double r2 = double(l.radius) * l.radius, c2 = glm::dot(oc, oc);
+  if (c2 <= r2) return 0.0;
+  const double b = glm::dot(oc, d), disc = b * b - c2 + r2;
+  if (b <= 0.0 || disc < 0.0) return std::numeric_limits<double>::infinity();
+  return b - std::sqrt(disc);
+}
+
+// The nearest light sphere along the ray before maxDistance (index, or -1), skipping `skip`.
+int nearestLight(const Scene& scene, const glm::dvec3& o, const glm::dvec3& d, double maxDistance,
+                 int skip = -1) {
+  int best = -1;
+  for (int i = 0; i < int(scene.sphericalLights.size()); ++i) {
+    if (i == skip) continue;
+    const double t = sphereEntry(o, d, scene.sphericalLights[std::size_t(i)]);
+    if (t < maxDistance) maxDistance = t, best = i;
+  }
+  return best;
+}
+
+// Directions over a light's cap seen from o, stratified in (cos theta, phi) so that each carries
+// the same solid angle, rotated by (u0, u1) (Cranley-Patterson) for per-texel decorrelation.
+struct CapSampler {
+  glm::dvec3 axis, t, b;
+  double cosMax = 1.0, solidAngle = 0.0, entryScale = 1.0;
+  bool inside = false;
+  CapSampler(const glm::dvec3& o, const SphericalLightSource& l) {
+    const glm::dvec3 oc = glm::dvec3(l.position) - o;
+    const double dist = glm::length(oc);
+    inside = dist <= l.radius;
+    if (inside) return;
+    axis = oc / dist;
+    basisAround(axis, t, b);
+    cosMax = std::sqrt(std::max(0.0, 1.0 - double(l.radius) * l.radius / (dist * dist)));
+    solidAngle = 2.0 * kPi * (1.0 - cosMax);
+  }
+  glm::dvec3 direction(int i, int j, int side, double u0, double u1) const {
+    const double a = std::fmod((i + u0) / side, 1.0), c = std::fmod((j + u1) / side, 1.0);
+    const double cosT = 1.0 - a * (1.0 - cosMax);
+    const double sinT = std::sqrt(std::max(0.0, 1.0 - cosT * cosT));
+    const double phi = 2.0 * kPi * c;
+    return sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * axis;
+  }
+  // Point i of n on a spherical Fibonacci lattice over the cap (equal solid angles, Swinbank &
+  // Purser 2006): no grid axis for a straight shadow edge to line up with.
+  glm::dvec3 fibonacci(int i, int n) const {
+    const double cosT = 1.0 - (i + 0.5) / n * (1.0 - cosMax);
+    const double sinT = std::sqrt(std::max(0.0, 1.0 - cosT * cosT));
+    const double phi = 2.399963229728653 * i; // 2 pi (1 - 1/golden ratio)
+    return sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * axis;
+  }
+};
+
+// Whether the segment from o along d to light `index` is free of geometry and of other lights.
+bool reachesLight(const RayScene& rays, const Scene& scene, const glm::dvec3& o,
+                  const glm::dvec3& d, int index) {
+  const double t = sphereEntry(o, d, scene.sphericalLights[std::size_t(index)]);
+  if (!std::isfinite(t)) return false; // grazing sample that rounding moved off the sphere
+  if (nearestLight(scene, o, d, t, index) >= 0) return false;
+  return !rays.occluded(glm::vec3(o), glm::vec3(d), float(t * (1.0 - 1e-6)));
+}
+
+// Light `index`'s incident radiance SH at probe p with exact visibility to within the quadrature:
+// the analytic cap (sphereLight) minus the share, y(w) L Omega/N, of every stratified cap
+// direction w whose shadow ray is blocked. Unblocked lights stay exact; hidden ones vanish.
+ShRgb visibleLight(const RayScene& rays, const Scene& scene, int index, const glm::dvec3& p,
+                   int order, int samples, double& visibleFraction) {
+  const SphericalLightSource& l = scene.sphericalLights[std::size_t(index)];
+  visibleFraction = 1.0;
+  ShRgb cap = sphereLight(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
+  const CapSampler cs(p, l);
+  if (cs.inside) return cap;
+  std::vector<double> y(coeffCount(order));
+  ShRgb blocked(order);
+  int hidden = 0;
+  const int n = samples;
+  for (int i = 0; i < n; ++i) {
+    const glm::dvec3 d = cs.fibonacci(i, n);
+    if (reachesLight(rays, scene, p, d, index)) continue;
+    ++hidden;
+    evalBasis(order, d, y.data());
+    for (int k = 0; k < coeffCount(order); ++k) blocked.coeffs[k] += y[k] * glm::dvec3(l.radiance);
+  }
+  visibleFraction = 1.0 - double(hidden) / n;
+  if (hidden == n) return ShRgb(order);
+  blocked *= -cs.solidAngle / n;
+  cap += blocked;
+  return cap;
+}
+
+// Direct irradiance at surface point x (normal n, x already offset off the surface) with
+// visibility: stratified cosine rays to the environment SH (blocked by geometry and lights), and
+// stratified cap directions with a shadow ray each for every spherical light. Per-hit noise
+// averages out over a probe's many texels.
+glm::dvec3 shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, const ShRgb& env,
+                                    const glm::dvec3& x, const glm::dvec3& n,
+                                    const BakeSettings& settings, Rng& rng, double* y) {
+  glm::dvec3 e(0.0);
+  glm::dvec3 t, b;
+  basisAround(n, t, b);
+  if (env.order > 0 && settings.bounceSkySamples > 0) {
+    const int side = std::max(1, int(std::lround(std::sqrt(double(settings.bounceSkySamples)))));
+    const double u0 = rng.uniform(), u1 = rng.uniform();
+    glm::dvec3 sum(0.0);
+    for (int i = 0; i < side; ++i)
+      for (int j = 0; j < side; ++j) {
+        const double a = std::fmod((i + u0) / side, 1.0), c = std::fmod((j + u1) / side, 1.0);
+        const double r = std::sqrt(a), phi = 2.0 * kPi * c;
+        const glm::dvec3 d =
+            r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - a)) * n;
+        if (nearestLight(scene, x, d, std::numeric_limits<double>::infinity()) >= 0) continue;
+        if (rays.occluded(glm::vec3(x), glm::vec3(d), kFar)) continue;
+        evalBasis(env.order, d, y);
+        for (int k = 0; k < coeffCount(env.order); ++k) sum += y[k] * env.coeffs[k];
+      }
+    e += kPi * sum / double(side * side); // cosine-weighted: E = pi <L>
+  }
+  const int side = std::max(1, int(std::lround(std::sqrt(double(settings.bounceLightSamples)))));
+  for (int li = 0; li < int(scene.sphericalLights.size()); ++li) {
+    const SphericalLightSource& l = scene.sphericalLights[std::size_t(li)];
+    const CapSampler cs(x, l);
+    if (cs.inside) continue; // a surface inside a light is not one we light
+    const double u0 = rng.uniform(), u1 = rng.uniform();
+    double acc = 0.0;
+    for (int i = 0; i < side; ++i)
+      for (int j = 0; j < side; ++j) {
+        const glm::dvec3 d = cs.direction(i, j, side, u0, u1);
+        const double c = glm::dot(d, n);
+        if (c > 0.0 && reachesLight(rays, scene, x, d, li)) acc += c;
+      }
+    e += glm::dvec3(l.radiance) * (cs.solidAngle * acc / double(side * side));
+  }
+  return e;
+}
+
+// Radiance leaving a front-face hit towards the ray origin at 1 bounce and more: albedo/pi times
+// the shadowed direct irradiance there, plus the previous pass's surface light (`indirect`).
+glm::dvec3 bouncedRadiance(const RayScene& rays, const Scene& scene, const ShRgb& env,
+                           const BakeSettings& settings, const glm::dvec3& origin,
+                           const glm::dvec3& d, const RayScene::Hit& h, Rng& rng, double* y,
+                           const RadianceVolume* indirect = nullptr) {
+  const glm::dvec3 nn(h.normal);
+  const glm::dvec3 x = origin + double(h.distance) * d + double(kRayEpsilon) * nn;
+  glm::dvec3 e = shadowedDirectIrradiance(rays, scene, env, x, nn, settings, rng, y);
+  if (indirect) e += evalIrradiance(lookup(*indirect, x), nn);
+  return glm::dvec3(scene.materials[h.material].albedo) * e / kPi;
+}
+
+void checkBakeSettings(const BakeSettings& s) {
+  if (s.faceSize < 1 || s.faceSize > 512) throw Error("bake face size must be within 1..512");
+  if (s.raysPerTexel < 0 || s.raysPerTexel > 64)
+    throw Error("bake rays per texel must be within 0..64");
+  if (s.lightSamples < 1 || s.lightSamples > 65536)
+    throw Error("bake light samples must be within 1..65536");
+  if (s.bounceSkySamples < 0 || s.bounceSkySamples > 4096 || s.bounceLightSamples < 1 ||
+      s.bounceLightSamples > 4096)
+    throw Error("bake bounce samples must be within 0..4096 (sky) and 1..4096 (lights)");
+}
+
 } // namespace
 
 glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, const glm::dvec3& x,
                                   const glm::dvec3& nIn, const BakeSettings& settings,
                                   int hemisphereSamples, int lightSamples) {
+  checkBakeSettings(settings);
   const glm::dvec3 n = glm::normalize(nIn);
   glm::dvec3 t, b;
   basisAround(n, t, b);
   const glm::dvec3 origin = x + double(kRayEpsilon) * n;
-  const int shadeOrder = std::clamp(scene.shOrder, 2, 5);
-  const ShadingBlocks blocks = bounceBlocks(scene, settings, shadeOrder);
-  const bool hasEnv = scene.environment.order > 0;
-  const ShRgb env =
-      hasEnv ? toConvention(scene.environment, ShConvention::CondonShortley) : ShRgb(1);
-  std::vector<double> y(coeffCount(env.order));
+  const ShRgb env = scene.environment.order > 0
+                        ? toConvention(scene.environment, ShConvention::CondonShortley)
+                        : ShRgb();
+  std::vector<double> y(coeffCount(std::max(1, env.order)));
+  Rng rng{seedOf(x, 0x5EED)};
   // Everything but the spherical lights: cosine-weighted stratified hemisphere rays (E = pi <L>);
-  // rays that reach a light's sphere count zero here, the light samples below cover them.
+  // rays that reach a light's sphere count zero here (the light hides what lies behind it), the
+  // light samples below cover them.
   const int side = std::max(1, int(std::lround(std::sqrt(double(hemisphereSamples)))));
   glm::dvec3 sum(0.0);
   for (int i = 0; i < side; ++i)
     for (int j = 0; j < side; ++j) {
       const double u1 = (i + 0.5) / side, u2 = (j + 0.5) / side;
-      const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
+      const double r = std::sqrt(u1), phi = 2.0 * kPi * u2;
       const glm::dvec3 d =
           r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n;
       const RayScene::Hit h = rays.intersect(glm::vec3(origin), glm::vec3(d), kFar);
-      bool toLight = false;
-      for (const auto& l : scene.sphericalLights) {
-        const glm::dvec3 oc = glm::dvec3(l.position) - origin;
-        const double tc = glm::dot(oc, d), d2 = glm::dot(oc, oc) - tc * tc;
-        if (tc > 0 && d2 < double(l.radius) * l.radius && (!h.hit || tc < h.distance))
-          toLight = true;
-      }
-      if (toLight) continue;
+      if (nearestLight(scene, origin, d, h.hit ? double(h.distance) : kFar) >= 0) continue;
       if (!h.hit) {
-        if (hasEnv) {
+        if (env.order > 0) {
           evalBasis(env.order, d, y.data());
           for (int k = 0; k < coeffCount(env.order); ++k) sum += y[k] * env.coeffs[k];
         }
       } else if (!h.backFace) {
         sum += glm::dvec3(scene.materials[h.material].emission);
         if (settings.bounces > 0)
-          sum +=
-              bouncedRadiance(rays, scene, blocks, shadeOrder, glm::vec3(origin), glm::vec3(d), h);
+          sum += bouncedRadiance(rays, scene, env, settings, origin, d, h, rng, y.data());
       }
     }
-  glm::dvec3 e = std::numbers::pi * sum / double(side * side);
-  // Spherical lights: uniform directions in each light's cone, each with its own shadow ray, so
-  // partial occlusion and the horizon are exact in the limit.
-  for (const auto& l : scene.sphericalLights) {
-    const glm::dvec3 oc = glm::dvec3(l.position) - origin;
-    const double dist = glm::length(oc);
-    if (dist <= l.radius) continue; // inside a light: not a surface we shade
-    const glm::dvec3 axis = oc / dist;
-    const double cosMax =
-        std::sqrt(std::max(0.0, 1.0 - double(l.radius) * l.radius / (dist * dist)));
-    const double cone = 2.0 * std::numbers::pi * (1.0 - cosMax);
-    glm::dvec3 lt, lb;
-    basisAround(axis, lt, lb);
-    const int ls = std::max(1, int(std::lround(std::sqrt(double(lightSamples)))));
+  glm::dvec3 e = kPi * sum / double(side * side);
+  // Spherical lights: stratified directions in each light's cone, each with its own shadow ray,
+  // so partial occlusion and the horizon are exact in the limit.
+  const int ls = std::max(1, int(std::lround(std::sqrt(double(lightSamples)))));
+  for (int li = 0; li < int(scene.sphericalLights.size()); ++li) {
+    const SphericalLightSource& l = scene.sphericalLights[std::size_t(li)];
+    const CapSampler cs(origin, l);
+    if (cs.inside) continue; // inside a light: not a surface we shade
     double acc = 0.0;
     for (int i = 0; i < ls; ++i)
       for (int j = 0; j < ls; ++j) {
-        const double cosT = 1.0 - (i + 0.5) / ls * (1.0 - cosMax);
-        const double sinT = std::sqrt(std::max(0.0, 1.0 - cosT * cosT));
-        const double phi = 2.0 * std::numbers::pi * (j + 0.5) / ls;
-        const glm::dvec3 d = sinT * std::cos(phi) * lt + sinT * std::sin(phi) * lb + cosT * axis;
+        const glm::dvec3 d = cs.direction(i, j, ls, 0.5, 0.5);
         const double c = glm::dot(d, n);
-        if (c <= 0) continue;
-        // Distance to the sphere along d.
-        const double tc = glm::dot(oc, d);
-        const double th =
-            std::sqrt(std::max(0.0, double(l.radius) * l.radius - (dist * dist - tc * tc)));
-        if (!rays.occluded(glm::vec3(origin), glm::vec3(d), float(tc - th))) acc += c;
+        if (c > 0 && reachesLight(rays, scene, origin, d, li)) acc += c;
       }
-    e += glm::dvec3(l.radiance) * (cone * acc / double(ls * ls));
+    e += glm::dvec3(l.radiance) * (cs.solidAngle * acc / double(ls * ls));
   }
   return e;
 }
@@ -244,9 +375,8 @@ glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, cons
 ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm::dvec3& p,
                              int order, const BakeSettings& settings) {
   checkOrder(order);
+  checkBakeSettings(settings);
   if (settings.bounces < 0 || settings.bounces > 1) throw Error("bake supports 0 or 1 bounces");
-  if (settings.faceSize < 1 || settings.faceSize > 512)
-    throw Error("bake face size must be within 1..512");
   static thread_local std::pair<int, int> cachedKey{-1, -1};
   static thread_local TexelTable texels;
   if (cachedKey != std::pair<int, int>{settings.faceSize, order}) {
@@ -256,17 +386,15 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
   const int n = coeffCount(order);
   ProbeResult out;
   out.radiance = ShRgb(order);
-  for (const auto& l : scene.sphericalLights)
-    if (lightVisible(rays, p, l))
-      out.radiance +=
-          sphereLight(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
-  const bool hasEnv = scene.environment.order > 0;
-  const ShRgb env =
-      hasEnv ? toConvention(scene.environment, ShConvention::CondonShortley) : ShRgb(1);
-  std::vector<double> y(coeffCount(std::max(1, env.order)));
-  // Direct light at hit points (1 bounce): the environment block and every spherical light.
-  const int shadeOrder = std::clamp(scene.shOrder, 2, 5);
-  const ShadingBlocks blocks = bounceBlocks(scene, settings, shadeOrder);
+  std::vector<double> lightVisibility(scene.sphericalLights.size(), 0.0);
+  for (int li = 0; li < int(scene.sphericalLights.size()); ++li)
+    out.radiance +=
+        visibleLight(rays, scene, li, p, order, settings.lightSamples, lightVisibility[std::size_t(li)]);
+  const ShRgb env = scene.environment.order > 0
+                        ? toConvention(scene.environment, ShConvention::CondonShortley)
+                        : ShRgb();
+  std::vector<double> y(coeffCount(std::max({1, env.order, order})));
+  Rng rng{seedOf(p, 0xB0B)};
   std::vector<double> acc(3 * n, 0.0);
   const bool analytic = settings.analyticGradients;
   if (analytic && order > 5) throw Error("analytic gradients are available for orders 1..5");
@@ -274,6 +402,7 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
   double yd[25];
   glm::dvec3 yg[25];
   std::size_t backFaces = 0;
+  out.backFaceHitsByMesh.assign(scene.meshes.size(), 0);
   const std::size_t count = texels.dirs.size();
   const double maxDepth =
       settings.maxDepth > 0.0
@@ -281,53 +410,88 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
           : 2.0 * std::max(1e-3, glm::length(settings.grid.boundsMax - settings.grid.boundsMin));
   double depthSum[6] = {}, depthSum2[6] = {};
   const std::size_t perFace = std::size_t(settings.faceSize) * settings.faceSize;
-  for (std::size_t t = 0; t < count; ++t) {
-    const glm::vec3 d = texels.dirs[t];
-    const RayScene::Hit h = rays.intersect(glm::vec3(p), d, kFar);
-    {
-      const double dist = h.hit ? std::min(double(h.distance), maxDepth) : maxDepth;
-      depthSum[t / perFace] += dist;
-      depthSum2[t / perFace] += dist * dist;
-    }
-    glm::dvec3 L(0.0);
-    if (!h.hit) {
-      if (hasEnv) {
-        evalBasis(env.order, glm::dvec3(d), y.data());
-        for (int k = 0; k < coeffCount(env.order); ++k) L += y[k] * env.coeffs[k];
+  // One ray per texel: the texel centre (the quadrature a GL capture renders), or raysPerTexel
+  // uniformly jittered points, each weighed by the solid angle it stands for, (2/N)^2 / k times
+  // the Jacobian (1 + s^2 + t^2)^(-3/2) of the face: unbiased, so silhouettes aligned with the
+  // texel grid (walls, roof edges) no longer shift by up to half a texel.
+  const int raysPerTexel = settings.raysPerTexel;
+  std::vector<double> yRay(raysPerTexel > 0 ? n : 0);
+  const double jitterArea =
+      raysPerTexel > 0 ? 4.0 / (double(settings.faceSize) * settings.faceSize * raysPerTexel) : 0;
+  const std::size_t rayCount = count * std::size_t(std::max(1, raysPerTexel));
+  for (std::size_t t = 0; t < count; ++t)
+    for (int sub = 0; sub < std::max(1, raysPerTexel); ++sub) {
+      glm::vec3 d;
+      double omega;
+      const float* wb = nullptr;
+      if (raysPerTexel == 0) {
+        d = texels.dirs[t];
+        omega = texels.solidAngle[t];
+        wb = texels.weightedBasis.data() + t * n;
+      } else {
+        const int face = int(t / perFace), j = int(t % perFace) / settings.faceSize,
+                  i = int(t % perFace) % settings.faceSize;
+        const double sc = 2.0 * (i + rng.uniform()) / settings.faceSize - 1.0,
+                     tc = 2.0 * (j + rng.uniform()) / settings.faceSize - 1.0;
+        const glm::dvec3 dd = glm::normalize(cubeFaceDirection(face, sc, tc));
+        d = glm::vec3(dd);
+        omega = jitterArea / std::pow(1.0 + sc * sc + tc * tc, 1.5);
+        evalBasis(order, dd, yRay.data());
       }
-    } else if (h.backFace) {
-      ++backFaces;
-    } else {
-      if (settings.surfaceEmission)
-        L = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces too
-      if (settings.bounces > 0)
-        L +=
-            bouncedRadiance(rays, scene, blocks, shadeOrder, glm::vec3(p), d, h, settings.indirect);
-    }
-    if (L == glm::dvec3(0.0)) continue;
-    if (analytic && h.hit) {
-      // -grad_p [y_i(w) c / r^2] L dA with dA = Omega r^2 / c, c = -n.w > 0 (see bake.hpp):
-      //   = -(L Omega / r) grad y_i + (L Omega y_i / (c r)) (n + 3 c w)
-      const glm::dvec3 w(d), nn(h.normal);
-      const double r = h.distance, c = std::max(1e-6, -glm::dot(nn, w));
-      const double omega = texels.solidAngle[t];
-      evalBasisGradient(order, w, yd, yg);
-      const glm::dvec3 radial = (nn + 3.0 * c * w) / (c * r);
-      for (int k = 0; k < n; ++k) {
-        const glm::dvec3 gk = omega * (-yg[k] / r + yd[k] * radial); // per unit radiance
-        for (int ch = 0; ch < 3; ++ch) gradAcc[3 * k + ch] += L[ch] * gk;
+      const RayScene::Hit h = rays.intersect(glm::vec3(p), d, kFar);
+      {
+        const double dist = h.hit ? std::min(double(h.distance), maxDepth) : maxDepth;
+        depthSum[t / perFace] += dist;
+        depthSum2[t / perFace] += dist * dist;
+      }
+      if (h.hit && h.backFace) {
+        ++backFaces;
+        ++out.backFaceHitsByMesh[std::size_t(h.mesh)];
+        continue;
+      }
+      // A light in front hides the sky or surface behind it; its own light is in the cap term.
+      if (nearestLight(scene, p, glm::dvec3(d), h.hit ? double(h.distance) : kFar) >= 0) continue;
+      glm::dvec3 L(0.0);
+      if (!h.hit) {
+        if (env.order > 0) {
+          evalBasis(env.order, glm::dvec3(d), y.data());
+          for (int k = 0; k < coeffCount(env.order); ++k) L += y[k] * env.coeffs[k];
+        }
+      } else {
+        if (settings.surfaceEmission)
+          L = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces
+        if (settings.bounces > 0)
+          L += bouncedRadiance(rays, scene, env, settings, p, glm::dvec3(d), h, rng, y.data(),
+                               settings.indirect);
+      }
+      if (L == glm::dvec3(0.0)) continue;
+      if (analytic && h.hit) {
+        // -grad_p [y_i(w) c / r^2] L dA with dA = Omega r^2 / c, c = -n.w > 0 (see bake.hpp):
+        //   = -(L Omega / r) grad y_i + (L Omega y_i / (c r)) (n + 3 c w)
+        const glm::dvec3 w(d), nn(h.normal);
+        const double r = h.distance, c = std::max(1e-6, -glm::dot(nn, w));
+        evalBasisGradient(order, w, yd, yg);
+        const glm::dvec3 radial = (nn + 3.0 * c * w) / (c * r);
+        for (int k = 0; k < n; ++k) {
+          const glm::dvec3 gk = omega * (-yg[k] / r + yd[k] * radial); // per unit radiance
+          for (int ch = 0; ch < 3; ++ch) gradAcc[3 * k + ch] += L[ch] * gk;
+        }
+      }
+      if (wb) {
+        for (int k = 0; k < n; ++k)
+          for (int c = 0; c < 3; ++c) acc[3 * k + c] += L[c] * wb[k];
+      } else {
+        for (int k = 0; k < n; ++k)
+          for (int c = 0; c < 3; ++c) acc[3 * k + c] += L[c] * yRay[k] * omega;
       }
     }
-    const float* wb = texels.weightedBasis.data() + t * n;
-    for (int k = 0; k < n; ++k)
-      for (int c = 0; c < 3; ++c) acc[3 * k + c] += L[c] * wb[k];
-  }
   for (int k = 0; k < n; ++k)
     out.radiance.coeffs[k] += glm::dvec3(acc[3 * k], acc[3 * k + 1], acc[3 * k + 2]);
-  out.backFaceFraction = double(backFaces) / double(count);
+  out.backFaceFraction = double(backFaces) / double(rayCount);
+  const double raysPerFace = double(rayCount / 6);
   for (int f = 0; f < 6; ++f) {
-    out.depth[2 * f] = float(depthSum[f] / double(perFace));
-    out.depth[2 * f + 1] = float(depthSum2[f] / double(perFace));
+    out.depth[2 * f] = float(depthSum[f] / raysPerFace);
+    out.depth[2 * f + 1] = float(depthSum2[f] / raysPerFace);
   }
   if (analytic) {
     for (int a = 0; a < 3; ++a) out.gradient[a] = ShRgb(order);
@@ -335,12 +499,18 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
       for (int a = 0; a < 3; ++a)
         out.gradient[a].coeffs[k] =
             glm::dvec3(gradAcc[3 * k][a], gradAcc[3 * k + 1][a], gradAcc[3 * k + 2][a]);
-    for (const auto& l : scene.sphericalLights)
-      if (lightVisible(rays, p, l)) {
-        const auto g =
-            sphereLightGradient(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
-        for (int a = 0; a < 3; ++a) out.gradient[a] += g[a];
+    // A partly hidden light's gradient: the closed form scaled by its visible fraction (the
+    // shadow boundary's own motion is ignored, as for surfaces).
+    for (std::size_t li = 0; li < scene.sphericalLights.size(); ++li) {
+      if (lightVisibility[li] <= 0.0) continue;
+      const auto& l = scene.sphericalLights[li];
+      auto g =
+          sphereLightGradient(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
+      for (int a = 0; a < 3; ++a) {
+        g[a] *= lightVisibility[li];
+        out.gradient[a] += g[a];
       }
+    }
   }
   return out;
 }
@@ -349,7 +519,8 @@ namespace {
 
 RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                         std::size_t end,
-                        const std::function<void(std::size_t, std::size_t)>& progress) {
+                        const std::function<void(std::size_t, std::size_t)>& progress,
+                        BakeReport* report = nullptr) {
   RadianceVolume v(settings.grid, true);
   v.depth.assign(settings.grid.probeCount() * 12, 0.0f);
   end = std::min(end, settings.grid.probeCount());
@@ -357,6 +528,8 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
   const RayScene rays(scene);
   std::atomic<std::size_t> done{0};
   std::atomic<bool> finished{false};
+  std::mutex reportMutex;
+  if (report) *report = BakeReport{0, std::vector<std::size_t>(scene.meshes.size(), 0)};
   std::thread reporter;
   if (progress)
     reporter = std::thread([&] {
@@ -371,6 +544,12 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
                                              settings.grid.order, settings);
       v.setProbe(p, r.radiance);
       v.valid[p] = r.backFaceFraction > settings.invalidBackFaceFraction ? 0 : 1;
+      if (report && !v.valid[p]) {
+        const std::lock_guard<std::mutex> lock(reportMutex);
+        ++report->invalidProbes;
+        for (std::size_t m = 0; m < r.backFaceHitsByMesh.size(); ++m)
+          report->backFaceHitsByMesh[m] += r.backFaceHitsByMesh[m];
+      }
       std::copy(r.depth.begin(), r.depth.end(), v.depth.begin() + std::ptrdiff_t(p * 12));
       if (settings.analyticGradients)
         for (int axis = 0; axis < 3; ++axis) v.setGradient(p, axis, r.gradient[axis]);
@@ -405,9 +584,11 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
 
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                           std::size_t end,
-                          const std::function<void(std::size_t, std::size_t)>& progress) {
+                          const std::function<void(std::size_t, std::size_t)>& progress,
+                          BakeReport* report) {
   if (settings.bounces < 0 || settings.bounces > 16) throw Error("bake supports 0 to 16 bounces");
-  if (settings.bounces <= 1) return bakePass(scene, settings, begin, end, progress);
+  checkBakeSettings(settings);
+  if (settings.bounces <= 1) return bakePass(scene, settings, begin, end, progress, report);
   // Multi-bounce: emitters and sky alone (pass 0), then passes 1..N, each lighting surfaces with
   // the previous pass's surface part. Every pass covers the whole grid: hit points anywhere in the
   // box look it up, whatever probe range this call returns.
@@ -430,7 +611,7 @@ RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std:
     BakeSettings s = last ? settings : plain;
     s.bounces = 1;
     s.indirect = pass > 1 ? &surfaces : nullptr;
-    previous = last ? bakePass(scene, s, begin, end, passProgress)
+    previous = last ? bakePass(scene, s, begin, end, passProgress, report)
                     : bakePass(scene, s, 0, all, passProgress);
     if (last) break;
     for (std::size_t i = 0; i < surfaces.coeffs.size(); ++i)

@@ -238,8 +238,8 @@ TEST(VolumeGradients, AnalyticMatchesCentralDifferencesWithoutOcclusionBoundarie
 // Multi-bounce bakes against the integrating sphere: inside a closed sphere of albedo rho lit by a
 // small spherical light at its centre, every wall point receives E_dir = pi L (r/R)^2 directly and
 // the walls' radiance after N bounces is rho/pi E_dir (1 + rho + ... + rho^(N-1)), seen uniformly
-// from the centre probe. The bake lights surfaces with the scene's order-3 SH irradiance, whose
-// peak for a near-delta light is 17/16 of the true value (1/4 + 1/2 + 5/16): E_dir carries that.
+// from any probe inside, except through the light itself, which hides the wall behind it. The
+// bake lights surfaces by cap rays to the light (exact in the limit, not an SH of the light).
 TEST(VolumeBake, BouncesConvergeLikeAnIntegratingSphere) {
   Scene s;
   s.shOrder = 3;
@@ -257,19 +257,22 @@ TEST(VolumeBake, BouncesConvergeLikeAnIntegratingSphere) {
   settings.grid.dims = {3, 3, 3};
   settings.grid.order = 3;
   settings.faceSize = 16;
-  const double eDir = 17.0 / 16.0 * std::numbers::pi * L * (r / R) * (r / R);
-  const std::size_t centre = settings.grid.index(1, 1, 1);
-  // The light's own DC at the centre (analytic), to subtract: the rest is the walls.
-  const double lightDc =
-      sphereLight(3, glm::dvec3(0.0), r, glm::dvec3(0.0), glm::dvec3(L)).coeffs[0].x;
+  const double eDir = std::numbers::pi * L * (r / R) * (r / R);
+  // The probe at (1, 0, 0), a unit from the light: the light's own DC there (analytic) is
+  // subtracted, and it hides the fraction (1 - cos tau)/2 of the walls, sin tau = r.
+  const std::size_t probe = settings.grid.index(2, 1, 1);
+  const glm::dvec3 p = settings.grid.probePosition(probe);
+  const double lightDc = sphereLight(3, glm::dvec3(0.0), r, p, glm::dvec3(L)).coeffs[0].x;
+  const double unhidden = 1.0 - (1.0 - std::sqrt(1.0 - double(r) * r / glm::dot(p, p))) / 2.0;
   double previous = 0.0;
   for (int bounces : {1, 2, 3}) {
     settings.bounces = bounces;
     const RadianceVolume v = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
     double sum = 0.0;
     for (int k = 0; k < bounces; ++k) sum += std::pow(rho, k);
-    const double expect = 2.0 * std::sqrt(std::numbers::pi) * rho / std::numbers::pi * eDir * sum;
-    const double walls = v.probe(centre).coeffs[0].x - lightDc;
+    const double expect =
+        2.0 * std::sqrt(std::numbers::pi) * rho / std::numbers::pi * eDir * sum * unhidden;
+    const double walls = v.probe(probe).coeffs[0].x - lightDc;
     EXPECT_NEAR(walls, expect, 0.02 * expect) << bounces << " bounces";
     EXPECT_GT(walls, previous);
     previous = walls;

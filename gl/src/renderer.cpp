@@ -443,21 +443,63 @@ Image Renderer::shadeGBuffer(const Scene& scene, int width, int height,
   return out;
 }
 
+// Spherical lights are drawn into the faces as emissive spheres (black albedo), so they hide the
+// sky and surfaces behind them. Tessellation 64: the polygon's solid angle is within 0.1 % of the
+// sphere's.
+constexpr int kLightSphereSegments = 64;
+
 Scene captureScene(const Scene& scene) {
   Scene lit = scene;
   lit.probeSamples.clear();
   lit.lightingVolume.reset();
-  for (auto& l : lit.sphericalLights) l.shadeDirect = true;
+  for (auto& l : lit.sphericalLights) {
+    l.shadeDirect = true;
+    Material emitter{"spherical light", glm::vec3(0.0f), l.radiance};
+    lit.materials.push_back(emitter);
+    lit.meshes.push_back(makeSphere(l.position, l.radius, kLightSphereSegments,
+                                    int(lit.materials.size()) - 1));
+  }
   return lit;
 }
+
+namespace {
+
+// What the faces' texel centres make of light l alone: sum over the texels whose centre ray
+// meets its sphere of y(w) Omega L. The exact cap minus this is the rasterisation's quadrature
+// error for that light, added back so that a fully visible light is exact at any face size.
+ShRgb lightTexelQuadrature(const SphericalLightSource& l, const glm::dvec3& p, int order,
+                           int faceSize) {
+  ShRgb sum(order);
+  std::vector<double> y(coeffCount(order));
+  const glm::dvec3 c(l.position);
+  const double r2 = double(l.radius) * l.radius;
+  const bool inside = glm::dot(c - p, c - p) <= r2;
+  for (int f = 0; f < 6; ++f)
+    for (int j = 0; j < faceSize; ++j)
+      for (int i = 0; i < faceSize; ++i) {
+        const glm::dvec3 d = glm::normalize(cubeTexelDirection(f, faceSize, i, j));
+        const double b = glm::dot(c - p, d);
+        if (!inside && (b <= 0 || b * b - glm::dot(c - p, c - p) + r2 < 0)) continue;
+        evalBasis(order, d, y.data());
+        const double w = cubeTexelSolidAngle(faceSize, i, j);
+        for (int k = 0; k < coeffCount(order); ++k) sum.coeffs[k] += y[k] * w * glm::dvec3(l.radiance);
+      }
+  return sum;
+}
+
+} // namespace
 
 ShRgb captureRadianceAt(Renderer& renderer, const glm::vec3& p, int order, int faceSize) {
   checkOrder(order);
   ShRgb out = order <= 5 ? renderer.captureProjected(p, faceSize, order)
                          : projectCubeMap(renderer.captureCube(p, faceSize), order);
-  for (const auto& l : renderer.currentScene().sphericalLights)
+  for (const auto& l : renderer.currentScene().sphericalLights) {
     out +=
         sphereLight(order, glm::dvec3(l.position), l.radius, glm::dvec3(p), glm::dvec3(l.radiance));
+    ShRgb quadrature = lightTexelQuadrature(l, glm::dvec3(p), order, faceSize);
+    quadrature *= -1.0;
+    out += quadrature;
+  }
   return out;
 }
 

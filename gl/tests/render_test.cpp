@@ -350,15 +350,45 @@ TEST(GlRenderer, VolumeLookupThroughA3DTextureMatchesCpuRef) {
   EXPECT_THROW(renderer.setScene(scene), Error);
 }
 
+// A black sphere hides part of a spherical light from p: the GL capture's emissive light sphere
+// is partly covered in the faces, the bake subtracts its blocked cap directions. The light's
+// contribution must follow the occlusion in both (and not the unoccluded closed form). The GL
+// capture resolves the occlusion to its texels: the light covers about 4 x 4 texels at face 32
+// (measured 95 % off in DC), 64 x 64 at face 128 (measured 2.0 %, asserted within 3x).
+TEST(GlCapture, PartlyHiddenLightFollowsTheOcclusion) {
+  Scene scene;
+  scene.shOrder = 3;
+  scene.materials = {Material{"black", glm::vec3(0.0f)}};
+  const glm::vec3 p(0.0f), light(0.0f, 2.0f, 0.0f);
+  scene.meshes = {makeSphere({0.06f, 1.0f, 0.0f}, 0.1f, 96, 0)};
+  scene.sphericalLights = {{light, 0.2f, glm::vec3(50.0f), true}};
+  gl::Renderer renderer(osmesa());
+  const bake::RayScene rays(scene);
+  bake::BakeSettings settings;
+  settings.raysPerTexel = 0;
+  settings.lightSamples = 4096;
+  const ShRgb cpu = bake::incidentRadiance(rays, scene, glm::dvec3(p), 3, settings).radiance;
+  const ShRgb open = sphereLight(3, glm::dvec3(light), 0.2, glm::dvec3(p), glm::dvec3(50.0));
+  double rel = 0;
+  for (int faceSize : {32, 128}) {
+    const ShRgb gpu = gl::captureRadiance(renderer, scene, p, 3, faceSize);
+    rel = std::abs(gpu.coeffs[0].x - cpu.coeffs[0].x) / cpu.coeffs[0].x;
+    RecordProperty("face" + std::to_string(faceSize) + "_dc_rel", std::to_string(rel));
+  }
+  EXPECT_LT(rel, 0.06);
+  EXPECT_LT(cpu.coeffs[0].x, 0.5 * open.coeffs[0].x); // the occluder hides most of the light
+}
+
 // The two capture paths of the bake: GL (six faces rendered at p, projected with the texel solid
-// angles) against Embree ray casting through the same texels, one bounce, a scene without
-// shadowing between lights and surfaces. Tolerance: 0.1 % relative L2 over the coefficients
-// (measured 0.007 %: the same texel centres, float shading on both sides).
+// angles, lights drawn as emissive spheres) against Embree ray casting through the same texel
+// centres, at 0 bounces (surfaces black or emissive: GL lights surfaces unshadowed, the bake with
+// visibility). The light hides the sky behind it in both. Tolerance: 0.1 % relative L2 over the
+// coefficients (measured 0.0005 %: the same texel centres, float shading on both sides).
 TEST(GlCapture, AgreesWithTheEmbreeBake) {
   Scene scene;
   scene.shOrder = 3;
-  scene.materials = {Material{"a", glm::vec3(0.8f, 0.6f, 0.4f)},
-                     Material{"b", glm::vec3(0.3f, 0.5f, 0.9f)}};
+  scene.materials = {Material{"a", glm::vec3(0.0f), glm::vec3(0.8f, 0.6f, 0.4f)},
+                     Material{"b", glm::vec3(0.0f)}};
   scene.meshes = {makeSphere({0.0f, 0.0f, 1.5f}, 0.6f, 96, 0),
                   makeSphere({-1.2f, 0.4f, -0.6f}, 0.4f, 96, 1)};
   scene.environment = hemisphereLight(3, {0, 1, 0}, {0.3, 0.4, 0.6}, {0.2, 0.15, 0.1});
@@ -370,7 +400,7 @@ TEST(GlCapture, AgreesWithTheEmbreeBake) {
   const bake::RayScene rays(scene);
   bake::BakeSettings settings;
   settings.faceSize = 32;
-  settings.bounces = 1;
+  settings.raysPerTexel = 0; // texel centres, as rasterised
   const ShRgb cpu = bake::incidentRadiance(rays, scene, glm::dvec3(p), 3, settings).radiance;
   double num = 0, den = 0;
   for (int i = 0; i < 9; ++i) {

@@ -338,6 +338,25 @@ struct Renderer::Impl {
     return b - std::sqrt(std::max(0.0, disc));
   }
 
+  // Full mode treats spherical lights as opaque geometry: whether one lies along the ray before
+  // `distance` (skipping the one sampled).
+  bool lightInTheWay(const glm::dvec3& origin, const glm::dvec3& d, double distance,
+                     const SphericalLightSource* skip = nullptr) const {
+    for (const auto& l : scene.sphericalLights) {
+      if (&l == skip || !(l.radius > 0)) continue;
+      const glm::dvec3 oc = glm::dvec3(l.position) - origin;
+      const double r2 = double(l.radius) * l.radius, b = glm::dot(oc, d);
+      const double disc = b * b - glm::dot(oc, oc) + r2;
+      if (glm::dot(oc, oc) <= r2) return true; // inside a light, it fills every direction
+      if (b > 0 && disc >= 0 && b - std::sqrt(disc) < distance) return true;
+    }
+    return false;
+  }
+  bool blocked(const glm::dvec3& origin, const glm::dvec3& d, double distance,
+               const SphericalLightSource* skip = nullptr) const {
+    return lightInTheWay(origin, d, distance, skip) || occluded(origin, d, distance);
+  }
+
   // One estimate of E(p, n); `reflections` reflections remain for light reaching p.
   glm::dvec3 irradianceSample(const glm::dvec3& p, const glm::dvec3& n, int reflections, Rng& rng,
                               bool top = true) const {
@@ -357,14 +376,14 @@ struct Renderer::Impl {
             c.light ? sphereDistance(origin, w, glm::dvec3(c.light->position), c.light->radius) *
                           (1.0 - 1e-7)
                     : std::numeric_limits<double>::infinity();
-        if (occluded(origin, w, distance)) continue;
+        if (blocked(origin, w, distance, c.light)) continue;
       }
       e += c.radiance * weight * (2.0 * kPi * (1.0 - c.cosHalfAngle));
     }
     for (const EnvironmentSource* s : directionals) {
       const double weight = kernel(glm::dot(n, s->direction), top);
       if (weight == 0.0) continue;
-      if (full() && occluded(origin, s->direction, std::numeric_limits<double>::infinity()))
+      if (full() && blocked(origin, s->direction, std::numeric_limits<double>::infinity()))
         continue;
       e += s->intensity * s->color * weight;
     }
@@ -378,7 +397,7 @@ struct Renderer::Impl {
       const glm::dvec3 w = mapSampler->sample(rng, pMap);
       const double weight = kernel(glm::dot(n, w), top);
       if (weight != 0.0 && pMap > 0 &&
-          !(full() && occluded(origin, w, std::numeric_limits<double>::infinity())))
+          !(full() && blocked(origin, w, std::numeric_limits<double>::infinity())))
         e += smoothRadiance(w) * weight / (pMap + strategyPdf(w));
     }
     // The cosine (or uniform) strategy; in Full mode also the path's next segment.
@@ -395,6 +414,10 @@ struct Renderer::Impl {
     const double weight = kernel(glm::dot(n, w), top);
     if (full()) {
       const Hit h = intersect(origin, w);
+      // A light in front: its light came by its cone samples, and it hides what lies behind.
+      const double hitDistance =
+          h.found ? glm::length(h.position - origin) : std::numeric_limits<double>::infinity();
+      if (lightInTheWay(origin, w, hitDistance)) return e;
       if (h.found) {
         const Material& m = scene.materials[h.material];
         glm::dvec3 exit = glm::dvec3(m.emission);

@@ -1,14 +1,17 @@
 #pragma once
 // Baking radiance volumes on the CPU by ray casting with Embree: incident radiance at a point is
 // projected over the texels of a virtual cube (exact solid angles), the same texels a GL capture
-// renders. Spherical lights enter analytically (exact cap SH) when their centre is visible;
-// the environment (the scene's SH) where rays escape; surfaces are black at 0 bounces and carry
-// albedo/pi times their direct light (spherical lights with a shadow ray, environment unshadowed)
-// at 1 bounce.
+// renders. Spherical lights are geometry of the light transport: each enters as its exact cap SH
+// minus the share of its stratified cap directions whose shadow rays are blocked (partial
+// visibility exact to within that quadrature), and a texel ray that meets a light sees neither
+// the sky nor the surface behind it. The environment (the scene's SH) is seen where rays escape.
+// Surfaces are black at 0 bounces; from 1 bounce on they carry albedo/pi times their direct light
+// with visibility: cosine rays to the sky and cap rays to every light, blocked by the scene.
 #include <array>
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include <prtlight/scene/scene.hpp>
 #include <prtlight/sh/coeffs.hpp>
@@ -19,6 +22,16 @@ namespace prtlight::bake {
 struct BakeSettings {
   VolumeGrid grid;
   int faceSize = 32; // virtual cube face resolution per probe
+  // 0: one ray through each texel's centre (a GL capture's quadrature); k >= 1: k uniformly
+  // jittered rays per texel, weighed by the solid angle each stands for (unbiased: no silhouette
+  // aliasing, a little noise instead).
+  int raysPerTexel = 4;
+  // Shadow rays per spherical light at each probe (a spherical Fibonacci lattice over its cap).
+  int lightSamples = 256;
+  // Per surface hit at a bounce: cosine rays to the sky and cap rays per light (stratified, with a
+  // per-hit random rotation). Their noise averages out over the probe's 6 faceSize^2 texels.
+  int bounceSkySamples = 4;
+  int bounceLightSamples = 4;
   // 0: emitters and sky only; 1: surfaces lit directly; N > 1 (bakeVolume only, up to 16): later
   // bounces iterate through the volume, each pass lighting surfaces with the previous pass's
   // surface-only irradiance looked up at the hit point (clamped to the volume's box).
@@ -60,6 +73,7 @@ public:
     float distance = 0.0f;
     glm::vec3 normal{0.0f}; // unit geometric normal, facing the ray origin's side of the front face
     int material = 0;
+    int mesh = 0; // index into Scene::meshes
   };
   Hit intersect(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;
   bool occluded(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;
@@ -76,6 +90,13 @@ struct ProbeResult {
   // escaping rays counted at settings.maxDepth (RadianceVolume::depth, DDGI-style visibility).
   std::array<float, 12> depth{};
   double backFaceFraction = 0.0;
+  std::vector<std::size_t> backFaceHitsByMesh; // per Scene::meshes entry
+};
+
+// What a bake saw, for diagnostics (`prtlight bake` warns when most probes are invalid).
+struct BakeReport {
+  std::size_t invalidProbes = 0;
+  std::vector<std::size_t> backFaceHitsByMesh; // summed over the invalid probes
 };
 
 // The probe at p. Deterministic.
@@ -85,7 +106,8 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
 // Ground truth for lookups and renders: irradiance at surface point x with normal n, by dense
 // ray casting rather than SH. Cosine-weighted stratified hemisphere rays see the environment SH
 // and (at settings.bounces = 1) surfaces with the bake's one-bounce radiance; spherical lights are
-// sampled in their cones with a shadow ray each (exact partial occlusion), not by the centre test.
+// sampled in their cones with a shadow ray each (exact partial occlusion). It shares the bake's
+// transport model; the independent ground truth is prtlight::reference.
 glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, const glm::dvec3& x,
                                   const glm::dvec3& n, const BakeSettings& settings,
                                   int hemisphereSamples = 1024, int lightSamples = 256);
@@ -94,6 +116,7 @@ glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, cons
 // probes, deterministic. `progress(done, total)` is called from the calling thread.
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t probeBegin,
                           std::size_t probeEnd,
-                          const std::function<void(std::size_t, std::size_t)>& progress = {});
+                          const std::function<void(std::size_t, std::size_t)>& progress = {},
+                          BakeReport* report = nullptr);
 
 } // namespace prtlight::bake

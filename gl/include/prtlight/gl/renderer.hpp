@@ -44,7 +44,8 @@ public:
   // The seed's "render scene from p, 6 times": the current scene's incident radiance at p as six
   // faceSize^2 faces (RGBA32F, texel directions as cubeTexelDirection), surfaces shaded as in
   // renderFrame (direct light, unshadowed), the environment behind them from its radiance SH (at
-  // most order 5). Spherical lights are not geometry: captureRadiance adds them analytically.
+  // most order 5). Spherical lights are what the scene's meshes make of them: captureScene adds
+  // them as emissive spheres.
   CubeMap captureCube(const glm::vec3& p, int faceSize);
   // The same capture projected to SH (orders 1..5) on the GPU by a compute shader
   // (capture_project_comp.glsl): texel radiance x exact solid angle x basis, reduced per work
@@ -82,16 +83,20 @@ private:
   TargetFormat format_ = TargetFormat::Rgba32F;
 };
 
-// Incident radiance SH at p by GL capture: setScene (probe samples and the lighting volume left
-// out: a capture sees surfaces lit directly), the six faces projected with the exact texel solid
-// angles (on the GPU for orders 1..5, captureProjected), plus every spherical light's cap in
-// closed form (not occlusion-tested). The GL twin of
-// bake::incidentRadiance at one bounce, which a test compares it with; also the way to sample
-// lighting on the fly at an object's centre.
+// Incident radiance SH at p by GL capture: setScene(captureScene(scene)), the six faces projected
+// with the exact texel solid angles (on the GPU for orders 1..5, captureProjected). Spherical
+// lights are drawn into the faces as emissive spheres, so they hide what lies behind them and
+// surfaces hide them (partial visibility to within the texels); each light's rasterisation error
+// (its exact cap minus what the texel centres make of it unoccluded) is added back, so a fully
+// visible light is exact at any face size. Surfaces are lit directly and unshadowed (GL has no
+// shadow rays): at 0 bounces (black or emissive surfaces) this is bake::incidentRadiance with
+// texel-centre rays, which a test compares it with; bounce light with visibility is the Embree
+// bake's. Also the way to sample lighting on the fly at an object's centre.
 ShRgb captureRadiance(Renderer& renderer, const Scene& scene, const glm::vec3& p, int order,
                       int faceSize = 32);
 // The scene a capture draws (probe samples and lighting volume removed, every spherical light
-// shading surfaces), and the capture at p with that scene already set: many probes, one upload.
+// shading surfaces and drawn as an emissive sphere), and the capture at p with that scene already
+// set: many probes, one upload.
 Scene captureScene(const Scene& scene);
 ShRgb captureRadianceAt(Renderer& renderer, const glm::vec3& p, int order, int faceSize = 32);
 
