@@ -9,6 +9,7 @@
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -90,9 +91,72 @@ void smoothNormals(Mesh& m) {
   }
 }
 
+double signedVolume(const Mesh& m) {
+  double volume = 0.0;
+  for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3)
+    volume += glm::dot(glm::dvec3(m.positions[m.indices[i]]),
+                       glm::cross(glm::dvec3(m.positions[m.indices[i + 1]]),
+                                  glm::dvec3(m.positions[m.indices[i + 2]])));
+  return volume / 6.0;
+}
+
+// Reverses every triangle; file normals (glTF) turn with them.
+void flipFaces(Mesh& m, bool recomputeNormals) {
+  for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3)
+    std::swap(m.indices[i + 1], m.indices[i + 2]);
+  if (recomputeNormals)
+    smoothNormals(m);
+  else
+    for (auto& n : m.normals) n = -n;
+}
+
 } // namespace
 
-Mesh loadObj(const std::string& path) {
+bool isClosedMesh(const Mesh& m) {
+  // Weld positions by value (glTF splits vertices at seams), then count undirected edges.
+  std::map<std::array<float, 3>, std::uint32_t> weld;
+  std::vector<std::uint32_t> id(m.positions.size());
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    id[i] = weld.emplace(std::array<float, 3>{m.positions[i].x, m.positions[i].y,
+                                              m.positions[i].z},
+                         std::uint32_t(weld.size()))
+                .first->second;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t a = id[m.indices[t + k]], b = id[m.indices[t + (k + 1) % 3]];
+      if (a == b) continue; // degenerate
+      if (a > b) std::swap(a, b);
+      ++edges[{a, b}];
+    }
+  if (edges.empty()) return false;
+  for (const auto& [edge, count] : edges)
+    if (count != 2) return false;
+  return true;
+}
+
+bool meshEncloses(const Mesh& m, const glm::dvec3& p) {
+  // A direction no axis-aligned wall or grid lines up with; Moller-Trumbore per triangle.
+  const glm::dvec3 d = glm::normalize(glm::dvec3(0.5773, 0.6123, 0.5403));
+  int crossings = 0;
+  for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+    const glm::dvec3 a(m.positions[m.indices[t]]), b(m.positions[m.indices[t + 1]]),
+        c(m.positions[m.indices[t + 2]]);
+    const glm::dvec3 e1 = b - a, e2 = c - a, q = glm::cross(d, e2);
+    const double det = glm::dot(e1, q);
+    if (std::abs(det) < 1e-300) continue;
+    const glm::dvec3 s = p - a;
+    const double u = glm::dot(s, q) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const glm::dvec3 r = glm::cross(s, e1);
+    const double v = glm::dot(d, r) / det;
+    if (v < 0.0 || u + v > 1.0) continue;
+    if (glm::dot(e2, r) / det > 0.0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+Mesh loadObj(const std::string& path, bool keepWinding) {
   if (!fs::is_regular_file(path)) throw Error("cannot open mesh \"" + path + "\": no such file");
   tinyobj::ObjReader reader;
   tinyobj::ObjReaderConfig config;
@@ -117,8 +181,9 @@ Mesh loadObj(const std::string& path) {
   if (m.indices.empty()) throw Error("mesh \"" + path + "\" has no triangles");
   // Shared positions with per-position smooth normals (the OBJ's own normals are per corner and
   // may split vertices; recomputing keeps one normal per position).
-  fixWinding(m);
+  if (!keepWinding) fixWinding(m);
   smoothNormals(m);
+  m.name = path;
   return m;
 }
 
@@ -235,6 +300,27 @@ struct SceneParser {
   std::string baseDir;
   Scene s;
   std::map<std::string, int> materialIndex{{"default", 0}};
+  struct Orientation {
+    FaceOrientation faces;
+    bool recomputeNormals; // OBJ: normals follow the winding; glTF: the file's, negated
+  };
+  std::vector<Orientation> orientations; // per mesh
+
+  // FaceOrientation::Auto, once lights, camera and grid are known (docs/scene.md).
+  void orientClosedMeshes() {
+    std::vector<glm::dvec3> inside;
+    if (s.volume) inside.push_back(0.5 * (s.volume->boundsMin + s.volume->boundsMax));
+    for (const auto& l : s.sphericalLights) inside.push_back(glm::dvec3(l.position));
+    inside.push_back(glm::dvec3(s.camera.position));
+    for (std::size_t i = 0; i < s.meshes.size(); ++i) {
+      Mesh& mesh = s.meshes[i];
+      if (orientations[i].faces != FaceOrientation::Auto || !isClosedMesh(mesh)) continue;
+      bool room = false;
+      for (const auto& q : inside) room = room || meshEncloses(mesh, q);
+      const bool facesOut = signedVolume(mesh) > 0.0;
+      if (room == facesOut) flipFaces(mesh, orientations[i].recomputeNormals);
+    }
+  }
 
   std::string resolve(const std::string& p) const { return (fs::path(baseDir) / p).string(); }
 
@@ -286,11 +372,22 @@ struct SceneParser {
     for (std::size_t i = 0; i < v.size(); ++i) {
       const json& m = v[i];
       const std::string f = "meshes[" + std::to_string(i) + "]";
-      r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate"});
+      r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate", "faces"});
+      FaceOrientation faces = FaceOrientation::Auto;
+      if (m.contains("faces")) {
+        const std::string v = r.string(m["faces"], f + ".faces");
+        if (v == "keep")
+          faces = FaceOrientation::Keep;
+        else if (v == "flip")
+          faces = FaceOrientation::Flip;
+        else if (v != "auto")
+          r.fail(f + ".faces", "must be \"auto\", \"keep\" or \"flip\"");
+      }
       Mesh mesh;
       try {
         if (m.contains("obj"))
-          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")));
+          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")),
+                         faces != FaceOrientation::Auto);
         else if (m.contains("gltf"))
           mesh = loadGltf(resolve(r.string(m["gltf"], f + ".gltf")));
         else if (m.contains("sphere")) {
@@ -323,6 +420,11 @@ struct SceneParser {
       if (it == materialIndex.end())
         r.fail(f + ".material", "unknown material \"" + matName + "\"");
       mesh.material = it->second;
+      if (faces == FaceOrientation::Flip) flipFaces(mesh, m.contains("obj"));
+      mesh.name = f;
+      for (const char* key : {"obj", "gltf"})
+        if (m.contains(key)) mesh.name += " (" + m[key].get<std::string>() + ")";
+      orientations.push_back({faces, m.contains("obj")});
       s.meshes.push_back(std::move(mesh));
     }
   }
@@ -517,6 +619,7 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
   }
   for (const auto& [key, parse] : kSceneKeys)
     if (j.contains(key)) (parser.*parse)(j[key]);
+  parser.orientClosedMeshes();
   try {
     validateScene(parser.s);
   } catch (const Error& e) {

@@ -6,6 +6,7 @@
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -103,6 +104,38 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
   return v;
 }
 
+// When most probes came out invalid (inside geometry), the usual cause is a mesh facing the wrong
+// way: a room's walls facing out. Rays from a sample of the invalid probes name the mesh they hit
+// from behind most often.
+void warnWhenMostProbesAreInvalid(const Scene& scene, const RadianceVolume& v, std::size_t begin,
+                                  std::size_t end) {
+  std::vector<std::size_t> invalid;
+  for (std::size_t p = begin; p < end; ++p)
+    if (!v.valid[p]) invalid.push_back(p);
+  if (end <= begin || 2 * invalid.size() <= end - begin || scene.meshes.empty()) return;
+  const bake::RayScene rays(scene);
+  std::vector<std::size_t> hits(scene.meshes.size(), 0);
+  const std::size_t stride = std::max<std::size_t>(1, invalid.size() / 64);
+  for (std::size_t k = 0; k < invalid.size(); k += stride) {
+    const glm::vec3 p(v.grid.probePosition(invalid[k]));
+    for (int i = 0; i < 256; ++i) { // a spherical Fibonacci set of directions
+      const double z = 1.0 - (i + 0.5) / 128.0, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const double phi = 2.399963229728653 * i;
+      const glm::vec3 d(float(r * std::cos(phi)), float(z), float(r * std::sin(phi)));
+      const auto h = rays.intersect(p, d, 1e30f);
+      if (h.hit && h.backFace) ++hits[std::size_t(h.mesh)];
+    }
+  }
+  const std::size_t worst = std::size_t(std::max_element(hits.begin(), hits.end()) - hits.begin());
+  std::cerr << "prtlight: warning: " << invalid.size() << " of " << end - begin
+            << " probes are invalid (inside geometry)";
+  if (hits[worst] > 0)
+    std::cerr << "; their rays meet " << scene.meshes[worst].name
+              << " from behind most often: if it is a room, give it \"faces\": \"flip\" (or "
+                 "\"auto\")";
+  std::cerr << "\n";
+}
+
 void removeCheckpoints(const std::string& out, int pieces) {
   if (pieces <= 1) return;
   for (int k = 0; k < pieces; ++k) {
@@ -190,6 +223,7 @@ Subcommand addBake(CLI::App& app) {
         }
         io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
         removeCheckpoints(a.out, a.checkpoints);
+        warnWhenMostProbesAreInvalid(scene, v, begin, end);
       }};
 }
 

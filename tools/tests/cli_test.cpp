@@ -274,3 +274,38 @@ TEST(Cli, StreamedProjectionPrintsTheSameJson) {
   EXPECT_EQ(loaded.out, streamed.out);
   expectCleanFailure("project " + writeFile("tall.exr", "not an image") + " --stream");
 }
+
+// A room made of one closed box, written as a solid (faces out), with a light inside: "auto"
+// makes it a room (it encloses the probe grid and the light), so every probe is valid; "keep"
+// leaves the faces out, every probe sees back faces, and bake warns naming the mesh.
+TEST(Cli, OneBoxRoomBakesWithEveryProbeValid) {
+  std::string obj = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\n"
+                    "v -1 1 1\n";
+  for (const char* f : {"1 3 2", "1 4 3", "5 6 7", "5 7 8", "1 2 6", "1 6 5", "4 8 7", "4 7 3",
+                        "1 5 8", "1 8 4", "2 3 7", "2 7 6"})
+    obj += std::string("f ") + f + "\n";
+  const std::string objPath = writeFile("room.obj", obj);
+  auto sceneWith = [&](const std::string& faces) {
+    return writeFile("room_" + faces + ".json", R"({
+      "meshes": [{"obj": ")" + objPath + R"(", "faces": ")" + faces + R"("}],
+      "spherical_lights": [{"position": [0, 0.5, 0], "radius": 0.1, "radiance": [20, 20, 20]}],
+      "volume": {"min": [-0.8, -0.8, -0.8], "max": [0.8, 0.8, 0.8], "dims": [3, 3, 3]}})");
+  };
+  for (const std::string faces : {"auto", "flip", "keep"}) {
+    const std::string out = (scratchDir() / (std::to_string(getpid()) + "-room.vol")).string();
+    const Result r = run("bake " + sceneWith(faces) + " --face 8 --bounces 1 -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Result probe = run("probe " + out + " --at 0,0,0");
+    ASSERT_EQ(probe.code, 0) << probe.err;
+    const double dc = json::parse(probe.out)["coeffs"][0][0].get<double>();
+    if (faces == "keep") { // the file's winding faces out: probes are "inside a solid"
+      EXPECT_NE(r.err.find("27 of 27 probes are invalid"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find("meshes[0] (" + objPath + ")"), std::string::npos) << r.err;
+      EXPECT_EQ(dc, 0.0);
+    } else {
+      EXPECT_EQ(r.err.find("warning"), std::string::npos) << faces << ": " << r.err;
+      EXPECT_GT(dc, 0.0) << faces;
+    }
+  }
+  expectCleanFailure("bake " + sceneWith("inside-out") + " -o /tmp/x.vol");
+}

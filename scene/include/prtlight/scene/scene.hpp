@@ -23,6 +23,7 @@ struct Mesh {
   // Optional precomputed exit radiance per vertex (linear RGB), added to the shaded colour and
   // interpolated like the normals: relit colours from transfer vectors (bake/transfer.hpp).
   std::vector<glm::vec3> vertexRadiance;
+  std::string name; // for messages: the scene file's entry and file, e.g. meshes[0] (room.obj)
 };
 
 struct Material {
