@@ -580,12 +580,43 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
   return v;
 }
 
+RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, std::size_t begin,
+                             std::size_t end,
+                             const std::function<void(std::size_t, std::size_t)>& progress,
+                             BakeReport* report);
+
 } // namespace
 
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                           std::size_t end,
                           const std::function<void(std::size_t, std::size_t)>& progress,
                           BakeReport* report) {
+  RadianceVolume v = bakeAllPasses(scene, settings, begin, end, progress, report);
+  v.bake = bakeRecord(scene, settings);
+  return v;
+}
+
+BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings) {
+  BakeRecord r;
+  r.faceSize = std::uint32_t(settings.faceSize);
+  r.raysPerTexel = std::uint32_t(settings.raysPerTexel);
+  r.bounces = std::uint32_t(settings.bounces);
+  r.lightSamples = std::uint32_t(settings.lightSamples);
+  r.bounceSkySamples = std::uint32_t(settings.bounceSkySamples);
+  r.bounceLightSamples = std::uint32_t(settings.bounceLightSamples);
+  r.gradients = settings.analyticGradients      ? GradientSource::Analytic
+                : settings.gradientsFromCaptures ? GradientSource::Captures
+                                                 : GradientSource::None;
+  r.sceneHash = contentHash(scene);
+  return r;
+}
+
+namespace {
+
+RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, std::size_t begin,
+                             std::size_t end,
+                             const std::function<void(std::size_t, std::size_t)>& progress,
+                             BakeReport* report) {
   if (settings.bounces < 0 || settings.bounces > 16) throw Error("bake supports 0 to 16 bounces");
   checkBakeSettings(settings);
   if (settings.bounces <= 1) return bakePass(scene, settings, begin, end, progress, report);
@@ -621,5 +652,7 @@ RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std:
   }
   return previous;
 }
+
+} // namespace
 
 } // namespace prtlight::bake

@@ -24,8 +24,10 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMagic[8] = {'P', 'R', 'T', 'L', 'V', 'O', 'L', '1'};
-constexpr std::uint32_t kVersion = 1;
-constexpr std::size_t kHeaderBytes = 128;
+// Version 1: the 128-byte header. Version 2 (written now): the same header, then a 128-byte bake
+// record (BakeRecord), so the arrays start at byte 256.
+constexpr std::uint32_t kVersion = 2;
+constexpr std::size_t kHeaderBytesV1 = 128, kHeaderBytes = 256;
 constexpr std::uint32_t kFlagGradients = 1, kFlagValidity = 2, kFlagDepth = 4;
 
 #pragma pack(push, 1)
@@ -40,8 +42,15 @@ struct Header {
   std::uint32_t shardIndex, shardCount;
   std::uint64_t payloadBytes, reserved;
 };
+struct BakeHeader {
+  std::uint32_t faceSize, raysPerTexel, bounces, lightSamples, bounceSkySamples,
+      bounceLightSamples, gradients, reserved0;
+  std::uint64_t sceneHash;
+  unsigned char reserved[88];
+};
 #pragma pack(pop)
-static_assert(sizeof(Header) == kHeaderBytes);
+static_assert(sizeof(Header) == kHeaderBytesV1);
+static_assert(sizeof(Header) + sizeof(BakeHeader) == kHeaderBytes);
 
 std::uint64_t fnv1a(const unsigned char* data, std::size_t n,
                     std::uint64_t h = 1469598103934665603ull) {
@@ -75,7 +84,7 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
     throw Error("cannot open volume \"" + path + "\": not a regular file");
   }
   m.size = std::size_t(st.st_size);
-  if (m.size < kHeaderBytes + 8) {
+  if (m.size < kHeaderBytesV1 + 8) {
     ::close(fd);
     throw Error("volume \"" + path + "\" is truncated (" + std::to_string(m.size) + " bytes)");
   }
@@ -87,12 +96,20 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   std::memcpy(&h, bytes, sizeof h);
   if (std::memcmp(h.magic, kMagic, 8) != 0)
     throw Error("\"" + path + "\" is not a prtlight volume (bad magic)");
-  if (h.version != kVersion)
+  if (h.version != 1 && h.version != kVersion)
     throw Error("volume \"" + path + "\" has version " + std::to_string(h.version) +
-                "; this build reads 1");
-  if (h.headerBytes != kHeaderBytes || h.coeffType != 0)
+                "; this build reads 1 and 2");
+  if (h.headerBytes != (h.version == 1 ? kHeaderBytesV1 : kHeaderBytes) || h.coeffType != 0 ||
+      m.size < h.headerBytes + 8)
     throw Error("volume \"" + path + "\" has an unsupported layout");
   info.version = h.version;
+  if (h.version >= 2) {
+    BakeHeader b;
+    std::memcpy(&b, bytes + sizeof h, sizeof b);
+    if (b.gradients > 3) throw Error("volume \"" + path + "\" has a bad bake record");
+    info.bake = {b.faceSize,         b.raysPerTexel, b.bounces, b.lightSamples, b.bounceSkySamples,
+                 b.bounceLightSamples, GradientSource(b.gradients), b.sceneHash};
+  }
   info.grid.dims = {h.dims[0], h.dims[1], h.dims[2]};
   info.grid.order = int(h.order);
   info.grid.boundsMin = {h.boundsMin[0], h.boundsMin[1], h.boundsMin[2]};
@@ -115,10 +132,10 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
     throw Error("volume \"" + path + "\" has a bad probe range");
   const std::size_t expect = payloadBytes(h.probeEnd - h.probeBegin, std::size_t(h.order) * h.order,
                                           info.hasGradients, info.hasDepth);
-  if (h.payloadBytes != expect || m.size != kHeaderBytes + expect + 8)
+  if (h.payloadBytes != expect || m.size != h.headerBytes + expect + 8)
     throw Error("volume \"" + path + "\" is truncated or has extra bytes (" +
                 std::to_string(m.size) + " bytes, expected " +
-                std::to_string(kHeaderBytes + expect + 8) + ")");
+                std::to_string(h.headerBytes + expect + 8) + ")");
   std::uint64_t stored;
   std::memcpy(&stored, bytes + m.size - 8, 8);
   if (fnv1a(bytes, m.size - 8) != stored)
@@ -155,6 +172,16 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
   h.payloadBytes = payloadBytes(probes, n, grads, depth);
   std::vector<unsigned char> buf(kHeaderBytes + h.payloadBytes + 8, 0);
   std::memcpy(buf.data(), &h, sizeof h);
+  BakeHeader b{};
+  b.faceSize = v.bake.faceSize;
+  b.raysPerTexel = v.bake.raysPerTexel;
+  b.bounces = v.bake.bounces;
+  b.lightSamples = v.bake.lightSamples;
+  b.bounceSkySamples = v.bake.bounceSkySamples;
+  b.bounceLightSamples = v.bake.bounceLightSamples;
+  b.gradients = std::uint32_t(v.bake.gradients);
+  b.sceneHash = v.bake.sceneHash;
+  std::memcpy(buf.data() + sizeof h, &b, sizeof b);
   unsigned char* p = buf.data() + kHeaderBytes;
   std::memcpy(p, v.coeffs.data() + begin * n * 3, probes * n * 3 * 4);
   p += probes * n * 3 * 4;
@@ -177,9 +204,10 @@ RadianceVolume readVolume(const std::string& path, VolumeFileInfo* infoOut) {
   VolumeFileInfo info;
   const Header h = openValidated(path, m, info);
   RadianceVolume v(info.grid, info.hasGradients);
+  v.bake = info.bake;
   std::fill(v.valid.begin(), v.valid.end(), 0);
   const std::size_t n = v.coeffsPerProbe(), probes = h.probeEnd - h.probeBegin;
-  const unsigned char* p = static_cast<const unsigned char*>(m.data) + kHeaderBytes;
+  const unsigned char* p = static_cast<const unsigned char*>(m.data) + h.headerBytes;
   std::memcpy(v.coeffs.data() + h.probeBegin * n * 3, p, probes * n * 3 * 4);
   p += probes * n * 3 * 4;
   if (info.hasGradients) {
@@ -221,7 +249,7 @@ void MappedVolume::open(const std::string& path) {
   madvise(data_, size_, MADV_DONTNEED); // clean file pages: dropped now, re-read on demand
   madvise(data_, size_, MADV_RANDOM);   // lookups jump around: no read-ahead or fault-around
   const std::size_t n = std::size_t(h.order) * h.order, probes = h.probeEnd;
-  const auto* p = static_cast<const unsigned char*>(data_) + kHeaderBytes;
+  const auto* p = static_cast<const unsigned char*>(data_) + h.headerBytes;
   view_.grid = info.grid;
   view_.coeffs = reinterpret_cast<const float*>(p);
   p += probes * n * 3 * 4;
@@ -275,6 +303,10 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
         info.grid.boundsMin != first.grid.boundsMin || info.grid.boundsMax != first.grid.boundsMax)
       throw Error("shard \"" + p + "\" belongs to a different volume than \"" + shards[0].second +
                   "\"");
+  for (const auto& [info, p] : shards)
+    if (!(info.bake == first.bake))
+      throw Error("shard \"" + p + "\" was baked from another scene or with other settings than \"" +
+                  shards[0].second + "\" (its bake record differs)");
   std::sort(shards.begin(), shards.end(),
             [](const auto& a, const auto& b) { return a.first.probeBegin < b.first.probeBegin; });
   std::uint64_t next = 0;
@@ -288,6 +320,7 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   if (next != first.grid.probeCount())
     throw Error("shards leave probes " + std::to_string(next) + " and up missing");
   RadianceVolume merged(first.grid, true);
+  merged.bake = first.bake;
   bool allGradients = true, allDepth = true;
   for (const auto& [info, p] : shards) {
     allGradients = allGradients && info.hasGradients;
@@ -312,7 +345,10 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   }
   // Shards that carry their own gradients (analytic bakes) keep them; otherwise they come from
   // neighbouring probes, as a one-piece bake computes them.
-  if (!allGradients) gradientsFromNeighbours(merged);
+  if (!allGradients) {
+    gradientsFromNeighbours(merged);
+    merged.bake.gradients = GradientSource::Neighbours;
+  }
   return merged;
 }
 

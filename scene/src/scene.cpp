@@ -73,6 +73,51 @@ ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, 
   return s;
 }
 
+namespace {
+
+struct Fnv1a {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  template <class T> void vec(const std::vector<T>& v) {
+    const std::uint64_t n = v.size();
+    bytes(&n, sizeof n);
+    if (n) bytes(v.data(), n * sizeof(T));
+  }
+  template <class T> void value(const T& v) { bytes(&v, sizeof v); }
+};
+
+} // namespace
+
+std::uint64_t contentHash(const Scene& scene) {
+  Fnv1a f;
+  f.value(scene.shOrder);
+  f.value(std::uint64_t(scene.meshes.size()));
+  for (const Mesh& m : scene.meshes) {
+    f.vec(m.positions);
+    f.vec(m.normals);
+    f.vec(m.indices);
+    f.value(m.material);
+  }
+  f.value(std::uint64_t(scene.materials.size()));
+  for (const Material& m : scene.materials) {
+    f.value(m.albedo);
+    f.value(m.emission);
+  }
+  f.value(std::uint64_t(scene.sphericalLights.size()));
+  for (const auto& l : scene.sphericalLights) {
+    f.value(l.position);
+    f.value(l.radius);
+    f.value(l.radiance);
+  }
+  f.value(scene.environment.order);
+  f.value(int(scene.environment.convention));
+  f.vec(scene.environment.coeffs);
+  return f.h;
+}
+
 void validateScene(const Scene& scene) {
   if (scene.shOrder < 2 || scene.shOrder > 5) throw Error("scene sh_order must be 2..5");
   for (std::size_t k = 0; k < scene.meshes.size(); ++k) {

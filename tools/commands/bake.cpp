@@ -29,6 +29,7 @@ struct Options {
   int bakeFace = 32;
   int bounces = 0;
   int checkpoints = 1;
+  int raysPerTexel = 4, lightSamples = 256;
   std::string shard;
   std::string gradients = "neighbours";
 };
@@ -47,6 +48,9 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
   if (pieces <= 1) return bake::bakeVolume(scene, settings, begin, end, progress);
   RadianceVolume v(settings.grid, settings.analyticGradients);
+  // A piece of another scene, or baked with other settings, is never reused.
+  const BakeRecord expected = bake::bakeRecord(scene, settings);
+  v.bake = expected;
   const std::size_t n = v.coeffsPerProbe() * 3, total = end - begin;
   // Fault injection for the resume test: die by SIGKILL after writing this many pieces.
   const char* killAfter = std::getenv("PRTLIGHT_FAULT_KILL_AFTER_PIECES");
@@ -64,7 +68,7 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
         const auto& g = info.grid;
         have = info.probeBegin == b && info.probeEnd == e && g.dims == settings.grid.dims &&
                g.order == settings.grid.order && g.boundsMin == settings.grid.boundsMin &&
-               g.boundsMax == settings.grid.boundsMax;
+               g.boundsMax == settings.grid.boundsMax && info.bake == expected;
       } catch (const Error&) {
         have = false; // corrupt or foreign: baked again below
       }
@@ -156,6 +160,16 @@ Subcommand addBake(CLI::App& app) {
                       "K/N: bake only the K-th of N equal probe ranges (0-based)");
   bakeCmd->add_option("--face", o.bakeFace, "virtual cube face size per probe")->default_str("32");
   bakeCmd
+      ->add_option("--rays-per-texel", o.raysPerTexel,
+                   "jittered rays per cube texel (0: one through each texel's centre)")
+      ->default_str("4")
+      ->check(CLI::Range(0, 64));
+  bakeCmd
+      ->add_option("--light-samples", o.lightSamples,
+                   "shadow rays per spherical light at each probe (partial visibility)")
+      ->default_str("256")
+      ->check(CLI::Range(1, 65536));
+  bakeCmd
       ->add_option("--gradients", o.gradients,
                    "neighbours (central differences between probes) or analytic (Annen04, "
                    "orders 2..5)")
@@ -194,6 +208,8 @@ Subcommand addBake(CLI::App& app) {
         bake::BakeSettings settings;
         settings.grid = *scene.volume;
         settings.faceSize = a.bakeFace;
+        settings.raysPerTexel = a.raysPerTexel;
+        settings.lightSamples = a.lightSamples;
         settings.bounces = a.bounces;
         if (a.gradients != "neighbours" && a.gradients != "analytic")
           throw Error("--gradients must be neighbours or analytic, got \"" + a.gradients + "\"");
@@ -218,6 +234,7 @@ Subcommand addBake(CLI::App& app) {
           // per probe: kept in every shard
         } else if (shardCount == 1) {
           gradientsFromNeighbours(v);
+          v.bake.gradients = GradientSource::Neighbours;
         } else {
           v.gradients.clear(); // neighbours across shards are only known at merge time
         }

@@ -215,6 +215,22 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   const Result info = run("info " + full);
   ASSERT_EQ(info.code, 0) << info.err;
   EXPECT_EQ(json::parse(info.out)["probes"], 27);
+  const json bakeRecord = json::parse(info.out)["bake"];
+  EXPECT_EQ(bakeRecord["face_size"], 4);
+  EXPECT_EQ(bakeRecord["quadrature"], "4 jittered rays per texel");
+  EXPECT_EQ(bakeRecord["bounces"], 0);
+  EXPECT_EQ(bakeRecord["gradients"], "neighbours");
+  // Shards of another scene on the same grid, or with other settings, are refused by merge.
+  const std::string other = writeFile("vol_scene_b.json", R"({
+    "spherical_lights": [{"position": [0, 2, 0], "radius": 0.3, "radiance": [6, 5, 5]}],
+    "volume": {"min": [-1, -1, -1], "max": [1, 1, 1], "dims": [3, 3, 3], "order": 2}})");
+  const std::string foreign = (scratchDir() / (std::to_string(getpid()) + "-f1.vol")).string();
+  ASSERT_EQ(run("bake " + other + " --face 4 --shard 1/2 -o " + foreign).code, 0);
+  expectCleanFailure("merge" + shards.substr(0, shards.find(' ', 1)) + " " + foreign +
+                     " -o /tmp/x.vol");
+  ASSERT_EQ(run("bake " + scene + " --face 8 --shard 1/2 -o " + foreign).code, 0);
+  expectCleanFailure("merge" + shards.substr(0, shards.find(' ', 1)) + " " + foreign +
+                     " -o /tmp/x.vol");
   const Result probe = run("probe " + full + " --at 0,0.5,0 --lookup gradient");
   ASSERT_EQ(probe.code, 0) << probe.err;
   EXPECT_EQ(json::parse(probe.out)["coeffs"].size(), 4u);
@@ -244,6 +260,14 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   EXPECT_EQ(slurp(resumed), slurp(full));
   for (int k = 0; k < 5; ++k)
     EXPECT_FALSE(fs::exists(resumed + ".part" + std::to_string(k) + "-of-5"));
+  // Pieces left by an interrupted bake of another scene are re-baked, never mixed in.
+  const Result otherKilled = run("bake " + other + " --face 4 --checkpoints 5 -o " + resumed,
+                                 "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
+  EXPECT_NE(otherKilled.code, 0);
+  const Result mixed = run("bake " + scene + " --face 4 --checkpoints 5 -o " + resumed);
+  ASSERT_EQ(mixed.code, 0) << mixed.err;
+  EXPECT_EQ(mixed.err.find("already baked"), std::string::npos) << mixed.err;
+  EXPECT_EQ(slurp(resumed), slurp(full));
 
   // Analytic gradients: shards keep them, and merging gives the one-piece bake's bytes.
   const std::string analytic = (scratchDir() / (std::to_string(getpid()) + "-an.vol")).string();

@@ -112,6 +112,9 @@ glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, cons
                                   const glm::dvec3& n, const BakeSettings& settings,
                                   int hemisphereSamples = 1024, int lightSamples = 256);
 
+// The record of a bake of `scene` with `settings` (volume.hpp), as bakeVolume stores it.
+BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings);
+
 // Bakes probes [probeBegin, probeEnd) of settings.grid (others stay zero); multithreaded over
 // probes, deterministic. `progress(done, total)` is called from the calling thread.
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t probeBegin,

@@ -1,6 +1,8 @@
 #pragma once
 // Volume files (docs/volume.md): a 128-byte little-endian header (magic "PRTLVOL1", version,
-// dims, bounds, order, coefficient type, flags, the probe range a shard covers), the float32
+// dims, bounds, order, coefficient type, flags, the probe range a shard covers), from version 2
+// a 128-byte bake record (face size, rays per texel, bounces, samples, gradient source, scene
+// hash: BakeRecord), the float32
 // coefficients, gradients and validity of that range, then an FNV-1a 64-bit checksum of all that
 // precedes it. Arrays are 4-byte aligned after the header, so the file can be memory-mapped.
 // Files are written atomically (temporary file, then rename).
@@ -19,6 +21,7 @@ struct VolumeFileInfo {
   std::uint64_t probeBegin = 0, probeEnd = 0; // the range this file holds
   std::uint32_t shardIndex = 0, shardCount = 1;
   std::uint64_t fileBytes = 0;
+  BakeRecord bake; // version 2; zero in version 1 files
 };
 
 // Writes probes [probeBegin, probeEnd) of `volume` (all of them by default) as shard

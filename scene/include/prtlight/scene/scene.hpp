@@ -93,6 +93,11 @@ Mesh makeSphere(const glm::vec3& center, float radius, int segments, int materia
 // issue). Order as the scene's.
 ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, double h = 1e-3);
 
+// A 64-bit FNV-1a hash of everything a bake sees: meshes (positions, normals, indices,
+// materials), materials, spherical lights, the environment SH and the SH order. Not the camera,
+// probe samples or lighting volume.
+std::uint64_t contentHash(const Scene& scene);
+
 // Throws Error naming what is wrong (empty mesh, index out of range, NaN position, ...).
 void validateScene(const Scene& scene);
 

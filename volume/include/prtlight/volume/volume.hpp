@@ -40,8 +40,24 @@ struct VolumeView {
   std::size_t coeffsPerProbe() const { return std::size_t(grid.order) * grid.order; }
 };
 
+// Where a volume's gradients came from.
+enum class GradientSource : std::uint32_t { None = 0, Neighbours = 1, Analytic = 2, Captures = 3 };
+
+// How a volume was baked (volume files from version 2 on; all zero: not recorded). `prtlight info`
+// prints it; checkpoints, shards and merge compare it before joining pieces, so pieces of another
+// scene or other settings are never mixed in.
+struct BakeRecord {
+  std::uint32_t faceSize = 0;
+  std::uint32_t raysPerTexel = 0; // 0: texel centres; k: k jittered rays per texel
+  std::uint32_t bounces = 0, lightSamples = 0, bounceSkySamples = 0, bounceLightSamples = 0;
+  GradientSource gradients = GradientSource::None;
+  std::uint64_t sceneHash = 0; // contentHash of the scene (geometry, materials, lights, sky SH)
+  bool operator==(const BakeRecord&) const = default;
+};
+
 struct RadianceVolume {
   VolumeGrid grid;
+  BakeRecord bake;
   std::vector<float> coeffs;       // [probe][coeff][rgb]
   std::vector<float> gradients;    // [probe][axis][coeff][rgb]; empty when the volume has none
   std::vector<std::uint8_t> valid; // [probe]; 0 = inside geometry, never used by lookups
