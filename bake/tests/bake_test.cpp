@@ -159,7 +159,7 @@ TEST(VolumeFile, RoundTripShardsAndCorruption) {
   std::ifstream a(fullPath, std::ios::binary), b(mergedPath, std::ios::binary);
   const std::string bytesA((std::istreambuf_iterator<char>(a)), {}),
       bytesB((std::istreambuf_iterator<char>(b)), {});
-  EXPECT_EQ(bytesA, bytesB);
+  EXPECT_TRUE(bytesA == bytesB) << "merged shards differ from the one-piece bake";
   EXPECT_THROW(io::mergeShards({shards[0], shards[2]}), Error);                       // a gap
   EXPECT_THROW(io::mergeShards({shards[0], shards[0], shards[1], shards[2]}), Error); // overlap
   // Truncation and a flipped byte are caught.

@@ -4,11 +4,11 @@
 // quantity from the true incident light, so the two differ by the bake's quadrature and the
 // reference's noise alone.
 #include <prtlight/bake/bake.hpp>
+#include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/reference/renderer.hpp>
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -62,7 +62,6 @@ Comparison compareProbe(const Scene& scene, const glm::dvec3& p, bake::BakeSetti
   }
   for (double d : diff) c.worst = std::max(c.worst, d / c.meanRef);
   c.worstNoise /= c.meanRef;
-  std::printf("worst %.4f noise %.4f mean %.4f\n", c.worst, c.worstNoise, c.meanRef);
   return c;
 }
 
@@ -113,4 +112,98 @@ TEST(BakeTransport, ShadowedBounceUnderARoof) {
   // Measured 1.2 % against 4M reference samples (noise 0.3 %); texel-centre rays at face 16 were
   // 17.7 % off (the roof edge lines up with the texel grid).
   EXPECT_LT(c.worst, 0.04);
+}
+
+namespace {
+
+// Adds quad a b c d (counter-clockwise seen from its front) as two triangles.
+void addQuad(Mesh& m, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+  const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+  const auto base = std::uint32_t(m.positions.size());
+  for (const glm::vec3& v : {a, b, c, d}) {
+    m.positions.push_back(v);
+    m.normals.push_back(n);
+  }
+  for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
+}
+
+// A 2 x 2 x 2 room (x, z in [-1, 1], y in [0, 2]) facing inwards, with a square skylight
+// [-h, h]^2 in the ceiling.
+Mesh roomWithSkylight(float h) {
+  Mesh m;
+  addQuad(m, {-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1});  // floor
+  addQuad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1}); // x = -1
+  addQuad(m, {1, 0, -1}, {1, 0, 1}, {1, 2, 1}, {1, 2, -1});     // x = +1
+  addQuad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1}); // z = -1
+  addQuad(m, {-1, 0, 1}, {-1, 2, 1}, {1, 2, 1}, {1, 0, 1});     // z = +1
+  auto ceiling = [&](float x0, float z0, float x1, float z1) {
+    addQuad(m, {x0, 2, z0}, {x1, 2, z0}, {x1, 2, z1}, {x0, 2, z1});
+  };
+  ceiling(-1, -1, 1, -h); // around the opening
+  ceiling(-1, h, 1, 1);
+  ceiling(-1, -h, -h, h);
+  ceiling(h, -h, 1, h);
+  return m;
+}
+
+} // namespace
+
+// End to end: a closed room lit through a skylight by a constant sky, with a block and a small
+// spherical light inside, drawn by cpu_ref looking the baked volume up per pixel (nothing else
+// lights it), against the reference in full mode with the same bounces. The unshadowed bounce of
+// the old bake lit the walls with the whole sky (3.3x too bright against a path tracer). The grid
+// runs from wall to wall: lookups beyond the outer probes are clamped, and a grid 0.2 inside the
+// walls measured 1.14x.
+TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
+  Scene s;
+  s.materials = {Material{"walls", glm::vec3(0.7f)}, Material{"block", glm::vec3(0.6f, 0.5f, 0.4f)}};
+  s.meshes.push_back(roomWithSkylight(0.3f));
+  Mesh block = box({-0.5f, 0.0f, -0.6f}, {0.0f, 0.7f, -0.1f}, false);
+  block.material = 1;
+  s.meshes.push_back(block);
+  s.environment = constantSky(3.0);
+  s.sphericalLights.push_back({glm::vec3(0.5f, 1.2f, 0.4f), 0.08f, glm::vec3(40.0f)});
+  s.camera.position = {0.3f, 1.1f, 0.95f};
+  s.camera.target = {-0.3f, 0.5f, -1.0f};
+  s.camera.fovYDegrees = 70.0f;
+  const int bounces = 2, size = 48;
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = {-0.98, 0.02, -0.98};
+  settings.grid.boundsMax = {0.98, 1.98, 0.98};
+  settings.grid.dims = {5, 5, 5};
+  settings.grid.order = 3;
+  settings.faceSize = 16;
+  settings.bounces = bounces;
+  RadianceVolume baked = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  gradientsFromNeighbours(baked);
+  limitGradients(baked);
+  Scene throughVolume = s;
+  throughVolume.environment = ShRgb();
+  throughVolume.sphericalLights.clear();
+  throughVolume.lightingVolume = std::make_shared<RadianceVolume>(std::move(baked));
+  const Image got = cpu_ref::render(throughVolume, size, size);
+  reference::Settings rs;
+  rs.mode = reference::Mode::Full;
+  rs.bounces = bounces + 1;
+  rs.samplesPerPixel = 256;
+  const reference::Result truth = reference::render(s, size, size, rs);
+  double sumGot = 0, sumTruth = 0, sq = 0, sqTruth = 0;
+  for (std::size_t i = 0; i < got.rgb.size(); ++i) {
+    sumGot += got.rgb[i];
+    sumTruth += truth.image.rgb[i];
+    sq += std::pow(got.rgb[i] - truth.image.rgb[i], 2);
+    sqTruth += std::pow(truth.image.rgb[i], 2);
+  }
+  const double ratio = sumGot / sumTruth, relRms = std::sqrt(sq / sqTruth);
+  // The reference's own noise, taken out of the RMS in quadrature.
+  double noise2 = 0;
+  for (float e : truth.standardError.rgb) noise2 += double(e) * e;
+  const double errorRms = std::sqrt(std::max(0.0, sq - noise2) / sqTruth);
+  RecordProperty("mean_brightness_ratio", std::to_string(ratio));
+  RecordProperty("relative_rms", std::to_string(relRms));
+  RecordProperty("relative_rms_without_noise", std::to_string(errorRms));
+  // Measured at 1024 spp, 128 x 128: mean 1.017, relative RMS 4.0 % without the noise
+  // (trilinear lookups 0.98 and 5.0 %).
+  EXPECT_NEAR(ratio, 1.0, 0.05);
+  EXPECT_LT(errorRms, 0.12);
 }

@@ -44,7 +44,7 @@ struct Header {
 };
 struct BakeHeader {
   std::uint32_t faceSize, raysPerTexel, bounces, lightSamples, bounceSkySamples,
-      bounceLightSamples, gradients, reserved0;
+      bounceLightSamples, gradients, gradientLimiter;
   std::uint64_t sceneHash;
   unsigned char reserved[88];
 };
@@ -106,9 +106,10 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   if (h.version >= 2) {
     BakeHeader b;
     std::memcpy(&b, bytes + sizeof h, sizeof b);
-    if (b.gradients > 3) throw Error("volume \"" + path + "\" has a bad bake record");
+    if (b.gradients > 3 || b.gradientLimiter > 1) throw Error("volume \"" + path + "\" has a bad bake record");
     info.bake = {b.faceSize,         b.raysPerTexel, b.bounces, b.lightSamples, b.bounceSkySamples,
-                 b.bounceLightSamples, GradientSource(b.gradients), b.sceneHash};
+                 b.bounceLightSamples, GradientSource(b.gradients), b.gradientLimiter,
+                 b.sceneHash};
   }
   info.grid.dims = {h.dims[0], h.dims[1], h.dims[2]};
   info.grid.order = int(h.order);
@@ -180,6 +181,7 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
   b.bounceSkySamples = v.bake.bounceSkySamples;
   b.bounceLightSamples = v.bake.bounceLightSamples;
   b.gradients = std::uint32_t(v.bake.gradients);
+  b.gradientLimiter = v.bake.gradientLimiter;
   b.sceneHash = v.bake.sceneHash;
   std::memcpy(buf.data() + sizeof h, &b, sizeof b);
   unsigned char* p = buf.data() + kHeaderBytes;
@@ -345,10 +347,9 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   }
   // Shards that carry their own gradients (analytic bakes) keep them; otherwise they come from
   // neighbouring probes, as a one-piece bake computes them.
-  if (!allGradients) {
-    gradientsFromNeighbours(merged);
-    merged.bake.gradients = GradientSource::Neighbours;
-  }
+  if (!allGradients) gradientsFromNeighbours(merged);
+  // Limiting needs each probe's neighbours, so shards leave it to the merge.
+  if (first.bake.gradientLimiter == 1) limitGradients(merged);
   return merged;
 }
 

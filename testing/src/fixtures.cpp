@@ -30,8 +30,9 @@ Mesh box(const glm::vec3& lo, const glm::vec3& hi, bool inward) {
                        {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
   for (const auto& f : q) {
     const std::uint32_t base = std::uint32_t(m.positions.size());
-    for (int k = 0; k < 4; ++k)
-      m.positions.push_back(c[f[k]]), m.normals.push_back(glm::vec3(0, 1, 0));
+    glm::vec3 n = glm::normalize(glm::cross(c[f[1]] - c[f[0]], c[f[2]] - c[f[0]]));
+    if (inward) n = -n;
+    for (int k = 0; k < 4; ++k) m.positions.push_back(c[f[k]]), m.normals.push_back(n);
     if (inward)
       m.indices.insert(m.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
     else

@@ -30,6 +30,7 @@ struct Options {
   int bounces = 0;
   int checkpoints = 1;
   int raysPerTexel = 4, lightSamples = 256;
+  std::string limiter = "mc";
   std::string shard;
   std::string gradients = "neighbours";
 };
@@ -175,6 +176,11 @@ Subcommand addBake(CLI::App& app) {
                    "orders 2..5)")
       ->default_str("neighbours");
   bakeCmd
+      ->add_option("--gradient-limiter", o.limiter,
+                   "mc: slope-limit the gradients (monotonized central, docs/volume.md), so that "
+                   "extrapolation never leaves the neighbours' range; none: as computed")
+      ->default_str("mc");
+  bakeCmd
       ->add_option("--bounces", o.bounces,
                    "0: emitters and sky; 1: surfaces lit directly; N (up to 16): N bounces through "
                    "the volume")
@@ -214,6 +220,9 @@ Subcommand addBake(CLI::App& app) {
         if (a.gradients != "neighbours" && a.gradients != "analytic")
           throw Error("--gradients must be neighbours or analytic, got \"" + a.gradients + "\"");
         settings.analyticGradients = a.gradients == "analytic";
+        if (a.limiter != "mc" && a.limiter != "none")
+          throw Error("--gradient-limiter must be mc or none, got \"" + a.limiter + "\"");
+        const bool limit = a.limiter == "mc";
         const std::size_t total = settings.grid.probeCount();
         const std::size_t begin = total * shardIndex / shardCount,
                           end = total * (shardIndex + 1) / shardCount;
@@ -234,10 +243,13 @@ Subcommand addBake(CLI::App& app) {
           // per probe: kept in every shard
         } else if (shardCount == 1) {
           gradientsFromNeighbours(v);
-          v.bake.gradients = GradientSource::Neighbours;
         } else {
           v.gradients.clear(); // neighbours across shards are only known at merge time
         }
+        if (limit && shardCount == 1)
+          limitGradients(v);
+        else if (limit)
+          v.bake.gradientLimiter = 1; // merge applies it: limiting needs every neighbour
         io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
         removeCheckpoints(a.out, a.checkpoints);
         warnWhenMostProbesAreInvalid(scene, v, begin, end);

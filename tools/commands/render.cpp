@@ -6,6 +6,7 @@
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
+#include <prtlight/io/volume_file.hpp>
 #include <prtlight/reference/renderer.hpp>
 
 #include <cmath>
@@ -31,6 +32,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::string mode = "full";
   std::string errorOutput;
+  std::string volume;
 };
 
 Image renderReference(const Scene& scene, int w, int h, const Options& a) {
@@ -80,6 +82,9 @@ Subcommand addRender(CLI::App& app) {
   renderCmd->add_option("--seed", o.seed, "reference: random seed")->default_str("1");
   renderCmd->add_option("--error-output", o.errorOutput,
                         "reference: also write the per-pixel standard error (EXR)");
+  renderCmd->add_option("--volume", o.volume,
+                        "light surfaces only through this baked volume (looked up per pixel, "
+                        "gradient-aware); the scene's sky and lights are left out");
   renderCmd->add_option("--size", o.size, "output size WxH")->default_str("512x512");
   renderCmd->add_option("--exposure", o.exposure, "8-bit outputs only: scale by 2^exposure");
   addOut(renderCmd, o.out, true);
@@ -89,7 +94,21 @@ Subcommand addRender(CLI::App& app) {
             if (!a.size.empty()) parseSize(a.size, w, h);
             if (a.backend != "cpu" && a.backend != "reference")
               gl::parseBackend(a.backend); // validate before loading anything
-            const Scene scene = io::loadScene(a.input);
+            Scene scene = io::loadScene(a.input);
+            if (!a.volume.empty()) {
+              if (a.backend == "reference")
+                throw Error("--volume is for the cpu and GL backends; the reference renders the "
+                            "light itself");
+              // Lit only through the baked volume: it holds the sky and the lights as the bake
+              // saw them, so their direct terms would count twice.
+              auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume));
+              if (v->gradients.empty()) throw Error("volume \"" + a.volume + "\" has no gradients");
+              scene.lightingVolume = std::move(v);
+              scene.environment = ShRgb();
+              scene.environmentSources.clear();
+              scene.sphericalLights.clear();
+              scene.probeSamples.clear();
+            }
             Image img;
             if (a.backend == "cpu") {
               img = cpu_ref::render(scene, w, h);

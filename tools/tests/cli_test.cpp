@@ -211,7 +211,7 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   }
   const std::string merged = (scratchDir() / (std::to_string(getpid()) + "-merged.vol")).string();
   ASSERT_EQ(run("merge" + shards + " -o " + merged).code, 0);
-  EXPECT_EQ(slurp(full), slurp(merged));
+  EXPECT_TRUE(slurp(full) == slurp(merged)) << "volume files differ";
   const Result info = run("info " + full);
   ASSERT_EQ(info.code, 0) << info.err;
   EXPECT_EQ(json::parse(info.out)["probes"], 27);
@@ -257,7 +257,7 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   EXPECT_NE(again.err.find("1 of 5 checkpoints were already baked"), std::string::npos)
       << again.err;
   EXPECT_NE(again.err.find("re-baking checkpoint"), std::string::npos) << again.err;
-  EXPECT_EQ(slurp(resumed), slurp(full));
+  EXPECT_TRUE(slurp(resumed) == slurp(full)) << "volume files differ";
   for (int k = 0; k < 5; ++k)
     EXPECT_FALSE(fs::exists(resumed + ".part" + std::to_string(k) + "-of-5"));
   // Pieces left by an interrupted bake of another scene are re-baked, never mixed in.
@@ -267,7 +267,7 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   const Result mixed = run("bake " + scene + " --face 4 --checkpoints 5 -o " + resumed);
   ASSERT_EQ(mixed.code, 0) << mixed.err;
   EXPECT_EQ(mixed.err.find("already baked"), std::string::npos) << mixed.err;
-  EXPECT_EQ(slurp(resumed), slurp(full));
+  EXPECT_TRUE(slurp(resumed) == slurp(full)) << "volume files differ";
 
   // Analytic gradients: shards keep them, and merging gives the one-piece bake's bytes.
   const std::string analytic = (scratchDir() / (std::to_string(getpid()) + "-an.vol")).string();
@@ -284,7 +284,7 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   }
   const std::string anMerged = (scratchDir() / (std::to_string(getpid()) + "-anm.vol")).string();
   ASSERT_EQ(run("merge" + anShards + " -o " + anMerged).code, 0);
-  EXPECT_EQ(slurp(analytic), slurp(anMerged));
+  EXPECT_TRUE(slurp(analytic) == slurp(anMerged)) << "volume files differ";
   EXPECT_NE(slurp(analytic), slurp(full)); // different gradients than the neighbour differences
   expectCleanFailure("bake " + scene + " --gradients magic -o /tmp/x.vol");
 }
@@ -329,6 +329,21 @@ TEST(Cli, OneBoxRoomBakesWithEveryProbeValid) {
     } else {
       EXPECT_EQ(r.err.find("warning"), std::string::npos) << faces << ": " << r.err;
       EXPECT_GT(dc, 0.0) << faces;
+    }
+    if (faces == "auto") { // the room drawn lit only through its volume
+      const std::string image = (scratchDir() / (std::to_string(getpid()) + "-room.exr")).string();
+      const Result rendered =
+          run("render " + sceneWith(faces) + " --backend cpu --size 16x16 --volume " + out +
+              " -o " + image);
+      ASSERT_EQ(rendered.code, 0) << rendered.err;
+      const prtlight::Image img = prtlight::io::loadImage(image);
+      double sum = 0;
+      for (float v : img.rgb) sum += v;
+      EXPECT_GT(sum, 0.0);
+      expectCleanFailure("render " + sceneWith(faces) + " --backend reference --volume " + out +
+                         " -o " + image);
+      expectCleanFailure("render " + sceneWith(faces) + " --backend cpu --volume /nonexistent.vol"
+                         " -o " + image);
     }
   }
   expectCleanFailure("bake " + sceneWith("inside-out") + " -o /tmp/x.vol");

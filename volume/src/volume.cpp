@@ -249,6 +249,7 @@ ShRgb lookup(const RadianceVolume& v, const glm::dvec3& q, LookupMode mode) {
 }
 
 void gradientsFromNeighbours(RadianceVolume& v) {
+  v.bake.gradients = GradientSource::Neighbours;
   const VolumeGrid& g = v.grid;
   if (v.gradients.empty()) v.gradients.assign(v.coeffs.size() * 3, 0.0f);
   const std::size_t n = v.coeffsPerProbe() * 3;
@@ -270,6 +271,45 @@ void gradientsFromNeighbours(RadianceVolume& v) {
                 float((v.coeffs[ph * n + e] - v.coeffs[pl * n + e]) / dist);
         }
       }
+}
+
+void limitGradients(RadianceVolume& v) {
+  if (v.gradients.empty()) throw Error("this volume stores no gradients");
+  const VolumeGrid& g = v.grid;
+  const std::size_t n = v.coeffsPerProbe() * 3;
+  const glm::dvec3 s = g.spacing();
+  auto minmod = [](double a, double b) {
+    return a * b <= 0.0 ? 0.0 : (std::abs(a) < std::abs(b) ? a : b);
+  };
+  std::vector<float> limited = v.gradients;
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i) {
+        const std::size_t p = g.index(i, j, k);
+        const int ijk[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          if (g.dims[a] == 1) continue;
+          // One-sided differences to the valid neighbours along the axis (none: unlimited).
+          std::size_t side[2];
+          bool has[2] = {false, false};
+          for (int d = 0; d < 2; ++d) {
+            int at[3] = {i, j, k};
+            at[a] = ijk[a] + (d == 0 ? -1 : 1);
+            if (at[a] < 0 || at[a] >= g.dims[a]) continue;
+            side[d] = g.index(at[0], at[1], at[2]);
+            has[d] = v.valid[side[d]] != 0;
+          }
+          for (std::size_t e = 0; e < n; ++e) {
+            double out = v.gradients[(p * 3 + a) * n + e];
+            const double here = v.coeffs[p * n + e];
+            if (has[0]) out = minmod(out, 2.0 * (here - v.coeffs[side[0] * n + e]) / s[a]);
+            if (has[1]) out = minmod(out, 2.0 * (v.coeffs[side[1] * n + e] - here) / s[a]);
+            limited[(p * 3 + a) * n + e] = float(out);
+          }
+        }
+      }
+  v.gradients = std::move(limited);
+  v.bake.gradientLimiter = 1;
 }
 
 namespace {

@@ -51,6 +51,8 @@ struct BakeRecord {
   std::uint32_t raysPerTexel = 0; // 0: texel centres; k: k jittered rays per texel
   std::uint32_t bounces = 0, lightSamples = 0, bounceSkySamples = 0, bounceLightSamples = 0;
   GradientSource gradients = GradientSource::None;
+  // 1: limitGradients (monotonized central) applied, or, in a shard file, to apply after merging.
+  std::uint32_t gradientLimiter = 0;
   std::uint64_t sceneHash = 0; // contentHash of the scene (geometry, materials, lights, sky SH)
   bool operator==(const BakeRecord&) const = default;
 };
@@ -125,5 +127,15 @@ std::vector<PlaneGradient> planeGradient(int nu, int nv, double du, double dv,
 
 // Gradients by central differences between neighbouring grid probes (one-sided at the faces).
 void gradientsFromNeighbours(RadianceVolume& volume);
+
+// Slope limiting of the stored gradients, per coefficient, channel and axis: the monotonized
+// central limiter (van Leer 1977), g = minmod(g, 2 (l_k - l_k-1)/h, 2 (l_k+1 - l_k)/h) over the
+// valid neighbours, with minmod zero where the arguments' signs differ. A probe at a local extremum
+// along an axis (a lit band between shadows, a shadow edge's overshoot) gets no gradient along
+// it, and half a cell of extrapolation never leaves the range of the neighbours, so a gradient
+// lookup cannot ring across a shadow edge; in smooth regions the central difference (or the
+// analytic gradient) passes unchanged. Applied at bake time, it needs no change in any lookup
+// path (CPU, GLSL, cpu_ref). docs/volume.md argues the choice.
+void limitGradients(RadianceVolume& volume);
 
 } // namespace prtlight
