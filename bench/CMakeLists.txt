@@ -16,6 +16,10 @@ endif()
 add_executable(prtlight_haar_report haar_report.cpp)
 target_link_libraries(prtlight_haar_report PRIVATE prtlight::runtime prtlight::io prtlight::testing)
 
+# Not a benchmark: the sun-extraction table of docs/envmaps.md (run by hand, prints CSV).
+add_executable(prtlight_sun_report sun_report.cpp)
+target_link_libraries(prtlight_sun_report PRIVATE prtlight::runtime prtlight::io)
+
 # Not a benchmark: the mapped 256^3 volume figure of docs/reliability.md (run by hand).
 add_executable(prtlight_volume_mmap_report volume_mmap_report.cpp)
 target_link_libraries(prtlight_volume_mmap_report PRIVATE prtlight::runtime prtlight::io prtlight::testing)
@@ -27,4 +31,8 @@ if(TARGET prtlight_bake)
   # Not a benchmark: the lookup error vs probe spacing of docs/volume.md (run by hand, prints CSV).
   add_executable(prtlight_volume_report volume_report.cpp)
   target_link_libraries(prtlight_volume_report PRIVATE prtlight::runtime prtlight::bake prtlight::testing)
+  # Not a benchmark: the gradient-safety table of docs/volume.md against the reference renderer.
+  add_executable(prtlight_volume_lookup_report volume_lookup_report.cpp)
+  target_link_libraries(prtlight_volume_lookup_report PRIVATE prtlight::runtime prtlight::bake
+                                                              prtlight::reference prtlight::testing)
 endif()

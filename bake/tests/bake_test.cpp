@@ -56,14 +56,18 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
   std::vector<ShRgb> truth;
   for (const auto& q : points)
     truth.push_back(sphereLightMonteCarlo(c, r, 10.0, q, 3, 1'000'000, 7));
-  // Relative RMS errors measured (trilinear, gradient from captures): 0.128 / 0.131 at 3^3,
-  // 0.016 / 0.018 at 5^3, 0.0059 / 0.0056 at 9^3. Each bound is within 3x of its measurement,
-  // and the sweep must converge: the 9^3 error under a tenth of the 3^3 error.
+  // Relative RMS errors measured (trilinear; gradient-aware from neighbours, captures, analytic):
+  // 0.128; 0.095, 0.0165, 0.0165 at 3^3; 0.0156; 0.0107, 0.0025, 0.0025 at 5^3; 0.0059; 0.0032,
+  // 0.00066, 0.00066 at 9^3. The blend with half the gradient (kGradientBlendWeight) is what wins
+  // 6-9x with exact gradients: with the full first-order step it measured 0.131, 0.018, 0.0056
+  // (no better than trilinear). Each bound is within 3x of its measurement, the gradient lookups
+  // must beat trilinear by 3x (exact gradients) and 1.2x (neighbours), and the sweep must
+  // converge: the 9^3 error under a tenth of the 3^3 error.
   struct Step {
     int dims;
-    double bound;
+    double bound, gradientBound;
   };
-  const Step steps[] = {{3, 0.2}, {5, 0.05}, {9, 0.018}};
+  const Step steps[] = {{3, 0.2, 0.05}, {5, 0.05, 0.0075}, {9, 0.018, 0.002}};
   double first[2] = {0, 0}, last[2] = {0, 0};
   for (const Step& step : steps) {
     const int dims = step.dims;
@@ -76,12 +80,17 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
     gradientsFromNeighbours(neighbours);
     settings.gradientsFromCaptures = true;
     const RadianceVolume captures = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
-    double tri = 0, gradN = 0, gradC = 0, norm = 0;
+    settings.gradientsFromCaptures = false;
+    settings.analyticGradients = true;
+    const RadianceVolume analytic = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+    double tri = 0, gradN = 0, gradC = 0, gradA = 0, norm = 0;
     for (std::size_t k = 0; k < points.size(); ++k) {
       const ShRgb a = lookup(neighbours, points[k], LookupMode::Trilinear);
       const ShRgb b = lookup(neighbours, points[k], LookupMode::Gradient);
       const ShRgb c2 = lookup(captures, points[k], LookupMode::Gradient);
+      const ShRgb an = lookup(analytic, points[k], LookupMode::Gradient);
       for (int i = 0; i < 9; ++i) {
+        gradA += std::pow(an.coeffs[i].x - truth[k].coeffs[i].x, 2);
         tri += std::pow(a.coeffs[i].x - truth[k].coeffs[i].x, 2);
         gradN += std::pow(b.coeffs[i].x - truth[k].coeffs[i].x, 2);
         gradC += std::pow(c2.coeffs[i].x - truth[k].coeffs[i].x, 2);
@@ -92,7 +101,12 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
     RecordProperty(tag + "_trilinear_rel_rms", std::to_string(std::sqrt(tri / norm)));
     RecordProperty(tag + "_gradient_neighbours_rel_rms", std::to_string(std::sqrt(gradN / norm)));
     RecordProperty(tag + "_gradient_captures_rel_rms", std::to_string(std::sqrt(gradC / norm)));
-    // Both converge as the spacing shrinks; which lookup wins is reported, not assumed.
+    RecordProperty(tag + "_gradient_analytic_rel_rms", std::to_string(std::sqrt(gradA / norm)));
+    EXPECT_LT(std::sqrt(gradA / norm), step.gradientBound) << dims;
+    EXPECT_LT(std::sqrt(gradC / norm), step.gradientBound) << dims;
+    EXPECT_LT(3.0 * std::sqrt(gradA / norm), std::sqrt(tri / norm)) << dims;
+    EXPECT_LT(1.2 * std::sqrt(gradN / norm), std::sqrt(tri / norm)) << dims;
+    // Both converge as the spacing shrinks.
     EXPECT_LT(std::sqrt(tri / norm), step.bound) << dims;
     EXPECT_LT(std::sqrt(gradC / norm), step.bound) << dims;
     if (dims == steps[0].dims) first[0] = std::sqrt(tri / norm), first[1] = std::sqrt(gradC / norm);

@@ -1,7 +1,7 @@
 // Per-pixel lookup in a baked radiance volume (Greger98/Mantiuk02 with Annen04 gradients) through
 // one RGBA32F 3D texture with hardware trilinear filtering. Each probe stores
-// c = l - grad l . (p - uVolumeMin) and grad l (irradiance SH), so the gradient-aware blend
-// sum_k w_k (l_k + grad l_k . (q - p_k)) is c(q) + grad l(q) . (q - uVolumeMin) with c and grad l
+// c = l - g . (p - uVolumeMin) and g = half grad l (irradiance SH; volume.hpp), so the blend
+// sum_k w_k (l_k + g_k . (q - p_k)) is c(q) + g(q) . (q - uVolumeMin) with c and g
 // filtered by the same weights; relative to the corner, so nothing cancels far from the origin. Slab s of every probe
 // sits at z = s * dims.z + k, so z filtering stays inside a slab. Mirrors shadeVolumeTexture().
 #ifdef PRT_VOLUME

@@ -30,7 +30,9 @@ VolumeTexture packVolumeTexture(const RadianceVolume& v, int order) {
       for (int ch = 0; ch < 3; ++ch) {
         double c = a * v.coeffs[(p * nv + i) * 3 + ch];
         for (int axis = 0; axis < 3; ++axis) {
-          const double grad = a * v.gradients[((p * 3 + axis) * nv + i) * 3 + ch];
+          // Half the gradient: the blend's weight (volume.hpp, kGradientBlendWeight).
+          const double grad =
+              kGradientBlendWeight * a * v.gradients[((p * 3 + axis) * nv + i) * 3 + ch];
           data[p * record + 3 * n * (1 + axis) + 3 * i + ch] = float(grad);
           c -= grad * pos[axis];
         }

@@ -176,8 +176,8 @@ void lookupImpl(const VolumeView& v, const glm::dvec3& qIn, LookupMode mode,
     if (mode == LookupMode::Trilinear) {
       blendInto(out, l, wc, m);
     } else {
-      // w (l + d . grad l) with the gradient stored as three contiguous rows (x, y, z).
-      const glm::vec3 dw = wc * glm::vec3(q - pos[c]);
+      // w (l + kGradientBlendWeight d . grad l), gradient rows x, y, z contiguous.
+      const glm::vec3 dw = float(kGradientBlendWeight) * wc * glm::vec3(q - pos[c]);
       const float* gr = v.gradients + idx[c] * 3 * m;
       blendGradientInto(out, l, gr, gr + m, gr + 2 * m, wc, dw.x, dw.y, dw.z, m);
     }

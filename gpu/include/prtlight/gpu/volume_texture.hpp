@@ -1,10 +1,11 @@
 #pragma once
 // A radiance volume packed for per-pixel lookup on the GPU with hardware trilinear filtering
 // (gpu/shaders/volume.glsl), and the CPU mirror of that shader. The gradient-aware blend
-// sum_k w_k (l_k + grad l_k . (q - p_k)) is linear in the probe data, so each probe stores
-//   c_k = l_k - grad l_k . (p_k - m)   and   grad l_k,
+// sum_k w_k (l_k + g_k . (q - p_k)), g_k = kGradientBlendWeight grad l_k (volume.hpp), is linear
+// in the probe data, so each probe stores
+//   c_k = l_k - g_k . (p_k - m)   and   g_k,
 // with m the volume's corner (boundsMin), both filtered with the same trilinear weights, and the
-// lookup is c(q) + grad l(q) . (q - m) (the volume issue's "precompute c_k"). Relative to m, not
+// lookup is c(q) + g(q) . (q - m) (the volume issue's "precompute c_k"). Relative to m, not
 // the world origin, so that the terms do not cancel in float far from the origin. Coefficients are irradiance (convolved with A_l) at the
 // shading order. Hardware filtering cannot renormalise around invalid probes, so packing replaces
 // each invalid probe by the mean of its valid neighbours (repeated outwards; zero if none).

@@ -1,8 +1,8 @@
 #pragma once
 // Radiance volumes (Greger98, Mantiuk02): a regular grid of probes over a box, each holding RGB SH
 // of the incident radiance, its gradient along x, y, z (Annen04) and a validity flag. Lookups
-// blend the 8 neighbours trilinearly, optionally extrapolating each by its gradient:
-// l(q) = sum_k w_k (l_k + grad l_k . (q - p_k)).
+// blend the 8 neighbours trilinearly, optionally extrapolating each by half its gradient:
+// l(q) = sum_k w_k (l_k + kGradientBlendWeight grad l_k . (q - p_k)).
 #include <cstdint>
 #include <vector>
 
@@ -80,6 +80,17 @@ struct RadianceVolume {
 };
 
 enum class LookupMode { Trilinear, Gradient };
+
+// The weight of the gradient term in the blend. In 1D, with t the fraction across a cell of size
+// h, trilinear interpolation errs by +f'' h^2 t(1-t)/2 and the blend of full first-order
+// extrapolations (Annen04's l + grad l . d at each of the 8 corners) by -f'' h^2 t(1-t)/2: the
+// same size, the opposite sign. Their mean, the blend with half the gradient, cancels the h^2
+// term and is third order (per axis, trilinear weights being a tensor product), and still exact
+// for linear fields. Measured off-grid against the reference (docs/volume.md): 5.5x better than
+// trilinear near spherical lights with analytic gradients at 5^3, where the full-gradient blend
+// is 1.1x worse. A single probe sample (ProbeSampleSource) keeps the full gradient: there the
+// first-order Taylor step is the right one.
+inline constexpr double kGradientBlendWeight = 0.5;
 
 // Queries outside the box are clamped to it (the value at the nearest point of the box; no
 // extrapolation beyond it). Invalid probes get weight 0 and the others are renormalised; when all

@@ -1,0 +1,170 @@
+// The sun-extraction table of docs/haar.md, as CSV on stdout: on each blender-data HDR map,
+// irradiance at 256 normals (a spherical Fibonacci set) by brute force over every texel, against
+// order-3 SH alone and against the order-3 SH of the residual plus the extracted disc lights
+// (extractSun applied `lights` times, each to the previous residual), with several thresholds.
+// Error: mean |E - E_true| over the normals, as a fraction of the mean E_true (luminance).
+// Usage: prtlight_sun_report > docs/data/sun_extraction.csv
+#include <prtlight/io/image_io.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
+#include <prtlight/lighting/sun.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <algorithm>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+using namespace prtlight;
+
+namespace {
+
+double luminance(const glm::dvec3& c) {
+  return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+}
+
+std::vector<glm::dvec3> fibonacciNormals(int n) {
+  std::vector<glm::dvec3> out;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (i + 0.5) * 2.0 / n, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = 2.399963229728653 * i;
+    out.push_back({r * std::cos(phi), z, r * std::sin(phi)});
+  }
+  return out;
+}
+
+// E(n) = sum over texels of L max(0, n.w) Omega, every texel of the map.
+std::vector<double> bruteForce(const Image& map, const std::vector<glm::dvec3>& normals) {
+  std::vector<double> e(normals.size(), 0.0);
+  for (int y = 0; y < map.height; ++y) {
+    const double omega = latLongPixelSolidAngle(map.width, map.height, y);
+    for (int x = 0; x < map.width; ++x) {
+      const float* p = map.pixel(x, y);
+      const double l = luminance(glm::dvec3(p[0], p[1], p[2])) * omega;
+      if (l == 0.0) continue;
+      const glm::dvec3 w = latLongDirection((x + 0.5) / map.width, (y + 0.5) / map.height);
+      for (std::size_t k = 0; k < normals.size(); ++k)
+        e[k] += l * std::max(0.0, glm::dot(normals[k], w));
+    }
+  }
+  return e;
+}
+
+// Solves the normal equations A^T A x = A^T b (rows of A: `cols` values each) by Gaussian
+// elimination with partial pivoting; a dozen unknowns at most.
+std::vector<double> leastSquares(const std::vector<std::vector<double>>& rows,
+                                 const std::vector<double>& b) {
+  const std::size_t n = rows[0].size();
+  std::vector<std::vector<double>> m(n, std::vector<double>(n + 1, 0.0));
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) m[i][j] += rows[r][i] * rows[r][j];
+      m[i][n] += rows[r][i] * b[r];
+    }
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t piv = c;
+    for (std::size_t r = c + 1; r < n; ++r)
+      if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
+    std::swap(m[c], m[piv]);
+    for (std::size_t r = 0; r < n; ++r) {
+      if (r == c || m[c][c] == 0.0) continue;
+      const double f = m[r][c] / m[c][c];
+      for (std::size_t k = c; k <= n; ++k) m[r][k] -= f * m[c][k];
+    }
+  }
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = m[i][i] != 0.0 ? m[i][n] / m[i][i] : 0.0;
+  return x;
+}
+
+} // namespace
+
+int main() {
+  const std::string dir = "/usr/share/blender/datafiles/studiolights/world";
+  std::vector<std::string> maps;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    if (entry.path().extension() == ".exr") maps.push_back(entry.path().string());
+  std::sort(maps.begin(), maps.end());
+  const auto normals = fibonacciNormals(256);
+  std::printf("map,method,lights,threshold,mean_error\n");
+  for (const std::string& path : maps) {
+    const Image map = io::loadImage(path);
+    const std::vector<double> truth = bruteForce(map, normals);
+    double mean = 0;
+    for (double v : truth) mean += v / double(truth.size());
+    const std::string name = std::filesystem::path(path).stem().string();
+    auto report = [&](const char* method, int lights, double threshold, const ShRgb& sh,
+                      const std::vector<DiscLightFit>& discs) {
+      double err = 0;
+      for (std::size_t k = 0; k < normals.size(); ++k) {
+        double e = luminance(evalIrradiance(sh, normals[k]));
+        for (const auto& d : discs)
+          e += luminance(evalIrradiance(discLight(24, d.direction, d.halfAngle, d.radiance),
+                                        normals[k]));
+        err += std::abs(e - truth[k]) / double(normals.size());
+      }
+      std::printf("%s,%s,%d,%.3f,%.5f\n", name.c_str(), method, lights, threshold, err / mean);
+      std::fflush(stdout);
+    };
+    report("sh3", 0, 0.0, projectLatLong(map, 3), {});
+    // Least squares on the irradiance: the 9 order-3 irradiance coefficients and the radiance of
+    // each extracted disc (shape and direction from extractSun), fitted to the brute-force E at
+    // the 256 normals, evaluated at 1024 others.
+    for (double maxSolidAngle : {0.3, 1.0, 4.0}) {
+      const auto evalNormals = fibonacciNormals(1031);
+      const std::vector<double> evalTruth = bruteForce(map, evalNormals);
+      double evalMean = 0;
+      for (double v : evalTruth) evalMean += v / double(evalTruth.size());
+      Image residual = map;
+      std::vector<DiscLightFit> discs;
+      for (int lights = 0; lights <= 4; ++lights) {
+        if (lights > 0) {
+          const SunSplit split = extractSun(residual, 0.05);
+          if (split.sun.solidAngle > maxSolidAngle) break; // a bright region, not a light
+          residual = split.residual;
+          discs.push_back(split.sun);
+        }
+        auto row = [&](const glm::dvec3& n) {
+          std::vector<double> r(9 + discs.size());
+          double y[9];
+          evalBasis(3, n, y);
+          for (int i = 0; i < 9; ++i) r[i] = y[i];
+          for (std::size_t k = 0; k < discs.size(); ++k) {
+            const glm::dvec3 unit = discs[k].radiance / std::max(1e-30, luminance(discs[k].radiance));
+            r[9 + k] = luminance(evalIrradiance(
+                discLight(24, discs[k].direction, discs[k].halfAngle, unit), n));
+          }
+          return r;
+        };
+        std::vector<std::vector<double>> rows;
+        for (const auto& n : normals) rows.push_back(row(n));
+        const std::vector<double> x = leastSquares(rows, truth);
+        double err = 0;
+        for (std::size_t k = 0; k < evalNormals.size(); ++k) {
+          const std::vector<double> r = row(evalNormals[k]);
+          double e = 0;
+          for (std::size_t i = 0; i < r.size(); ++i) e += r[i] * x[i];
+          err += std::abs(e - evalTruth[k]) / double(evalNormals.size());
+        }
+        std::printf("%s,least_squares_fit_max%.1fsr,%d,0.050,%.5f\n", name.c_str(), maxSolidAngle,
+                    int(discs.size()), err / evalMean);
+      }
+    }
+    for (double threshold : {0.05, 0.02, 0.01}) {
+      Image residual = map;
+      std::vector<DiscLightFit> discs;
+      for (int lights = 1; lights <= 3; ++lights) {
+        const SunSplit split = extractSun(residual, threshold);
+        residual = split.residual;
+        discs.push_back(split.sun);
+        report("sh3_residual_plus_discs", lights, threshold, projectLatLong(residual, 3), discs);
+      }
+    }
+  }
+}
