@@ -192,11 +192,16 @@ void BM_BakeRate(benchmark::State& state) {
   settings.grid.dims = {8, 8, 8};
   settings.faceSize = 32;
   settings.bounces = int(state.range(0));
+  settings.raysPerTexel = int(state.range(1)); // 0: texel centres; 4: the default jitter
   for (auto _ : state)
     benchmark::DoNotOptimize(bake::bakeVolume(s, settings, 0, settings.grid.probeCount()));
   state.SetItemsProcessed(state.iterations() * settings.grid.probeCount());
 }
-BENCHMARK(BM_BakeRate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BakeRate)
+    ->ArgsProduct({{0, 1}, {0, 4}})
+    ->ArgNames({"bounces", "rays_per_texel"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The GL capture path on the same room + bunny (one bounce is what it renders: surfaces lit
 // directly), 64 probes per iteration, 6 x 32^2 texels each, on OSMesa/llvmpipe.

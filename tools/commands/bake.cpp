@@ -32,7 +32,7 @@ struct Options {
   int raysPerTexel = 4, lightSamples = 256;
   std::string limiter = "mc";
   std::string shard;
-  std::string gradients = "neighbours";
+  std::string gradients = "auto";
 };
 
 // Checkpointed bakes: the probe range is cut into `pieces` equal runs, each written atomically as
@@ -172,9 +172,9 @@ Subcommand addBake(CLI::App& app) {
       ->check(CLI::Range(1, 65536));
   bakeCmd
       ->add_option("--gradients", o.gradients,
-                   "neighbours (central differences between probes) or analytic (Annen04, "
-                   "orders 2..5)")
-      ->default_str("neighbours");
+                   "auto (analytic at orders 2..5, else neighbours), neighbours (central "
+                   "differences between probes) or analytic (Annen04)")
+      ->default_str("auto");
   bakeCmd
       ->add_option("--gradient-limiter", o.limiter,
                    "mc: slope-limit the gradients (monotonized central, docs/volume.md), so that "
@@ -217,9 +217,14 @@ Subcommand addBake(CLI::App& app) {
         settings.raysPerTexel = a.raysPerTexel;
         settings.lightSamples = a.lightSamples;
         settings.bounces = a.bounces;
-        if (a.gradients != "neighbours" && a.gradients != "analytic")
-          throw Error("--gradients must be neighbours or analytic, got \"" + a.gradients + "\"");
-        settings.analyticGradients = a.gradients == "analytic";
+        if (a.gradients != "auto" && a.gradients != "neighbours" && a.gradients != "analytic")
+          throw Error("--gradients must be auto, neighbours or analytic, got \"" + a.gradients +
+                      "\"");
+        // Analytic and slope-limited: never measured worse than trilinear by more than 1 %, and
+        // 2.5x better near lights (docs/volume.md, "Gradient lookups").
+        settings.analyticGradients =
+            a.gradients == "analytic" ||
+            (a.gradients == "auto" && settings.grid.order >= 2 && settings.grid.order <= 5);
         if (a.limiter != "mc" && a.limiter != "none")
           throw Error("--gradient-limiter must be mc or none, got \"" + a.limiter + "\"");
         const bool limit = a.limiter == "mc";
