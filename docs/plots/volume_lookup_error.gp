@@ -12,5 +12,6 @@ f(m) = sprintf("< awk -F, '$3 == \"%s\"' docs/data/volume_lookup_error.csv", m)
 plot f("nearest") using 2:4 with linespoints title "nearest probe", \
      f("nearest_gradient") using 2:4 with linespoints title "nearest probe + gradient", \
      f("trilinear") using 2:4 with linespoints title "trilinear", \
-     f("trilinear_gradient_captures") using 2:4 with linespoints title "trilinear + gradients (captures)", \
-     f("trilinear_gradient_neighbours") using 2:4 with linespoints title "trilinear + gradients (neighbours)"
+     f("trilinear_gradient_captures") using 2:4 with linespoints title "trilinear + half gradients (captures)", \
+     f("trilinear_gradient_neighbours") using 2:4 with linespoints title "trilinear + half gradients (neighbours)", \
+     f("trilinear_gradient_analytic") using 2:4 with linespoints title "trilinear + half gradients (analytic)"
