@@ -18,7 +18,7 @@ target_link_libraries(prtlight_haar_report PRIVATE prtlight::runtime prtlight::i
 
 # Not a benchmark: the sun-extraction table of docs/envmaps.md (run by hand, prints CSV).
 add_executable(prtlight_sun_report sun_report.cpp)
-target_link_libraries(prtlight_sun_report PRIVATE prtlight::runtime prtlight::io)
+target_link_libraries(prtlight_sun_report PRIVATE prtlight::runtime prtlight::io prtlight::testing)
 
 # Not a benchmark: the mapped 256^3 volume figure of docs/reliability.md (run by hand).
 add_executable(prtlight_volume_mmap_report volume_mmap_report.cpp)
@@ -31,6 +31,11 @@ if(TARGET prtlight_bake)
   # Not a benchmark: the lookup error vs probe spacing of docs/volume.md (run by hand, prints CSV).
   add_executable(prtlight_volume_report volume_report.cpp)
   target_link_libraries(prtlight_volume_report PRIVATE prtlight::runtime prtlight::bake prtlight::testing)
+  # Not a benchmark: the end-to-end room figure of docs/volume.md (baked vs ideal probe grid).
+  add_executable(prtlight_room_volume_report room_volume_report.cpp)
+  target_link_libraries(prtlight_room_volume_report PRIVATE prtlight::runtime prtlight::bake
+                                                            prtlight::cpu_ref prtlight::reference
+                                                            prtlight::testing)
   # Not a benchmark: the gradient-safety table of docs/volume.md against the reference renderer.
   add_executable(prtlight_volume_lookup_report volume_lookup_report.cpp)
   target_link_libraries(prtlight_volume_lookup_report PRIVATE prtlight::runtime prtlight::bake

@@ -10,6 +10,7 @@
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/lighting/sun.hpp>
 #include <prtlight/sh/sh.hpp>
+#include <prtlight/testing/fixtures.hpp>
 
 #include <algorithm>
 
@@ -54,33 +55,6 @@ std::vector<double> bruteForce(const Image& map, const std::vector<glm::dvec3>& 
     }
   }
   return e;
-}
-
-// Solves the normal equations A^T A x = A^T b (rows of A: `cols` values each) by Gaussian
-// elimination with partial pivoting; a dozen unknowns at most.
-std::vector<double> leastSquares(const std::vector<std::vector<double>>& rows,
-                                 const std::vector<double>& b) {
-  const std::size_t n = rows[0].size();
-  std::vector<std::vector<double>> m(n, std::vector<double>(n + 1, 0.0));
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < n; ++j) m[i][j] += rows[r][i] * rows[r][j];
-      m[i][n] += rows[r][i] * b[r];
-    }
-  for (std::size_t c = 0; c < n; ++c) {
-    std::size_t piv = c;
-    for (std::size_t r = c + 1; r < n; ++r)
-      if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
-    std::swap(m[c], m[piv]);
-    for (std::size_t r = 0; r < n; ++r) {
-      if (r == c || m[c][c] == 0.0) continue;
-      const double f = m[r][c] / m[c][c];
-      for (std::size_t k = c; k <= n; ++k) m[r][k] -= f * m[c][k];
-    }
-  }
-  std::vector<double> x(n);
-  for (std::size_t i = 0; i < n; ++i) x[i] = m[i][i] != 0.0 ? m[i][n] / m[i][i] : 0.0;
-  return x;
 }
 
 } // namespace
@@ -144,7 +118,7 @@ int main() {
         };
         std::vector<std::vector<double>> rows;
         for (const auto& n : normals) rows.push_back(row(n));
-        const std::vector<double> x = leastSquares(rows, truth);
+        const std::vector<double> x = testing::leastSquares(rows, truth);
         double err = 0;
         for (std::size_t k = 0; k < evalNormals.size(); ++k) {
           const std::vector<double> r = row(evalNormals[k]);

@@ -31,16 +31,6 @@ using namespace prtlight;
 
 namespace {
 
-void addQuad(Mesh& m, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
-  const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
-  const auto base = std::uint32_t(m.positions.size());
-  for (const glm::vec3& v : {a, b, c, d}) {
-    m.positions.push_back(v);
-    m.normals.push_back(n);
-  }
-  for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
-}
-
 struct Case {
   std::string name;
   Scene scene;
@@ -65,31 +55,8 @@ Case shadowEdge() {
 }
 
 Case roomSkylight() {
-  Case c{"room_skylight", {}, {-0.98, 0.02, -0.98}, {0.98, 1.98, 0.98}, 2, 100000};
-  Scene& s = c.scene;
-  s.materials = {Material{"walls", glm::vec3(0.7f)}, Material{"block", glm::vec3(0.6f, 0.5f, 0.4f)}};
-  Mesh m;
-  addQuad(m, {-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1});
-  addQuad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1});
-  addQuad(m, {1, 0, -1}, {1, 0, 1}, {1, 2, 1}, {1, 2, -1});
-  addQuad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1});
-  addQuad(m, {-1, 0, 1}, {-1, 2, 1}, {1, 2, 1}, {1, 0, 1});
-  const float h = 0.3f;
-  auto ceiling = [&](float x0, float z0, float x1, float z1) {
-    addQuad(m, {x0, 2, z0}, {x1, 2, z0}, {x1, 2, z1}, {x0, 2, z1});
-  };
-  ceiling(-1, -1, 1, -h);
-  ceiling(-1, h, 1, 1);
-  ceiling(-1, -h, -h, h);
-  ceiling(h, -h, 1, h);
-  s.meshes.push_back(m);
-  Mesh block = testing::box({-0.5f, 0.0f, -0.6f}, {0.0f, 0.7f, -0.1f}, false);
-  block.material = 1;
-  s.meshes.push_back(block);
-  s.environment = ShRgb(1);
-  s.environment.coeffs[0] = glm::dvec3(3.0 * 2.0 * std::sqrt(std::numbers::pi));
-  s.sphericalLights.push_back({glm::vec3(0.5f, 1.2f, 0.4f), 0.08f, glm::vec3(40.0f)});
-  return c;
+  return {"room_skylight", testing::roomWithSkylight(), {-0.98, 0.02, -0.98}, {0.98, 1.98, 0.98},
+          2, 100000};
 }
 
 const glm::dvec3 kAxes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};

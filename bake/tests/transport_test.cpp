@@ -114,40 +114,6 @@ TEST(BakeTransport, ShadowedBounceUnderARoof) {
   EXPECT_LT(c.worst, 0.04);
 }
 
-namespace {
-
-// Adds quad a b c d (counter-clockwise seen from its front) as two triangles.
-void addQuad(Mesh& m, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
-  const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
-  const auto base = std::uint32_t(m.positions.size());
-  for (const glm::vec3& v : {a, b, c, d}) {
-    m.positions.push_back(v);
-    m.normals.push_back(n);
-  }
-  for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
-}
-
-// A 2 x 2 x 2 room (x, z in [-1, 1], y in [0, 2]) facing inwards, with a square skylight
-// [-h, h]^2 in the ceiling.
-Mesh roomWithSkylight(float h) {
-  Mesh m;
-  addQuad(m, {-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1});  // floor
-  addQuad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1}); // x = -1
-  addQuad(m, {1, 0, -1}, {1, 0, 1}, {1, 2, 1}, {1, 2, -1});     // x = +1
-  addQuad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1}); // z = -1
-  addQuad(m, {-1, 0, 1}, {-1, 2, 1}, {1, 2, 1}, {1, 0, 1});     // z = +1
-  auto ceiling = [&](float x0, float z0, float x1, float z1) {
-    addQuad(m, {x0, 2, z0}, {x1, 2, z0}, {x1, 2, z1}, {x0, 2, z1});
-  };
-  ceiling(-1, -1, 1, -h); // around the opening
-  ceiling(-1, h, 1, 1);
-  ceiling(-1, -h, -h, h);
-  ceiling(h, -h, 1, h);
-  return m;
-}
-
-} // namespace
-
 // End to end: a closed room lit through a skylight by a constant sky, with a block and a small
 // spherical light inside, drawn by cpu_ref looking the baked volume up per pixel (nothing else
 // lights it), against the reference in full mode with the same bounces. The unshadowed bounce of
@@ -155,17 +121,7 @@ Mesh roomWithSkylight(float h) {
 // runs from wall to wall: lookups beyond the outer probes are clamped, and a grid 0.2 inside the
 // walls measured 1.14x.
 TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
-  Scene s;
-  s.materials = {Material{"walls", glm::vec3(0.7f)}, Material{"block", glm::vec3(0.6f, 0.5f, 0.4f)}};
-  s.meshes.push_back(roomWithSkylight(0.3f));
-  Mesh block = box({-0.5f, 0.0f, -0.6f}, {0.0f, 0.7f, -0.1f}, false);
-  block.material = 1;
-  s.meshes.push_back(block);
-  s.environment = constantSky(3.0);
-  s.sphericalLights.push_back({glm::vec3(0.5f, 1.2f, 0.4f), 0.08f, glm::vec3(40.0f)});
-  s.camera.position = {0.3f, 1.1f, 0.95f};
-  s.camera.target = {-0.3f, 0.5f, -1.0f};
-  s.camera.fovYDegrees = 70.0f;
+  const Scene s = roomWithSkylight();
   const int bounces = 2, size = 48;
   bake::BakeSettings settings;
   settings.grid.boundsMin = {-0.98, 0.02, -0.98};

@@ -180,6 +180,10 @@ int main(int argc, char** argv) {
     settings.grid.order = 3;
     settings.faceSize = 32;
     settings.bounces = 1;
+    // Central differences of extra captures at p +- 0.02: 7 bakes per probe, and here the most
+    // accurate gradients (per-pixel lookups 6.8 % against the reference, against 19 % for
+    // analytic, 17.8 % for neighbour differences and 20.4 % without gradients; docs/volume.md).
+    // Not slope-limited: on this smooth sky the limiter takes their gain away (19.0 %).
     settings.gradientsFromCaptures = true;
     settings.captureStep = 0.02;
     const bool terminal = isatty(2);

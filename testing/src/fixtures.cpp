@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <numbers>
 #include <random>
 
 #include <glm/geometric.hpp>
@@ -40,6 +41,76 @@ Mesh box(const glm::vec3& lo, const glm::vec3& hi, bool inward) {
   }
   return m;
 }
+
+namespace {
+
+// Adds quad a b c d (counter-clockwise seen from its front) as two triangles.
+void addQuad(Mesh& m, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+  const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+  const auto base = std::uint32_t(m.positions.size());
+  for (const glm::vec3& v : {a, b, c, d}) {
+    m.positions.push_back(v);
+    m.normals.push_back(n);
+  }
+  for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
+}
+
+} // namespace
+
+Scene roomWithSkylight(float h) {
+  Scene s;
+  s.materials = {Material{"walls", glm::vec3(0.7f)}, Material{"block", glm::vec3(0.6f, 0.5f, 0.4f)}};
+  Mesh m;
+  addQuad(m, {-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1});  // floor
+  addQuad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1}); // x = -1
+  addQuad(m, {1, 0, -1}, {1, 0, 1}, {1, 2, 1}, {1, 2, -1});     // x = +1
+  addQuad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1}); // z = -1
+  addQuad(m, {-1, 0, 1}, {-1, 2, 1}, {1, 2, 1}, {1, 0, 1});     // z = +1
+  auto ceiling = [&](float x0, float z0, float x1, float z1) {
+    addQuad(m, {x0, 2, z0}, {x1, 2, z0}, {x1, 2, z1}, {x0, 2, z1});
+  };
+  ceiling(-1, -1, 1, -h); // around the opening
+  ceiling(-1, h, 1, 1);
+  ceiling(-1, -h, -h, h);
+  ceiling(h, -h, 1, h);
+  s.meshes.push_back(m);
+  Mesh block = box({-0.5f, 0.0f, -0.6f}, {0.0f, 0.7f, -0.1f}, false);
+  block.material = 1;
+  s.meshes.push_back(block);
+  s.environment = ShRgb(1);
+  s.environment.coeffs[0] = glm::dvec3(3.0 * 2.0 * std::sqrt(std::numbers::pi));
+  s.sphericalLights.push_back({glm::vec3(0.5f, 1.2f, 0.4f), 0.08f, glm::vec3(40.0f)});
+  s.camera.position = {0.3f, 1.1f, 0.95f};
+  s.camera.target = {-0.3f, 0.5f, -1.0f};
+  s.camera.fovYDegrees = 70.0f;
+  return s;
+}
+
+std::vector<double> leastSquares(const std::vector<std::vector<double>>& rows,
+                                 const std::vector<double>& b) {
+  const std::size_t n = rows[0].size();
+  std::vector<std::vector<double>> m(n, std::vector<double>(n + 1, 0.0));
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) m[i][j] += rows[r][i] * rows[r][j];
+      m[i][n] += rows[r][i] * b[r];
+    }
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t piv = c;
+    for (std::size_t r = c + 1; r < n; ++r)
+      if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
+    std::swap(m[c], m[piv]);
+    for (std::size_t r = 0; r < n; ++r) {
+      if (r == c || m[c][c] == 0.0) continue;
+      const double f = m[r][c] / m[c][c];
+      for (std::size_t k = c; k <= n; ++k) m[r][k] -= f * m[c][k];
+    }
+  }
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = m[i][i] != 0.0 ? m[i][n] / m[i][i] : 0.0;
+  return x;
+}
+
 
 double energy(const ShRgb& c) {
   double e = 0;

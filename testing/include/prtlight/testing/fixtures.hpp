@@ -22,6 +22,12 @@ fs::path scratch(const std::string& name);
 // A box of six quads; normals point inwards when `inward` (a room), outwards otherwise (a solid).
 Mesh box(const glm::vec3& lo, const glm::vec3& hi, bool inward);
 
+// The room with a skylight of the transport tests and reports: a closed 2 x 2 x 2 room (x, z in
+// [-1, 1], y in [0, 2], walls albedo 0.7, facing inwards) with a square opening [-h, h]^2 in the
+// ceiling, a block (albedo 0.6, 0.5, 0.4) on the floor, a constant sky of radiance 3 (SH order 1)
+// and a small spherical light (r 0.08, radiance 40) inside; the camera looks at the block.
+Scene roomWithSkylight(float h = 0.3f);
+
 // The L2 norm of every coefficient of every channel.
 double energy(const ShRgb& c);
 
@@ -40,6 +46,11 @@ double relativeRms(const std::vector<glm::vec3>& got, const std::vector<glm::vec
 // defining integral with ray-sphere visibility: a truth that shares no code with sphereLight().
 ShRgb sphereLightMonteCarlo(const glm::dvec3& c, double r, double radiance, const glm::dvec3& q,
                             int order, int samples, unsigned seed);
+
+// The least-squares solution x of rows x = b (each row the same length, a dozen unknowns at
+// most), by the normal equations and Gaussian elimination with partial pivoting.
+std::vector<double> leastSquares(const std::vector<std::vector<double>>& rows,
+                                 const std::vector<double>& b);
 
 // An environment variable read as a count (PRTLIGHT_CONCURRENT_LOOKUPS and the like), or fallback.
 std::size_t countEnv(const char* name, std::size_t fallback);

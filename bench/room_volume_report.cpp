@@ -1,0 +1,122 @@
+// The end-to-end room figure of docs/volume.md, as CSV on stdout: the room with a skylight
+// (testing::roomWithSkylight) lit only through a 5^3 volume looked up per pixel by cpu_ref,
+// against the reference renderer in full mode (3 reflections, 1024 spp), for the baked volume
+// (2 bounces; limited neighbour or analytic gradients) and for an ideal grid: the same probes
+// filled with the reference's own incident light, each probe's order-3 radiance SH fitted by
+// least squares to the reference's band-limited irradiance at 26 normals (so an order-3 probe
+// that is right where it stands), with limited neighbour gradients. Errors: mean-brightness ratio
+// and relative RMS with the reference's noise taken out in quadrature.
+// Usage: prtlight_room_volume_report > docs/data/room_volume.csv (a few minutes).
+#include <prtlight/bake/bake.hpp>
+#include <prtlight/cpu_ref/renderer.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/reference/renderer.hpp>
+#include <prtlight/sh/sh.hpp>
+#include <prtlight/testing/fixtures.hpp>
+#include <prtlight/volume/volume.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+using namespace prtlight;
+
+namespace {
+
+struct Score {
+  double ratio, rms;
+};
+
+Score score(const Image& got, const reference::Result& truth) {
+  double sg = 0, st = 0, sq = 0, sqt = 0, noise = 0;
+  for (std::size_t i = 0; i < got.rgb.size(); ++i) {
+    sg += got.rgb[i];
+    st += truth.image.rgb[i];
+    sq += std::pow(got.rgb[i] - truth.image.rgb[i], 2);
+    sqt += std::pow(truth.image.rgb[i], 2);
+    noise += std::pow(truth.standardError.rgb[i], 2);
+  }
+  return {sg / st, std::sqrt(std::max(0.0, sq - noise) / sqt)};
+}
+
+Image throughVolume(const Scene& s, RadianceVolume v, int size) {
+  Scene lit = s;
+  lit.environment = ShRgb();
+  lit.sphericalLights.clear();
+  lit.lightingVolume = std::make_shared<RadianceVolume>(std::move(v));
+  return cpu_ref::render(lit, size, size);
+}
+
+} // namespace
+
+int main() {
+  const Scene s = testing::roomWithSkylight();
+  const int size = 96, bounces = 2;
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = {-0.98, 0.02, -0.98};
+  settings.grid.boundsMax = {0.98, 1.98, 0.98};
+  settings.grid.dims = {5, 5, 5};
+  settings.grid.order = 3;
+  settings.faceSize = 16;
+  settings.bounces = bounces;
+  RadianceVolume neighbours = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  gradientsFromNeighbours(neighbours);
+  limitGradients(neighbours);
+  settings.analyticGradients = true;
+  RadianceVolume analytic = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  limitGradients(analytic);
+
+  // The ideal grid: probe SH fitted to the reference's order-3 irradiance, E(n) = sum A_l L_lm y_lm(n).
+  reference::Settings rs;
+  rs.mode = reference::Mode::Full;
+  rs.bounces = bounces + 1;
+  rs.bandLimit = 3;
+  const reference::Renderer ref(s, rs);
+  std::vector<glm::dvec3> normals;
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z)
+        if (x || y || z) normals.push_back(glm::normalize(glm::dvec3(x, y, z)));
+  std::vector<std::vector<double>> rows;
+  for (const auto& n : normals) {
+    double yv[9];
+    evalBasis(3, n, yv);
+    std::vector<double> r(9);
+    for (int k = 0; k < 9; ++k) r[k] = clampedCosineFactor(int(std::sqrt(double(k)))) * yv[k];
+    rows.push_back(r);
+  }
+  RadianceVolume ideal = neighbours;
+  std::uint64_t stream = 0;
+  for (std::size_t p = 0; p < settings.grid.probeCount(); ++p) {
+    const glm::dvec3 q = settings.grid.probePosition(p);
+    std::vector<double> e[3];
+    for (const auto& n : normals) {
+      const auto est = ref.irradiance(q, n, 20000, ++stream);
+      for (int c = 0; c < 3; ++c) e[c].push_back(est.value[c]);
+    }
+    ShRgb probe(3);
+    for (int c = 0; c < 3; ++c) {
+      const std::vector<double> x = testing::leastSquares(rows, e[c]);
+      for (int k = 0; k < 9; ++k) probe.coeffs[k][c] = x[k];
+    }
+    ideal.setProbe(p, probe);
+  }
+  gradientsFromNeighbours(ideal);
+  limitGradients(ideal);
+
+  rs.bandLimit = 0;
+  rs.samplesPerPixel = 1024;
+  const reference::Result truth = reference::render(s, size, size, rs);
+  std::printf("volume,mean_ratio,relative_rms_without_noise\n");
+  const std::pair<const char*, const RadianceVolume*> volumes[] = {
+      {"baked_neighbours_limited", &neighbours},
+      {"baked_analytic_limited", &analytic},
+      {"ideal_grid_neighbours_limited", &ideal}};
+  for (const auto& [name, v] : volumes) {
+    const Score sc = score(throughVolume(s, *v, size), truth);
+    std::printf("%s,%.4f,%.4f\n", name, sc.ratio, sc.rms);
+  }
+}
