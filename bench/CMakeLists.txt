@@ -18,7 +18,7 @@ target_link_libraries(prtlight_haar_report PRIVATE prtlight::runtime prtlight::i
 
 # Not a benchmark: the sun-extraction table of docs/envmaps.md (run by hand, prints CSV).
 add_executable(prtlight_sun_report sun_report.cpp)
-target_link_libraries(prtlight_sun_report PRIVATE prtlight::runtime prtlight::io prtlight::testing)
+target_link_libraries(prtlight_sun_report PRIVATE prtlight::runtime prtlight::io)
 
 # Not a benchmark: the mapped 256^3 volume figure of docs/reliability.md (run by hand).
 add_executable(prtlight_volume_mmap_report volume_mmap_report.cpp)
@@ -35,7 +35,7 @@ if(TARGET prtlight_bake)
   add_executable(prtlight_room_volume_report room_volume_report.cpp)
   target_link_libraries(prtlight_room_volume_report PRIVATE prtlight::runtime prtlight::bake
                                                             prtlight::cpu_ref prtlight::reference
-                                                            prtlight::testing)
+                                                            prtlight::testing prtlight_internal)
   # Not a benchmark: the gradient-safety table of docs/volume.md against the reference renderer.
   add_executable(prtlight_volume_lookup_report volume_lookup_report.cpp)
   target_link_libraries(prtlight_volume_lookup_report PRIVATE prtlight::runtime prtlight::bake

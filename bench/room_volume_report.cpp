@@ -22,6 +22,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/internal/least_squares.hpp"
+
 using namespace prtlight;
 
 namespace {
@@ -99,7 +101,7 @@ int main() {
     }
     ShRgb probe(3);
     for (int c = 0; c < 3; ++c) {
-      const std::vector<double> x = testing::leastSquares(rows, e[c]);
+      const std::vector<double> x = detail::leastSquares(rows, e[c]);
       for (int k = 0; k < 9; ++k) probe.coeffs[k][c] = x[k];
     }
     ideal.setProbe(p, probe);

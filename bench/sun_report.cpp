@@ -1,7 +1,10 @@
 // The sun-extraction table of docs/haar.md, as CSV on stdout: on each blender-data HDR map,
 // irradiance at 256 normals (a spherical Fibonacci set) by brute force over every texel, against
 // order-3 SH alone and against the order-3 SH of the residual plus the extracted disc lights
-// (extractSun applied `lights` times, each to the previous residual), with several thresholds.
+// (extractSun applied `lights` times, each to the previous residual, no refit), with several
+// thresholds, and against extractLights (up to 4 discs, refit by least squares on the irradiance;
+// evaluated here at 1031 normals of the full-resolution map, not the library's 256 on a pooled
+// one).
 // Error: mean |E - E_true| over the normals, as a fraction of the mean E_true (luminance).
 // Usage: prtlight_sun_report > docs/data/sun_extraction.csv
 #include <prtlight/io/image_io.hpp>
@@ -10,7 +13,6 @@
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/lighting/sun.hpp>
 #include <prtlight/sh/sh.hpp>
-#include <prtlight/testing/fixtures.hpp>
 
 #include <algorithm>
 
@@ -87,47 +89,25 @@ int main() {
       std::fflush(stdout);
     };
     report("sh3", 0, 0.0, projectLatLong(map, 3), {});
-    // Least squares on the irradiance: the 9 order-3 irradiance coefficients and the radiance of
-    // each extracted disc (shape and direction from extractSun), fitted to the brute-force E at
-    // the 256 normals, evaluated at 1024 others.
-    for (double maxSolidAngle : {0.3, 1.0, 4.0}) {
-      const auto evalNormals = fibonacciNormals(1031);
+    // extractLights: up to K discs, residual bands l < 3 and radiances refit on the irradiance.
+    {
+      const auto evalNormals = fibonacciNormals(1031); // not the library's 256 fitting normals
       const std::vector<double> evalTruth = bruteForce(map, evalNormals);
       double evalMean = 0;
       for (double v : evalTruth) evalMean += v / double(evalTruth.size());
-      Image residual = map;
-      std::vector<DiscLightFit> discs;
-      for (int lights = 0; lights <= 4; ++lights) {
-        if (lights > 0) {
-          const SunSplit split = extractSun(residual, 0.05);
-          if (split.sun.solidAngle > maxSolidAngle) break; // a bright region, not a light
-          residual = split.residual;
-          discs.push_back(split.sun);
-        }
-        auto row = [&](const glm::dvec3& n) {
-          std::vector<double> r(9 + discs.size());
-          double y[9];
-          evalBasis(3, n, y);
-          for (int i = 0; i < 9; ++i) r[i] = y[i];
-          for (std::size_t k = 0; k < discs.size(); ++k) {
-            const glm::dvec3 unit = discs[k].radiance / std::max(1e-30, luminance(discs[k].radiance));
-            r[9 + k] = luminance(evalIrradiance(
-                discLight(24, discs[k].direction, discs[k].halfAngle, unit), n));
-          }
-          return r;
-        };
-        std::vector<std::vector<double>> rows;
-        for (const auto& n : normals) rows.push_back(row(n));
-        const std::vector<double> x = testing::leastSquares(rows, truth);
+      for (int k = 1; k <= 4; ++k) {
+        const LightsSplit split = extractLights(map, k, 3);
         double err = 0;
-        for (std::size_t k = 0; k < evalNormals.size(); ++k) {
-          const std::vector<double> r = row(evalNormals[k]);
-          double e = 0;
-          for (std::size_t i = 0; i < r.size(); ++i) e += r[i] * x[i];
-          err += std::abs(e - evalTruth[k]) / double(evalNormals.size());
+        for (std::size_t i = 0; i < evalNormals.size(); ++i) {
+          double e = luminance(evalIrradiance(split.residualSh, evalNormals[i]));
+          for (const auto& d : split.lights)
+            e += luminance(evalIrradiance(discLight(24, d.direction, d.halfAngle, d.radiance),
+                                          evalNormals[i]));
+          err += std::abs(e - evalTruth[i]) / double(evalNormals.size());
         }
-        std::printf("%s,least_squares_fit_max%.1fsr,%d,0.050,%.5f\n", name.c_str(), maxSolidAngle,
-                    int(discs.size()), err / evalMean);
+        std::printf("%s,extract_lights_refit,%d,0.050,%.5f\n", name.c_str(),
+                    int(split.lights.size()), err / evalMean);
+        std::fflush(stdout);
       }
     }
     for (double threshold : {0.05, 0.02, 0.01}) {

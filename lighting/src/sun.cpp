@@ -1,6 +1,9 @@
 #include <prtlight/lighting/sun.hpp>
 
 #include <prtlight/core/error.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <algorithm>
@@ -9,6 +12,8 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+
+#include "core/internal/least_squares.hpp"
 
 namespace prtlight {
 
@@ -87,6 +92,114 @@ SunSplit extractSun(const Image& map, double threshold) {
   const double len = glm::length(centroid);
   sun.direction =
       len > 0 ? centroid / len : latLongDirection((peak % w + 0.5) / w, (peak / w + 0.5) / h);
+  return out;
+}
+
+namespace {
+
+// The map summed over 2 x 2 blocks (radiance weighted by solid angle) until at most 512 wide:
+// directions at the block's solid-angle-weighted centre, weights its solid angle.
+struct PooledMap {
+  std::vector<glm::dvec3> dir, radianceTimesOmega;
+};
+
+PooledMap pool(const Image& map) {
+  int step = 1;
+  while (map.width / step > 512 && map.height / step > 1) step *= 2;
+  const int w = (map.width + step - 1) / step, h = (map.height + step - 1) / step;
+  PooledMap p;
+  p.dir.assign(std::size_t(w) * h, glm::dvec3(0.0));
+  p.radianceTimesOmega.assign(std::size_t(w) * h, glm::dvec3(0.0));
+  for (int y = 0; y < map.height; ++y) {
+    const double omega = latLongPixelSolidAngle(map.width, map.height, y);
+    for (int x = 0; x < map.width; ++x) {
+      const std::size_t k = std::size_t(y / step) * w + x / step;
+      const float* px = map.pixel(x, y);
+      p.dir[k] += omega * latLongDirection((x + 0.5) / map.width, (y + 0.5) / map.height);
+      p.radianceTimesOmega[k] += omega * glm::dvec3(px[0], px[1], px[2]);
+    }
+  }
+  for (auto& d : p.dir) {
+    const double len = glm::length(d);
+    d = len > 0 ? d / len : glm::dvec3(0, 1, 0);
+  }
+  return p;
+}
+
+} // namespace
+
+LightsSplit extractLights(const Image& map, int maxLights, int order, double threshold,
+                          double maxSolidAngle) {
+  checkOrder(order);
+  if (maxLights < 0 || maxLights > 16) throw Error("light count must be within 0..16");
+  if (!(maxSolidAngle > 0.0)) throw Error("the largest light's solid angle must be > 0");
+  LightsSplit out;
+  out.residual = map;
+  for (int k = 0; k < maxLights; ++k) {
+    SunSplit split = extractSun(out.residual, threshold);
+    if (!(split.sun.solidAngle > 0.0) || split.sun.solidAngle > maxSolidAngle) break;
+    out.residual = std::move(split.residual);
+    out.lights.push_back(split.sun);
+  }
+  out.residualSh = projectLatLong(out.residual, order);
+  if (order < 3) return out; // nothing to refit against: bands l < 3 need order 3
+  // Fit E(n) at 256 spherical-Fibonacci normals: unknowns the 9 irradiance coefficients
+  // A_l L_lm (l < 3) and one radiance scale per light and channel.
+  const PooledMap pooled = pool(map);
+  const int normals = 256, lights = int(out.lights.size());
+  std::vector<std::vector<double>> rows;
+  std::vector<glm::dvec3> target;
+  std::vector<ShRgb> unitDiscs;
+  for (const auto& l : out.lights)
+    unitDiscs.push_back(discLight(24, l.direction, l.halfAngle, glm::dvec3(1.0)));
+  for (int i = 0; i < normals; ++i) {
+    const double z = 1.0 - (i + 0.5) * 2.0 / normals, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = 2.399963229728653 * i; // 2 pi (1 - 1/golden ratio)
+    const glm::dvec3 n(r * std::cos(phi), z, r * std::sin(phi));
+    glm::dvec3 e(0.0);
+    for (std::size_t t = 0; t < pooled.dir.size(); ++t)
+      e += pooled.radianceTimesOmega[t] * std::max(0.0, glm::dot(n, pooled.dir[t]));
+    target.push_back(e);
+    std::vector<double> row(9 + std::size_t(lights));
+    evalBasis(3, n, row.data());
+    for (int k = 0; k < lights; ++k) row[9 + k] = evalIrradiance(unitDiscs[k], n).x;
+    rows.push_back(std::move(row));
+  }
+  // Per channel: solve; a light the fit wants negative in this channel (two overlapping discs
+  // trading opposite weights, a sun with almost no blue) leaves this channel's fit and the rest
+  // are refit, so every radiance stays >= 0 (Lawson-Hanson's active set, one light at a time).
+  std::vector<glm::dvec3> radiance(std::size_t(lights), glm::dvec3(0.0));
+  for (int c = 0; c < 3; ++c) {
+    std::vector<int> kept;
+    for (int k = 0; k < lights; ++k) kept.push_back(k);
+    std::vector<double> b(target.size()), x;
+    for (std::size_t i = 0; i < b.size(); ++i) b[i] = target[i][c];
+    for (;;) {
+      std::vector<std::vector<double>> sub;
+      for (const auto& row : rows) {
+        std::vector<double> r(row.begin(), row.begin() + 9);
+        for (int k : kept) r.push_back(row[9 + std::size_t(k)]);
+        sub.push_back(std::move(r));
+      }
+      x = detail::leastSquares(sub, b);
+      std::size_t worst = kept.size();
+      for (std::size_t j = 0; j < kept.size(); ++j)
+        if (x[9 + j] < 0.0 && (worst == kept.size() || x[9 + j] < x[9 + worst])) worst = j;
+      if (worst == kept.size()) break;
+      kept.erase(kept.begin() + std::ptrdiff_t(worst));
+    }
+    for (std::size_t j = 0; j < kept.size(); ++j) radiance[std::size_t(kept[j])][c] = x[9 + j];
+    for (int i = 0; i < 9; ++i)
+      out.residualSh.coeffs[std::size_t(i)][c] =
+          x[std::size_t(i)] / clampedCosineFactor(int(std::sqrt(double(i))));
+  }
+  std::vector<DiscLightFit> fitted;
+  for (int k = 0; k < lights; ++k) {
+    if (radiance[std::size_t(k)] == glm::dvec3(0.0)) continue; // no channel kept it
+    fitted.push_back(out.lights[std::size_t(k)]);
+    fitted.back().radiance = radiance[std::size_t(k)];
+  }
+  out.lights = std::move(fitted);
   return out;
 }
 

@@ -8,6 +8,8 @@
 #include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -233,4 +235,58 @@ TEST(SunExtraction, OptimalDirectionalLightPointsAtASingleLight) {
   const glm::dvec3 got = optimalDirectionalLight(directionalLight(3, d, glm::dvec3(1, 2, 3)));
   EXPECT_NEAR(glm::dot(got, d), 1.0, 1e-12);
   EXPECT_THROW(optimalDirectionalLight(ShRgb(3)), Error);
+}
+
+// extractLights on the 8 blender-data maps: order-3 residual + refit discs against the map's own
+// irradiance, by brute force over every texel at 96 random normals (the library fits at 256
+// spherical-Fibonacci normals of a pooled map). Mean |E - E_true| over the normals, as a fraction
+// of the mean E_true (luminance). Measured with 1031 normals (bench/sun_report.cpp): city 0.56 %,
+// courtyard 3.42 %, forest 1.00 %, interior 1.01 %, night 0.44 %, studio 0.21 %, sunrise 0.48 %,
+// sunset 0.74 %; one split-off sun without the refit: 1.09, 3.45, 1.99, 3.02, 2.52, 3.74, 1.85,
+// 0.91 %. Bounds: each map within 1.5x of its measurement and below the single sun's error.
+TEST(SunExtraction, LightsRefitOnTheBlenderMaps) {
+  const std::string dir = "/usr/share/blender/datafiles/studiolights/world/";
+  struct Case {
+    const char* name;
+    double bound, singleSun;
+  };
+  const Case cases[] = {{"city", 0.0085, 0.0109},     {"courtyard", 0.036, 0.0345},
+                        {"forest", 0.015, 0.0199},    {"interior", 0.015, 0.0302},
+                        {"night", 0.0066, 0.0252},    {"studio", 0.0032, 0.0374},
+                        {"sunrise", 0.0072, 0.0185},  {"sunset", 0.0091, 0.0091}};
+  std::mt19937_64 rng(41);
+  std::vector<glm::dvec3> normals;
+  for (int i = 0; i < 96; ++i) normals.push_back(test::randomUnit(rng));
+  auto lum = [](const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; };
+  for (const Case& c : cases) {
+    const Image map = io::loadImage(dir + c.name + ".exr");
+    std::vector<double> truth(normals.size(), 0.0);
+    for (int y = 0; y < map.height; ++y) {
+      const double omega = latLongPixelSolidAngle(map.width, map.height, y);
+      for (int x = 0; x < map.width; ++x) {
+        const float* p = map.pixel(x, y);
+        const double l = lum(glm::dvec3(p[0], p[1], p[2])) * omega;
+        const glm::dvec3 w = latLongDirection((x + 0.5) / map.width, (y + 0.5) / map.height);
+        for (std::size_t k = 0; k < normals.size(); ++k)
+          truth[k] += l * std::max(0.0, glm::dot(normals[k], w));
+      }
+    }
+    double mean = 0;
+    for (double v : truth) mean += v / double(truth.size());
+    const LightsSplit split = extractLights(map, 4, 3);
+    double err = 0;
+    for (std::size_t k = 0; k < normals.size(); ++k) {
+      double e = lum(evalIrradiance(split.residualSh, normals[k]));
+      for (const auto& l : split.lights) {
+        EXPECT_GE(std::min({l.radiance.x, l.radiance.y, l.radiance.z}), 0.0) << c.name;
+        e += lum(evalIrradiance(discLight(24, l.direction, l.halfAngle, l.radiance), normals[k]));
+      }
+      err += std::abs(e - truth[k]) / double(normals.size());
+    }
+    RecordProperty(std::string(c.name) + "_mean_error", std::to_string(err / mean));
+    std::printf("%s %.5f (%zu lights)\n", c.name, err / mean, split.lights.size());
+    EXPECT_LT(err / mean, c.bound) << c.name;
+    EXPECT_LT(err / mean, c.singleSun * 1.02) << c.name;
+  }
+  EXPECT_THROW(extractLights(Image(4, 2), 17, 3), Error);
 }

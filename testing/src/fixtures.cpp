@@ -86,32 +86,6 @@ Scene roomWithSkylight(float h) {
   return s;
 }
 
-std::vector<double> leastSquares(const std::vector<std::vector<double>>& rows,
-                                 const std::vector<double>& b) {
-  const std::size_t n = rows[0].size();
-  std::vector<std::vector<double>> m(n, std::vector<double>(n + 1, 0.0));
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < n; ++j) m[i][j] += rows[r][i] * rows[r][j];
-      m[i][n] += rows[r][i] * b[r];
-    }
-  for (std::size_t c = 0; c < n; ++c) {
-    std::size_t piv = c;
-    for (std::size_t r = c + 1; r < n; ++r)
-      if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
-    std::swap(m[c], m[piv]);
-    for (std::size_t r = 0; r < n; ++r) {
-      if (r == c || m[c][c] == 0.0) continue;
-      const double f = m[r][c] / m[c][c];
-      for (std::size_t k = c; k <= n; ++k) m[r][k] -= f * m[c][k];
-    }
-  }
-  std::vector<double> x(n);
-  for (std::size_t i = 0; i < n; ++i) x[i] = m[i][i] != 0.0 ? m[i][n] / m[i][i] : 0.0;
-  return x;
-}
-
-
 double energy(const ShRgb& c) {
   double e = 0;
   for (const auto& v : c.coeffs) e += v.x * v.x + v.y * v.y + v.z * v.z;

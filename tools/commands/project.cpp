@@ -26,6 +26,7 @@ struct Options {
   double cutoff = 0.0;
   bool skipNonFinite = false;
   bool extractSun = false;
+  int extractLightsCount = 0;
   bool stream = false;
 };
 
@@ -50,16 +51,22 @@ Subcommand addProject(CLI::App& app) {
   project->add_flag("--stream", o.stream,
                     "read a lat-long map in bands of rows instead of loading it (automatic over "
                     "1 GiB as float)");
-  project->add_flag(
-      "--extract-sun", o.extractSun,
-      "lat-long only: split off the brightest region as a disc light; coeffs are the residual's");
+  project->add_flag("--extract-sun", o.extractSun,
+                    "lat-long only: split off the brightest region as a disc light; coeffs are "
+                    "the residual's, bands l < 3 refit with the light's radiance on the map's "
+                    "irradiance (docs/haar.md)");
+  project
+      ->add_option("--extract-lights", o.extractLightsCount,
+                   "lat-long only: like --extract-sun with up to N disc lights (\"lights\")")
+      ->check(CLI::Range(1, 16));
   addOut(project, o.out);
   return {project, [stored] {
             Options& a = *stored;
             checkOrder(a.order);
             const WindowKind wk = parseWindowKind(a.window.c_str());
             // Lat-long files over 1 GiB as float (or with --stream) are read in bands, not loaded.
-            if (!a.extractSun && a.input.find(',') == std::string::npos) {
+            const bool split = a.extractSun || a.extractLightsCount > 0;
+            if (!split && a.input.find(',') == std::string::npos) {
               const io::ImageInfo info = io::inspectImage(a.input);
               const double bytes =
                   double(info.width) * info.height * std::max(info.channels, 3) * 4;
@@ -74,25 +81,37 @@ Subcommand addProject(CLI::App& app) {
               }
             }
             io::EnvMap env = io::loadEnvMap(a.input);
-            if (!a.extractSun) {
+            if (!split) {
               emit(io::coeffsToJson(
                        applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)),
                    a.out);
-            } else {
-              if (env.layout != io::EnvLayout::LatLong)
-                throw Error("--extract-sun needs a lat-long map");
-              const SunSplit split = extractSun(env.latLong);
-              env.latLong = split.residual;
-              std::string json = io::coeffsToJson(
-                  applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff));
-              const DiscLightFit& s = split.sun;
-              nlohmann::json sun = {{"dir", {s.direction.x, s.direction.y, s.direction.z}},
+              return;
+            }
+            if (env.layout != io::EnvLayout::LatLong)
+              throw Error("--extract-sun and --extract-lights need a lat-long map");
+            if (countNonFinite(env.latLong) > 0 && !a.skipNonFinite)
+              throw Error("\"" + a.input + "\" has " + std::to_string(countNonFinite(env.latLong)) +
+                          " non-finite texels (--skip-nonfinite makes them zero)");
+            if (a.skipNonFinite)
+              for (float& v : env.latLong.rgb)
+                if (!std::isfinite(v)) v = 0.0f;
+            const LightsSplit lights =
+                extractLights(env.latLong, std::max(1, a.extractLightsCount), a.order);
+            std::string json = io::coeffsToJson(applyWindow(lights.residualSh, wk, a.cutoff));
+            auto lightJson = [](const DiscLightFit& s) {
+              return nlohmann::json{{"dir", {s.direction.x, s.direction.y, s.direction.z}},
                                     {"half_angle", s.halfAngle},
                                     {"radiance", {s.radiance.x, s.radiance.y, s.radiance.z}},
                                     {"solid_angle", s.solidAngle}};
-              json.insert(json.rfind('}'), ",\n \"sun\": " + sun.dump());
-              emit(json, a.out);
+            };
+            if (a.extractLightsCount > 0) {
+              nlohmann::json all = nlohmann::json::array();
+              for (const auto& l : lights.lights) all.push_back(lightJson(l));
+              json.insert(json.rfind('}'), ",\n \"lights\": " + all.dump());
+            } else if (!lights.lights.empty()) {
+              json.insert(json.rfind('}'), ",\n \"sun\": " + lightJson(lights.lights[0]).dump());
             }
+            emit(json, a.out);
           }};
 }
 

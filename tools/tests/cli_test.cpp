@@ -348,3 +348,22 @@ TEST(Cli, OneBoxRoomBakesWithEveryProbeValid) {
   }
   expectCleanFailure("bake " + sceneWith("inside-out") + " -o /tmp/x.vol");
 }
+
+// --extract-sun keeps its one "sun"; --extract-lights N lists up to N refit discs, none negative.
+TEST(Cli, ExtractSunAndLights) {
+  const std::string studio = "/usr/share/blender/datafiles/studiolights/world/studio.exr";
+  const Result one = run("project " + studio + " --order 3 --extract-sun");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const json sun = json::parse(one.out);
+  ASSERT_TRUE(sun.contains("sun"));
+  EXPECT_EQ(sun["coeffs"].size(), 9u);
+  const Result four = run("project " + studio + " --order 3 --extract-lights 4");
+  ASSERT_EQ(four.code, 0) << four.err;
+  const json lights = json::parse(four.out)["lights"];
+  ASSERT_GE(lights.size(), 2u);
+  ASSERT_LE(lights.size(), 4u);
+  for (const auto& l : lights)
+    for (int c = 0; c < 3; ++c) EXPECT_GE(l["radiance"][c].get<double>(), 0.0);
+  expectCleanFailure("project " + studio + " --order 3 --extract-lights 17");
+  expectCleanFailure("project " + kForest + "," + kForest + " --order 3 --extract-lights 2");
+}

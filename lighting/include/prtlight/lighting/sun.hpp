@@ -2,6 +2,8 @@
 // Dominant-light extraction: split a lat-long map into a disc light (direction, half-angle,
 // uniform radiance) and a residual map, so that a low-order SH of the residual plus the disc's
 // exact zonal form holds a small bright sun that SH alone cannot.
+#include <vector>
+
 #include <glm/vec3.hpp>
 
 #include <prtlight/core/image.hpp>
@@ -26,6 +28,25 @@ struct SunSplit {
 // direction. Radiance: the region's energy above the surrounding ring's level, spread uniformly
 // over a cap of the region's solid angle.
 SunSplit extractSun(const Image& latLong, double threshold = 0.05);
+
+// Several lights and a refit: up to maxLights disc lights, each split off the previous residual by
+// extractSun while its region stays under maxSolidAngle (a larger bright region is sky, not a
+// light); then the residual's bands l < 3 and every light's radiance are refit together by
+// linear least squares, per channel, so that residual SH + discs reproduce the map's own
+// irradiance E(n) = sum over texels L max(0, n.w) Omega (the map pooled to at most 512 x 256
+// texels) at 256 normals. Bands l >= 3 stay the residual's projection. The refit, not the split,
+// is what reaches 1 % on real maps (docs/haar.md): the region's uniform-cap model and the
+// residual's own order-3 truncation both leave errors that the fit trades against each other.
+// A light the fit would make negative in any channel is dropped and the rest refit, so `lights`
+// may hold fewer than were split off (their regions stay out of the residual image; their light
+// below band 3 is in the refit coefficients).
+struct LightsSplit {
+  std::vector<DiscLightFit> lights; // radiance refit; direction, half-angle, solid angle as split
+  Image residual;                   // the map with every light's region at its sky level
+  ShRgb residualSh;                 // order `order`, Condon-Shortley; bands l < 3 refit
+};
+LightsSplit extractLights(const Image& latLong, int maxLights, int order, double threshold = 0.05,
+                          double maxSolidAngle = 0.3);
 
 // Sloan08's optimal directional light from the band-1 coefficients (luminance): the direction
 // (-c_{1,1}, -c_{1,-1}, c_{1,0}) normalised. Throws Error when band 1 is zero.

@@ -47,11 +47,6 @@ double relativeRms(const std::vector<glm::vec3>& got, const std::vector<glm::vec
 ShRgb sphereLightMonteCarlo(const glm::dvec3& c, double r, double radiance, const glm::dvec3& q,
                             int order, int samples, unsigned seed);
 
-// The least-squares solution x of rows x = b (each row the same length, a dozen unknowns at
-// most), by the normal equations and Gaussian elimination with partial pivoting.
-std::vector<double> leastSquares(const std::vector<std::vector<double>>& rows,
-                                 const std::vector<double>& b);
-
 // An environment variable read as a count (PRTLIGHT_CONCURRENT_LOOKUPS and the like), or fallback.
 std::size_t countEnv(const char* name, std::size_t fallback);
 
