@@ -419,6 +419,10 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
   const double jitterArea =
       raysPerTexel > 0 ? 4.0 / (double(settings.faceSize) * settings.faceSize * raysPerTexel) : 0;
   const std::size_t rayCount = count * std::size_t(std::max(1, raysPerTexel));
+  const int strata = [&] {
+    const int r = int(std::lround(std::sqrt(double(std::max(1, raysPerTexel)))));
+    return r * r == raysPerTexel ? r : 0;
+  }();
   for (std::size_t t = 0; t < count; ++t)
     for (int sub = 0; sub < std::max(1, raysPerTexel); ++sub) {
       glm::vec3 d;
@@ -431,8 +435,11 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
       } else {
         const int face = int(t / perFace), j = int(t % perFace) / settings.faceSize,
                   i = int(t % perFace) % settings.faceSize;
-        const double sc = 2.0 * (i + rng.uniform()) / settings.faceSize - 1.0,
-                     tc = 2.0 * (j + rng.uniform()) / settings.faceSize - 1.0;
+        // Stratified when k is a square (a jittered sqrt(k) x sqrt(k) grid inside the texel).
+        const double ox = strata > 0 ? (sub % strata + rng.uniform()) / strata : rng.uniform(),
+                     oy = strata > 0 ? (sub / strata + rng.uniform()) / strata : rng.uniform();
+        const double sc = 2.0 * (i + ox) / settings.faceSize - 1.0,
+                     tc = 2.0 * (j + oy) / settings.faceSize - 1.0;
         const glm::dvec3 dd = glm::normalize(cubeFaceDirection(face, sc, tc));
         d = glm::vec3(dd);
         omega = jitterArea / std::pow(1.0 + sc * sc + tc * tc, 1.5);

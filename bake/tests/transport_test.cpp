@@ -109,7 +109,7 @@ TEST(BakeTransport, ShadowedBounceUnderARoof) {
   settings.bounces = 1; // the defaults otherwise: face 32, 4 jittered rays per texel
   const Comparison c = compareProbe(s, glm::dvec3(-1.5, 0.5, 0.0), settings, 400000);
   RecordProperty("worst_relative_error", std::to_string(c.worst));
-  // Measured 1.2 % against 4M reference samples (noise 0.3 %); texel-centre rays at face 16 were
+  // Measured 0.81 % against 4M reference samples (noise 0.3 %); texel-centre rays at face 16 were
   // 17.7 % off (the roof edge lines up with the texel grid).
   EXPECT_LT(c.worst, 0.04);
 }
@@ -158,8 +158,8 @@ TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
   RecordProperty("mean_brightness_ratio", std::to_string(ratio));
   RecordProperty("relative_rms", std::to_string(relRms));
   RecordProperty("relative_rms_without_noise", std::to_string(errorRms));
-  // Measured at 1024 spp, 128 x 128: mean 1.017, relative RMS 4.0 % without the noise
-  // (trilinear lookups 0.98 and 5.0 %).
+  // Measured here: mean 1.005, relative RMS 3.1 % without the noise (docs/volume.md has the
+  // 1024-spp figures and an ideal probe grid's).
   EXPECT_NEAR(ratio, 1.0, 0.05);
   EXPECT_LT(errorRms, 0.12);
 }

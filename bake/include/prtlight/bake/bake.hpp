@@ -22,9 +22,9 @@ namespace prtlight::bake {
 struct BakeSettings {
   VolumeGrid grid;
   int faceSize = 32; // virtual cube face resolution per probe
-  // 0: one ray through each texel's centre (a GL capture's quadrature); k >= 1: k uniformly
-  // jittered rays per texel, weighed by the solid angle each stands for (unbiased: no silhouette
-  // aliasing, a little noise instead).
+  // 0: one ray through each texel's centre (a GL capture's quadrature); k >= 1: k jittered rays
+  // per texel (stratified on a sqrt(k) x sqrt(k) grid when k is a square), each weighed by the
+  // solid angle it stands for (unbiased: no silhouette aliasing, a little noise instead).
   int raysPerTexel = 4;
   // Shadow rays per spherical light at each probe (a spherical Fibonacci lattice over its cap).
   int lightSamples = 256;
