@@ -71,7 +71,8 @@ int main() {
   RadianceVolume analytic = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
   limitGradients(analytic);
 
-  // The ideal grid: probe SH fitted to the reference's order-3 irradiance, E(n) = sum A_l L_lm y_lm(n).
+  // The ideal grid: probe SH fitted to the reference's order-3 irradiance, E(n) = sum A_l L_lm
+  // y_lm(n).
   reference::Settings rs;
   rs.mode = reference::Mode::Full;
   rs.bounces = bounces + 1;

@@ -81,8 +81,8 @@ int main() {
       for (std::size_t k = 0; k < normals.size(); ++k) {
         double e = luminance(evalIrradiance(sh, normals[k]));
         for (const auto& d : discs)
-          e += luminance(evalIrradiance(discLight(24, d.direction, d.halfAngle, d.radiance),
-                                        normals[k]));
+          e += luminance(
+              evalIrradiance(discLight(24, d.direction, d.halfAngle, d.radiance), normals[k]));
         err += std::abs(e - truth[k]) / double(normals.size());
       }
       std::printf("%s,%s,%d,%.3f,%.5f\n", name.c_str(), method, lights, threshold, err / mean);

@@ -8,9 +8,10 @@
 // At 64 random points per scene (none inside geometry or within two radii of a light), irradiance
 // for the 6 axis normals (red channel). Errors: relative RMS over all points and normals (bright
 // points near lights dominate it), and the mean over points of each point's relative RMS over
-// its normals (norm floored at 1 % of the mean, for points in full shadow). Methods: trilinear, gradient-aware trilinear with neighbour
-// or analytic gradients, each with and without the slope limiter (limitGradients).
-// Usage: prtlight_volume_lookup_report > docs/data/volume_gradient_safety.csv (about 10 min).
+// its normals (norm floored at 1 % of the mean, for points in full shadow). Methods: trilinear,
+// gradient-aware trilinear with neighbour or analytic gradients, each with and without the slope
+// limiter (limitGradients). Usage: prtlight_volume_lookup_report >
+// docs/data/volume_gradient_safety.csv (about 10 min).
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/reference/renderer.hpp>
@@ -55,8 +56,8 @@ Case shadowEdge() {
 }
 
 Case roomSkylight() {
-  return {"room_skylight", testing::roomWithSkylight(), {-0.98, 0.02, -0.98}, {0.98, 1.98, 0.98},
-          2, 100000};
+  return {"room_skylight", testing::roomWithSkylight(), {-0.98, 0.02, -0.98}, {0.98, 1.98, 0.98}, 2,
+          100000};
 }
 
 const glm::dvec3 kAxes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -121,7 +122,8 @@ int main() {
       settings.grid.order = 3;
       settings.faceSize = 16;
       settings.bounces = c.bounces;
-      RadianceVolume neighbours = bake::bakeVolume(c.scene, settings, 0, settings.grid.probeCount());
+      RadianceVolume neighbours =
+          bake::bakeVolume(c.scene, settings, 0, settings.grid.probeCount());
       gradientsFromNeighbours(neighbours);
       RadianceVolume neighboursLimited = neighbours;
       limitGradients(neighboursLimited);
@@ -144,18 +146,16 @@ int main() {
         const RadianceVolume* volume;
         LookupMode mode;
       };
-      const Method methods[] = {{"trilinear", &neighbours, LookupMode::Trilinear},
-                                {"gradient_neighbours", &neighbours, LookupMode::Gradient},
-                                {"gradient_neighbours_limited", &neighboursLimited,
-                                 LookupMode::Gradient},
-                                {"gradient_analytic", &analytic, LookupMode::Gradient},
-                                {"gradient_analytic_limited", &analyticLimited, LookupMode::Gradient},
-                                {"full_step_neighbours", &neighboursFull, LookupMode::Gradient},
-                                {"full_step_neighbours_limited", &neighboursLimitedFull,
-                                 LookupMode::Gradient},
-                                {"full_step_analytic", &analyticFull, LookupMode::Gradient},
-                                {"full_step_analytic_limited", &analyticLimitedFull,
-                                 LookupMode::Gradient}};
+      const Method methods[] = {
+          {"trilinear", &neighbours, LookupMode::Trilinear},
+          {"gradient_neighbours", &neighbours, LookupMode::Gradient},
+          {"gradient_neighbours_limited", &neighboursLimited, LookupMode::Gradient},
+          {"gradient_analytic", &analytic, LookupMode::Gradient},
+          {"gradient_analytic_limited", &analyticLimited, LookupMode::Gradient},
+          {"full_step_neighbours", &neighboursFull, LookupMode::Gradient},
+          {"full_step_neighbours_limited", &neighboursLimitedFull, LookupMode::Gradient},
+          {"full_step_analytic", &analyticFull, LookupMode::Gradient},
+          {"full_step_analytic_limited", &analyticLimitedFull, LookupMode::Gradient}};
       for (const Method& m : methods) {
         double err = 0, perPoint = 0;
         std::size_t k = 0;
@@ -166,8 +166,8 @@ int main() {
           err += e2;
           perPoint += std::sqrt(e2 / std::max(pointNorm[p], floorNorm)) / double(points.size());
         }
-        std::printf("%s,%d,%s,%.5f,%.5f,%.5f\n", c.name.c_str(), dims, m.name, std::sqrt(err / norm),
-                    perPoint, noise);
+        std::printf("%s,%d,%s,%.5f,%.5f,%.5f\n", c.name.c_str(), dims, m.name,
+                    std::sqrt(err / norm), perPoint, noise);
         std::fflush(stdout);
       }
     }

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <numbers>
 #include <mutex>
+#include <numbers>
 #include <thread>
 
 #include "core/internal/parallel_for.hpp"
@@ -388,8 +388,8 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
   out.radiance = ShRgb(order);
   std::vector<double> lightVisibility(scene.sphericalLights.size(), 0.0);
   for (int li = 0; li < int(scene.sphericalLights.size()); ++li)
-    out.radiance +=
-        visibleLight(rays, scene, li, p, order, settings.lightSamples, lightVisibility[std::size_t(li)]);
+    out.radiance += visibleLight(rays, scene, li, p, order, settings.lightSamples,
+                                 lightVisibility[std::size_t(li)]);
   const ShRgb env = scene.environment.order > 0
                         ? toConvention(scene.environment, ShConvention::CondonShortley)
                         : ShRgb();
@@ -611,7 +611,7 @@ BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings) {
   r.lightSamples = std::uint32_t(settings.lightSamples);
   r.bounceSkySamples = std::uint32_t(settings.bounceSkySamples);
   r.bounceLightSamples = std::uint32_t(settings.bounceLightSamples);
-  r.gradients = settings.analyticGradients      ? GradientSource::Analytic
+  r.gradients = settings.analyticGradients       ? GradientSource::Analytic
                 : settings.gradientsFromCaptures ? GradientSource::Captures
                                                  : GradientSource::None;
   r.sceneHash = contentHash(scene);

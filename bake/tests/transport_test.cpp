@@ -7,9 +7,11 @@
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/reference/renderer.hpp>
+#include <prtlight/volume/volume.hpp>
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -20,8 +22,8 @@ using namespace prtlight::testing;
 
 namespace {
 
-const glm::dvec3 kNormals[] = {{0, 1, 0},  {0, -1, 0}, {1, 0, 0},          {-1, 0, 0},
-                               {0, 0, 1},  {0, 0, -1}, {0.6, 0.8, 0},      {-0.6, 0.8, 0},
+const glm::dvec3 kNormals[] = {{0, 1, 0},     {0, -1, 0},        {1, 0, 0},     {-1, 0, 0},
+                               {0, 0, 1},     {0, 0, -1},        {0.6, 0.8, 0}, {-0.6, 0.8, 0},
                                {0, 0.8, 0.6}, {0.48, 0.6, -0.64}};
 
 ShRgb constantSky(double radiance) {
@@ -31,8 +33,8 @@ ShRgb constantSky(double radiance) {
 }
 
 struct Comparison {
-  double worst = 0;   // max over normals of |bake - reference| / mean reference irradiance
-  double meanRef = 0; // mean reference irradiance (red channel) over the normals
+  double worst = 0;      // max over normals of |bake - reference| / mean reference irradiance
+  double meanRef = 0;    // mean reference irradiance (red channel) over the normals
   double worstNoise = 0; // the reference's largest standard error, same units as worst
 };
 
@@ -162,4 +164,73 @@ TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
   // 1024-spp figures and an ideal probe grid's).
   EXPECT_NEAR(ratio, 1.0, 0.05);
   EXPECT_LT(errorRms, 0.12);
+}
+
+// Gradient safety across a shadow edge: a light above a black plate whose edge casts a shadow
+// across a 5^3 grid. Off-grid lookups against the reference's order-3 irradiance (each point's
+// relative error over the 6 axis normals, averaged; norm floored at 1 % of the mean for points
+// in full shadow). Unlimited neighbour differences overshoot across the edge and lose to
+// trilinear; the slope limiter must bring them back to trilinear or better. Measured here (32
+// points): trilinear 16.0 %, neighbours 34.1 %, limited 12.2 % (64 points in
+// bench/volume_lookup_report.cpp: 20.6, 32.6, 17.1 %).
+TEST(BakeTransport, SlopeLimitedGradientsAreSafeAcrossAShadowEdge) {
+  Scene s;
+  s.materials = {Material{"black", glm::vec3(0.0f)}};
+  s.meshes.push_back(box({-2.0f, 0.6f, -2.0f}, {0.1f, 0.65f, 2.0f}, false));
+  s.sphericalLights.push_back({glm::vec3(0.0f, 1.6f, 0.0f), 0.2f, glm::vec3(20.0f)});
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = {-0.5, -0.5, -0.5};
+  settings.grid.boundsMax = {0.5, 0.4, 0.5};
+  settings.grid.dims = {5, 5, 5};
+  settings.grid.order = 3;
+  settings.faceSize = 8;
+  RadianceVolume neighbours = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  gradientsFromNeighbours(neighbours);
+  RadianceVolume limited = neighbours;
+  limitGradients(limited);
+  reference::Settings rs;
+  rs.mode = reference::Mode::Full;
+  rs.bounces = 1;
+  rs.bandLimit = 3;
+  const reference::Renderer ref(s, rs);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const glm::dvec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<glm::dvec3> points;
+  std::vector<double> truth, norms;
+  std::uint64_t stream = 0;
+  for (int k = 0; k < 32; ++k) {
+    const glm::dvec3 q =
+        settings.grid.boundsMin +
+        glm::dvec3(u(rng), u(rng), u(rng)) * (settings.grid.boundsMax - settings.grid.boundsMin);
+    points.push_back(q);
+    double norm = 0;
+    for (const auto& n : axes) {
+      truth.push_back(ref.irradiance(q, n, 4000, ++stream).value.x);
+      norm += truth.back() * truth.back();
+    }
+    norms.push_back(norm);
+  }
+  double meanNorm = 0;
+  for (double v : norms) meanNorm += v / double(norms.size());
+  auto error = [&](const RadianceVolume& v, LookupMode mode) {
+    double err = 0;
+    std::size_t k = 0;
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      const ShRgb l = lookup(v, points[p], mode);
+      double e2 = 0;
+      for (const auto& n : axes) e2 += std::pow(evalIrradiance(l, n).x - truth[k++], 2);
+      err += std::sqrt(e2 / std::max(norms[p], 0.01 * meanNorm)) / double(points.size());
+    }
+    return err;
+  };
+  const double tri = error(neighbours, LookupMode::Trilinear),
+               raw = error(neighbours, LookupMode::Gradient),
+               safe = error(limited, LookupMode::Gradient);
+  RecordProperty("trilinear", std::to_string(tri));
+  RecordProperty("gradient_neighbours", std::to_string(raw));
+  RecordProperty("gradient_neighbours_limited", std::to_string(safe));
+  EXPECT_GT(raw, tri);        // the hazard is real here
+  EXPECT_LE(safe, 1.0 * tri); // and the limiter removes it
+  EXPECT_LT(safe, 0.8 * raw);
 }

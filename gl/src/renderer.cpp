@@ -456,8 +456,8 @@ Scene captureScene(const Scene& scene) {
     l.shadeDirect = true;
     Material emitter{"spherical light", glm::vec3(0.0f), l.radiance};
     lit.materials.push_back(emitter);
-    lit.meshes.push_back(makeSphere(l.position, l.radius, kLightSphereSegments,
-                                    int(lit.materials.size()) - 1));
+    lit.meshes.push_back(
+        makeSphere(l.position, l.radius, kLightSphereSegments, int(lit.materials.size()) - 1));
   }
   return lit;
 }
@@ -482,7 +482,8 @@ ShRgb lightTexelQuadrature(const SphericalLightSource& l, const glm::dvec3& p, i
         if (!inside && (b <= 0 || b * b - glm::dot(c - p, c - p) + r2 < 0)) continue;
         evalBasis(order, d, y.data());
         const double w = cubeTexelSolidAngle(faceSize, i, j);
-        for (int k = 0; k < coeffCount(order); ++k) sum.coeffs[k] += y[k] * w * glm::dvec3(l.radiance);
+        for (int k = 0; k < coeffCount(order); ++k)
+          sum.coeffs[k] += y[k] * w * glm::dvec3(l.radiance);
       }
   return sum;
 }

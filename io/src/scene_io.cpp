@@ -117,8 +117,7 @@ bool isClosedMesh(const Mesh& m) {
   std::map<std::array<float, 3>, std::uint32_t> weld;
   std::vector<std::uint32_t> id(m.positions.size());
   for (std::size_t i = 0; i < m.positions.size(); ++i)
-    id[i] = weld.emplace(std::array<float, 3>{m.positions[i].x, m.positions[i].y,
-                                              m.positions[i].z},
+    id[i] = weld.emplace(std::array<float, 3>{m.positions[i].x, m.positions[i].y, m.positions[i].z},
                          std::uint32_t(weld.size()))
                 .first->second;
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
@@ -386,8 +385,7 @@ struct SceneParser {
       Mesh mesh;
       try {
         if (m.contains("obj"))
-          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")),
-                         faces != FaceOrientation::Auto);
+          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")), faces != FaceOrientation::Auto);
         else if (m.contains("gltf"))
           mesh = loadGltf(resolve(r.string(m["gltf"], f + ".gltf")));
         else if (m.contains("sphere")) {

@@ -43,8 +43,8 @@ struct Header {
   std::uint64_t payloadBytes, reserved;
 };
 struct BakeHeader {
-  std::uint32_t faceSize, raysPerTexel, bounces, lightSamples, bounceSkySamples,
-      bounceLightSamples, gradients, gradientLimiter;
+  std::uint32_t faceSize, raysPerTexel, bounces, lightSamples, bounceSkySamples, bounceLightSamples,
+      gradients, gradientLimiter;
   std::uint64_t sceneHash;
   unsigned char reserved[88];
 };
@@ -106,9 +106,16 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   if (h.version >= 2) {
     BakeHeader b;
     std::memcpy(&b, bytes + sizeof h, sizeof b);
-    if (b.gradients > 3 || b.gradientLimiter > 1) throw Error("volume \"" + path + "\" has a bad bake record");
-    info.bake = {b.faceSize,         b.raysPerTexel, b.bounces, b.lightSamples, b.bounceSkySamples,
-                 b.bounceLightSamples, GradientSource(b.gradients), b.gradientLimiter,
+    if (b.gradients > 3 || b.gradientLimiter > 1)
+      throw Error("volume \"" + path + "\" has a bad bake record");
+    info.bake = {b.faceSize,
+                 b.raysPerTexel,
+                 b.bounces,
+                 b.lightSamples,
+                 b.bounceSkySamples,
+                 b.bounceLightSamples,
+                 GradientSource(b.gradients),
+                 b.gradientLimiter,
                  b.sceneHash};
   }
   info.grid.dims = {h.dims[0], h.dims[1], h.dims[2]};
@@ -307,7 +314,8 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
                   "\"");
   for (const auto& [info, p] : shards)
     if (!(info.bake == first.bake))
-      throw Error("shard \"" + p + "\" was baked from another scene or with other settings than \"" +
+      throw Error("shard \"" + p +
+                  "\" was baked from another scene or with other settings than \"" +
                   shards[0].second + "\" (its bake record differs)");
   std::sort(shards.begin(), shards.end(),
             [](const auto& a, const auto& b) { return a.first.probeBegin < b.first.probeBegin; });

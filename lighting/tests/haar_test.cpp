@@ -250,10 +250,10 @@ TEST(SunExtraction, LightsRefitOnTheBlenderMaps) {
     const char* name;
     double bound, singleSun;
   };
-  const Case cases[] = {{"city", 0.0085, 0.0109},     {"courtyard", 0.036, 0.0345},
-                        {"forest", 0.015, 0.0199},    {"interior", 0.015, 0.0302},
-                        {"night", 0.0066, 0.0252},    {"studio", 0.0032, 0.0374},
-                        {"sunrise", 0.0072, 0.0185},  {"sunset", 0.0091, 0.0091}};
+  const Case cases[] = {{"city", 0.0085, 0.0109},    {"courtyard", 0.036, 0.0345},
+                        {"forest", 0.015, 0.0199},   {"interior", 0.015, 0.0302},
+                        {"night", 0.0066, 0.0252},   {"studio", 0.0032, 0.0374},
+                        {"sunrise", 0.0072, 0.0185}, {"sunset", 0.0091, 0.0091}};
   std::mt19937_64 rng(41);
   std::vector<glm::dvec3> normals;
   for (int i = 0; i < 96; ++i) normals.push_back(test::randomUnit(rng));

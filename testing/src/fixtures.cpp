@@ -59,9 +59,10 @@ void addQuad(Mesh& m, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
 
 Scene roomWithSkylight(float h) {
   Scene s;
-  s.materials = {Material{"walls", glm::vec3(0.7f)}, Material{"block", glm::vec3(0.6f, 0.5f, 0.4f)}};
+  s.materials = {Material{"walls", glm::vec3(0.7f)},
+                 Material{"block", glm::vec3(0.6f, 0.5f, 0.4f)}};
   Mesh m;
-  addQuad(m, {-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1});  // floor
+  addQuad(m, {-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1});   // floor
   addQuad(m, {-1, 0, -1}, {-1, 2, -1}, {-1, 2, 1}, {-1, 0, 1}); // x = -1
   addQuad(m, {1, 0, -1}, {1, 0, 1}, {1, 2, 1}, {1, 2, -1});     // x = +1
   addQuad(m, {-1, 0, -1}, {1, 0, -1}, {1, 2, -1}, {-1, 2, -1}); // z = -1

@@ -191,74 +191,74 @@ Subcommand addBake(CLI::App& app) {
       ->default_str("1")
       ->check(CLI::Range(1, 100000));
   addOut(bakeCmd, o.out, true);
-  return {
-      bakeCmd, [stored] {
-        Options& a = *stored;
-        std::uint32_t shardIndex = 0, shardCount = 1;
-        if (!a.shard.empty()) {
-          const auto slash = a.shard.find('/');
-          auto toUint = [&](const std::string& t) {
-            if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
-              throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
-            return std::uint32_t(std::stoul(t));
-          };
-          if (slash == std::string::npos)
-            throw Error("--shard expects K/N, got \"" + a.shard + "\"");
-          shardIndex = toUint(a.shard.substr(0, slash));
-          shardCount = toUint(a.shard.substr(slash + 1));
-          if (shardCount == 0 || shardIndex >= shardCount)
-            throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
-        }
-        const Scene scene = io::loadScene(a.input);
-        if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");
-        bake::BakeSettings settings;
-        settings.grid = *scene.volume;
-        settings.faceSize = a.bakeFace;
-        settings.raysPerTexel = a.raysPerTexel;
-        settings.lightSamples = a.lightSamples;
-        settings.bounces = a.bounces;
-        if (a.gradients != "auto" && a.gradients != "neighbours" && a.gradients != "analytic")
-          throw Error("--gradients must be auto, neighbours or analytic, got \"" + a.gradients +
-                      "\"");
-        // Analytic and slope-limited: never measured worse than trilinear by more than 1 %, and
-        // 2.5x better near lights (docs/volume.md, "Gradient lookups").
-        settings.analyticGradients =
-            a.gradients == "analytic" ||
-            (a.gradients == "auto" && settings.grid.order >= 2 && settings.grid.order <= 5);
-        if (a.limiter != "mc" && a.limiter != "none")
-          throw Error("--gradient-limiter must be mc or none, got \"" + a.limiter + "\"");
-        const bool limit = a.limiter == "mc";
-        const std::size_t total = settings.grid.probeCount();
-        const std::size_t begin = total * shardIndex / shardCount,
-                          end = total * (shardIndex + 1) / shardCount;
-        const bool terminal = isatty(2);
-        const auto start = std::chrono::steady_clock::now();
-        auto progress = [&](std::size_t done, std::size_t all) {
-          if (!terminal) return;
-          const double s =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          const double eta = done > 0 ? s * double(all - done) / double(done) : 0.0;
-          std::fprintf(stderr, "\rbaking %zu/%zu probes (%.0f%%), ETA %.0f s   ", done, all,
-                       all ? 100.0 * double(done) / double(all) : 100.0, eta);
-          if (done == all) std::fprintf(stderr, "\n");
-        };
-        RadianceVolume v =
-            bakeWithCheckpoints(scene, settings, begin, end, a.out, a.checkpoints, progress);
-        if (settings.analyticGradients) {
-          // per probe: kept in every shard
-        } else if (shardCount == 1) {
-          gradientsFromNeighbours(v);
-        } else {
-          v.gradients.clear(); // neighbours across shards are only known at merge time
-        }
-        if (limit && shardCount == 1)
-          limitGradients(v);
-        else if (limit)
-          v.bake.gradientLimiter = 1; // merge applies it: limiting needs every neighbour
-        io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
-        removeCheckpoints(a.out, a.checkpoints);
-        warnWhenMostProbesAreInvalid(scene, v, begin, end);
-      }};
+  return {bakeCmd, [stored] {
+            Options& a = *stored;
+            std::uint32_t shardIndex = 0, shardCount = 1;
+            if (!a.shard.empty()) {
+              const auto slash = a.shard.find('/');
+              auto toUint = [&](const std::string& t) {
+                if (t.empty() || t.size() > 6 ||
+                    t.find_first_not_of("0123456789") != std::string::npos)
+                  throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
+                return std::uint32_t(std::stoul(t));
+              };
+              if (slash == std::string::npos)
+                throw Error("--shard expects K/N, got \"" + a.shard + "\"");
+              shardIndex = toUint(a.shard.substr(0, slash));
+              shardCount = toUint(a.shard.substr(slash + 1));
+              if (shardCount == 0 || shardIndex >= shardCount)
+                throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
+            }
+            const Scene scene = io::loadScene(a.input);
+            if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");
+            bake::BakeSettings settings;
+            settings.grid = *scene.volume;
+            settings.faceSize = a.bakeFace;
+            settings.raysPerTexel = a.raysPerTexel;
+            settings.lightSamples = a.lightSamples;
+            settings.bounces = a.bounces;
+            if (a.gradients != "auto" && a.gradients != "neighbours" && a.gradients != "analytic")
+              throw Error("--gradients must be auto, neighbours or analytic, got \"" + a.gradients +
+                          "\"");
+            // Analytic and slope-limited: never measured worse than trilinear by more than 1 %, and
+            // 2.5x better near lights (docs/volume.md, "Gradient lookups").
+            settings.analyticGradients =
+                a.gradients == "analytic" ||
+                (a.gradients == "auto" && settings.grid.order >= 2 && settings.grid.order <= 5);
+            if (a.limiter != "mc" && a.limiter != "none")
+              throw Error("--gradient-limiter must be mc or none, got \"" + a.limiter + "\"");
+            const bool limit = a.limiter == "mc";
+            const std::size_t total = settings.grid.probeCount();
+            const std::size_t begin = total * shardIndex / shardCount,
+                              end = total * (shardIndex + 1) / shardCount;
+            const bool terminal = isatty(2);
+            const auto start = std::chrono::steady_clock::now();
+            auto progress = [&](std::size_t done, std::size_t all) {
+              if (!terminal) return;
+              const double s =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              const double eta = done > 0 ? s * double(all - done) / double(done) : 0.0;
+              std::fprintf(stderr, "\rbaking %zu/%zu probes (%.0f%%), ETA %.0f s   ", done, all,
+                           all ? 100.0 * double(done) / double(all) : 100.0, eta);
+              if (done == all) std::fprintf(stderr, "\n");
+            };
+            RadianceVolume v =
+                bakeWithCheckpoints(scene, settings, begin, end, a.out, a.checkpoints, progress);
+            if (settings.analyticGradients) {
+              // per probe: kept in every shard
+            } else if (shardCount == 1) {
+              gradientsFromNeighbours(v);
+            } else {
+              v.gradients.clear(); // neighbours across shards are only known at merge time
+            }
+            if (limit && shardCount == 1)
+              limitGradients(v);
+            else if (limit)
+              v.bake.gradientLimiter = 1; // merge applies it: limiting needs every neighbour
+            io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
+            removeCheckpoints(a.out, a.checkpoints);
+            warnWhenMostProbesAreInvalid(scene, v, begin, end);
+          }};
 }
 
 } // namespace prtlight::cli

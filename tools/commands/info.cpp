@@ -47,18 +47,17 @@ Subcommand addInfo(CLI::App& app) {
               static const char* kGradients[] = {"none", "neighbours", "analytic", "captures"};
               char hash[17];
               std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)b.sceneHash);
-              j["bake"] = {
-                  {"face_size", b.faceSize},
-                  {"quadrature", b.raysPerTexel == 0
-                                     ? std::string("texel centres")
-                                     : std::to_string(b.raysPerTexel) + " jittered rays per texel"},
-                  {"bounces", b.bounces},
-                  {"light_samples", b.lightSamples},
-                  {"bounce_sky_samples", b.bounceSkySamples},
-                  {"bounce_light_samples", b.bounceLightSamples},
-                  {"gradients", kGradients[std::uint32_t(b.gradients) & 3]},
-                  {"gradient_limiter", b.gradientLimiter ? "monotonized central" : "none"},
-                  {"scene_hash", hash}};
+              j["bake"] = {{"face_size", b.faceSize},
+                           {"quadrature", b.raysPerTexel == 0 ? std::string("texel centres")
+                                                              : std::to_string(b.raysPerTexel) +
+                                                                    " jittered rays per texel"},
+                           {"bounces", b.bounces},
+                           {"light_samples", b.lightSamples},
+                           {"bounce_sky_samples", b.bounceSkySamples},
+                           {"bounce_light_samples", b.bounceLightSamples},
+                           {"gradients", kGradients[std::uint32_t(b.gradients) & 3]},
+                           {"gradient_limiter", b.gradientLimiter ? "monotonized central" : "none"},
+                           {"scene_hash", hash}};
             }
             std::cout << j.dump() << "\n";
           }};

@@ -205,7 +205,9 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   for (int k = 0; k < 2; ++k) {
     const std::string s =
         (scratchDir() / (std::to_string(getpid()) + "-s" + std::to_string(k) + ".vol")).string();
-    ASSERT_EQ(run("bake " + scene + " --face 4 --gradients neighbours --shard " + std::to_string(k) + "/2 -o " + s).code,
+    ASSERT_EQ(run("bake " + scene + " --face 4 --gradients neighbours --shard " +
+                  std::to_string(k) + "/2 -o " + s)
+                  .code,
               0);
     shards += " " + s;
   }
@@ -225,7 +227,8 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
     "spherical_lights": [{"position": [0, 2, 0], "radius": 0.3, "radiance": [6, 5, 5]}],
     "volume": {"min": [-1, -1, -1], "max": [1, 1, 1], "dims": [3, 3, 3], "order": 2}})");
   const std::string foreign = (scratchDir() / (std::to_string(getpid()) + "-f1.vol")).string();
-  ASSERT_EQ(run("bake " + other + " --face 4 --gradients neighbours --shard 1/2 -o " + foreign).code, 0);
+  ASSERT_EQ(
+      run("bake " + other + " --face 4 --gradients neighbours --shard 1/2 -o " + foreign).code, 0);
   expectCleanFailure("merge" + shards.substr(0, shards.find(' ', 1)) + " " + foreign +
                      " -o /tmp/x.vol");
   ASSERT_EQ(run("bake " + scene + " --face 8 --shard 1/2 -o " + foreign).code, 0);
@@ -245,14 +248,16 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   // Interrupted checkpointed bake (SIGKILL after 2 of 5 pieces, injected): no volume file, two
   // valid pieces; a rerun resumes from them and gives the bytes of the uninterrupted bake.
   const std::string resumed = (scratchDir() / (std::to_string(getpid()) + "-resumed.vol")).string();
-  const Result killed = run("bake " + scene + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed,
-                            "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
+  const Result killed =
+      run("bake " + scene + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed,
+          "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
   EXPECT_NE(killed.code, 0);
   EXPECT_FALSE(fs::exists(resumed));
   EXPECT_TRUE(fs::exists(resumed + ".part1-of-5"));
   EXPECT_FALSE(fs::exists(resumed + ".part2-of-5"));
   std::ofstream(resumed + ".part1-of-5", std::ios::binary | std::ios::app) << "x"; // corrupt one
-  const Result again = run("bake " + scene + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed);
+  const Result again =
+      run("bake " + scene + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed);
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_NE(again.err.find("1 of 5 checkpoints were already baked"), std::string::npos)
       << again.err;
@@ -261,10 +266,12 @@ TEST(Cli, VolumeBakeMergeProbeInfo) {
   for (int k = 0; k < 5; ++k)
     EXPECT_FALSE(fs::exists(resumed + ".part" + std::to_string(k) + "-of-5"));
   // Pieces left by an interrupted bake of another scene are re-baked, never mixed in.
-  const Result otherKilled = run("bake " + other + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed,
-                                 "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
+  const Result otherKilled =
+      run("bake " + other + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed,
+          "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
   EXPECT_NE(otherKilled.code, 0);
-  const Result mixed = run("bake " + scene + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed);
+  const Result mixed =
+      run("bake " + scene + " --face 4 --gradients neighbours --checkpoints 5 -o " + resumed);
   ASSERT_EQ(mixed.code, 0) << mixed.err;
   EXPECT_EQ(mixed.err.find("already baked"), std::string::npos) << mixed.err;
   EXPECT_TRUE(slurp(resumed) == slurp(full)) << "volume files differ";
@@ -311,7 +318,8 @@ TEST(Cli, OneBoxRoomBakesWithEveryProbeValid) {
   const std::string objPath = writeFile("room.obj", obj);
   auto sceneWith = [&](const std::string& faces) {
     return writeFile("room_" + faces + ".json", R"({
-      "meshes": [{"obj": ")" + objPath + R"(", "faces": ")" + faces + R"("}],
+      "meshes": [{"obj": ")" + objPath + R"(", "faces": ")" +
+                                                    faces + R"("}],
       "spherical_lights": [{"position": [0, 0.5, 0], "radius": 0.1, "radiance": [20, 20, 20]}],
       "volume": {"min": [-0.8, -0.8, -0.8], "max": [0.8, 0.8, 0.8], "dims": [3, 3, 3]}})");
   };
@@ -332,9 +340,8 @@ TEST(Cli, OneBoxRoomBakesWithEveryProbeValid) {
     }
     if (faces == "auto") { // the room drawn lit only through its volume
       const std::string image = (scratchDir() / (std::to_string(getpid()) + "-room.exr")).string();
-      const Result rendered =
-          run("render " + sceneWith(faces) + " --backend cpu --size 16x16 --volume " + out +
-              " -o " + image);
+      const Result rendered = run("render " + sceneWith(faces) +
+                                  " --backend cpu --size 16x16 --volume " + out + " -o " + image);
       ASSERT_EQ(rendered.code, 0) << rendered.err;
       const prtlight::Image img = prtlight::io::loadImage(image);
       double sum = 0;
@@ -342,8 +349,10 @@ TEST(Cli, OneBoxRoomBakesWithEveryProbeValid) {
       EXPECT_GT(sum, 0.0);
       expectCleanFailure("render " + sceneWith(faces) + " --backend reference --volume " + out +
                          " -o " + image);
-      expectCleanFailure("render " + sceneWith(faces) + " --backend cpu --volume /nonexistent.vol"
-                         " -o " + image);
+      expectCleanFailure("render " + sceneWith(faces) +
+                         " --backend cpu --volume /nonexistent.vol"
+                         " -o " +
+                         image);
     }
   }
   expectCleanFailure("bake " + sceneWith("inside-out") + " -o /tmp/x.vol");

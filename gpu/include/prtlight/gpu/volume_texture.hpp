@@ -6,9 +6,10 @@
 //   c_k = l_k - g_k . (p_k - m)   and   g_k,
 // with m the volume's corner (boundsMin), both filtered with the same trilinear weights, and the
 // lookup is c(q) + g(q) . (q - m) (the volume issue's "precompute c_k"). Relative to m, not
-// the world origin, so that the terms do not cancel in float far from the origin. Coefficients are irradiance (convolved with A_l) at the
-// shading order. Hardware filtering cannot renormalise around invalid probes, so packing replaces
-// each invalid probe by the mean of its valid neighbours (repeated outwards; zero if none).
+// the world origin, so that the terms do not cancel in float far from the origin. Coefficients are
+// irradiance (convolved with A_l) at the shading order. Hardware filtering cannot renormalise
+// around invalid probes, so packing replaces each invalid probe by the mean of its valid neighbours
+// (repeated outwards; zero if none).
 #include <vector>
 
 #include <glm/vec3.hpp>
