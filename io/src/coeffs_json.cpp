@@ -43,7 +43,9 @@ std::string coeffsToJson(const ShRgb& c) {
          conventionName(c.convention) + "\",\n \"coeffs\": " + rowsJson(c) + "}\n";
 }
 
-ShRgb coeffsFromJson(const std::string& text) {
+namespace {
+
+json parseObject(const std::string& text) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     throw Error("coefficient file is empty");
   json j;
@@ -53,6 +55,92 @@ ShRgb coeffsFromJson(const std::string& text) {
     throw Error(std::string("coefficient JSON is malformed: ") + e.what());
   }
   if (!j.is_object()) throw Error("coefficient JSON must be an object");
+  return j;
+}
+
+ShRgb coeffsFromObject(const json& j);
+
+json lightToJson(const DiscLightFit& l) {
+  return {{"dir", {l.direction.x, l.direction.y, l.direction.z}},
+          {"half_angle", l.halfAngle},
+          {"radiance", {l.radiance.x, l.radiance.y, l.radiance.z}},
+          {"solid_angle", l.solidAngle}};
+}
+
+DiscLightFit lightFromJson(const json& j, const std::string& field) {
+  auto fail = [&](const std::string& why) {
+    throw Error("coefficient JSON: " + field + ": " + why);
+  };
+  if (!j.is_object()) fail("must be an object");
+  auto vec3 = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3) fail(std::string(key) + " must be [x, y, z]");
+    glm::dvec3 v;
+    for (int a = 0; a < 3; ++a) {
+      if (!j[key][a].is_number()) fail(std::string(key) + " has a non-number");
+      v[a] = j[key][a].get<double>();
+      if (!std::isfinite(v[a])) fail(std::string(key) + " has a non-finite value");
+    }
+    return v;
+  };
+  DiscLightFit l;
+  const glm::dvec3 d = vec3("dir");
+  const double len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+  if (!(len > 0)) fail("dir must not be zero");
+  l.direction = d / len;
+  l.radiance = vec3("radiance");
+  if (l.radiance.x < 0 || l.radiance.y < 0 || l.radiance.z < 0) fail("radiance must be >= 0");
+  if (!j.contains("half_angle") || !j["half_angle"].is_number()) fail("half_angle must be a number");
+  l.halfAngle = j["half_angle"].get<double>();
+  if (!(l.halfAngle > 0 && l.halfAngle <= 3.141592653589793)) fail("half_angle must be in (0, pi]");
+  l.solidAngle = 2.0 * 3.141592653589793 * (1.0 - std::cos(l.halfAngle));
+  return l;
+}
+
+} // namespace
+
+ShRgb coeffsFromJson(const std::string& text) {
+  return coeffsFromObject(parseObject(text));
+}
+
+CoeffsFile coeffsFileFromJson(const std::string& text) {
+  const json j = parseObject(text);
+  CoeffsFile f;
+  f.coeffs = coeffsFromObject(j);
+  if (j.contains("sun")) {
+    f.lights.push_back(lightFromJson(j["sun"], "sun"));
+    f.asSun = true;
+  }
+  if (j.contains("lights")) {
+    if (!j["lights"].is_array()) throw Error("coefficient JSON: \"lights\" must be an array");
+    for (std::size_t i = 0; i < j["lights"].size(); ++i)
+      f.lights.push_back(lightFromJson(j["lights"][i], "lights[" + std::to_string(i) + "]"));
+    f.asSun = false;
+  }
+  return f;
+}
+
+std::string coeffsToJson(const CoeffsFile& f) {
+  std::string text = coeffsToJson(f.coeffs);
+  if (f.lights.empty()) return text;
+  for (const auto& l : f.lights)
+    if (!std::isfinite(l.direction.x + l.direction.y + l.direction.z + l.halfAngle +
+                       l.radiance.x + l.radiance.y + l.radiance.z))
+      throw Error("refusing to write a non-finite disc light");
+  std::string extra;
+  if (f.asSun && f.lights.size() == 1) {
+    extra = ",\n \"sun\": " + lightToJson(f.lights[0]).dump();
+  } else {
+    json all = json::array();
+    for (const auto& l : f.lights) all.push_back(lightToJson(l));
+    extra = ",\n \"lights\": " + all.dump();
+  }
+  text.insert(text.rfind('}'), extra);
+  return text;
+}
+
+namespace {
+
+ShRgb coeffsFromObject(const json& j) {
   if (!j.contains("order") || !j["order"].is_number_integer())
     throw Error("coefficient JSON: \"order\" must be an integer");
   const long long order = j["order"].get<long long>();
@@ -87,6 +175,27 @@ ShRgb coeffsFromJson(const std::string& text) {
     }
   }
   return out;
+}
+
+std::string slurpCoeffs(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw Error("cannot open \"" + path + "\": no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot open \"" + path + "\"");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+} // namespace
+
+CoeffsFile loadCoeffsFile(const std::string& path) {
+  const std::string text = slurpCoeffs(path);
+  try {
+    return coeffsFileFromJson(text);
+  } catch (const Error& e) {
+    throw Error("\"" + path + "\": " + e.what());
+  }
 }
 
 ShRgb loadCoeffs(const std::string& path) {

@@ -5,6 +5,7 @@
 
 #include "sh/internal/sh_bands.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -213,6 +214,23 @@ std::array<ShRgb, 3> sphereLightGradient(int order, const glm::dvec3& c, double 
     }
   }
   return out;
+}
+
+double discIrradiance(double cosTheta, double halfAngle) {
+  if (!(halfAngle > 0.0 && halfAngle <= std::numbers::pi / 2) || !std::isfinite(cosTheta))
+    throw Error("disc irradiance needs a half-angle in (0, pi/2] and a finite cosine");
+  const double c = std::clamp(cosTheta, -1.0, 1.0), s2 = std::pow(std::sin(halfAngle), 2);
+  if (c * c > s2) return c > 0.0 ? std::numbers::pi * s2 * c : 0.0; // wholly above or below
+  // The cap crosses the horizon: with x = cot(tau) and y = -x cot(theta),
+  // E = (cos(theta) acos(y) - x sin(theta) sqrt(1 - y^2)) sin^2(tau)
+  //     + atan(sin(theta) sqrt(1 - y^2) / x).
+  const double sinT = std::sqrt(std::max(0.0, 1.0 - c * c));
+  const double x = std::sqrt(std::max(0.0, 1.0 / s2 - 1.0));
+  if (sinT == 0.0) return c > 0.0 ? std::numbers::pi * s2 : 0.0; // a hemisphere about n or -n
+  const double y = std::clamp(-x * c / sinT, -1.0, 1.0);
+  const double q = sinT * std::sqrt(std::max(0.0, 1.0 - y * y));
+  const double tail = x > 0.0 ? std::atan(q / x) : std::numbers::pi / 2 * (q > 0 ? 1.0 : 0.0);
+  return std::max(0.0, (c * std::acos(y) - x * q) * s2 + tail);
 }
 
 } // namespace prtlight

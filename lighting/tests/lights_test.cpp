@@ -199,3 +199,27 @@ TEST(SphereLight, ClosedFormGradientMatchesCentralDifferences) {
     for (const auto& c : g.coeffs) EXPECT_EQ(glm::length(c), 0.0);
   EXPECT_THROW(sphereLightGradient(6, glm::dvec3(0), 1.0, glm::dvec3(3, 0, 0)), Error);
 }
+
+// discIrradiance against midpoint quadrature of the defining integral over the cap, in (cos a,
+// phi) about the cap's axis, for caps wholly above, crossing and wholly below the horizon.
+TEST(DiscLight, ClosedFormIrradianceMatchesQuadratureAcrossTheHorizon) {
+  for (double tau : {0.05, 0.4, 1.1, 1.5707963267948966})
+    for (double theta = 0.0; theta <= 3.1416; theta += 0.13) {
+      const glm::dvec3 n(std::sin(theta), std::cos(theta), 0.0); // cap axis +y
+      const int steps = 600;
+      double e = 0;
+      for (int i = 0; i < steps; ++i)
+        for (int j = 0; j < steps; ++j) {
+          const double ca = 1.0 - (i + 0.5) / steps * (1.0 - std::cos(tau));
+          const double sa = std::sqrt(1.0 - ca * ca), phi = 2 * std::numbers::pi * (j + 0.5) / steps;
+          const glm::dvec3 w(sa * std::cos(phi), ca, sa * std::sin(phi));
+          e += std::max(0.0, glm::dot(n, w));
+        }
+      e *= 2 * std::numbers::pi * (1.0 - std::cos(tau)) / (double(steps) * steps);
+      EXPECT_NEAR(discIrradiance(std::cos(theta), tau), e, 2e-5 + 1e-4 * e)
+          << "tau " << tau << " theta " << theta;
+    }
+  EXPECT_THROW(discIrradiance(0.5, 0.0), Error);
+  EXPECT_THROW(discIrradiance(0.5, 2.0), Error);
+  EXPECT_THROW(discIrradiance(std::nan(""), 0.3), Error);
+}

@@ -1,11 +1,17 @@
 // `prtlight eval`: evaluate radiance (or irradiance) at a direction.
 #include "commands.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <prtlight/io/coeffs_json.hpp>
+#include <prtlight/lighting/lights.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <nlohmann/json.hpp>
+
+#include <glm/geometric.hpp>
 
 #include "cli_util.hpp"
 
@@ -33,9 +39,19 @@ Subcommand addEval(CLI::App& app) {
   addOut(evalCmd, o.out);
   return {evalCmd, [stored] {
             Options& a = *stored;
-            const ShRgb c = io::loadCoeffs(a.input);
+            const io::CoeffsFile file = io::loadCoeffsFile(a.input);
+            const ShRgb& c = file.coeffs;
             const glm::dvec3 d = unitDirection(parseVec3(a.dir, "--dir"), "--dir");
-            const glm::dvec3 v = a.irradiance ? evalIrradiance(c, d) : evalSh(c, d);
+            glm::dvec3 v = a.irradiance ? evalIrradiance(c, d) : evalSh(c, d);
+            // The disc lights that came with the coefficients: radiance inside each cap, and
+            // their irradiance in closed form, horizon clipped (discIrradiance).
+            for (const auto& l : file.lights) {
+              if (a.irradiance)
+                v += l.radiance *
+                     discIrradiance(glm::dot(d, l.direction), std::min(l.halfAngle, 1.5707963267948966));
+              else if (glm::dot(d, l.direction) >= std::cos(l.halfAngle))
+                v += l.radiance;
+            }
             nlohmann::json j = {{"dir", {d.x, d.y, d.z}},
                                 {a.irradiance ? "irradiance" : "radiance", {v.x, v.y, v.z}}};
             emit(j.dump() + "\n", a.out);

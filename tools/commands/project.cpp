@@ -97,21 +97,11 @@ Subcommand addProject(CLI::App& app) {
                 if (!std::isfinite(v)) v = 0.0f;
             const LightsSplit lights =
                 extractLights(env.latLong, std::max(1, a.extractLightsCount), a.order);
-            std::string json = io::coeffsToJson(applyWindow(lights.residualSh, wk, a.cutoff));
-            auto lightJson = [](const DiscLightFit& s) {
-              return nlohmann::json{{"dir", {s.direction.x, s.direction.y, s.direction.z}},
-                                    {"half_angle", s.halfAngle},
-                                    {"radiance", {s.radiance.x, s.radiance.y, s.radiance.z}},
-                                    {"solid_angle", s.solidAngle}};
-            };
-            if (a.extractLightsCount > 0) {
-              nlohmann::json all = nlohmann::json::array();
-              for (const auto& l : lights.lights) all.push_back(lightJson(l));
-              json.insert(json.rfind('}'), ",\n \"lights\": " + all.dump());
-            } else if (!lights.lights.empty()) {
-              json.insert(json.rfind('}'), ",\n \"sun\": " + lightJson(lights.lights[0]).dump());
-            }
-            emit(json, a.out);
+            io::CoeffsFile file;
+            file.coeffs = applyWindow(lights.residualSh, wk, a.cutoff);
+            file.lights = lights.lights;
+            file.asSun = a.extractLightsCount == 0;
+            emit(io::coeffsToJson(file), a.out);
           }};
 }
 

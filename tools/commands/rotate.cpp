@@ -1,8 +1,11 @@
-// `prtlight rotate`: rotate coefficients (active: a light at d moves to R d).
+// `prtlight rotate`: rotate coefficients and the disc lights that come with them (active: a light
+// at d moves to R d).
 #include "commands.hpp"
 
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/sh/rotation.hpp>
+
+#include <glm/geometric.hpp>
 
 #include "cli_util.hpp"
 
@@ -33,7 +36,10 @@ Subcommand addRotate(CLI::App& app) {
             glm::dmat3 R;
             for (int r = 0; r < 3; ++r)
               for (int c = 0; c < 3; ++c) R[c][r] = m[3 * r + c]; // glm is column-major
-            emit(io::coeffsToJson(rotate(io::loadCoeffs(a.input), R)), a.out);
+            io::CoeffsFile file = io::loadCoeffsFile(a.input);
+            file.coeffs = rotate(file.coeffs, R);
+            for (auto& l : file.lights) l.direction = glm::normalize(R * l.direction);
+            emit(io::coeffsToJson(file), a.out);
           }};
 }
 

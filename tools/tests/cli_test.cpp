@@ -8,10 +8,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include <unistd.h>
 
+#include <glm/vec3.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -375,4 +377,53 @@ TEST(Cli, ExtractSunAndLights) {
     for (int c = 0; c < 3; ++c) EXPECT_GE(l["radiance"][c].get<double>(), 0.0);
   expectCleanFailure("project " + studio + " --order 3 --extract-lights 17");
   expectCleanFailure("project " + kForest + "," + kForest + " --order 3 --extract-lights 2");
+}
+
+// An extracted sun travels with the coefficients: eval adds it (facing it, by exactly the cap's
+// pi L sin^2(tau)), rotate turns it with them, json export keeps it, and the formats that cannot
+// hold it refuse unless told to fold it in (or, for three.js, to write DirectionalLights).
+TEST(Cli, ExtractedSunIsCarriedDownstream) {
+  const std::string sunset = "/usr/share/blender/datafiles/studiolights/world/sunset.exr";
+  const std::string withSun = (scratchDir() / (std::to_string(getpid()) + "-sun.json")).string();
+  ASSERT_EQ(run("project " + sunset + " --order 3 --extract-sun -o " + withSun).code, 0);
+  const json file = json::parse(slurp(withSun));
+  const json& sun = file["sun"];
+  const glm::dvec3 d(sun["dir"][0].get<double>(), sun["dir"][1].get<double>(),
+                     sun["dir"][2].get<double>());
+  const double tau = sun["half_angle"].get<double>(), L = sun["radiance"][0].get<double>();
+  json bare = file;
+  bare.erase("sun");
+  const std::string noSun = writeFile("nosun.json", bare.dump());
+  auto irradiance = [&](const std::string& coeffs, const glm::dvec3& n) {
+    const Result r = run("eval " + coeffs + " --irradiance --dir " + std::to_string(n.x) + "," +
+                         std::to_string(n.y) + "," + std::to_string(n.z));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return json::parse(r.out)["irradiance"][0].get<double>();
+  };
+  const double e1 = irradiance(withSun, d), e0 = irradiance(noSun, d);
+  const double cap = std::numbers::pi * L * std::pow(std::sin(tau), 2);
+  EXPECT_NEAR(e1 - e0, cap, 1e-3 * cap);
+  EXPECT_GT(e1, 1.05 * e0); // the sun matters here: dropping it was > 5 % low
+  // Rotated by 90 degrees about +y: (x, y, z) -> (z, y, -x); facing the turned sun, the same E.
+  const std::string turned = (scratchDir() / (std::to_string(getpid()) + "-turned.json")).string();
+  ASSERT_EQ(run("rotate " + withSun + " --matrix 0,0,1,0,1,0,-1,0,0 -o " + turned).code, 0);
+  const json t = json::parse(slurp(turned));
+  ASSERT_TRUE(t.contains("sun"));
+  EXPECT_NEAR(t["sun"]["dir"][0].get<double>(), d.z, 1e-9);
+  EXPECT_NEAR(t["sun"]["dir"][2].get<double>(), -d.x, 1e-9);
+  EXPECT_NEAR(irradiance(turned, glm::dvec3(d.z, d.y, -d.x)), e1, 1e-4 * e1);
+  // Export.
+  const Result asJson = run("export " + withSun + " --format json");
+  ASSERT_EQ(asJson.code, 0) << asJson.err;
+  EXPECT_TRUE(json::parse(asJson.out).contains("sun"));
+  expectCleanFailure("export " + withSun + " --format flat-interleaved");
+  expectCleanFailure("export " + withSun + " --format threejs");
+  expectCleanFailure("export " + withSun + " --format json --lights directional");
+  const Result folded = run("export " + withSun + " --format flat-interleaved --lights fold");
+  ASSERT_EQ(folded.code, 0) << folded.err;
+  const Result three = run("export " + withSun + " --format threejs --lights directional");
+  ASSERT_EQ(three.code, 0) << three.err;
+  const json dl = json::parse(three.out)["directionalLights"];
+  ASSERT_EQ(dl.size(), 1u);
+  EXPECT_NEAR(dl[0]["intensity"].get<double>(), cap, 1e-6 * cap);
 }

@@ -4,6 +4,9 @@
 #include <cstddef>
 #include <string>
 
+#include <vector>
+
+#include <prtlight/lighting/sun.hpp>
 #include <prtlight/sh/coeffs.hpp>
 
 namespace prtlight::io {
@@ -13,6 +16,21 @@ std::string coeffsToJson(const ShRgb& coeffs);
 // non-finite value.
 ShRgb coeffsFromJson(const std::string& text);
 ShRgb loadCoeffs(const std::string& path);
+
+// Disc lights travel with the coefficients (`project --extract-sun` writes "sun": {...},
+// `--extract-lights` "lights": [...]; each {"dir", "half_angle", "radiance", "solid_angle"},
+// radiance uniform over the cap, on top of the coefficients' light). Commands that read a
+// coefficient file carry them (rotate, eval, export) or refuse where a format cannot hold them.
+struct CoeffsFile {
+  ShRgb coeffs;
+  std::vector<DiscLightFit> lights;
+  bool asSun = false; // written as one "sun" rather than "lights"
+};
+// As coeffsFromJson, plus the lights (Error for a malformed one: non-finite or zero direction,
+// half-angle outside (0, pi], negative or non-finite radiance).
+CoeffsFile coeffsFileFromJson(const std::string& text);
+CoeffsFile loadCoeffsFile(const std::string& path);
+std::string coeffsToJson(const CoeffsFile& file);
 // Atomic writes: a temporary file in the same folder, then a rename, so an existing file is
 // never left half-written.
 void saveText(const std::string& path, const std::string& text);

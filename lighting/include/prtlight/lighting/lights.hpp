@@ -26,6 +26,13 @@ ShRgb directionalLight(int order, const glm::dvec3& dir, const glm::dvec3& color
 ShRgb discLight(int order, const glm::dvec3& dir, double halfAngle,
                 const glm::dvec3& color = glm::dvec3(1));
 
+// Irradiance per unit radiance from a uniform cap of half-angle tau whose axis makes cos(theta)
+// with the normal, clipped at the horizon, in closed form (Snyder 1996, "Area light sources for
+// real-time graphics"; the form of Lagarde & de Rousiers 2014, eq. 17): pi sin^2(tau) cos(theta)
+// while the cap is wholly above the horizon, the exact partial integral while it crosses it, 0
+// below. Throws Error for tau outside (0, pi/2] or a non-finite cosine.
+double discIrradiance(double cosTheta, double halfAngle);
+
 // A sphere of centre c and radius r seen from p is a disc with sin tau = r/|c-p|, about c-p.
 // Documented limits: on the surface (|c-p| = r) the sphere fills a hemisphere (tau = pi/2, the
 // limit from outside); inside (|c-p| < r) it fills every direction, so the result is uniform
