@@ -303,7 +303,8 @@ struct SceneParser {
     FaceOrientation faces;
     bool recomputeNormals; // OBJ: normals follow the winding; glTF: the file's, negated
   };
-  std::vector<Orientation> orientations; // per mesh
+  std::vector<Orientation> orientations;     // per mesh
+  std::vector<DiscLightFit> discsFromCoeffs; // the lights of the last coefficient file read
 
   // FaceOrientation::Auto, once lights, camera and grid are known (docs/scene.md).
   void orientClosedMeshes() {
@@ -448,10 +449,9 @@ struct SceneParser {
       r.fail("spherical_lights", "at most " + std::to_string(kMaxSphericalLights) + " lights");
   }
 
-  // One term of "environment": a map, a coefficient file or an analytic light, at `order`.
-  // One term of "environment" as given (a map, a coefficient file or an analytic light), and its
-  // projection to SH at `order`.
-  EnvironmentSource environmentSource(const json& e, const std::string& f) const {
+  // One term of "environment" as given (a map, a coefficient file or an analytic light); the disc
+  // lights a coefficient file carries go to discsFromCoeffs.
+  EnvironmentSource environmentSource(const json& e, const std::string& f) {
     EnvironmentSource src;
     using Kind = EnvironmentSource::Kind;
     if (e.contains("map")) {
@@ -463,8 +463,9 @@ struct SceneParser {
         src.cube = std::make_shared<const CubeMap>(std::move(m.cube));
     } else if (e.contains("coeffs")) {
       src.kind = Kind::Coefficients;
-      src.coefficients = toConvention(loadCoeffs(resolve(r.string(e["coeffs"], f + ".coeffs"))),
-                                      ShConvention::CondonShortley);
+      CoeffsFile file = loadCoeffsFile(resolve(r.string(e["coeffs"], f + ".coeffs")));
+      src.coefficients = toConvention(file.coeffs, ShConvention::CondonShortley);
+      discsFromCoeffs = std::move(file.lights); // an extracted sun comes with its residual
     } else if (e.contains("directional")) {
       const json& d = e["directional"];
       r.onlyKeys(d, f + ".directional", {"dir", "color"});
@@ -527,10 +528,21 @@ struct SceneParser {
           e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
       ShRgb term(order);
       try {
+        discsFromCoeffs.clear();
         EnvironmentSource src = environmentSource(e, f);
         src.intensity = intensity;
         term = project(src, order);
         s.environmentSources.push_back(std::move(src));
+        for (const DiscLightFit& d : discsFromCoeffs) {
+          EnvironmentSource disc;
+          disc.kind = EnvironmentSource::Kind::Disc;
+          disc.direction = d.direction;
+          disc.halfAngle = d.halfAngle;
+          disc.color = d.radiance;
+          disc.intensity = intensity;
+          term += project(disc, order);
+          s.environmentSources.push_back(std::move(disc));
+        }
       } catch (const Error& ex) {
         if (std::string(ex.what()).rfind(r.label, 0) == 0) throw;
         r.fail(f, ex.what());

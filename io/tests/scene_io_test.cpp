@@ -5,7 +5,12 @@
 
 #include <filesystem>
 
+#include <cmath>
+#include <fstream>
 #include <gtest/gtest.h>
+#include <numbers>
+
+#include <prtlight/testing/fixtures.hpp>
 
 using namespace prtlight;
 namespace fs = std::filesystem;
@@ -61,4 +66,26 @@ TEST(SceneFiles, MalformedGltfFoundByFuzzingIsAnError) {
   // std::out_of_range), and a node that is its own child (unbounded recursion).
   EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_missing_mesh.gltf").string()), Error);
   EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_cycle.gltf").string()), Error);
+}
+
+// A coefficient file with an extracted sun lights the scene with both: the sun becomes a disc
+// term of the environment (the reference samples it as a disc), and its SH joins the sum.
+TEST(SceneFiles, CoefficientFileWithASunAddsItsDisc) {
+  const std::string dir = prtlight::testing::scratch("sun_scene").string();
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/sky.json")
+      << R"({"order": 1, "coeffs": [[1, 1, 1]], "sun": {"dir": [0, 2, 0], "half_angle": 0.1,)"
+      << R"( "radiance": [100, 90, 80], "solid_angle": 0.0314}})";
+  const Scene s =
+      io::parseScene(R"({"sh_order": 3, "environment": [{"coeffs": "sky.json"}]})", dir, "s.json");
+  ASSERT_EQ(s.environmentSources.size(), 2u);
+  EXPECT_EQ(s.environmentSources[1].kind, EnvironmentSource::Kind::Disc);
+  EXPECT_NEAR(s.environmentSources[1].direction.y, 1.0, 1e-12);
+  // DC: the file's 1 plus the disc's integral of L y_00 over the cap, sqrt(pi) L (1 - cos tau).
+  const double disc = std::sqrt(std::numbers::pi) * 100.0 * (1.0 - std::cos(0.1));
+  EXPECT_NEAR(s.environment.coeffs[0].x, 1.0 + disc, 1e-9 * disc);
+  std::ofstream(dir + "/bad.json")
+      << R"({"order": 1, "coeffs": [[1, 1, 1]], "sun": {"dir": [0, 0, 0], "half_angle": 0.1, "radiance": [1, 1, 1]}})";
+  EXPECT_THROW(io::parseScene(R"({"environment": [{"coeffs": "bad.json"}]})", dir, "s.json"),
+               Error);
 }
