@@ -199,14 +199,9 @@ CoeffsFile loadCoeffsFile(const std::string& path) {
 }
 
 ShRgb loadCoeffs(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error("cannot open \"" + path + "\": no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot open \"" + path + "\"");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  const std::string text = slurpCoeffs(path);
   try {
-    return coeffsFromJson(ss.str());
+    return coeffsFromJson(text);
   } catch (const Error& e) {
     throw Error("\"" + path + "\": " + e.what());
   }
