@@ -375,12 +375,12 @@ struct SceneParser {
       r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate", "faces"});
       FaceOrientation faces = FaceOrientation::Auto;
       if (m.contains("faces")) {
-        const std::string v = r.string(m["faces"], f + ".faces");
-        if (v == "keep")
+        const std::string mode = r.string(m["faces"], f + ".faces");
+        if (mode == "keep")
           faces = FaceOrientation::Keep;
-        else if (v == "flip")
+        else if (mode == "flip")
           faces = FaceOrientation::Flip;
-        else if (v != "auto")
+        else if (mode != "auto")
           r.fail(f + ".faces", "must be \"auto\", \"keep\" or \"flip\"");
       }
       Mesh mesh;
@@ -614,7 +614,7 @@ const std::pair<const char*, KeyParser> kSceneKeys[] = {
 } // namespace
 
 Scene parseScene(const std::string& text, const std::string& baseDir, const std::string& label) {
-  SceneParser parser{Reader{label}, baseDir, Scene{}};
+  SceneParser parser{Reader{label}, baseDir, Scene{}, {{"default", 0}}, {}, {}};
   json j;
   try {
     j = json::parse(text);

@@ -91,7 +91,9 @@ SunSplit extractSun(const Image& map, double threshold) {
   sun.radiance = energy / omega;
   const double len = glm::length(centroid);
   sun.direction =
-      len > 0 ? centroid / len : latLongDirection((peak % w + 0.5) / w, (peak / w + 0.5) / h);
+      len > 0 ? centroid / len
+              : latLongDirection((double(peak % std::size_t(w)) + 0.5) / w,
+                                 (double(peak / std::size_t(w)) + 0.5) / h);
   return out;
 }
 

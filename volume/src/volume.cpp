@@ -290,7 +290,7 @@ void limitGradients(RadianceVolume& v) {
         for (int a = 0; a < 3; ++a) {
           if (g.dims[a] == 1) continue;
           // One-sided differences to the valid neighbours along the axis (none: unlimited).
-          std::size_t side[2];
+          std::size_t side[2] = {0, 0};
           bool has[2] = {false, false};
           for (int d = 0; d < 2; ++d) {
             int at[3] = {i, j, k};
