@@ -49,9 +49,10 @@ struct BakeSettings {
   double captureStep = 0.01;
   // Or analytic gradients (Annen04, orders 1..5): each texel's hit distance and normal give the
   // gradient of its surface's contribution, -grad_p of y_i(s/|s|) (-n.s)/|s|^3 L dA with s = x - p
-  // (the seed's formula), spherical lights their closed form (sphereLightGradient) when their
-  // centre is visible, the environment at infinity zero. Known limit: occlusion boundaries (a
-  // surface sliding behind another as p moves) are ignored.
+  // (the seed's formula), spherical lights their closed form (sphereLightGradient) scaled by
+  // their visible fraction, the environment at infinity zero. Known limit: occlusion boundaries
+  // (a surface sliding behind another, or a skylight's edge across the sky, as p moves) are
+  // ignored; limitGradients (volume.hpp) keeps their overshoot in range.
   bool analyticGradients = false;
   // A probe is invalid (inside geometry) when more than this fraction of its rays hit back faces.
   double invalidBackFaceFraction = 0.25;
