@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <mutex>
 #include <numbers>
 #include <thread>
 
@@ -402,7 +401,6 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
   double yd[25];
   glm::dvec3 yg[25];
   std::size_t backFaces = 0;
-  out.backFaceHitsByMesh.assign(scene.meshes.size(), 0);
   const std::size_t count = texels.dirs.size();
   const double maxDepth =
       settings.maxDepth > 0.0
@@ -453,7 +451,6 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
       }
       if (h.hit && h.backFace) {
         ++backFaces;
-        ++out.backFaceHitsByMesh[std::size_t(h.mesh)];
         continue;
       }
       // A light in front hides the sky or surface behind it; its own light is in the cap term.
@@ -526,8 +523,7 @@ namespace {
 
 RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                         std::size_t end,
-                        const std::function<void(std::size_t, std::size_t)>& progress,
-                        BakeReport* report = nullptr) {
+                        const std::function<void(std::size_t, std::size_t)>& progress) {
   RadianceVolume v(settings.grid, true);
   v.depth.assign(settings.grid.probeCount() * 12, 0.0f);
   end = std::min(end, settings.grid.probeCount());
@@ -535,8 +531,6 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
   const RayScene rays(scene);
   std::atomic<std::size_t> done{0};
   std::atomic<bool> finished{false};
-  std::mutex reportMutex;
-  if (report) *report = BakeReport{0, std::vector<std::size_t>(scene.meshes.size(), 0)};
   std::thread reporter;
   if (progress)
     reporter = std::thread([&] {
@@ -551,12 +545,6 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
                                              settings.grid.order, settings);
       v.setProbe(p, r.radiance);
       v.valid[p] = r.backFaceFraction > settings.invalidBackFaceFraction ? 0 : 1;
-      if (report && !v.valid[p]) {
-        const std::lock_guard<std::mutex> lock(reportMutex);
-        ++report->invalidProbes;
-        for (std::size_t m = 0; m < r.backFaceHitsByMesh.size(); ++m)
-          report->backFaceHitsByMesh[m] += r.backFaceHitsByMesh[m];
-      }
       std::copy(r.depth.begin(), r.depth.end(), v.depth.begin() + std::ptrdiff_t(p * 12));
       if (settings.analyticGradients)
         for (int axis = 0; axis < 3; ++axis) v.setGradient(p, axis, r.gradient[axis]);
@@ -589,16 +577,14 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
 
 RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                              std::size_t end,
-                             const std::function<void(std::size_t, std::size_t)>& progress,
-                             BakeReport* report);
+                             const std::function<void(std::size_t, std::size_t)>& progress);
 
 } // namespace
 
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                           std::size_t end,
-                          const std::function<void(std::size_t, std::size_t)>& progress,
-                          BakeReport* report) {
-  RadianceVolume v = bakeAllPasses(scene, settings, begin, end, progress, report);
+                          const std::function<void(std::size_t, std::size_t)>& progress) {
+  RadianceVolume v = bakeAllPasses(scene, settings, begin, end, progress);
   v.bake = bakeRecord(scene, settings);
   return v;
 }
@@ -622,11 +608,10 @@ namespace {
 
 RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                              std::size_t end,
-                             const std::function<void(std::size_t, std::size_t)>& progress,
-                             BakeReport* report) {
+                             const std::function<void(std::size_t, std::size_t)>& progress) {
   if (settings.bounces < 0 || settings.bounces > 16) throw Error("bake supports 0 to 16 bounces");
   checkBakeSettings(settings);
-  if (settings.bounces <= 1) return bakePass(scene, settings, begin, end, progress, report);
+  if (settings.bounces <= 1) return bakePass(scene, settings, begin, end, progress);
   // Multi-bounce: emitters and sky alone (pass 0), then passes 1..N, each lighting surfaces with
   // the previous pass's surface part. Every pass covers the whole grid: hit points anywhere in the
   // box look it up, whatever probe range this call returns.
@@ -649,7 +634,7 @@ RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, s
     BakeSettings s = last ? settings : plain;
     s.bounces = 1;
     s.indirect = pass > 1 ? &surfaces : nullptr;
-    previous = last ? bakePass(scene, s, begin, end, passProgress, report)
+    previous = last ? bakePass(scene, s, begin, end, passProgress)
                     : bakePass(scene, s, 0, all, passProgress);
     if (last) break;
     for (std::size_t i = 0; i < surfaces.coeffs.size(); ++i)

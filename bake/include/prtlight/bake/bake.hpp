@@ -91,13 +91,6 @@ struct ProbeResult {
   // escaping rays counted at settings.maxDepth (RadianceVolume::depth, DDGI-style visibility).
   std::array<float, 12> depth{};
   double backFaceFraction = 0.0;
-  std::vector<std::size_t> backFaceHitsByMesh; // per Scene::meshes entry
-};
-
-// What a bake saw, for diagnostics (`prtlight bake` warns when most probes are invalid).
-struct BakeReport {
-  std::size_t invalidProbes = 0;
-  std::vector<std::size_t> backFaceHitsByMesh; // summed over the invalid probes
 };
 
 // The probe at p. Deterministic.
@@ -120,7 +113,6 @@ BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings);
 // probes, deterministic. `progress(done, total)` is called from the calling thread.
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t probeBegin,
                           std::size_t probeEnd,
-                          const std::function<void(std::size_t, std::size_t)>& progress = {},
-                          BakeReport* report = nullptr);
+                          const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 } // namespace prtlight::bake
