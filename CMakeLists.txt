@@ -58,8 +58,8 @@ target_link_libraries(prtlight_runtime INTERFACE prtlight_core prtlight_sh prtli
                                                  prtlight_volume prtlight_scene prtlight_gpu)
 set_property(GLOBAL APPEND PROPERTY PRTLIGHT_INSTALL_TARGETS prtlight_runtime)
 
-if(PRTLIGHT_BUILD_FUZZERS)
-  add_subdirectory(fuzz)
+if(PRTLIGHT_BUILD_FUZZERS OR PRTLIGHT_BUILD_TESTS)
+  add_subdirectory(fuzz)   # libFuzzer targets, and their committed inputs replayed by CTest
 endif()
 if(PRTLIGHT_BUILD_TOOLS AND PRTLIGHT_BUILD_BAKE AND PRTLIGHT_BUILD_GL)
   add_subdirectory(tools)

@@ -3,6 +3,27 @@
 
 #include "fuzz_common.hpp"
 
+#include <cstring>
+
+#ifndef PRTLIGHT_FUZZ_REPLAY
+// Structure-aware: almost no random mutation keeps the trailing FNV-1a checksum valid, so without
+// this the fuzzer tests the rejection and little else. After libFuzzer's own mutation, 15 of 16
+// inputs get their checksum recomputed (the file format's definition, docs/volume.md), so the
+// header and payload checks and the lookups behind them see the mutated bytes; the 16th keeps its
+// bytes, so the checksum rejection stays covered.
+extern "C" std::size_t LLVMFuzzerMutate(std::uint8_t* data, std::size_t size, std::size_t maxSize);
+
+extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size,
+                                               std::size_t maxSize, unsigned int seed) {
+  size = LLVMFuzzerMutate(data, size, maxSize);
+  if (size < 16 || seed % 16 == 0) return size;
+  std::uint64_t h = 1469598103934665603ull; // FNV-1a 64 offset basis and prime
+  for (std::size_t i = 0; i + 8 < size; ++i) h = (h ^ data[i]) * 1099511628211ull;
+  std::memcpy(data + size - 8, &h, 8);
+  return size;
+}
+#endif
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = prtlight::fuzz::scratchFile(".vol", data, size);
   try {

@@ -55,8 +55,10 @@ void parseSize(const std::string& text, int& w, int& h) {
   if (x == std::string::npos) throw Error("--size expects WxH, got \"" + text + "\"");
   w = toInt(text.substr(0, x));
   h = toInt(text.substr(x + 1));
-  if (w <= 0 || h <= 0 || w > 65536 || h > 65536)
-    throw Error("--size must be within 1..65536 per side, got \"" + text + "\"");
+  // One limit for every command, the renderers' own (gl and cpu_ref refuse larger frames).
+  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide)
+    throw Error("--size must be within 1.." + std::to_string(kMaxImageSide) + " per side, got \"" +
+                text + "\"");
 }
 
 bool isEightBit(const std::string& path) {
@@ -72,6 +74,41 @@ void emit(const std::string& text, const std::string& outPath) {
     std::cout << text << std::flush;
   else
     io::saveText(outPath, text);
+}
+
+namespace {
+
+// The path of the first non-finite number in j ("irradiance[1]"), or "" when all are finite.
+std::string firstNonFinite(const nlohmann::json& j, const std::string& at) {
+  if (j.is_number_float()) return std::isfinite(j.get<double>()) ? "" : (at.empty() ? "value" : at);
+  if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i)
+      if (auto bad = firstNonFinite(j[i], at + "[" + std::to_string(i) + "]"); !bad.empty())
+        return bad;
+  } else if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (auto bad = firstNonFinite(*it, at.empty() ? it.key() : at + "." + it.key()); !bad.empty())
+        return bad;
+  }
+  return "";
+}
+
+} // namespace
+
+void emitJson(const nlohmann::json& result, const std::string& outPath) {
+  if (const std::string bad = firstNonFinite(result, ""); !bad.empty())
+    throw Error("the result is not finite (" + bad +
+                "): the input's values overflow; nothing was written");
+  emit(result.dump() + "\n", outPath);
+}
+
+void saveResultImage(const std::string& path, const Image& image) {
+  for (std::size_t i = 0; i < image.rgb.size(); ++i)
+    if (!std::isfinite(image.rgb[i]))
+      throw Error("cannot write \"" + path + "\": pixel (" + std::to_string(i / 3 % image.width) +
+                  ", " + std::to_string(i / 3 / image.width) +
+                  ") is not finite (the input's values overflow?); nothing was written");
+  io::saveImage(path, image);
 }
 
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {

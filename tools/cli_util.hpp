@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
 
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
@@ -21,12 +22,20 @@ void addOut(CLI::App* command, std::string& out, bool required = false);
 // Parses exactly n comma-separated finite numbers; names the option in the error.
 std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& what);
 glm::dvec3 parseVec3(const std::string& text, const std::string& what);
-// WxH, both in 1..16384.
+// WxH, both in 1..kMaxImageSide.
+constexpr int kMaxImageSide = 16384;
 void parseSize(const std::string& text, int& w, int& h);
 // Whether an output path names an 8-bit format (PNG, JPEG).
 bool isEightBit(const std::string& path);
-// Writes text to outPath atomically, or to stdout when outPath is empty.
+// Writes text to outPath (io::saveText: atomic, "-" for stdout), or to stdout when outPath is
+// empty.
 void emit(const std::string& text, const std::string& outPath);
+// As emit, for a JSON result; refuses (Error) when a number in it is not finite, which nlohmann
+// would print as null: a result that overflowed is an error, not output.
+void emitJson(const nlohmann::json& result, const std::string& outPath);
+// io::saveImage after checking every pixel is finite (Error naming the first that is not): an
+// image of inf or NaN is an overflow, not a result.
+void saveResultImage(const std::string& path, const Image& image);
 // An environment map in either layout, projected to SH.
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite);
 

@@ -2,10 +2,13 @@
 // Fork-join loops over an index range: oneTBB's parallel_for, except in the ThreadSanitizer build.
 // Debian's libtbb is not instrumented, so TSan cannot see its task hand-offs and reports every
 // task as a race; there the same loops run on plain std::threads (indices interleaved over the
-// threads), whose start and join TSan understands. Exceptions reach the caller in both builds.
+// threads), whose start and join TSan understands. Exceptions reach the caller in both builds, and
+// a failure to start threads is either run on the calling thread (std::threads) or one exception
+// (oneTBB's), never a terminate.
 #include <algorithm>
 #include <exception>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -31,9 +34,17 @@ template <class Index, class Body> void parallelFor(Index begin, Index end, cons
       if (!failure) failure = std::current_exception();
     }
   };
+  // A thread that cannot be started (low memory, a thread limit) leaves its share to this one.
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(run, t);
-  run(0);
+  std::vector<unsigned> inline_shares{0};
+  for (unsigned t = 1; t < threads; ++t) {
+    try {
+      pool.emplace_back(run, t);
+    } catch (const std::system_error&) {
+      inline_shares.push_back(t);
+    }
+  }
+  for (unsigned t : inline_shares) run(t);
   for (auto& thread : pool) thread.join();
   if (failure) std::rethrow_exception(failure);
 #else

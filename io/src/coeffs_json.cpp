@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -73,7 +72,8 @@ DiscLightFit lightFromJson(const json& j, const std::string& field) {
   };
   if (!j.is_object()) fail("must be an object");
   auto vec3 = [&](const char* key) {
-    if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3) fail(std::string(key) + " must be [x, y, z]");
+    if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
+      fail(std::string(key) + " must be [x, y, z]");
     glm::dvec3 v;
     for (int a = 0; a < 3; ++a) {
       if (!j[key][a].is_number()) fail(std::string(key) + " has a non-number");
@@ -89,7 +89,8 @@ DiscLightFit lightFromJson(const json& j, const std::string& field) {
   l.direction = d / len;
   l.radiance = vec3("radiance");
   if (l.radiance.x < 0 || l.radiance.y < 0 || l.radiance.z < 0) fail("radiance must be >= 0");
-  if (!j.contains("half_angle") || !j["half_angle"].is_number()) fail("half_angle must be a number");
+  if (!j.contains("half_angle") || !j["half_angle"].is_number())
+    fail("half_angle must be a number");
   l.halfAngle = j["half_angle"].get<double>();
   if (!(l.halfAngle > 0 && l.halfAngle <= 3.141592653589793)) fail("half_angle must be in (0, pi]");
   l.solidAngle = 2.0 * 3.141592653589793 * (1.0 - std::cos(l.halfAngle));
@@ -123,8 +124,8 @@ std::string coeffsToJson(const CoeffsFile& f) {
   std::string text = coeffsToJson(f.coeffs);
   if (f.lights.empty()) return text;
   for (const auto& l : f.lights)
-    if (!std::isfinite(l.direction.x + l.direction.y + l.direction.z + l.halfAngle +
-                       l.radiance.x + l.radiance.y + l.radiance.z))
+    if (!std::isfinite(l.direction.x + l.direction.y + l.direction.z + l.halfAngle + l.radiance.x +
+                       l.radiance.y + l.radiance.z))
       throw Error("refusing to write a non-finite disc light");
   std::string extra;
   if (f.asSun && f.lights.size() == 1) {
@@ -179,7 +180,7 @@ ShRgb coeffsFromObject(const json& j) {
 
 std::string slurpCoeffs(const std::string& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error("cannot open \"" + path + "\": no such file");
+  requireRegularFile(path, "");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot open \"" + path + "\"");
   std::ostringstream ss;
@@ -207,38 +208,12 @@ ShRgb loadCoeffs(const std::string& path) {
   }
 }
 
-void saveText(const std::string& path, const std::string& text) {
-  saveBytes(path, text.data(), text.size());
-}
-
-void saveBytes(const std::string& path, const void* data, std::size_t size) {
-  const fs::path target(path);
-  std::mt19937_64 rng(std::random_device{}());
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp" +
-                                               std::to_string(rng() % 1000000007ull));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write \"" + path + "\"");
-    out.write(static_cast<const char*>(data), std::streamsize(size));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error("cannot write \"" + path + "\": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error("cannot write \"" + path + "\": " + ec.message());
-  }
-}
-
 std::string toThreeJsLightProbe(const ShRgb& coeffs) {
   const ShRgb c = withOrder(toConvention(coeffs, ShConvention::NoCondonShortley), 3);
   json sh = json::array();
   for (const auto& v : c.coeffs) {
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+      throw Error("refusing to write non-finite SH coefficients");
     sh.push_back(v.x);
     sh.push_back(v.y);
     sh.push_back(v.z);

@@ -1,14 +1,15 @@
 #include <prtlight/io/image_io.hpp>
 
 #include <prtlight/core/error.hpp>
+#include <prtlight/io/safe_write.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <random>
 #include <sstream>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 namespace prtlight::io {
@@ -16,15 +17,6 @@ namespace prtlight::io {
 namespace fs = std::filesystem;
 
 namespace {
-
-// A sibling path with the same extension (so OpenImageIO picks the same writer), unique per call.
-fs::path temporarySibling(const fs::path& target) {
-  static std::mt19937_64 rng(std::random_device{}());
-  std::ostringstream name;
-  name << "." << target.stem().string() << ".tmp" << std::hex << rng()
-       << target.extension().string();
-  return target.parent_path() / name.str();
-}
 
 float linearToSrgb(float v) {
   v = std::clamp(std::isfinite(v) ? v : 0.0f, 0.0f, 1.0f);
@@ -37,8 +29,7 @@ namespace {
 
 std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error("cannot open \"" + path + "\": no such file");
-  if (fs::is_directory(path, ec)) throw Error("cannot open \"" + path + "\": it is a directory");
+  requireRegularFile(path, "");
   if (fs::file_size(path, ec) == 0) throw Error("cannot read \"" + path + "\": the file is empty");
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
@@ -122,12 +113,18 @@ void saveImage(const std::string& path, const Image& image) {
   const bool eightBit = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
   if (!eightBit && ext != ".exr" && ext != ".hdr" && ext != ".tif" && ext != ".tiff")
     throw Error("cannot write \"" + path + "\": use .exr, .hdr, .tif, .png or .jpg");
-  const fs::path tmp = temporarySibling(target);
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw Error("cannot write \"" + path + "\": " + OIIO::geterror());
+  // Encoded in memory, then written by saveBytes: the codecs never touch the file system, so a
+  // full disk cannot leave a truncated PNG in place of the old file (libpng does not report the
+  // failed write) or end the process inside libjpeg.
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out || !out->supports("ioproxy"))
+    throw Error("cannot write \"" + path + "\": " + OIIO::geterror());
+  std::vector<unsigned char> encoded;
+  OIIO::Filesystem::IOVecOutput memory(encoded);
+  out->set_ioproxy(&memory);
   OIIO::ImageSpec spec(image.width, image.height, 3,
                        eightBit ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-  bool ok = out->open(tmp.string(), spec);
+  bool ok = out->open(path, spec);
   if (ok) {
     if (eightBit) {
       std::vector<unsigned char> bytes(image.rgb.size());
@@ -139,17 +136,12 @@ void saveImage(const std::string& path, const Image& image) {
     }
     ok = out->close() && ok;
   }
-  std::error_code ec;
-  if (!ok) {
-    const std::string why = out->geterror();
-    fs::remove(tmp, ec);
-    throw Error("cannot write \"" + path + "\": " + (why.empty() ? "write failed" : why));
+  if (!ok || encoded.empty()) {
+    std::string why = out->geterror();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw Error("cannot write \"" + path + "\": " + (why.empty() ? "encoding failed" : why));
   }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error("cannot write \"" + path + "\": " + ec.message());
-  }
+  saveBytes(path, encoded.data(), encoded.size());
 }
 
 const char* envLayoutName(EnvLayout layout) {

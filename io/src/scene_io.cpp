@@ -11,10 +11,12 @@
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -33,6 +35,8 @@ using nlohmann::json;
 
 namespace {
 
+constexpr double kFloatMax = double(std::numeric_limits<float>::max());
+
 // Reads typed fields with errors that name them.
 struct Reader {
   std::string label;
@@ -43,7 +47,22 @@ struct Reader {
     if (!j.is_number()) fail(field, "must be a number");
     const double v = j.get<double>();
     if (!std::isfinite(v)) fail(field, "must be finite");
+    // Scene values are stored and shaded as float: beyond its range they would become inf.
+    if (std::abs(v) > kFloatMax) fail(field, "is outside float range (|x| <= 3.4e38)");
     return v;
+  }
+  // The one key of `kinds` that j names; an entry naming two kinds is an error, not a choice.
+  std::string oneKind(const json& j, const std::string& field,
+                      std::initializer_list<const char*> kinds) const {
+    std::string found, all;
+    for (const char* k : kinds) {
+      all += std::string(all.empty() ? "" : ", ") + "\"" + k + "\"";
+      if (!j.contains(k)) continue;
+      if (!found.empty()) fail(field, "names both \"" + found + "\" and \"" + k + "\"; give one");
+      found = k;
+    }
+    if (found.empty()) fail(field, "needs one of " + all);
+    return found;
   }
   glm::vec3 vec3(const json& j, const std::string& field) const {
     if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
@@ -155,8 +174,39 @@ bool meshEncloses(const Mesh& m, const glm::dvec3& p) {
   return crossings % 2 == 1;
 }
 
+namespace {
+
+// tinyobjloader reads a vertex number it cannot parse ("nan", "inf", "abc") as 0 without a word;
+// this pass finds them first, with their line.
+void checkObjNumbers(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (std::size_t lineNo = 1; std::getline(in, line); ++lineNo) {
+    std::istringstream tokens(line);
+    std::string kind, token;
+    tokens >> kind;
+    if (kind != "v" && kind != "vn" && kind != "vt") continue;
+    int count = 0;
+    while (tokens >> token) {
+      if (token[0] == '#') break;
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end != token.c_str() + token.size() || !std::isfinite(v) || std::abs(v) > kFloatMax)
+        throw Error("mesh \"" + path + "\" line " + std::to_string(lineNo) + ": \"" + token +
+                    "\" is not a finite number within float range");
+      ++count;
+    }
+    if (kind == "v" && count < 3)
+      throw Error("mesh \"" + path + "\" line " + std::to_string(lineNo) +
+                  ": a vertex needs 3 coordinates");
+  }
+}
+
+} // namespace
+
 Mesh loadObj(const std::string& path, bool keepWinding) {
-  if (!fs::is_regular_file(path)) throw Error("cannot open mesh \"" + path + "\": no such file");
+  requireRegularFile(path, "mesh");
+  checkObjNumbers(path);
   tinyobj::ObjReader reader;
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
@@ -186,8 +236,27 @@ Mesh loadObj(const std::string& path, bool keepWinding) {
   return m;
 }
 
+namespace {
+
+std::string accessorTypeName(int type) {
+  switch (type) {
+  case TINYGLTF_TYPE_SCALAR:
+    return "SCALAR";
+  case TINYGLTF_TYPE_VEC2:
+    return "VEC2";
+  case TINYGLTF_TYPE_VEC3:
+    return "VEC3";
+  case TINYGLTF_TYPE_VEC4:
+    return "VEC4";
+  default:
+    return "type " + std::to_string(type);
+  }
+}
+
+} // namespace
+
 Mesh loadGltf(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw Error("cannot open mesh \"" + path + "\": no such file");
+  requireRegularFile(path, "mesh");
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;
@@ -201,8 +270,17 @@ Mesh loadGltf(const std::string& path) {
     const auto& view = model.bufferViews.at(acc.bufferView);
     const auto& buf = model.buffers.at(view.buffer);
     if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-      throw Error("glTF \"" + path + "\": attribute is not float");
+      throw Error("glTF \"" + path + "\": accessor " + std::to_string(index) +
+                  " is not float (component type " + std::to_string(acc.componentType) + ")");
+    if (acc.type != TINYGLTF_TYPE_VEC3 || components != 3)
+      throw Error("glTF \"" + path + "\": accessor " + std::to_string(index) +
+                  " must be VEC3 for POSITION and NORMAL, not " + accessorTypeName(acc.type));
+    if (acc.sparse.isSparse)
+      throw Error("glTF \"" + path + "\": sparse accessors are not supported");
     const std::size_t stride = view.byteStride ? view.byteStride : sizeof(float) * components;
+    if (stride < sizeof(float) * components)
+      throw Error("glTF \"" + path + "\": buffer view stride " + std::to_string(stride) +
+                  " is shorter than its element");
     std::vector<float> v(acc.count * components);
     for (std::size_t i = 0; i < acc.count; ++i) {
       const std::size_t off = view.byteOffset + acc.byteOffset + i * stride;
@@ -213,10 +291,19 @@ Mesh loadGltf(const std::string& path) {
     return v;
   };
   constexpr int kMaxDepth = 64; // node graphs must be trees; a cycle or a deep chain is an error
+  // A node listed as the child of several parents is instanced once per path: 40 nodes that each
+  // list the next one twice are 2^39 instances. These bound the work, whatever the graph.
+  constexpr std::size_t kMaxNodeInstances = 100'000;
+  constexpr std::size_t kMaxVertices = std::size_t(1) << 26;
+  std::size_t nodeInstances = 0;
   std::function<void(int, const glm::mat4&, int)> visit = [&](int nodeIndex,
                                                               const glm::mat4& parent, int depth) {
     if (depth > kMaxDepth)
       throw Error("glTF \"" + path + "\": node hierarchy deeper than 64 (a cycle?)");
+    if (++nodeInstances > kMaxNodeInstances)
+      throw Error("glTF \"" + path + "\": its node graph expands to more than " +
+                  std::to_string(kMaxNodeInstances) +
+                  " node instances (nodes shared by several parents); the limit bounds the work");
     const auto& node = model.nodes.at(nodeIndex);
     glm::mat4 local(1.0f);
     if (node.matrix.size() == 16) {
@@ -240,6 +327,9 @@ Mesh loadGltf(const std::string& path) {
         if (pos == prim.attributes.end()) continue;
         const std::vector<float> p = accessorFloats(pos->second, 3);
         const std::size_t base = out.positions.size(), count = p.size() / 3;
+        if (base + count > kMaxVertices)
+          throw Error("glTF \"" + path + "\": more than " + std::to_string(kMaxVertices) +
+                      " vertices once its nodes are instanced; the limit bounds the work");
         for (std::size_t i = 0; i < count; ++i)
           out.positions.push_back(
               glm::vec3(world * glm::vec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0f)));
@@ -256,6 +346,12 @@ Mesh loadGltf(const std::string& path) {
           const auto& acc = model.accessors.at(prim.indices);
           const auto& view = model.bufferViews.at(acc.bufferView);
           const auto& buf = model.buffers.at(view.buffer);
+          if (acc.type != TINYGLTF_TYPE_SCALAR ||
+              (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT &&
+               acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+               acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE))
+            throw Error("glTF \"" + path + "\": index accessor " + std::to_string(prim.indices) +
+                        " must be SCALAR unsigned byte, short or int");
           const int size = acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT     ? 4
                            : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
                                                                                          : 1;
@@ -384,6 +480,7 @@ struct SceneParser {
           r.fail(f + ".faces", "must be \"auto\", \"keep\" or \"flip\"");
       }
       Mesh mesh;
+      r.oneKind(m, f, {"obj", "gltf", "sphere"});
       try {
         if (m.contains("obj"))
           mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")), faces != FaceOrientation::Auto);
@@ -454,6 +551,7 @@ struct SceneParser {
   EnvironmentSource environmentSource(const json& e, const std::string& f) {
     EnvironmentSource src;
     using Kind = EnvironmentSource::Kind;
+    r.oneKind(e, f, {"map", "coeffs", "directional", "disc", "hemisphere"});
     if (e.contains("map")) {
       EnvMap m = loadEnvMap(resolve(r.string(e["map"], f + ".map")));
       src.kind = m.layout == EnvLayout::LatLong ? Kind::LatLongMap : Kind::CubeMap;
@@ -549,6 +647,11 @@ struct SceneParser {
       }
       term *= intensity;
       sum += term;
+      for (const auto& c : sum.coeffs)
+        if (!(std::abs(c.x) <= kFloatMax && std::abs(c.y) <= kFloatMax &&
+              std::abs(c.z) <= kFloatMax))
+          r.fail(f, "its light overflows float range (intensity times colour or map values too "
+                    "large)");
     }
     s.environment = withOrder(sum, s.shOrder);
   }
@@ -571,7 +674,11 @@ struct SceneParser {
     VolumeGrid g;
     g.boundsMin = glm::dvec3(r.vec3(v.value("min", json()), "volume.min"));
     g.boundsMax = glm::dvec3(r.vec3(v.value("max", json()), "volume.max"));
-    g.order = v.contains("order") ? int(r.number(v["order"], "volume.order")) : 3;
+    const double order = v.contains("order") ? r.number(v["order"], "volume.order") : 3.0;
+    // The shaders evaluate orders 2-5 (as sh_order); docs/volume.md says the same.
+    if (!(order >= 2 && order <= 5) || order != std::floor(order))
+      r.fail("volume.order", "must be an integer within 2..5");
+    g.order = int(order);
     if (v.contains("dims") == v.contains("spacing"))
       r.fail("volume", "needs exactly one of \"dims\" or \"spacing\"");
     if (v.contains("dims")) {
@@ -639,7 +746,7 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
 }
 
 Scene loadScene(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw Error("cannot open scene \"" + path + "\": no such file");
+  requireRegularFile(path, "scene");
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -81,7 +82,8 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   struct stat st {};
   if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    throw Error("cannot open volume \"" + path + "\": not a regular file");
+    throw Error("cannot open volume \"" + path +
+                "\": " + (S_ISDIR(st.st_mode) ? "it is a folder" : "not a regular file"));
   }
   m.size = std::size_t(st.st_size);
   if (m.size < kHeaderBytesV1 + 8) {
@@ -140,7 +142,11 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
     throw Error("volume \"" + path + "\" has a bad probe range");
   const std::size_t expect = payloadBytes(h.probeEnd - h.probeBegin, std::size_t(h.order) * h.order,
                                           info.hasGradients, info.hasDepth);
-  if (h.payloadBytes != expect || m.size != h.headerBytes + expect + 8)
+  if (h.payloadBytes != expect)
+    throw Error("volume \"" + path + "\" has a bad header: it records a payload of " +
+                std::to_string(h.payloadBytes) + " bytes where its grid needs " +
+                std::to_string(expect));
+  if (m.size != h.headerBytes + expect + 8)
     throw Error("volume \"" + path + "\" is truncated or has extra bytes (" +
                 std::to_string(m.size) + " bytes, expected " +
                 std::to_string(h.headerBytes + expect + 8) + ")");
@@ -148,6 +154,18 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   std::memcpy(&stored, bytes + m.size - 8, 8);
   if (fnv1a(bytes, m.size - 8) != stored)
     throw Error("volume \"" + path + "\" is corrupt (checksum mismatch)");
+  // writeVolume refuses inf and NaN, so a file that holds them was not written by prtlight: refuse
+  // it here, not at every lookup.
+  const std::size_t probes = h.probeEnd - h.probeBegin, n = std::size_t(h.order) * h.order;
+  const std::size_t floats =
+      probes * n * (info.hasGradients ? 12 : 3) + (info.hasDepth ? probes * 12 : 0);
+  for (std::size_t i = 0; i < floats; ++i) {
+    float f;
+    std::memcpy(&f, bytes + h.headerBytes + 4 * i, 4);
+    if (!std::isfinite(f))
+      throw Error("volume \"" + path + "\" holds a non-finite value (float " + std::to_string(i) +
+                  " of its payload)");
+  }
   return h;
 }
 
@@ -161,6 +179,17 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
     throw Error("bad probe range for a volume file");
   const std::size_t n = v.coeffsPerProbe(), probes = end - begin;
   const bool grads = !v.gradients.empty();
+  // A volume of inf or NaN would pass its checksum and fail every later lookup: refuse it here.
+  auto refuseNonFinite = [&](const std::vector<float>& values, std::size_t perProbe,
+                             const char* what) {
+    for (std::size_t i = begin * perProbe; i < end * perProbe && i < values.size(); ++i)
+      if (!std::isfinite(values[i]))
+        throw Error("cannot write \"" + path + "\": probe " + std::to_string(i / perProbe) +
+                    " has non-finite " + what +
+                    " (the scene's light values overflow float?); nothing was written");
+  };
+  refuseNonFinite(v.coeffs, n * 3, "coefficients");
+  if (grads) refuseNonFinite(v.gradients, n * 9, "gradients");
   Header h{};
   std::memcpy(h.magic, kMagic, 8);
   h.version = kVersion;

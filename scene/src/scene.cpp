@@ -115,6 +115,25 @@ std::uint64_t contentHash(const Scene& scene) {
   f.value(scene.environment.order);
   f.value(int(scene.environment.convention));
   f.vec(scene.environment.coeffs);
+  // The sources too: two maps with the same projected SH are still different skies (the texels
+  // a bake's rays escape to, a sun's disc), so their pixels count.
+  f.value(std::uint64_t(scene.environmentSources.size()));
+  for (const EnvironmentSource& e : scene.environmentSources) {
+    f.value(int(e.kind));
+    f.value(e.intensity);
+    f.value(e.direction);
+    f.value(e.color);
+    f.value(e.halfAngle);
+    f.value(e.sky);
+    f.value(e.ground);
+    f.vec(e.coefficients.coeffs);
+    if (e.latLong) {
+      f.value(e.latLong->width);
+      f.vec(e.latLong->rgb);
+    }
+    if (e.cube)
+      for (const Image& face : e.cube->faces) f.vec(face.rgb);
+  }
   return f.h;
 }
 

@@ -3,6 +3,7 @@
 
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/core/error.hpp>
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 
@@ -242,6 +243,9 @@ Subcommand addBake(CLI::App& app) {
                            all ? 100.0 * double(done) / double(all) : 100.0, eta);
               if (done == all) std::fprintf(stderr, "\n");
             };
+            if (a.checkpoints > 1 && a.out == "-")
+              throw Error("--checkpoints needs a file for -o (the pieces are written beside it)");
+            const io::OutputLock lock(a.out); // one bake (or merge) per output at a time
             RadianceVolume v =
                 bakeWithCheckpoints(scene, settings, begin, end, a.out, a.checkpoints, progress);
             if (settings.analyticGradients) {

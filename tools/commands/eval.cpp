@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include <prtlight/io/coeffs_json.hpp>
-#include <prtlight/lighting/lights.hpp>
 #include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <nlohmann/json.hpp>
@@ -47,14 +47,14 @@ Subcommand addEval(CLI::App& app) {
             // their irradiance in closed form, horizon clipped (discIrradiance).
             for (const auto& l : file.lights) {
               if (a.irradiance)
-                v += l.radiance *
-                     discIrradiance(glm::dot(d, l.direction), std::min(l.halfAngle, 1.5707963267948966));
+                v += l.radiance * discIrradiance(glm::dot(d, l.direction),
+                                                 std::min(l.halfAngle, 1.5707963267948966));
               else if (glm::dot(d, l.direction) >= std::cos(l.halfAngle))
                 v += l.radiance;
             }
             nlohmann::json j = {{"dir", {d.x, d.y, d.z}},
                                 {a.irradiance ? "irradiance" : "radiance", {v.x, v.y, v.z}}};
-            emit(j.dump() + "\n", a.out);
+            emitJson(j, a.out);
           }};
 }
 

@@ -53,9 +53,9 @@ Subcommand addExport(CLI::App& app) {
             // the ringing SH alone has for a small bright source.
             if (a.lights == "fold") {
               for (const auto& l : file.lights)
-                file.coeffs += toConvention(
-                    discLight(file.coeffs.order, l.direction, l.halfAngle, l.radiance),
-                    file.coeffs.convention);
+                file.coeffs +=
+                    toConvention(discLight(file.coeffs.order, l.direction, l.halfAngle, l.radiance),
+                                 file.coeffs.convention);
               file.lights.clear();
             }
             if (!file.lights.empty() && a.format != "json" && a.lights != "directional")
@@ -85,9 +85,10 @@ Subcommand addExport(CLI::App& app) {
                 }
                 nlohmann::json j = nlohmann::json::parse(probe);
                 j["directionalLights"] = all;
-                probe = j.dump() + "\n";
+                emitJson(j, a.out);
+              } else {
+                emit(probe, a.out);
               }
-              emit(probe, a.out);
             } else if (a.format == "flat-interleaved" || a.format == "flat-planar") {
               const auto flat = toFlatArray(c, a.format == "flat-planar" ? FlatLayout::Planar
                                                                          : FlatLayout::Interleaved);
@@ -95,7 +96,7 @@ Subcommand addExport(CLI::App& app) {
                                   {"convention", conventionName(c.convention)},
                                   {"layout", a.format == "flat-planar" ? "planar" : "interleaved"},
                                   {"data", flat}};
-              emit(j.dump() + "\n", a.out);
+              emitJson(j, a.out);
             } else {
               throw Error("unknown --format \"" + a.format +
                           "\" (json, threejs, flat-interleaved, flat-planar)");

@@ -89,7 +89,7 @@ Subcommand addHaar(CLI::App& app) {
                               {"max_churn", f.maxChurn},
                               {"mean_excess_irradiance_change", f.meanExcessChange},
                               {"mean_relative_l2_error", f.meanRelativeL2}};
-          std::cout << j.dump() << "\n";
+          emitJson(j, "");
           return;
         }
         if (!a.rotateSpec.empty() || a.blur > 0.0) {
@@ -122,14 +122,14 @@ Subcommand addHaar(CLI::App& app) {
         const CubeMap rec = haarReconstruct(h);
         const double err = relativeL2Error(cube, rec);
         if (!a.out.empty())
-          io::saveImage(a.out, io::crossFromCube(rec, io::EnvLayout::HorizontalCross));
+          saveResultImage(a.out, io::crossFromCube(rec, io::EnvLayout::HorizontalCross));
         nlohmann::json j = {{"face", a.face},
                             {"keep", a.keep},
                             {"kept", {sel.kept[0], sel.kept[1], sel.kept[2]}},
                             {"total", 6 * a.face * a.face},
                             {"relative_l2_error", err}};
         if (a.bits > 0) j["quantized_bytes"] = bytes;
-        std::cout << j.dump() << "\n";
+        emitJson(j, "");
       }};
 }
 

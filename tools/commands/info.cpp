@@ -40,6 +40,7 @@ Subcommand addInfo(CLI::App& app) {
                                 {"shard", {i.shardIndex, i.shardCount}},
                                 {"gradients", i.hasGradients},
                                 {"validity", i.hasValidity},
+                                {"depth_moments", i.hasDepth},
                                 {"bytes", i.fileBytes},
                                 {"checksum", "ok"}};
             const BakeRecord& b = i.bake;
@@ -59,7 +60,7 @@ Subcommand addInfo(CLI::App& app) {
                            {"gradient_limiter", b.gradientLimiter ? "monotonized central" : "none"},
                            {"scene_hash", hash}};
             }
-            std::cout << j.dump() << "\n";
+            emitJson(j, "");
           }};
 }
 

@@ -60,7 +60,7 @@ Subcommand addIrradianceMap(CLI::App& app) {
               const float s = float(std::exp2(a.exposure) / std::numbers::pi);
               for (float& v : img.rgb) v *= s;
             }
-            io::saveImage(a.out, img);
+            saveResultImage(a.out, img);
           }};
 }
 

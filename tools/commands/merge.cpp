@@ -1,6 +1,7 @@
 // `prtlight merge`: join shard files into one volume.
 #include "commands.hpp"
 
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/io/volume_file.hpp>
 
 #include "cli_util.hpp"
@@ -24,6 +25,7 @@ Subcommand addMerge(CLI::App& app) {
   addOut(mergeCmd, o.out, true);
   return {mergeCmd, [stored] {
             Options& a = *stored;
+            const io::OutputLock lock(a.out);
             io::writeVolume(a.out, io::mergeShards(a.inputs));
           }};
 }

@@ -50,7 +50,7 @@ Image renderReference(const Scene& scene, int w, int h, const Options& a) {
       if (done == total) std::fprintf(stderr, "\n");
     };
   const reference::Result r = reference::render(scene, w, h, settings);
-  if (!a.errorOutput.empty()) io::saveImage(a.errorOutput, r.standardError);
+  if (!a.errorOutput.empty()) saveResultImage(a.errorOutput, r.standardError);
   std::cerr << "reference: mean radiance " << r.meanRadiance << ", mean standard error "
             << r.meanStandardError << " (" << a.spp << " spp)\n";
   return r.image;
@@ -125,7 +125,7 @@ Subcommand addRender(CLI::App& app) {
               const float s = float(std::exp2(a.exposure));
               for (float& v : img.rgb) v *= s;
             }
-            io::saveImage(a.out, img);
+            saveResultImage(a.out, img);
           }};
 }
 

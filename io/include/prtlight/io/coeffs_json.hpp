@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/lighting/sun.hpp>
 #include <prtlight/sh/coeffs.hpp>
 
@@ -31,10 +32,6 @@ struct CoeffsFile {
 CoeffsFile coeffsFileFromJson(const std::string& text);
 CoeffsFile loadCoeffsFile(const std::string& path);
 std::string coeffsToJson(const CoeffsFile& file);
-// Atomic writes: a temporary file in the same folder, then a rename, so an existing file is
-// never left half-written.
-void saveText(const std::string& path, const std::string& text);
-void saveBytes(const std::string& path, const void* data, std::size_t size);
 
 // three.js LightProbe JSON ({"type": "LightProbe", "intensity": 1, "sh": [27 floats]}), which
 // LightProbe.fromJSON reads. three.js uses no Condon-Shortley phase and order 3 only: the set is

@@ -94,8 +94,9 @@ Mesh makeSphere(const glm::vec3& center, float radius, int segments, int materia
 ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, double h = 1e-3);
 
 // A 64-bit FNV-1a hash of everything a bake sees: meshes (positions, normals, indices,
-// materials), materials, spherical lights, the environment SH and the SH order. Not the camera,
-// probe samples or lighting volume.
+// materials), materials, spherical lights, the environment SH, the environment's sources (map
+// pixels, coefficient files, analytic terms, intensities) and the SH order. Not the camera, probe
+// samples or lighting volume.
 std::uint64_t contentHash(const Scene& scene);
 
 // Throws Error naming what is wrong (empty mesh, index out of range, NaN position, ...).

@@ -1,6 +1,7 @@
 // The prtlight command-line tool. Every subcommand prints one JSON object on stdout unless -o is
 // given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
-// The subcommands live in commands/, one file each; this file holds their table.
+// The subcommands live in commands/, one file each; this file holds their table. It is built as a
+// loadable library that the `prtlight` launcher (launcher.cpp) opens.
 #include <prtlight/core/error.hpp>
 
 #include <algorithm>
@@ -27,7 +28,7 @@ constexpr AddSubcommand kSubcommands[] = {
 
 } // namespace
 
-int main(int argc, char** argv) {
+extern "C" int prtlight_cli_main(int argc, char** argv) {
   CLI::App app{"prtlight: spherical-harmonic lighting tools (docs/cli.md)"};
   app.require_subcommand(1);
   std::vector<prtlight::cli::Subcommand> subcommands;
