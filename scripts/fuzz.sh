@@ -2,6 +2,7 @@
 # Builds the libFuzzer targets with clang (build-fuzz/) and runs each for SECONDS (default 20)
 # from its committed seed corpus in fuzz/corpus/NAME. New crashes land in build-fuzz/crashes/.
 # Usage: bash scripts/fuzz.sh [SECONDS] [NAME...]
+# The long run (docs/reliability.md): FUZZ_SEED=0 bash scripts/fuzz.sh 600, ten minutes per parser.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -22,9 +23,12 @@ for name in "${names[@]}"; do
   work=build-fuzz/corpus-$name
   mkdir -p "$work"
   echo "fuzz_$name: ${seconds}s"
+  # The committed regression inputs (fuzz/regressions/NAME, also replayed by CTest) seed it too.
+  seeds=(fuzz/corpus/$name)
+  [ -d fuzz/regressions/$name ] && seeds+=(fuzz/regressions/$name)
   ASAN_OPTIONS=detect_leaks=0 ./build-fuzz/fuzz/fuzz_$name -max_total_time="$seconds" -seed="${FUZZ_SEED:-1}" -max_len=65536 -rss_limit_mb=4096 \
-    -artifact_prefix=build-fuzz/crashes/$name- -print_final_stats=1 "$work" fuzz/corpus/$name 2>&1 | \
-    grep -E 'stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|crash-|Done' || true
+    -artifact_prefix=build-fuzz/crashes/$name- -print_final_stats=1 "$work" "${seeds[@]}" 2>&1 | \
+    grep -E 'stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|crash-|Done|DONE' || true
   # slow-unit-* files are warnings (inputs slower than 10 s), not failures.
   if ls build-fuzz/crashes/$name-{crash,oom,timeout,leak}-* >/dev/null 2>&1; then
     echo "fuzz_$name found a crash: build-fuzz/crashes/" >&2

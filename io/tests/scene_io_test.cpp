@@ -2,6 +2,9 @@
 // inputs found by fuzzing. GL-free.
 #include <prtlight/core/error.hpp>
 #include <prtlight/io/scene_io.hpp>
+#include <prtlight/scene/scene.hpp>
+
+#include <memory>
 
 #include <filesystem>
 
@@ -66,6 +69,7 @@ TEST(SceneFiles, MalformedGltfFoundByFuzzingIsAnError) {
   // std::out_of_range), and a node that is its own child (unbounded recursion).
   EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_missing_mesh.gltf").string()), Error);
   EXPECT_THROW(io::loadGltf((kSceneDir / "fuzz_gltf_cycle.gltf").string()), Error);
+  // fuzz/regressions/gltf holds these and the later ones, replayed by FuzzRegressions.gltf.
 }
 
 // A coefficient file with an extracted sun lights the scene with both: the sun becomes a disc
@@ -88,4 +92,30 @@ TEST(SceneFiles, CoefficientFileWithASunAddsItsDisc) {
       << R"({"order": 1, "coeffs": [[1, 1, 1]], "sun": {"dir": [0, 0, 0], "half_angle": 0.1, "radiance": [1, 1, 1]}})";
   EXPECT_THROW(io::parseScene(R"({"environment": [{"coeffs": "bad.json"}]})", dir, "s.json"),
                Error);
+}
+
+// The bake record's scene hash sees the environment's sources, not only their projected SH: a
+// checkpoint baked under one map is foreign to a bake under another even where the SH agree
+// (the texels a bake's rays escape to differ).
+TEST(SceneFiles, ContentHashSeesTheMapPixelsNotOnlyTheirSh) {
+  Scene a;
+  auto map = std::make_shared<Image>(8, 4);
+  for (float& v : map->rgb) v = 0.5f;
+  EnvironmentSource src;
+  src.kind = EnvironmentSource::Kind::LatLongMap;
+  src.latLong = map;
+  a.environmentSources.push_back(src);
+  a.environment = ShRgb(3);
+  a.environment.coeffs[0] = glm::dvec3(1.0);
+  Scene b = a;
+  EXPECT_EQ(contentHash(a), contentHash(b));
+  b.camera.position.x += 1.0f; // not something a bake sees
+  EXPECT_EQ(contentHash(a), contentHash(b));
+  auto other = std::make_shared<Image>(*map);
+  other->rgb[5] = 0.75f; // one texel differs; the environment SH are left equal on purpose
+  b.environmentSources[0].latLong = other;
+  EXPECT_NE(contentHash(a), contentHash(b));
+  b.environmentSources[0].latLong = map;
+  b.environmentSources[0].intensity = 2.0;
+  EXPECT_NE(contentHash(a), contentHash(b));
 }

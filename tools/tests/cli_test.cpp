@@ -17,61 +17,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-fs::path scratchDir() {
-  const fs::path d = fs::temp_directory_path() / "prtlight-cli-tests";
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result run(const std::string& args, const std::string& env = "") {
-  // Unique per process and call: ctest runs test cases in parallel processes.
-  static int counter = 0;
-  const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter++);
-  const fs::path out = scratchDir() / ("stdout-" + tag), err = scratchDir() / ("stderr-" + tag);
-  const std::string cmd = env + (env.empty() ? "" : " ") + std::string(PRTLIGHT_CLI) + " " + args +
-                          " >" + out.string() + " 2>" + err.string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
-
-std::string writeFile(const std::string& name, const std::string& text) {
-  const fs::path p = scratchDir() / (std::to_string(getpid()) + "-" + name);
-  std::ofstream(p, std::ios::binary) << text;
-  return p.string();
-}
-
-const std::string kForest = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
-
-void expectCleanFailure(const std::string& args) {
-  const Result r = run(args);
-  EXPECT_NE(r.code, 0) << args;
-  EXPECT_NE(r.code, 128) << "crashed: " << args;
-  EXPECT_TRUE(r.out.empty()) << args << " printed: " << r.out;
-  ASSERT_FALSE(r.err.empty()) << args;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << " stderr: " << r.err;
-}
-
-} // namespace
+using namespace prtlight::cli_test;
 
 TEST(Cli, LightDirectionalPrintsContractJson) {
   const Result r = run("light directional --dir -1,0,0 --order 3 --color 1,2,3");
