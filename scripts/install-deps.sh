@@ -29,11 +29,30 @@ packages=(
   graphviz              # docs/images/architecture.svg from the CMake targets (scripts/architecture-graph.sh)
 )
 
+# node and npm run the three.js check (tests/threejs); machines that have them from elsewhere keep
+# them.
+command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+
+# three.js, pinned by tests/threejs/package-lock.json, for the export checks against the real
+# library. Installed here, never at build or test time.
+install_threejs() {
+  local dir
+  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/threejs"
+  if ! grep -qs '"version": "0.187.0"' "$dir/node_modules/three/package.json"; then
+    echo "prtlight: installing three.js 0.187.0 for tests/threejs (npm ci)" >&2
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  fi
+}
+
+if [ ${#missing[@]} -eq 0 ]; then
+  install_threejs
+  exit 0
+fi
 
 if [ "$(id -u)" -ne 0 ]; then
   echo "prtlight: missing packages: ${missing[*]} (run as root, or: sudo apt-get install ${missing[*]})" >&2
@@ -43,3 +62,4 @@ echo "prtlight: installing ${missing[*]}" >&2
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+install_threejs

@@ -24,3 +24,21 @@ if(TARGET prtlight_viewer AND TARGET prtlight_cli AND PRTLIGHT_XVFB_RUN)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_xvfb.sh $<TARGET_FILE:prtlight_viewer>
                    $<TARGET_FILE:prtlight_cli> ${PROJECT_SOURCE_DIR}/samples/viewer/scene.json)
 endif()
+
+# prtlight's three.js exports checked by the real three.js (npm, pinned; scripts/install-deps.sh
+# installs it): lat-long, cube faces in three.js's convention, and an extracted sun.
+find_program(PRTLIGHT_NODE node)
+if(TARGET prtlight_cli)
+  if(PRTLIGHT_NODE)
+    add_test(NAME threejs_exports
+             COMMAND ${PRTLIGHT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/threejs/check_exports.mjs
+                     $<TARGET_FILE:prtlight_cli>
+                     /usr/share/blender/datafiles/studiolights/world/forest.exr
+                     /usr/share/blender/datafiles/studiolights/world/sunset.exr
+                     ${CMAKE_CURRENT_BINARY_DIR}/threejs_scratch)
+  else()
+    # Never silently absent: without node the check fails and says why.
+    add_test(NAME threejs_exports COMMAND ${CMAKE_COMMAND} -E echo "node not found: run scripts/install-deps.sh")
+    set_tests_properties(threejs_exports PROPERTIES WILL_FAIL TRUE)
+  endif()
+endif()

@@ -376,4 +376,14 @@ ShRgb rotate(const ShRgb& in, const glm::dmat3& R) {
   return toConvention(out, in.convention);
 }
 
+ShRgb mirrorX(const ShRgb& in) {
+  ShRgb out = in;
+  for (int l = 0; l < in.order; ++l)
+    for (int m = -l; m <= l; ++m) {
+      const bool flips = m > 0 ? (m % 2 == 1) : m < 0 ? (-m % 2 == 0) : false;
+      if (flips) out.coeffs[std::size_t(l * (l + 1) + m)] *= -1.0;
+    }
+  return out;
+}
+
 } // namespace prtlight

@@ -1,4 +1,5 @@
 #include <prtlight/core/error.hpp>
+#include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -149,4 +150,23 @@ TEST(ShRotation, RejectsBadMatrices) {
   EXPECT_THROW(ShRotation::fromMatrix(0, glm::dmat3(1.0)), Error);
   EXPECT_THROW(ShRotation::fromQuaternion(3, glm::dquat(0, 0, 0, 0)), Error);
   EXPECT_THROW(rotate(ShRgb(3), glm::dmat3(0.0)), Error);
+}
+
+// mirrorX against the basis itself: the mirrored set evaluated at d equals the original at
+// (-x, y, z), in both sign conventions, through order 8; and mirroring twice is the identity.
+TEST(ShRotation, MirrorXIsTheReflectionOfTheFunction) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (ShConvention conv : {ShConvention::CondonShortley, ShConvention::NoCondonShortley}) {
+    ShRgb c(8, conv);
+    for (auto& v : c.coeffs) v = glm::dvec3(n(rng), n(rng), n(rng));
+    const ShRgb m = mirrorX(c);
+    for (int i = 0; i < 200; ++i) {
+      const glm::dvec3 d = test::randomUnit(rng);
+      const glm::dvec3 want = evalSh(c, glm::dvec3(-d.x, d.y, d.z)), got = evalSh(m, d);
+      for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(got[ch], want[ch], kDoubleTol);
+    }
+    const ShRgb twice = mirrorX(m);
+    for (std::size_t k = 0; k < c.coeffs.size(); ++k) EXPECT_EQ(twice.coeffs[k], c.coeffs[k]);
+  }
 }

@@ -6,6 +6,7 @@
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/sun.hpp>
+#include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <algorithm>
@@ -28,6 +29,7 @@ struct Options {
   bool extractSun = false;
   int extractLightsCount = 0;
   bool stream = false;
+  std::string cubeConvention = "gl";
 };
 
 } // namespace
@@ -59,50 +61,62 @@ Subcommand addProject(CLI::App& app) {
       ->add_option("--extract-lights", o.extractLightsCount,
                    "lat-long only: like --extract-sun with up to N disc lights (\"lights\")")
       ->check(CLI::Range(1, 16));
+  project
+      ->add_option("--cube-convention", o.cubeConvention,
+                   "cube maps: gl (the GL spec's face layout) or threejs (faces as a three.js "
+                   "CubeTexture shows them: mirrored in x; docs/conventions.md)")
+      ->default_str("gl");
   addOut(project, o.out);
-  return {project, [stored] {
-            Options& a = *stored;
-            checkOrder(a.order);
-            const WindowKind wk = parseWindowKind(a.window.c_str());
-            // Lat-long files over 1 GiB as float (or with --stream) are read in bands, not loaded.
-            const bool split = a.extractSun || a.extractLightsCount > 0;
-            if (!split && a.input.find(',') == std::string::npos) {
-              const io::ImageInfo info = io::inspectImage(a.input);
-              const double bytes =
-                  double(info.width) * info.height * std::max(info.channels, 3) * 4;
-              if (std::int64_t(info.width) == 2 * std::int64_t(info.height) &&
-                  (a.stream || bytes > double(1ull << 30))) {
-                ProjectOptions options;
-                options.skipNonFinite = a.skipNonFinite;
-                emit(io::coeffsToJson(applyWindow(io::projectLatLongFile(a.input, a.order, options),
-                                                  wk, a.cutoff)),
-                     a.out);
-                return;
-              }
-            }
-            io::EnvMap env = io::loadEnvMap(a.input);
-            if (!split) {
-              emit(io::coeffsToJson(
-                       applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff)),
-                   a.out);
-              return;
-            }
-            if (env.layout != io::EnvLayout::LatLong)
-              throw Error("--extract-sun and --extract-lights need a lat-long map");
-            if (countNonFinite(env.latLong) > 0 && !a.skipNonFinite)
-              throw Error("\"" + a.input + "\" has " + std::to_string(countNonFinite(env.latLong)) +
-                          " non-finite texels (--skip-nonfinite makes them zero)");
-            if (a.skipNonFinite)
-              for (float& v : env.latLong.rgb)
-                if (!std::isfinite(v)) v = 0.0f;
-            const LightsSplit lights =
-                extractLights(env.latLong, std::max(1, a.extractLightsCount), a.order);
-            io::CoeffsFile file;
-            file.coeffs = applyWindow(lights.residualSh, wk, a.cutoff);
-            file.lights = lights.lights;
-            file.asSun = a.extractLightsCount == 0;
-            emit(io::coeffsToJson(file), a.out);
-          }};
+  return {
+      project, [stored] {
+        Options& a = *stored;
+        checkOrder(a.order);
+        if (a.cubeConvention != "gl" && a.cubeConvention != "threejs")
+          throw Error("--cube-convention must be gl or threejs, got \"" + a.cubeConvention + "\"");
+        const bool mirrored = a.cubeConvention == "threejs";
+        const WindowKind wk = parseWindowKind(a.window.c_str());
+        // Lat-long files over 1 GiB as float (or with --stream) are read in bands, not loaded.
+        const bool split = a.extractSun || a.extractLightsCount > 0;
+        if (!split && !mirrored && a.input.find(',') == std::string::npos) {
+          const io::ImageInfo info = io::inspectImage(a.input);
+          const double bytes = double(info.width) * info.height * std::max(info.channels, 3) * 4;
+          if (std::int64_t(info.width) == 2 * std::int64_t(info.height) &&
+              (a.stream || bytes > double(1ull << 30))) {
+            ProjectOptions options;
+            options.skipNonFinite = a.skipNonFinite;
+            emit(io::coeffsToJson(
+                     applyWindow(io::projectLatLongFile(a.input, a.order, options), wk, a.cutoff)),
+                 a.out);
+            return;
+          }
+        }
+        io::EnvMap env = io::loadEnvMap(a.input);
+        if (mirrored && env.layout == io::EnvLayout::LatLong)
+          throw Error("--cube-convention is for cube maps (six faces or a cross); \"" + a.input +
+                      "\" is a lat-long map");
+        if (!split) {
+          // three.js samples a CubeTexture mirrored in x, so its faces light its world as
+          // the mirror image of the GL reading.
+          const ShRgb c = projectEnv(env, a.order, a.skipNonFinite);
+          emit(io::coeffsToJson(applyWindow(mirrored ? mirrorX(c) : c, wk, a.cutoff)), a.out);
+          return;
+        }
+        if (env.layout != io::EnvLayout::LatLong)
+          throw Error("--extract-sun and --extract-lights need a lat-long map");
+        if (countNonFinite(env.latLong) > 0 && !a.skipNonFinite)
+          throw Error("\"" + a.input + "\" has " + std::to_string(countNonFinite(env.latLong)) +
+                      " non-finite texels (--skip-nonfinite makes them zero)");
+        if (a.skipNonFinite)
+          for (float& v : env.latLong.rgb)
+            if (!std::isfinite(v)) v = 0.0f;
+        const LightsSplit lights =
+            extractLights(env.latLong, std::max(1, a.extractLightsCount), a.order);
+        io::CoeffsFile file;
+        file.coeffs = applyWindow(lights.residualSh, wk, a.cutoff);
+        file.lights = lights.lights;
+        file.asSun = a.extractLightsCount == 0;
+        emit(io::coeffsToJson(file), a.out);
+      }};
 }
 
 } // namespace prtlight::cli

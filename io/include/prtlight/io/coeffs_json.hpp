@@ -33,8 +33,8 @@ CoeffsFile coeffsFileFromJson(const std::string& text);
 CoeffsFile loadCoeffsFile(const std::string& path);
 std::string coeffsToJson(const CoeffsFile& file);
 
-// three.js LightProbe JSON ({"type": "LightProbe", "intensity": 1, "sh": [27 floats]}), which
-// LightProbe.fromJSON reads. three.js uses no Condon-Shortley phase and order 3 only: the set is
+// three.js LightProbe JSON ({"type": "LightProbe", "intensity": 1, "sh": [27 floats]}), loaded
+// with LightProbe.sh.fromArray (docs/conventions.md). three.js uses no Condon-Shortley phase and order 3 only: the set is
 // converted, and truncated or zero-padded to order 3.
 std::string toThreeJsLightProbe(const ShRgb& coeffs);
 

@@ -49,4 +49,10 @@ void rotateZ(int order, double angle, double* coeffs);
 // Convenience: rotate an RGB set (any convention) with the fast path.
 ShRgb rotate(const ShRgb& in, const glm::dmat3& R);
 
+// The mirror image in x: the SH of f'(x, y, z) = f(-x, y, z), any convention. x -> -x is
+// phi -> pi - phi, so cos(m phi) terms (m > 0) take (-1)^m and sin(|m| phi) terms (m < 0)
+// (-1)^(|m|+1): at order 3, coefficients 3 (x), 4 (xy) and 7 (xz) change sign. three.js samples
+// cube textures mirrored in x (docs/conventions.md, "Cube faces").
+ShRgb mirrorX(const ShRgb& in);
+
 } // namespace prtlight
