@@ -6,6 +6,7 @@ add_library(prtlight_cli_impl MODULE cli_main.cpp cli_util.cpp
   commands/irradiance_map.cpp commands/export.cpp commands/haar.cpp commands/bake.cpp
   commands/merge.cpp commands/probe.cpp commands/info.cpp commands/render.cpp)
 target_include_directories(prtlight_cli_impl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(prtlight_cli_impl PRIVATE PRTLIGHT_VERSION="${PROJECT_VERSION}")
 set_target_properties(prtlight_cli_impl PROPERTIES OUTPUT_NAME prtlight_cli
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(prtlight_cli_impl PRIVATE prtlight::runtime prtlight::io prtlight::cpu_ref prtlight::bake prtlight::reference prtlight::gl

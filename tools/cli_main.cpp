@@ -31,8 +31,24 @@ constexpr AddSubcommand kSubcommands[] = {
 extern "C" int prtlight_cli_main(int argc, char** argv) {
   CLI::App app{"prtlight: spherical-harmonic lighting tools (docs/cli.md)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("prtlight ") + PRTLIGHT_VERSION);
   std::vector<prtlight::cli::Subcommand> subcommands;
   for (AddSubcommand add : kSubcommands) subcommands.push_back(add(app));
+
+  // An unknown command word is named as such (CLI11 would say "A subcommand is required").
+  if (argc >= 2 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const auto& s : subcommands) {
+      known = known || s.command->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + s.command->get_name();
+    }
+    if (!known) {
+      std::cerr << "prtlight: error: unknown command \"" << argv[1] << "\" (commands: " << names
+                << "; see prtlight --help)\n";
+      return 2;
+    }
+  }
 
   try {
     app.parse(argc, argv);
@@ -40,10 +56,23 @@ extern "C" int prtlight_cli_main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::string msg = e.what();
     std::replace(msg.begin(), msg.end(), '\n', ' ');
-    std::cerr << "prtlight: error: " << msg << " (see prtlight --help)\n";
+    // Point at the help of the deepest command the words named: `prtlight light --help`.
+    std::string where = "prtlight";
+    const CLI::App* level = &app;
+    for (int i = 1; i < argc && level; ++i) {
+      const CLI::App* next = nullptr;
+      for (const CLI::App* sub : level->get_subcommands([](const CLI::App*) { return true; }))
+        if (sub->get_name() == argv[i]) next = sub;
+      if (!next) break;
+      where += " " + next->get_name();
+      level = next;
+    }
+    std::cerr << "prtlight: error: " << msg << " (see " << where << " --help)\n";
     return 2;
   }
 

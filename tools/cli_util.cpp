@@ -6,9 +6,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
+
+#include <unistd.h>
 
 namespace prtlight::cli {
 
@@ -17,7 +22,9 @@ void addOrder(CLI::App* command, int& order) {
 }
 
 void addOut(CLI::App* command, std::string& out, bool required) {
-  auto* o = command->add_option("-o,--output", out, "output file (default: JSON on stdout)");
+  auto* o = command->add_option("-o,--output", out,
+                                required ? "output file"
+                                         : "output file, - for stdout (default: JSON on stdout)");
   if (required) o->required();
 }
 // Parses exactly n comma-separated finite numbers; names the option in the error.
@@ -95,6 +102,12 @@ std::string firstNonFinite(const nlohmann::json& j, const std::string& at) {
 
 } // namespace
 
+double shortestDecimal(float f) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, f);
+  return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
+}
+
 void emitJson(const nlohmann::json& result, const std::string& outPath) {
   if (const std::string bad = firstNonFinite(result, ""); !bad.empty())
     throw Error("the result is not finite (" + bad +
@@ -109,6 +122,33 @@ void saveResultImage(const std::string& path, const Image& image) {
                   ", " + std::to_string(i / 3 / image.width) +
                   ") is not finite (the input's values overflow?); nothing was written");
   io::saveImage(path, image);
+}
+
+Progress::Progress(std::string stage) : terminal_(isatty(2) != 0) {
+  this->stage(std::move(stage));
+}
+
+Progress::~Progress() {
+  if (terminal_) std::fprintf(stderr, "\r\033[K");
+}
+
+void Progress::stage(std::string stage) {
+  stage_ = std::move(stage);
+  lastDraw_ = -1.0;
+  draw(stage_ + "...");
+}
+
+void Progress::operator()(double fraction) {
+  if (!terminal_) return;
+  const double now =
+      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (now - lastDraw_ < 0.1 && fraction < 1.0) return;
+  lastDraw_ = now;
+  draw(stage_ + " " + std::to_string(int(100.0 * std::clamp(fraction, 0.0, 1.0))) + " %");
+}
+
+void Progress::draw(const std::string& text) {
+  if (terminal_) std::fprintf(stderr, "\r\033[Kprtlight: %s", text.c_str());
 }
 
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {

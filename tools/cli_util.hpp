@@ -3,6 +3,7 @@
 // and output (JSON on stdout, or a file).
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -27,6 +28,9 @@ constexpr int kMaxImageSide = 16384;
 void parseSize(const std::string& text, int& w, int& h);
 // Whether an output path names an 8-bit format (PNG, JPEG).
 bool isEightBit(const std::string& path);
+// The double nearest to the shortest decimal that reads back to f: a float result printed without
+// the noise of its widening (0.1f prints as 0.1, not 0.10000000149011612).
+double shortestDecimal(float f);
 // Writes text to outPath (io::saveText: atomic, "-" for stdout), or to stdout when outPath is
 // empty.
 void emit(const std::string& text, const std::string& outPath);
@@ -36,6 +40,22 @@ void emitJson(const nlohmann::json& result, const std::string& outPath);
 // io::saveImage after checking every pixel is finite (Error naming the first that is not): an
 // image of inf or NaN is an overflow, not a result.
 void saveResultImage(const std::string& path, const Image& image);
+// Progress of long work on stderr, only when stderr is a terminal (pipes and logs stay clean):
+// "prtlight: projecting 42 %" redrawn in place at most 10 times a second, cleared when it ends.
+class Progress {
+public:
+  explicit Progress(std::string stage);
+  ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  void stage(std::string stage);    // a new stage, shown at once
+  void operator()(double fraction); // fraction of the current stage done
+private:
+  void draw(const std::string& text);
+  bool terminal_;
+  std::string stage_;
+  double lastDraw_ = -1.0;
+};
 // An environment map in either layout, projected to SH.
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite);
 

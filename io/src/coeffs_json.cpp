@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -17,9 +18,9 @@ using nlohmann::json;
 
 namespace {
 
-// nlohmann prints the shortest decimal that reads back to the same double.
+// nlohmann prints the shortest decimal that reads back to the same double; -0 prints as 0.
 std::string number(double v) {
-  return json(v).dump();
+  return json(v == 0.0 ? 0.0 : v).dump();
 }
 
 std::string rowsJson(const ShRgb& c) {
@@ -178,12 +179,17 @@ ShRgb coeffsFromObject(const json& j) {
   return out;
 }
 
+// "-" is standard input, so commands chain: prtlight light ... | prtlight rotate - ...
 std::string slurpCoeffs(const std::string& path) {
-  std::error_code ec;
+  std::ostringstream ss;
+  if (path == "-") {
+    ss << std::cin.rdbuf();
+    if (std::cin.bad()) throw Error("cannot read standard input");
+    return ss.str();
+  }
   requireRegularFile(path, "");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot open \"" + path + "\"");
-  std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }

@@ -51,7 +51,7 @@ ImageInfo inspectImage(const std::string& path) {
 }
 
 ShRgb projectLatLongFile(const std::string& path, int order, const ProjectOptions& options,
-                         std::size_t bandBytes) {
+                         std::size_t bandBytes, const std::function<void(double)>& progress) {
   const auto in = openInput(path);
   const OIIO::ImageSpec& spec = in->spec();
   const int w = spec.width, h = spec.height, nch = spec.nchannels;
@@ -75,6 +75,7 @@ ShRgb projectLatLongFile(const std::string& path, int order, const ProjectOption
     for (std::size_t i = 0; i < std::size_t(rows) * w; ++i)
       for (int c = 0; c < 3; ++c) rgb[3 * i + c] = raw[i * nch + std::min(c, nch >= 3 ? c : 0)];
     stream.addRows(y, rows, rgb.data());
+    if (progress) progress(double(y + rows) / h);
   }
   return stream.finish();
 }

@@ -348,7 +348,8 @@ glm::dvec3 cubeIrradiance(const CubeMap& cube, const glm::dvec3& normal) {
 namespace prtlight {
 
 FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int steps,
-                            double degreesPerStep, std::size_t keep, double blurRadians) {
+                            double degreesPerStep, std::size_t keep, double blurRadians,
+                            const std::function<void(double)>& progress) {
   if (steps < 2 || steps > 100000) throw Error("flicker steps must be within 2..100000");
   constexpr int kNormals = 64;
   std::vector<glm::dvec3> normals;
@@ -364,6 +365,7 @@ FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int ste
   std::vector<double> prevApprox, prevExact;
   double meanE = 0.0;
   for (int t = 0; t < steps; ++t) {
+    if (progress) progress(double(t) / steps);
     const double angle = degreesPerStep * t * std::numbers::pi / 180.0;
     // Rodrigues' rotation matrix about a.
     const double c = std::cos(angle), s = std::sin(angle);

@@ -64,6 +64,9 @@ Subcommand addExport(CLI::App& app) {
                           " cannot hold: pass --lights fold" +
                           (a.format == "threejs" ? " or --lights directional" : ""));
             ShRgb& c = file.coeffs;
+            if (!a.convention.empty() && a.format == "threejs")
+              throw Error("--convention does not apply to --format threejs: three.js has one "
+                          "convention (no Condon-Shortley phase), which the export always uses");
             if (!a.convention.empty()) c = toConvention(c, parseConvention(a.convention));
             if (a.format == "json") {
               emit(io::coeffsToJson(file), a.out);

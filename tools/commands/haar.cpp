@@ -79,8 +79,9 @@ Subcommand addHaar(CLI::App& app) {
                                                  : a.rotateSpec.substr(0, a.rotateSpec.rfind(',')),
                                              "--rotate axis"));
           }
-          const FlickerStats f =
-              measureFlicker(cube, axis, a.flickerSteps, 1.0, std::size_t(a.keep), a.blur);
+          Progress progress("flicker over " + std::to_string(a.flickerSteps) + " steps");
+          const FlickerStats f = measureFlicker(cube, axis, a.flickerSteps, 1.0,
+                                                std::size_t(a.keep), a.blur, std::ref(progress));
           nlohmann::json j = {{"face", a.face},
                               {"keep", a.keep},
                               {"steps", a.flickerSteps},

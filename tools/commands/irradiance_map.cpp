@@ -49,9 +49,14 @@ Subcommand addIrradianceMap(CLI::App& app) {
             int w, h;
             parseSize(a.size, w, h);
             const WindowKind wk = parseWindowKind(a.window.c_str());
+            Progress progress("reading " + a.input);
             const io::EnvMap env = io::loadEnvMap(a.input);
-            Image img = irradianceMap(
-                applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff), w, h);
+            progress.stage("projecting");
+            const ShRgb coeffs =
+                applyWindow(projectEnv(env, a.order, a.skipNonFinite), wk, a.cutoff);
+            progress.stage("evaluating " + a.size);
+            Image img = irradianceMap(coeffs, w, h);
+            progress.stage("writing " + a.out);
             std::string ext = a.out.substr(a.out.find_last_of('.') == std::string::npos
                                                ? a.out.size()
                                                : a.out.find_last_of('.'));

@@ -34,7 +34,9 @@ Subcommand addLight(CLI::App& app) {
   directional->add_option("--dir", o.dir, "direction towards the light X,Y,Z")->required();
   auto* disc = light->add_subcommand("disc", "disc (cone) light of uniform radiance");
   disc->add_option("--dir", o.dir, "axis towards the light X,Y,Z")->required();
-  disc->add_option("--half-angle", o.halfAngle, "cone half-angle in radians, [0, pi]")->required();
+  disc->add_option("--half-angle", o.halfAngle,
+                   "cone half-angle in radians, [0, pi] (within 1e-9 of an end is clamped to it)")
+      ->required();
   auto* sphere = light->add_subcommand("sphere", "spherical light seen from a point");
   sphere->add_option("--center", o.center, "sphere centre X,Y,Z")->required();
   sphere->add_option("--radius", o.radius, "sphere radius (>= 0)")->required();
@@ -53,6 +55,10 @@ Subcommand addLight(CLI::App& app) {
           emit(io::coeffsToJson(directionalLight(a.order, parseVec3(a.dir, "--dir"), color)),
                a.out);
         } else if (disc->parsed()) {
+          // Typed-in ends of the range ("3.14159265359") are pi to 12 digits, not errors.
+          constexpr double kPi = 3.141592653589793, kSlack = 1e-9;
+          if (a.halfAngle > kPi && a.halfAngle <= kPi + kSlack) a.halfAngle = kPi;
+          if (a.halfAngle < 0.0 && a.halfAngle >= -kSlack) a.halfAngle = 0.0;
           emit(io::coeffsToJson(discLight(a.order, parseVec3(a.dir, "--dir"), a.halfAngle, color)),
                a.out);
         } else if (sphere->parsed()) {

@@ -1,6 +1,8 @@
 // `prtlight probe`: look a volume up at a point.
 #include "commands.hpp"
 
+#include <iostream>
+
 #include <prtlight/core/error.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/volume_file.hpp>
@@ -40,6 +42,13 @@ Subcommand addProbe(CLI::App& app) {
             const glm::dvec3 q = parseVec3(a.at, "--at");
             // Mapped, not read: only the pages around q are touched, whatever the file's size.
             const io::MappedVolume v(a.input);
+            const auto& g = v.view().grid;
+            for (int axis = 0; axis < 3; ++axis)
+              if (q[axis] < g.boundsMin[axis] || q[axis] > g.boundsMax[axis]) {
+                std::cerr << "prtlight: warning: --at " << a.at
+                          << " is outside the volume's box; the lookup is clamped to it\n";
+                break;
+              }
             const int order = v.view().grid.order;
             std::vector<float> c(std::size_t(order) * order * 3);
             LookupOptions options;
@@ -51,9 +60,12 @@ Subcommand addProbe(CLI::App& app) {
               options.normal = &normal;
             }
             lookup(v.view(), q, options, c.data());
+            // The volume holds floats: print each as the shortest decimal that reads back to the
+            // same float, not the float widened to double (0.28209478, not 0.2820947766304016).
             ShRgb r(order);
             for (std::size_t i = 0; i < r.coeffs.size(); ++i)
-              r.coeffs[i] = glm::dvec3(c[3 * i], c[3 * i + 1], c[3 * i + 2]);
+              r.coeffs[i] = glm::dvec3(shortestDecimal(c[3 * i]), shortestDecimal(c[3 * i + 1]),
+                                       shortestDecimal(c[3 * i + 2]));
             emit(io::coeffsToJson(r), a.out);
           }};
 }

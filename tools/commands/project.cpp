@@ -10,6 +10,7 @@
 #include <prtlight/sh/sh.hpp>
 
 #include <algorithm>
+#include <functional>
 
 #include <nlohmann/json.hpp>
 
@@ -51,8 +52,8 @@ Subcommand addProject(CLI::App& app) {
   project->add_flag("--skip-nonfinite", o.skipNonFinite,
                     "count NaN/Inf texels as zero instead of failing");
   project->add_flag("--stream", o.stream,
-                    "read a lat-long map in bands of rows instead of loading it (automatic over "
-                    "1 GiB as float)");
+                    "lat-long maps are always read in bands of rows (never loaded whole); kept for "
+                    "scripts, and an error for other layouts");
   project->add_flag("--extract-sun", o.extractSun,
                     "lat-long only: split off the brightest region as a disc light; coeffs are "
                     "the residual's, bands l < 3 refit with the light's radiance on the map's "
@@ -67,56 +68,58 @@ Subcommand addProject(CLI::App& app) {
                    "CubeTexture shows them: mirrored in x; docs/conventions.md)")
       ->default_str("gl");
   addOut(project, o.out);
-  return {
-      project, [stored] {
-        Options& a = *stored;
-        checkOrder(a.order);
-        if (a.cubeConvention != "gl" && a.cubeConvention != "threejs")
-          throw Error("--cube-convention must be gl or threejs, got \"" + a.cubeConvention + "\"");
-        const bool mirrored = a.cubeConvention == "threejs";
-        const WindowKind wk = parseWindowKind(a.window.c_str());
-        // Lat-long files over 1 GiB as float (or with --stream) are read in bands, not loaded.
-        const bool split = a.extractSun || a.extractLightsCount > 0;
-        if (!split && !mirrored && a.input.find(',') == std::string::npos) {
-          const io::ImageInfo info = io::inspectImage(a.input);
-          const double bytes = double(info.width) * info.height * std::max(info.channels, 3) * 4;
-          if (std::int64_t(info.width) == 2 * std::int64_t(info.height) &&
-              (a.stream || bytes > double(1ull << 30))) {
-            ProjectOptions options;
-            options.skipNonFinite = a.skipNonFinite;
-            emit(io::coeffsToJson(
-                     applyWindow(io::projectLatLongFile(a.input, a.order, options), wk, a.cutoff)),
-                 a.out);
-            return;
-          }
-        }
-        io::EnvMap env = io::loadEnvMap(a.input);
-        if (mirrored && env.layout == io::EnvLayout::LatLong)
-          throw Error("--cube-convention is for cube maps (six faces or a cross); \"" + a.input +
-                      "\" is a lat-long map");
-        if (!split) {
-          // three.js samples a CubeTexture mirrored in x, so its faces light its world as
-          // the mirror image of the GL reading.
-          const ShRgb c = projectEnv(env, a.order, a.skipNonFinite);
-          emit(io::coeffsToJson(applyWindow(mirrored ? mirrorX(c) : c, wk, a.cutoff)), a.out);
-          return;
-        }
-        if (env.layout != io::EnvLayout::LatLong)
-          throw Error("--extract-sun and --extract-lights need a lat-long map");
-        if (countNonFinite(env.latLong) > 0 && !a.skipNonFinite)
-          throw Error("\"" + a.input + "\" has " + std::to_string(countNonFinite(env.latLong)) +
-                      " non-finite texels (--skip-nonfinite makes them zero)");
-        if (a.skipNonFinite)
-          for (float& v : env.latLong.rgb)
-            if (!std::isfinite(v)) v = 0.0f;
-        const LightsSplit lights =
-            extractLights(env.latLong, std::max(1, a.extractLightsCount), a.order);
-        io::CoeffsFile file;
-        file.coeffs = applyWindow(lights.residualSh, wk, a.cutoff);
-        file.lights = lights.lights;
-        file.asSun = a.extractLightsCount == 0;
-        emit(io::coeffsToJson(file), a.out);
-      }};
+  return {project, [stored] {
+            Options& a = *stored;
+            checkOrder(a.order);
+            if (a.cubeConvention != "gl" && a.cubeConvention != "threejs")
+              throw Error("--cube-convention must be gl or threejs, got \"" + a.cubeConvention +
+                          "\"");
+            const bool mirrored = a.cubeConvention == "threejs";
+            const WindowKind wk = parseWindowKind(a.window.c_str());
+            // Every plain lat-long projection reads its file in bands of scanlines (the same bits
+            // as in memory, tested), so large maps never hold a float copy and show progress.
+            const bool split = a.extractSun || a.extractLightsCount > 0;
+            if (!split && !mirrored && a.input.find(',') == std::string::npos) {
+              const io::ImageInfo info = io::inspectImage(a.input);
+              if (std::int64_t(info.width) == 2 * std::int64_t(info.height)) {
+                ProjectOptions options;
+                options.skipNonFinite = a.skipNonFinite;
+                Progress progress("projecting " + a.input);
+                const ShRgb c = io::projectLatLongFile(a.input, a.order, options,
+                                                       std::size_t(256) << 20, std::ref(progress));
+                emit(io::coeffsToJson(applyWindow(c, wk, a.cutoff)), a.out);
+                return;
+              }
+              if (a.stream)
+                throw Error("--stream is for lat-long maps; \"" + a.input + "\" is not 2:1");
+            }
+            io::EnvMap env = io::loadEnvMap(a.input);
+            if (mirrored && env.layout == io::EnvLayout::LatLong)
+              throw Error("--cube-convention is for cube maps (six faces or a cross); \"" +
+                          a.input + "\" is a lat-long map");
+            if (!split) {
+              // three.js samples a CubeTexture mirrored in x, so its faces light its world as
+              // the mirror image of the GL reading.
+              const ShRgb c = projectEnv(env, a.order, a.skipNonFinite);
+              emit(io::coeffsToJson(applyWindow(mirrored ? mirrorX(c) : c, wk, a.cutoff)), a.out);
+              return;
+            }
+            if (env.layout != io::EnvLayout::LatLong)
+              throw Error("--extract-sun and --extract-lights need a lat-long map");
+            if (countNonFinite(env.latLong) > 0 && !a.skipNonFinite)
+              throw Error("\"" + a.input + "\" has " + std::to_string(countNonFinite(env.latLong)) +
+                          " non-finite texels (--skip-nonfinite makes them zero)");
+            if (a.skipNonFinite)
+              for (float& v : env.latLong.rgb)
+                if (!std::isfinite(v)) v = 0.0f;
+            const LightsSplit lights =
+                extractLights(env.latLong, std::max(1, a.extractLightsCount), a.order);
+            io::CoeffsFile file;
+            file.coeffs = applyWindow(lights.residualSh, wk, a.cutoff);
+            file.lights = lights.lights;
+            file.asSun = a.extractLightsCount == 0;
+            emit(io::coeffsToJson(file), a.out);
+          }};
 }
 
 } // namespace prtlight::cli

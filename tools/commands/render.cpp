@@ -118,6 +118,8 @@ Subcommand addRender(CLI::App& app) {
               std::string log;
               auto context = gl::createContext(gl::parseBackend(a.backend), &log);
               std::cerr << log;
+              if (a.backend == "auto") // say what auto picked: hardware EGL, llvmpipe or OSMesa
+                std::cerr << "prtlight: render: " << context->description() << "\n";
               gl::Renderer renderer(*context);
               img = renderer.render(scene, w, h);
             }

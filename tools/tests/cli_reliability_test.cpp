@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -53,6 +54,21 @@ std::string sceneWithMesh(const std::string& name, const std::string& meshEntry)
     "volume": {"min": [-2, -2, -2], "max": [2, 2, 2], "dims": [2, 2, 2]}})");
 }
 
+// A character device of our own in the scratch folder (null: 1,3; full: 1,7), so that a CLI that
+// wrongly replaces its target replaces this node, not the machine's /dev/null. Empty when the
+// process may not create device nodes (not root).
+std::string scratchDevice(const std::string& name, unsigned minor) {
+  const fs::path p = scratchDir() / (std::to_string(getpid()) + "-" + name);
+  fs::remove(p);
+  if (::mknod(p.c_str(), S_IFCHR | 0666, makedev(1, minor)) != 0) return "";
+  return p.string();
+}
+
+bool isCharacterDevice(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
 bool sanitized() {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   return true;
@@ -88,19 +104,21 @@ TEST(CliReliability, FailedWritesKeepTheOldFileInEveryFormat) {
   const std::string scene = sceneWithMesh("full_scene.json", R"({"sphere": {"radius": 0.5}})");
   const std::string vol = preciousFile("full.vol");
   expectRefusal("bake " + scene + " --face 8 -o " + vol, "too large", vol, limit);
-  expectRefusal("light directional --dir 0,1,0 --order 3 -o /dev/full", "No space left");
-  struct stat st {};
-  ASSERT_EQ(::stat("/dev/full", &st), 0);
-  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  const std::string full = scratchDevice("full", 7);
+  if (full.empty()) GTEST_SKIP() << "cannot create a device node (not root): the ENOSPC case";
+  expectRefusal("light directional --dir 0,1,0 --order 3 -o " + full, "No space left");
+  EXPECT_TRUE(isCharacterDevice(full)) << full << " (a full device) was replaced";
+  fs::remove(full);
 }
 
 // Defect 4: outputs that are not regular files are written through, never replaced.
 TEST(CliReliability, DevicesFifosAndSymlinksAreWrittenThrough) {
-  const Result null = run("light directional --dir 0,1,0 --order 3 -o /dev/null");
-  EXPECT_EQ(null.code, 0) << null.err;
-  struct stat st {};
-  ASSERT_EQ(::stat("/dev/null", &st), 0);
-  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/null was replaced";
+  if (const std::string null = scratchDevice("null", 3); !null.empty()) {
+    const Result r = run("light directional --dir 0,1,0 --order 3 -o " + null);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(isCharacterDevice(null)) << null << " (a null device) was replaced";
+    fs::remove(null);
+  }
 
   const Result dash = run("light directional --dir 0,1,0 --order 2 -o -");
   ASSERT_EQ(dash.code, 0) << dash.err;

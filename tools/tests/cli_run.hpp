@@ -35,13 +35,15 @@ inline std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-inline Result run(const std::string& args, const std::string& env = "") {
+// env: shell words before the command ("ulimit -f 2;"); stdinPath: what the command reads.
+inline Result run(const std::string& args, const std::string& env = "",
+                  const std::string& stdinPath = "/dev/null") {
   // Unique per process and call: ctest runs test cases in parallel processes.
   static int counter = 0;
   const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter++);
   const fs::path out = scratchDir() / ("stdout-" + tag), err = scratchDir() / ("stderr-" + tag);
   const std::string cmd = env + (env.empty() ? "" : " ") + std::string(PRTLIGHT_CLI) + " " + args +
-                          " >" + out.string() + " 2>" + err.string() + " </dev/null";
+                          " >" + out.string() + " 2>" + err.string() + " <" + stdinPath;
   const int status = std::system(cmd.c_str());
   Result r{WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
   fs::remove(out);

@@ -378,3 +378,67 @@ TEST(Cli, ExtractedSunIsCarriedDownstream) {
   ASSERT_EQ(dl.size(), 1u);
   EXPECT_NEAR(dl[0]["intensity"].get<double>(), cap, 1e-6 * cap);
 }
+
+// What a newcomer meets first (issue 15, "CLI"): a version, errors that name the command and
+// point at its own help, typed-in range ends, stdin, many directions at once, clean numbers.
+TEST(Cli, NewcomerFacingBehaviour) {
+  const Result version = run("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_EQ(version.out.rfind("prtlight ", 0), 0u) << version.out;
+  const Result bogus = run("bogus");
+  EXPECT_EQ(bogus.code, 2);
+  EXPECT_NE(bogus.err.find("unknown command \"bogus\""), std::string::npos) << bogus.err;
+  const Result bare = run("light");
+  EXPECT_EQ(bare.code, 2);
+  EXPECT_NE(bare.err.find("(see prtlight light --help)"), std::string::npos) << bare.err;
+  const Result badOption = run("light disc --dir 0,1,0 --order 2 --half-angle x");
+  EXPECT_NE(badOption.err.find("(see prtlight light disc --help)"), std::string::npos)
+      << badOption.err;
+  // pi to 12 digits is the end of the range, clamped; beyond the slack it stays an error.
+  const Result pi = run("light disc --dir 0,1,0 --order 2 --half-angle 3.14159265359");
+  ASSERT_EQ(pi.code, 0) << pi.err;
+  EXPECT_NEAR(json::parse(pi.out)["coeffs"][0][0].get<double>(), 2.0 * std::sqrt(std::numbers::pi),
+              1e-12); // the whole sphere: 4 pi y_00
+  expectCleanFailure("light disc --dir 0,1,0 --order 2 --half-angle 3.1416");
+  // No -0.0 (x and z of a light straight up are zero), and "-" reads stdin.
+  const Result up = run("light directional --dir 0,1,0 --order 2");
+  EXPECT_EQ(up.out.find("-0.0"), std::string::npos) << up.out;
+  const std::string coeffs = writeFile("up.json", up.out);
+  const Result piped = run("eval - --dir 0,1,0 --irradiance", "", coeffs);
+  ASSERT_EQ(piped.code, 0) << piped.err;
+  const Result direct = run("eval " + coeffs + " --dir 0,1,0 --irradiance");
+  EXPECT_EQ(piped.out, direct.out);
+  // eval --dirs: one answer per line of the file, the same as one --dir at a time.
+  const std::string dirs = writeFile("dirs.txt", "0 1 0\n# a comment\n\n1,0,0\n0 0 -1\n");
+  const Result many = run("eval " + coeffs + " --dirs " + dirs + " --irradiance");
+  ASSERT_EQ(many.code, 0) << many.err;
+  const json m = json::parse(many.out);
+  ASSERT_EQ(m["irradiance"].size(), 3u);
+  EXPECT_EQ(m["irradiance"][0], json::parse(direct.out)["irradiance"]);
+  expectCleanFailure("eval " + coeffs + " --dirs " + writeFile("bad_dirs.txt", "0 1\n"));
+  // three.js has one convention: asking for another is an error, not ignored.
+  expectCleanFailure("export " + coeffs + " --format threejs --convention no-condon-shortley");
+}
+
+// probe: floats printed as floats, and a point outside the box is clamped with a warning.
+TEST(Cli, ProbePrintsFloatsAndWarnsWhenClamped) {
+  const std::string scene =
+      writeFile("probe_scene.json", R"({"meshes": [{"sphere": {"radius": 0.3}}],
+    "environment": [{"hemisphere": {"sky": [1, 0.9, 0.8], "ground": [0.2, 0.2, 0.2]}}],
+    "volume": {"min": [-1, -1, -1], "max": [1, 1, 1], "dims": [2, 2, 2]}})");
+  const std::string vol = writeFile("probe.vol", "");
+  ASSERT_EQ(run("bake " + scene + " --face 8 -o " + vol).code, 0);
+  const Result inside = run("probe " + vol + " --at 0.9,0.9,0.9");
+  ASSERT_EQ(inside.code, 0) << inside.err;
+  EXPECT_TRUE(inside.err.empty()) << inside.err;
+  // Every number reads back to the same float with at most 9 significant digits.
+  for (const auto& row : json::parse(inside.out)["coeffs"])
+    for (const auto& v : row) {
+      const std::string text = v.dump();
+      const auto digits = std::count_if(text.begin(), text.end(), ::isdigit);
+      EXPECT_LE(digits, 10) << text; // 9 significant plus a leading 0
+    }
+  const Result outside = run("probe " + vol + " --at 5,0,0");
+  ASSERT_EQ(outside.code, 0) << outside.err;
+  EXPECT_NE(outside.err.find("outside the volume's box"), std::string::npos) << outside.err;
+}

@@ -30,12 +30,13 @@ struct CoeffsFile {
 // As coeffsFromJson, plus the lights (Error for a malformed one: non-finite or zero direction,
 // half-angle outside (0, pi], negative or non-finite radiance).
 CoeffsFile coeffsFileFromJson(const std::string& text);
+// Reads a coefficient file; path "-" reads standard input.
 CoeffsFile loadCoeffsFile(const std::string& path);
 std::string coeffsToJson(const CoeffsFile& file);
 
 // three.js LightProbe JSON ({"type": "LightProbe", "intensity": 1, "sh": [27 floats]}), loaded
-// with LightProbe.sh.fromArray (docs/conventions.md). three.js uses no Condon-Shortley phase and order 3 only: the set is
-// converted, and truncated or zero-padded to order 3.
+// with LightProbe.sh.fromArray (docs/conventions.md). three.js uses no Condon-Shortley phase and
+// order 3 only: the set is converted, and truncated or zero-padded to order 3.
 std::string toThreeJsLightProbe(const ShRgb& coeffs);
 
 } // namespace prtlight::io

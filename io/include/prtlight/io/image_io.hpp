@@ -1,5 +1,6 @@
 #pragma once
 // Image and environment-map files through OpenImageIO (any format it reads: EXR, HDR, PNG, ...).
+#include <functional>
 #include <string>
 
 #include <prtlight/core/image.hpp>
@@ -20,12 +21,14 @@ ImageInfo inspectImage(const std::string& path);
 // Projects a lat-long file to SH reading bands of scanlines (about bandBytes of float pixels at a
 // time) through LatLongStream, so maps over loadImage's 4 GiB limit work in bounded memory; the
 // result has the same bits as projectLatLong(loadImage(path)).
+// `progress`, when given, is called with the fraction of rows projected after each band.
 ShRgb projectLatLongFile(const std::string& path, int order, const ProjectOptions& options = {},
-                         std::size_t bandBytes = std::size_t(256) << 20);
+                         std::size_t bandBytes = std::size_t(256) << 20,
+                         const std::function<void(double)>& progress = {});
 
-// Writes by extension: .exr/.hdr as float; .png/.jpg as 8-bit with the sRGB transfer curve
-// after clamping to [0, 1] (a preview: scale first if needed). Written to a temporary file in
-// the same folder and renamed, so an existing file is never left half-written.
+// Writes by extension: .exr/.hdr/.tif as float; .png/.jpg as 8-bit with the sRGB transfer curve
+// after clamping to [0, 1] (a preview: scale first if needed). Encoded in memory, then written by
+// saveBytes (safe_write.hpp), so an existing file is never left half-written.
 void saveImage(const std::string& path, const Image& image);
 
 enum class EnvLayout { LatLong, HorizontalCross, VerticalCross, Faces };

@@ -3,6 +3,7 @@
 // Hanrahan 2003; the seed chapter's "Environment Maps - Haar Wavelets" and "Rotation of HDR map").
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <glm/mat3x3.hpp>
@@ -94,7 +95,9 @@ struct FlickerStats {
   double meanExcessChange = 0;
   double meanRelativeL2 = 0; // approximation error against the (blurred) rotated map
 };
+// `progress`, when given, is called with the fraction of steps done after each step.
 FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int steps,
-                            double degreesPerStep, std::size_t keep, double blurRadians);
+                            double degreesPerStep, std::size_t keep, double blurRadians,
+                            const std::function<void(double)>& progress = {});
 
 } // namespace prtlight
