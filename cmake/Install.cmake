@@ -17,7 +17,7 @@ install(DIRECTORY gpu/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/sha
 install(FILES ${PRTLIGHT_GENERATED_GLSL} DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders)
 if(TARGET prtlight_cli)
   install(TARGETS prtlight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(TARGETS prtlight_cli_impl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/prtlight)
+  install(TARGETS prtlight_cli_impl prtlight_cli_light LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/prtlight)
 endif()
 
 set(PRTLIGHT_WITH_BAKE ${PRTLIGHT_BUILD_BAKE})

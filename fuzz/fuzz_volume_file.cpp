@@ -26,8 +26,15 @@ extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t s
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = prtlight::fuzz::scratchFile(".vol", data, size);
+  // readVolume allocates the whole grid a header names, even for a shard of a few probes (up to
+  // the documented 8 GB limit, checkGrid): a legitimate allocation that only outgrows libFuzzer's
+  // 4 GB malloc limit. Such headers are parsed by inspectVolume and MappedVolume below instead.
+  constexpr double kHarnessGridBytes = 256.0 * (1 << 20);
   try {
-    (void)prtlight::io::readVolume(path);
+    const prtlight::io::VolumeFileInfo info = prtlight::io::inspectVolume(path);
+    const auto& g = info.grid;
+    if (double(g.probeCount()) * g.order * g.order * 12 * 4 <= kHarnessGridBytes)
+      (void)prtlight::io::readVolume(path);
   } catch (const prtlight::Error&) {
   }
   // The mapped reader validates the same way and then reads in place: look up at a few points.

@@ -26,11 +26,15 @@ for name in "${names[@]}"; do
   # The committed regression inputs (fuzz/regressions/NAME, also replayed by CTest) seed it too.
   seeds=(fuzz/corpus/$name)
   [ -d fuzz/regressions/$name ] && seeds+=(fuzz/regressions/$name)
-  ASAN_OPTIONS=detect_leaks=0 ./build-fuzz/fuzz/fuzz_$name -max_total_time="$seconds" -seed="${FUZZ_SEED:-1}" -max_len=65536 -rss_limit_mb=4096 \
+  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ./build-fuzz/fuzz/fuzz_$name -max_total_time="$seconds" -seed="${FUZZ_SEED:-1}" -max_len=65536 -rss_limit_mb=4096 \
     -artifact_prefix=build-fuzz/crashes/$name- -print_final_stats=1 "$work" "${seeds[@]}" 2>&1 | \
     grep -E 'stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|crash-|Done|DONE' || true
   # slow-unit-* files are warnings (inputs slower than 10 s), not failures.
-  if ls build-fuzz/crashes/$name-{crash,oom,timeout,leak}-* >/dev/null 2>&1; then
+  found=0
+  for kind in crash oom timeout leak; do
+    compgen -G "build-fuzz/crashes/$name-$kind-*" >/dev/null && found=1
+  done
+  if [ "$found" = 1 ]; then
     echo "fuzz_$name found a crash: build-fuzz/crashes/" >&2
     exit 1
   fi

@@ -8,23 +8,45 @@
 #include <iostream>
 #include <new>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "command_table.hpp"
 #include "commands/commands.hpp"
 
 namespace {
 
 using AddSubcommand = prtlight::cli::Subcommand (*)(CLI::App&);
 
-// In the order `prtlight --help` lists them.
-constexpr AddSubcommand kSubcommands[] = {
-    prtlight::cli::addLight, prtlight::cli::addProject,       prtlight::cli::addRotate,
-    prtlight::cli::addEval,  prtlight::cli::addIrradianceMap, prtlight::cli::addExport,
-    prtlight::cli::addHaar,  prtlight::cli::addBake,          prtlight::cli::addMerge,
-    prtlight::cli::addProbe, prtlight::cli::addInfo,          prtlight::cli::addRender,
+struct Entry {
+  const char* name;
+  AddSubcommand add;
 };
+
+// What this library implements. The light build (PRTLIGHT_CLI_LIGHT) has the commands that need
+// no image codecs, GL or Embree; the others appear in its --help and nowhere else, since the
+// launcher sends them to the full library.
+constexpr Entry kImplemented[] = {
+    {"light", prtlight::cli::addLight},     {"rotate", prtlight::cli::addRotate},
+    {"eval", prtlight::cli::addEval},       {"export", prtlight::cli::addExport},
+    {"merge", prtlight::cli::addMerge},     {"probe", prtlight::cli::addProbe},
+    {"info", prtlight::cli::addInfo},
+#ifndef PRTLIGHT_CLI_LIGHT
+    {"project", prtlight::cli::addProject}, {"irradiance-map", prtlight::cli::addIrradianceMap},
+    {"haar", prtlight::cli::addHaar},       {"bake", prtlight::cli::addBake},
+    {"render", prtlight::cli::addRender},
+#endif
+};
+
+prtlight::cli::Subcommand addListedOnly(CLI::App& app, const prtlight::cli::CommandInfo& info) {
+  CLI::App* command = app.add_subcommand(info.name, info.description);
+  command->allow_extras();
+  return {command, [name = std::string(info.name)] {
+            throw prtlight::Error("\"" + name + "\" is served by the full CLI library");
+          }};
+}
 
 } // namespace
 
@@ -33,7 +55,12 @@ extern "C" int prtlight_cli_main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("prtlight ") + PRTLIGHT_VERSION);
   std::vector<prtlight::cli::Subcommand> subcommands;
-  for (AddSubcommand add : kSubcommands) subcommands.push_back(add(app));
+  for (const prtlight::cli::CommandInfo& info : prtlight::cli::kCommands) {
+    const Entry* entry = nullptr;
+    for (const Entry& e : kImplemented)
+      if (std::string_view(e.name) == info.name) entry = &e;
+    subcommands.push_back(entry ? entry->add(app) : addListedOnly(app, info));
+  }
 
   // An unknown command word is named as such (CLI11 would say "A subcommand is required").
   if (argc >= 2 && argv[1][0] != '-') {

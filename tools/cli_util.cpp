@@ -52,29 +52,6 @@ glm::dvec3 parseVec3(const std::string& text, const std::string& what) {
   return {v[0], v[1], v[2]};
 }
 
-void parseSize(const std::string& text, int& w, int& h) {
-  const auto x = text.find('x');
-  auto toInt = [&](const std::string& s) {
-    if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos)
-      throw Error("--size expects WxH with positive integers, got \"" + text + "\"");
-    return std::stoi(s);
-  };
-  if (x == std::string::npos) throw Error("--size expects WxH, got \"" + text + "\"");
-  w = toInt(text.substr(0, x));
-  h = toInt(text.substr(x + 1));
-  // One limit for every command, the renderers' own (gl and cpu_ref refuse larger frames).
-  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide)
-    throw Error("--size must be within 1.." + std::to_string(kMaxImageSide) + " per side, got \"" +
-                text + "\"");
-}
-
-bool isEightBit(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-  for (auto& ch : ext) ch = char(std::tolower((unsigned char)ch));
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
-}
-
 // Writes JSON to -o when given, else to stdout.
 void emit(const std::string& text, const std::string& outPath) {
   if (outPath.empty())
@@ -115,15 +92,6 @@ void emitJson(const nlohmann::json& result, const std::string& outPath) {
   emit(result.dump() + "\n", outPath);
 }
 
-void saveResultImage(const std::string& path, const Image& image) {
-  for (std::size_t i = 0; i < image.rgb.size(); ++i)
-    if (!std::isfinite(image.rgb[i]))
-      throw Error("cannot write \"" + path + "\": pixel (" + std::to_string(i / 3 % image.width) +
-                  ", " + std::to_string(i / 3 / image.width) +
-                  ") is not finite (the input's values overflow?); nothing was written");
-  io::saveImage(path, image);
-}
-
 Progress::Progress(std::string stage) : terminal_(isatty(2) != 0) {
   this->stage(std::move(stage));
 }
@@ -149,13 +117,6 @@ void Progress::operator()(double fraction) {
 
 void Progress::draw(const std::string& text) {
   if (terminal_) std::fprintf(stderr, "\r\033[Kprtlight: %s", text.c_str());
-}
-
-ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {
-  ProjectOptions opt;
-  opt.skipNonFinite = skipNonFinite;
-  return env.layout == io::EnvLayout::LatLong ? projectLatLong(env.latLong, order, opt)
-                                              : projectCubeMap(env.cube, order, opt);
 }
 
 } // namespace prtlight::cli

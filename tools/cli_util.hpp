@@ -11,7 +11,6 @@
 #include <nlohmann/json.hpp>
 
 #include <prtlight/io/coeffs_json.hpp>
-#include <prtlight/io/image_io.hpp>
 #include <prtlight/sh/coeffs.hpp>
 
 namespace prtlight::cli {
@@ -23,11 +22,6 @@ void addOut(CLI::App* command, std::string& out, bool required = false);
 // Parses exactly n comma-separated finite numbers; names the option in the error.
 std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& what);
 glm::dvec3 parseVec3(const std::string& text, const std::string& what);
-// WxH, both in 1..kMaxImageSide.
-constexpr int kMaxImageSide = 16384;
-void parseSize(const std::string& text, int& w, int& h);
-// Whether an output path names an 8-bit format (PNG, JPEG).
-bool isEightBit(const std::string& path);
 // The double nearest to the shortest decimal that reads back to f: a float result printed without
 // the noise of its widening (0.1f prints as 0.1, not 0.10000000149011612).
 double shortestDecimal(float f);
@@ -37,9 +31,6 @@ void emit(const std::string& text, const std::string& outPath);
 // As emit, for a JSON result; refuses (Error) when a number in it is not finite, which nlohmann
 // would print as null: a result that overflowed is an error, not output.
 void emitJson(const nlohmann::json& result, const std::string& outPath);
-// io::saveImage after checking every pixel is finite (Error naming the first that is not): an
-// image of inf or NaN is an overflow, not a result.
-void saveResultImage(const std::string& path, const Image& image);
 // Progress of long work on stderr, only when stderr is a terminal (pipes and logs stay clean):
 // "prtlight: projecting 42 %" redrawn in place at most 10 times a second, cleared when it ends.
 class Progress {
@@ -56,7 +47,4 @@ private:
   std::string stage_;
   double lastDraw_ = -1.0;
 };
-// An environment map in either layout, projected to SH.
-ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite);
-
 } // namespace prtlight::cli

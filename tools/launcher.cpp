@@ -1,15 +1,19 @@
-// `prtlight` itself: a small launcher that loads the CLI (libprtlight_cli.so, cli_main.cpp) with
-// dlopen. The CLI's libraries (OpenImageIO and what it pulls in) start threads in their static
-// constructors; linked into the executable, a failure there (low memory, `ulimit -v`) ended the
-// process before main with an uncaught std::system_error. Loaded here, after the terminate
-// handler is installed, any such failure, and any exception that escapes a thread, is one
-// "prtlight: error:" line and exit status 1.
+// `prtlight` itself: a small launcher that loads the CLI (cli_main.cpp) with dlopen: the light
+// library (libprtlight_cli_light.so: no image codecs, GL or Embree, so it starts in milliseconds)
+// for the commands that need none of them and for the top-level help, the full one
+// (libprtlight_cli.so) for the rest (command_table.hpp). The CLI's libraries (OpenImageIO and what
+// it pulls in) start threads in their static constructors; linked into the executable, a failure
+// there (low memory, `ulimit -v`) ended the process before main with an uncaught std::system_error.
+// Loaded here, after the terminate handler is installed, any such failure, and any exception that
+// escapes a thread, is one "prtlight: error:" line and exit status 1.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <string>
 #include <vector>
+
+#include "command_table.hpp"
 
 #include <dlfcn.h>
 #include <limits.h>
@@ -53,10 +57,13 @@ int main(int argc, char** argv) {
   // instead of killing the process half-way.
   std::signal(SIGXFSZ, SIG_IGN);
   const std::string folder = executableFolder();
-  // The build tree keeps the library beside the executable; an install puts it under lib/.
-  const std::string candidates[] = {folder + "/libprtlight_cli.so",
-                                    folder + "/" PRTLIGHT_CLI_LIBRARY_FROM_BIN
-                                             "/libprtlight_cli.so"};
+  const prtlight::cli::CommandInfo* command =
+      argc >= 2 ? prtlight::cli::findCommand(argv[1]) : nullptr;
+  const std::string name =
+      command && command->heavy ? "libprtlight_cli.so" : "libprtlight_cli_light.so";
+  // The build tree keeps the libraries beside the executable; an install puts them under lib/.
+  const std::string candidates[] = {folder + "/" + name,
+                                    folder + "/" PRTLIGHT_CLI_LIBRARY_FROM_BIN "/" + name};
   std::string errors;
   for (const std::string& candidate : candidates) {
     if (::access(candidate.c_str(), R_OK) != 0) continue;

@@ -155,8 +155,7 @@ void removeCheckpoints(const std::string& out, int pieces) {
 Subcommand addBake(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* bakeCmd =
-      app.add_subcommand("bake", "bake the scene's radiance volume by ray casting (Embree)");
+  auto* bakeCmd = app.add_subcommand("bake", describe("bake"));
   bakeCmd->add_option("scene", o.input, "scene JSON with a \"volume\" section")->required();
   bakeCmd->add_option("--shard", o.shard,
                       "K/N: bake only the K-th of N equal probe ranges (0-based)");

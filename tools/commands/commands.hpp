@@ -6,6 +6,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "command_table.hpp"
+
 namespace prtlight::cli {
 
 struct Subcommand {

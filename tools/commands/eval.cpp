@@ -80,7 +80,7 @@ std::vector<glm::dvec3> readDirections(const std::string& path) {
 Subcommand addEval(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* evalCmd = app.add_subcommand("eval", "evaluate radiance (or irradiance) at a direction");
+  auto* evalCmd = app.add_subcommand("eval", describe("eval"));
   evalCmd->add_option("coeffs", o.input, "coefficient JSON file")->required();
   auto* dirOption = evalCmd->add_option("--dir", o.dir, "direction X,Y,Z");
   evalCmd

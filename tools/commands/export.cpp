@@ -30,8 +30,7 @@ struct Options {
 Subcommand addExport(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* exportCmd =
-      app.add_subcommand("export", "convert coefficients to another convention or format");
+  auto* exportCmd = app.add_subcommand("export", describe("export"));
   exportCmd->add_option("coeffs", o.input, "coefficient JSON file")->required();
   exportCmd->add_option("--format", o.format, "json|threejs|flat-interleaved|flat-planar")
       ->default_str("json");

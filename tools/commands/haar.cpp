@@ -13,7 +13,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "cli_util.hpp"
+#include "cli_images.hpp"
 
 namespace prtlight::cli {
 
@@ -37,8 +37,7 @@ struct Options {
 Subcommand addHaar(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* haarCmd =
-      app.add_subcommand("haar", "Haar wavelet approximation of an environment map on cube faces");
+  auto* haarCmd = app.add_subcommand("haar", describe("haar"));
   haarCmd->add_option("envmap", o.input, "environment map, as for project")->required();
   haarCmd->add_option("--face", o.face, "cube face size (power of two)")->default_str("64");
   haarCmd->add_option("--keep", o.keep, "coefficients kept over all six faces (per channel)")

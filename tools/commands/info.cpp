@@ -24,7 +24,7 @@ struct Options {
 Subcommand addInfo(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* infoCmd = app.add_subcommand("info", "describe a volume file");
+  auto* infoCmd = app.add_subcommand("info", describe("info"));
   infoCmd->add_option("volume", o.input, "volume file")->required();
   return {infoCmd, [stored] {
             Options& a = *stored;

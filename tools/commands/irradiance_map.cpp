@@ -9,7 +9,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "cli_util.hpp"
+#include "cli_images.hpp"
 
 namespace prtlight::cli {
 
@@ -31,8 +31,7 @@ struct Options {
 Subcommand addIrradianceMap(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* irrMap =
-      app.add_subcommand("irradiance-map", "lat-long irradiance map of an environment map");
+  auto* irrMap = app.add_subcommand("irradiance-map", describe("irradiance-map"));
   irrMap->add_option("envmap", o.input, "environment map, as for project")->required();
   addOrder(irrMap, o.order);
   irrMap->add_option("--size", o.size, "output size WxH")->required();

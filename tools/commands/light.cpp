@@ -28,7 +28,7 @@ struct Options {
 Subcommand addLight(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* light = app.add_subcommand("light", "project an analytic light to SH");
+  auto* light = app.add_subcommand("light", describe("light"));
   light->require_subcommand(1);
   auto* directional = light->add_subcommand("directional", "directional light (unit intensity)");
   directional->add_option("--dir", o.dir, "direction towards the light X,Y,Z")->required();

@@ -20,7 +20,7 @@ struct Options {
 Subcommand addMerge(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* mergeCmd = app.add_subcommand("merge", "join shard files into one volume");
+  auto* mergeCmd = app.add_subcommand("merge", describe("merge"));
   mergeCmd->add_option("shards", o.inputs, "shard files")->required();
   addOut(mergeCmd, o.out, true);
   return {mergeCmd, [stored] {

@@ -28,7 +28,7 @@ struct Options {
 Subcommand addProbe(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* probeCmd = app.add_subcommand("probe", "look a volume up at a point");
+  auto* probeCmd = app.add_subcommand("probe", describe("probe"));
   probeCmd->add_option("volume", o.input, "volume file")->required();
   probeCmd->add_option("--at", o.at, "query point X,Y,Z")->required();
   probeCmd->add_option("--lookup", o.lookupMode, "trilinear|gradient")->default_str("trilinear");

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_util.hpp"
+#include "cli_images.hpp"
 
 namespace prtlight::cli {
 
@@ -38,7 +38,7 @@ struct Options {
 Subcommand addProject(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* project = app.add_subcommand("project", "project an environment map to SH");
+  auto* project = app.add_subcommand("project", describe("project"));
   project
       ->add_option("envmap", o.input,
                    "lat-long (2:1), cross (4:3, 3:4) or six files +X,-X,+Y,-Y,+Z,-Z")

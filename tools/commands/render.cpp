@@ -16,7 +16,7 @@
 
 #include <unistd.h>
 
-#include "cli_util.hpp"
+#include "cli_images.hpp"
 
 namespace prtlight::cli {
 
@@ -61,7 +61,7 @@ Image renderReference(const Scene& scene, int w, int h, const Options& a) {
 Subcommand addRender(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* renderCmd = app.add_subcommand("render", "render a scene file offscreen (docs/scene.md)");
+  auto* renderCmd = app.add_subcommand("render", describe("render"));
   renderCmd->add_option("scene", o.input, "scene JSON file")->required();
   renderCmd->add_option("--backend", o.backend, "auto|egl|egl-gpu|osmesa|cpu|reference")
       ->default_str("auto");

@@ -24,8 +24,7 @@ struct Options {
 Subcommand addRotate(CLI::App& app) {
   auto stored = std::make_shared<Options>();
   Options& o = *stored;
-  auto* rotateCmd =
-      app.add_subcommand("rotate", "rotate coefficients (active: a light at d moves to R d)");
+  auto* rotateCmd = app.add_subcommand("rotate", describe("rotate"));
   rotateCmd->add_option("coeffs", o.input, "coefficient JSON file")->required();
   rotateCmd->add_option("--matrix", o.matrix, "row-major m00,m01,m02,m10,m11,m12,m20,m21,m22")
       ->required();

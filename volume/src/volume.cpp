@@ -98,8 +98,12 @@ blendGradientInto(float* __restrict out, const float* __restrict l, const float*
       i0[a] = 0, t[a] = 0.0;
       continue;
     }
-    const double f = (q[a] - g.boundsMin[a]) / s[a];
-    i0[a] = std::clamp(int(std::floor(f)), 0, g.dims[a] - 2);
+    // Clamped in double before the conversion: a far query, or a box of zero extent (0/0), must
+    // not convert an out-of-range or NaN value to int (found by fuzz_volume_file).
+    double f = (q[a] - g.boundsMin[a]) / s[a];
+    if (!(f >= 0.0)) f = 0.0; // also NaN
+    f = std::min(f, double(g.dims[a] - 1));
+    i0[a] = std::min(int(f), g.dims[a] - 2);
     t[a] = std::clamp(f - i0[a], 0.0, 1.0);
   }
   for (int c = 0; c < 8; ++c) {
