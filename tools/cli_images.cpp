@@ -44,8 +44,7 @@ void saveResultImage(const std::string& path, const Image& image) {
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {
   ProjectOptions opt;
   opt.skipNonFinite = skipNonFinite;
-  return env.layout == io::EnvLayout::LatLong ? projectLatLong(env.latLong, order, opt)
-                                              : projectCubeMap(env.cube, order, opt);
+  return io::projectEnvMap(env, order, opt);
 }
 
 } // namespace prtlight::cli

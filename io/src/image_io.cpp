@@ -256,4 +256,9 @@ EnvMap loadEnvMap(const std::string& spec) {
   return env;
 }
 
+ShRgb projectEnvMap(const EnvMap& env, int order, const ProjectOptions& options) {
+  return env.layout == EnvLayout::LatLong ? projectLatLong(env.latLong, order, options)
+                                          : projectCubeMap(env.cube, order, options);
+}
+
 } // namespace prtlight::io

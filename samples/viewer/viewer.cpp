@@ -147,7 +147,7 @@ ShRgb environmentSh(ViewerState& s) {
     // Haar: rotate the cube map in image space, keep the K largest terms, project (on change only).
     if (s.haarK != s.haarKeep || s.haarYaw != s.yawDeg || s.haarBlur != s.blur) {
       HaarCube h = haarTransform(rotateCubeMap(s.mapCube, yawMatrix(s.yawDeg), s.blur));
-      keepLargest(h, std::size_t(s.haarKeep));
+      keepLargest(h, std::size_t(s.haarKeep), HaarRanking::AreaWeighted, HaarChannels::Luminance);
       s.haarSh = projectCubeMap(haarReconstruct(h), 5);
       s.haarK = s.haarKeep, s.haarYaw = s.yawDeg, s.haarBlur = s.blur;
     }

@@ -23,6 +23,7 @@ struct Options {
   std::string out;
   std::string input;
   bool luminance = false;
+  std::string channels = "luminance";
   int face = 64;
   int keep = 100;
   int bits = 0;
@@ -47,8 +48,12 @@ Subcommand addHaar(CLI::App& app) {
   haarCmd->add_option("--blur", o.blur, "pre-blur on the sphere, Gaussian sigma in radians")
       ->default_str("0");
   haarCmd->add_option("--ranking", o.ranking, "area|magnitude")->default_str("area");
-  haarCmd->add_flag("--luminance", o.luminance,
-                    "select positions jointly on luminance instead of per channel");
+  haarCmd
+      ->add_option("--channels", o.channels,
+                   "luminance: keep K positions ranked on luminance, all three channels each "
+                   "(no false-colour blocks); per-channel: K per channel (docs/haar.md)")
+      ->default_str("luminance");
+  haarCmd->add_flag("--luminance", o.luminance, "the same as --channels luminance (the default)");
   haarCmd->add_option("--quantize", o.bits, "quantise kept coefficients to this many bits (0: off)")
       ->default_str("0");
   haarCmd->add_option("--flicker", o.flickerSteps,
@@ -113,10 +118,15 @@ Subcommand addHaar(CLI::App& app) {
           }
           cube = rotateCubeMap(cube, R, a.blur);
         }
+        if (a.channels != "luminance" && a.channels != "per-channel")
+          throw Error("--channels must be luminance or per-channel, got \"" + a.channels + "\"");
+        if (a.luminance && a.channels == "per-channel")
+          throw Error("--luminance and --channels per-channel contradict each other");
         HaarCube h = haarTransform(cube);
         const HaarSelection sel =
             keepLargest(h, std::size_t(a.keep), ranking,
-                        a.luminance ? HaarChannels::Luminance : HaarChannels::PerChannel);
+                        a.channels == "per-channel" ? HaarChannels::PerChannel
+                                                    : HaarChannels::Luminance);
         std::size_t bytes = 0;
         if (a.bits > 0) bytes = quantize(h, a.bits);
         const CubeMap rec = haarReconstruct(h);

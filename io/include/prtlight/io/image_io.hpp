@@ -54,5 +54,7 @@ Image crossFromCube(const CubeMap& cube, EnvLayout layout); // the inverse, for 
 // +X,-X,+Y,-Y,+Z,-Z. A single file is lat-long when its aspect is 2:1, a horizontal cross at 4:3
 // and a vertical cross at 3:4; anything else is an error.
 EnvMap loadEnvMap(const std::string& spec);
+// Projects a map in any layout (lat-long, cross, six faces) to radiance SH of `order`.
+ShRgb projectEnvMap(const EnvMap& env, int order, const ProjectOptions& options = {});
 
 } // namespace prtlight::io
