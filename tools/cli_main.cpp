@@ -1,7 +1,8 @@
-// The prtlight command-line tool. Every subcommand prints one JSON object on stdout unless -o is
-// given; bad input gives one line on stderr and a non-zero exit (1: bad input, 2: bad usage).
-// The subcommands live in commands/, one file each; this file holds their table. It is built as a
-// loadable library that the `prtlight` launcher (launcher.cpp) opens.
+// The prtlight command-line tool. The commands that compute numbers print one JSON object on
+// stdout unless -o is given (the ones that make files require -o); bad input gives one line on
+// stderr and a non-zero exit (1: bad input, 2: bad usage). The subcommands live in commands/, one
+// file each; this file holds their table. It is built twice, as the full and the light loadable
+// library that the `prtlight` launcher (launcher.cpp) opens.
 #include <prtlight/core/error.hpp>
 
 #include <algorithm>
