@@ -13,6 +13,7 @@
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 #include <prtlight/lighting/envmap.hpp>
@@ -25,6 +26,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <memory>
 #include <numbers>
 #include <string>
@@ -287,7 +289,7 @@ int main(int argc, char** argv) {
                                 {"eight_samples", true, false},
                                 {"eight_samples_gradient", true, true}};
     std::vector<Image> panels;
-    std::ofstream csv(outDir / "demo_errors.csv");
+    std::ostringstream csv; // written by the safe-write path once complete
     csv << "image,samples,gradients,relative_rms,render_ms,error_floor\n";
     std::printf("%-24s %10s %12s %12s\n", "image", "render ms", "rel. RMS", "SH floor");
     for (const Variant& var : variants) {
@@ -341,7 +343,8 @@ int main(int argc, char** argv) {
     panels.push_back(scaled(truth, exposure));
     io::saveImage((outDir / "figure.png").string(), strip(panels));
     report["seconds_total"] = seconds(start);
-    std::ofstream(outDir / "demo.json") << report.dump(2) << "\n";
+    io::saveText((outDir / "demo_errors.csv").string(), csv.str());
+    io::saveText((outDir / "demo.json").string(), report.dump(2) + "\n");
     std::printf("bake %.1f s (%zu probes), ground truth %.1f s, total %.1f s on %s; wrote %s/\n",
                 report["seconds_bake"].get<double>(), settings.grid.probeCount(),
                 report["seconds_ground_truth"].get<double>(), report["seconds_total"].get<double>(),
