@@ -4,6 +4,7 @@
 #include <prtlight/sh/sh.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -226,6 +227,35 @@ std::string toThreeJsLightProbe(const ShRgb& coeffs) {
   }
   json j = {{"type", "LightProbe"}, {"intensity", 1.0}, {"sh", sh}};
   return j.dump() + "\n";
+}
+
+std::string toFilamentShTxt(const ShRgb& coeffs) {
+  const ShRgb c = withOrder(toConvention(coeffs, ShConvention::CondonShortley), 3);
+  const double pi = 3.141592653589793, sqrtPi = std::sqrt(pi);
+  // The Condon-Shortley basis constant in front of each polynomial p_i.
+  const double basis[9] = {1.0 / (2.0 * sqrtPi),
+                           -std::sqrt(3.0) / (2.0 * sqrtPi),
+                           std::sqrt(3.0) / (2.0 * sqrtPi),
+                           -std::sqrt(3.0) / (2.0 * sqrtPi),
+                           std::sqrt(15.0) / (2.0 * sqrtPi),
+                           -std::sqrt(15.0) / (2.0 * sqrtPi),
+                           std::sqrt(5.0) / (4.0 * sqrtPi),
+                           -std::sqrt(15.0) / (2.0 * sqrtPi),
+                           std::sqrt(15.0) / (4.0 * sqrtPi)};
+  const double lobe[3] = {pi, 2.0 * pi / 3.0, pi / 4.0};
+  const char* names[9] = {"L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22"};
+  std::string out;
+  for (int i = 0; i < 9; ++i) {
+    const int l = i == 0 ? 0 : i < 4 ? 1 : 2;
+    const glm::dvec3 k = c.coeffs[std::size_t(i)] * (lobe[l] * basis[i] / pi);
+    if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.z))
+      throw Error("refusing to write non-finite SH coefficients");
+    char line[160];
+    std::snprintf(line, sizeof line, "(%.15f, %.15f, %.15f); // %s, irradiance, pre-scaled base\n",
+                  k.x == 0 ? 0.0 : k.x, k.y == 0 ? 0.0 : k.y, k.z == 0 ? 0.0 : k.z, names[i]);
+    out += line;
+  }
+  return out;
 }
 
 } // namespace prtlight::io

@@ -163,3 +163,26 @@ TEST(ShBasis, GradientMatchesCentralDifferencesOnTheSphere) {
   glm::dvec3 g[36];
   EXPECT_THROW(evalBasisGradient(6, glm::dvec3(0, 0, 1), y, g), Error);
 }
+
+// docs/conventions.md claims DirectXMath's convention. Its XMSHEvalDirection, written out here
+// from its published constants (not from prtlight's code): bands 0-2 in index order l(l+1)+m with
+// the Condon-Shortley phase on odd m.
+TEST(ShBasis, MatchesDirectXMathsEvalDirection) {
+  std::mt19937_64 rng(11);
+  for (int k = 0; k < 100; ++k) {
+    const glm::dvec3 d = test::randomUnit(rng);
+    const double x = d.x, y = d.y, z = d.z;
+    const double dxm[9] = {0.2820947917738781,
+                           -0.48860251190292 * y,
+                           0.4886025119029199 * z,
+                           -0.48860251190292 * x,
+                           0.5462742152960395 * 2.0 * x * y,
+                           -1.092548430592079 * z * y,
+                           0.9461746957575601 * z * z - 0.3153915652525201,
+                           -1.092548430592079 * z * x,
+                           0.5462742152960395 * (x * x - y * y)};
+    double ours[9];
+    evalBasis(3, d, ours);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(ours[i], dxm[i], 1e-12) << "coefficient " << i;
+  }
+}

@@ -32,7 +32,7 @@ Subcommand addExport(CLI::App& app) {
   Options& o = *stored;
   auto* exportCmd = app.add_subcommand("export", describe("export"));
   exportCmd->add_option("coeffs", o.input, "coefficient JSON file")->required();
-  exportCmd->add_option("--format", o.format, "json|threejs|flat-interleaved|flat-planar")
+  exportCmd->add_option("--format", o.format, "json|threejs|filament|flat-interleaved|flat-planar")
       ->default_str("json");
   exportCmd->add_option("--convention", o.convention,
                         "condon-shortley|no-condon-shortley (json and flat)");
@@ -63,11 +63,13 @@ Subcommand addExport(CLI::App& app) {
                           " cannot hold: pass --lights fold" +
                           (a.format == "threejs" ? " or --lights directional" : ""));
             ShRgb& c = file.coeffs;
-            if (!a.convention.empty() && a.format == "threejs")
-              throw Error("--convention does not apply to --format threejs: three.js has one "
-                          "convention (no Condon-Shortley phase), which the export always uses");
+            if (!a.convention.empty() && (a.format == "threejs" || a.format == "filament"))
+              throw Error("--convention does not apply to --format " + a.format +
+                          ": the engine has one convention, which the export always uses");
             if (!a.convention.empty()) c = toConvention(c, parseConvention(a.convention));
-            if (a.format == "json") {
+            if (a.format == "filament") {
+              emit(io::toFilamentShTxt(c), a.out);
+            } else if (a.format == "json") {
               emit(io::coeffsToJson(file), a.out);
             } else if (a.format == "threejs") {
               std::string probe = io::toThreeJsLightProbe(c);

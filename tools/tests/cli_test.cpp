@@ -5,6 +5,7 @@
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include <charconv>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 
 #include <unistd.h>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -432,13 +434,64 @@ TEST(Cli, ProbePrintsFloatsAndWarnsWhenClamped) {
   ASSERT_EQ(inside.code, 0) << inside.err;
   EXPECT_TRUE(inside.err.empty()) << inside.err;
   // Every number reads back to the same float with at most 9 significant digits.
-  for (const auto& row : json::parse(inside.out)["coeffs"])
+  const json probed = json::parse(inside.out); // named: a range-for over parse(...)[key] dangles
+  for (const auto& row : probed["coeffs"])
     for (const auto& v : row) {
       const std::string text = v.dump();
-      const auto digits = std::count_if(text.begin(), text.end(), ::isdigit);
-      EXPECT_LE(digits, 10) << text; // 9 significant plus a leading 0
+      std::string mantissa = text.substr(0, text.find_first_of("eE"));
+      mantissa.erase(std::remove_if(mantissa.begin(), mantissa.end(),
+                                    [](char c) { return !std::isdigit((unsigned char)c); }),
+                     mantissa.end());
+      mantissa.erase(0, mantissa.find_first_not_of('0')); // leading zeros are not significant
+      EXPECT_LE(mantissa.size(), 9u) << text;
+      // What was printed is the shortest decimal of the float it came from, not the float widened.
+      char shortest[32];
+      const auto end = std::to_chars(shortest, shortest + sizeof shortest, v.get<float>()).ptr;
+      EXPECT_EQ(std::strtod(std::string(shortest, end).c_str(), nullptr), v.get<double>()) << text;
     }
   const Result outside = run("probe " + vol + " --at 5,0,0");
   ASSERT_EQ(outside.code, 0) << outside.err;
   EXPECT_NE(outside.err.find("outside the volume's box"), std::string::npos) << outside.err;
+}
+
+// --format filament against Filament's own definition, written out here: its shader evaluates
+// Irradiance_SphericalHarmonics(n) = sum k_i p_i(n), p = (1, y, z, x, yx, yz, 3z^2 - 1, zx,
+// x^2 - y^2), and takes that as the Lambertian diffuse, E(n)/pi. So the nine exported triples in
+// that bare polynomial must give prtlight's irradiance over pi.
+TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
+  const std::string coeffs =
+      writeFile("forest3.json", run("project " + kForest + " --order 3").out);
+  const Result f = run("export " + coeffs + " --format filament");
+  ASSERT_EQ(f.code, 0) << f.err;
+  std::vector<glm::dvec3> k;
+  std::istringstream lines(f.out);
+  for (std::string line; std::getline(lines, line);) {
+    glm::dvec3 v;
+    ASSERT_EQ(std::sscanf(line.c_str(), "(%lf, %lf, %lf);", &v.x, &v.y, &v.z), 3) << line;
+    EXPECT_NE(line.find(", irradiance, pre-scaled base"), std::string::npos) << line;
+    k.push_back(v);
+  }
+  ASSERT_EQ(k.size(), 9u);
+  for (const glm::dvec3 n :
+       {glm::dvec3(0, 1, 0), glm::dvec3(0, -1, 0), glm::dvec3(1, 0, 0),
+        glm::normalize(glm::dvec3(1, 2, 3)), glm::normalize(glm::dvec3(-2, 0.5, 1))}) {
+    const double p[9] = {1.0,
+                         n.y,
+                         n.z,
+                         n.x,
+                         n.y * n.x,
+                         n.y * n.z,
+                         3.0 * n.z * n.z - 1.0,
+                         n.z * n.x,
+                         n.x * n.x - n.y * n.y};
+    glm::dvec3 filament(0.0);
+    for (int i = 0; i < 9; ++i) filament += k[std::size_t(i)] * p[i];
+    const Result e = run("eval " + coeffs + " --dir " + std::to_string(n.x) + "," +
+                         std::to_string(n.y) + "," + std::to_string(n.z) + " --irradiance");
+    ASSERT_EQ(e.code, 0) << e.err;
+    const auto irr = json::parse(e.out)["irradiance"];
+    for (int c = 0; c < 3; ++c) // --dir prints 6 decimals: the direction itself is that close
+      EXPECT_NEAR(filament[c], irr[c].get<double>() / std::numbers::pi, 1e-5) << c;
+  }
+  expectCleanFailure("export " + coeffs + " --format filament --convention condon-shortley");
 }

@@ -39,4 +39,14 @@ std::string coeffsToJson(const CoeffsFile& file);
 // order 3 only: the set is converted, and truncated or zero-padded to order 3.
 std::string toThreeJsLightProbe(const ShRgb& coeffs);
 
+// Filament's sh.txt as cmgen writes it with --sh-shader: nine lines
+// "(r, g, b); // L00, irradiance, pre-scaled base", L00 L1-1 L10 L11 L2-2 ... L22, for
+// IndirectLight::Builder::irradiance(3, sh). Pre-scaled for Filament's shader,
+// Irradiance_SphericalHarmonics(n) = sum_i k_i p_i(n) with p = (1, y, z, x, yx, yz, 3z^2 - 1, zx,
+// x^2 - y^2), which returns the Lambertian E(n)/pi: k_i = A_l c_i K_i / pi, with c the radiance
+// SH (Condon-Shortley), A_l = pi, 2pi/3, pi/4 the cosine lobe (Ramamoorthi01) and K_i the basis
+// constant in front of p_i (as in Filament's CubemapSH::preprocessSHForShader). Truncated or
+// zero-padded to order 3.
+std::string toFilamentShTxt(const ShRgb& coeffs);
+
 } // namespace prtlight::io
