@@ -25,4 +25,12 @@ awk -v m="$mean" 'BEGIN { exit !(m > 0.05 * 255) }' || { echo "screenshot is bla
 # Agreement: no more than 0.5 % of pixels differ by over 3/255, none by over 8/255.
 oiiotool "$dir/window.png" "$dir/offscreen.png" --fail 0.0118 --failpercent 0.5 --hardfail 0.0314 --diff \
   || { echo "window and offscreen render differ"; exit 1; }
-echo "viewer screenshot: mean $mean/255, matches the offscreen render"
+# --offscreen honours --frames (N frames, their mean time printed) and --probe-view (the overlay
+# painted in: the image must differ from the plain one).
+"$viewer" "$scene" --offscreen --frames 3 --size 320x240 --screenshot "$dir/off_plain.png" >"$dir/frames"
+grep -q "3 offscreen frame(s)" "$dir/frames" || { echo "--offscreen ignored --frames:"; cat "$dir/frames"; exit 1; }
+"$viewer" "$scene" --offscreen --probe-view --size 320x240 --screenshot "$dir/off_probes.png" >/dev/null
+if oiiotool "$dir/off_plain.png" "$dir/off_probes.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
+  echo "--offscreen ignored --probe-view (the images agree)"; exit 1
+fi
+echo "viewer screenshot: mean $mean/255, matches the offscreen render; --offscreen honours --frames and --probe-view"

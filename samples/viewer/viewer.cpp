@@ -6,8 +6,9 @@
 // remove), environment map and its live rotation (SH rotation, or Haar re-projection of the
 // rotated cube map), probe lookup (none, trilinear, gradient) from the scene's volume, SH order and
 // window, a probe view (small spheres shaded with each probe's SH, and the volume's bounds), and
-// the frame time. --offscreen renders one frame through the default embedded backend (no window)
-// and writes --screenshot; without a display the viewer says so and exits 1.
+// the frame time. --offscreen renders --frames frames (default 1) through the default embedded
+// backend (no window), prints their mean time, and writes the last as --screenshot, with the probe
+// view painted in under --probe-view; without a display the viewer says so and exits 1.
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/core/error.hpp>
 #include <prtlight/gl/renderer.hpp>
@@ -251,18 +252,31 @@ void initState(ViewerState& s, const Options& o) {
   }
 }
 
-// Small shaded spheres at every probe (each pixel of the impostor evaluates that probe's
-// irradiance for the sphere normal there) and the volume's box, drawn over the frame.
-void drawProbeView(const ViewerState& s, const Scene& scene, int w, int h) {
-  if (!s.volume) return;
+// Small shaded spheres at every probe (each cell of the impostor evaluates that probe's
+// irradiance for the sphere normal there) and the volume's box: screen-space primitives, drawn by
+// ImGui in the window and painted into the image by --offscreen.
+struct ProbeOverlay {
+  struct Line {
+    float x0, y0, x1, y1;
+  };
+  struct Cell {
+    float x0, y0, x1, y1;
+    unsigned char r, g, b;
+  };
+  std::vector<Line> boxEdges;
+  std::vector<Cell> cells;
+};
+
+ProbeOverlay buildProbeOverlay(const ViewerState& s, const Scene& scene, int w, int h) {
+  ProbeOverlay overlay;
+  if (!s.volume) return overlay;
   const glm::mat4 clip = scene.camera.clipFromWorld(float(w) / float(h));
-  auto project = [&](const glm::vec3& p, ImVec2& out) {
+  auto project = [&](const glm::vec3& p, float& x, float& y) {
     const glm::vec4 c = clip * glm::vec4(p, 1.0f);
     if (c.w <= 1e-4f) return false;
-    out = ImVec2((c.x / c.w * 0.5f + 0.5f) * w, (0.5f - c.y / c.w * 0.5f) * h);
+    x = (c.x / c.w * 0.5f + 0.5f) * w, y = (0.5f - c.y / c.w * 0.5f) * h;
     return true;
   };
-  ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const VolumeGrid& g = s.volume->grid;
   const glm::vec3 lo(g.boundsMin), hi(g.boundsMax);
   for (int e = 0; e < 12; ++e) {
@@ -274,8 +288,8 @@ void drawProbeView(const ViewerState& s, const Scene& scene, int w, int h) {
       p0[k] = k == axis ? lo[k] : (up ? hi[k] : lo[k]);
       p1[k] = k == axis ? hi[k] : p0[k];
     }
-    ImVec2 a0, a1;
-    if (project(p0, a0) && project(p1, a1)) dl->AddLine(a0, a1, IM_COL32(255, 220, 80, 200), 1.5f);
+    ProbeOverlay::Line l;
+    if (project(p0, l.x0, l.y0) && project(p1, l.x1, l.y1)) overlay.boxEdges.push_back(l);
   }
   const glm::vec3 right =
       glm::normalize(glm::cross(scene.camera.target - scene.camera.position, scene.camera.up));
@@ -283,10 +297,10 @@ void drawProbeView(const ViewerState& s, const Scene& scene, int w, int h) {
       glm::normalize(glm::cross(right, scene.camera.target - scene.camera.position));
   const float k = std::exp2(s.exposure);
   for (std::size_t p = 0; p < g.probeCount(); ++p) {
-    ImVec2 c, edge;
+    float cx, cy, ex, ey;
     const glm::vec3 pos(g.probePosition(p));
-    if (!project(pos, c) || !project(pos + 0.035f * right, edge)) continue;
-    const float r = std::max(2.0f, std::abs(edge.x - c.x));
+    if (!project(pos, cx, cy) || !project(pos + 0.035f * right, ex, ey)) continue;
+    const float r = std::max(2.0f, std::abs(ex - cx));
     const ShRgb sh = s.volume->probe(p);
     constexpr int kCells = 6;
     for (int j = 0; j < kCells; ++j)
@@ -300,13 +314,45 @@ void drawProbeView(const ViewerState& s, const Scene& scene, int w, int h) {
         const glm::dvec3 e =
             s.volume->valid[p] ? evalIrradiance(sh, glm::dvec3(n)) / 3.14159 : glm::dvec3(0);
         auto ch = [&](double x) {
-          return int(255 * std::clamp(std::pow(std::max(0.0, x * k), 1 / 2.2), 0.0, 1.0));
+          return (unsigned char)(255 *
+                                 std::clamp(std::pow(std::max(0.0, x * k), 1 / 2.2), 0.0, 1.0));
         };
-        const ImVec2 a(c.x + (u - 1.0f / kCells) * r, c.y + (v - 1.0f / kCells) * r);
-        dl->AddRectFilled(a, ImVec2(a.x + 2 * r / kCells + 0.5f, a.y + 2 * r / kCells + 0.5f),
-                          IM_COL32(ch(e.x), ch(e.y), ch(e.z), 255));
+        const float x0 = cx + (u - 1.0f / kCells) * r, y0 = cy + (v - 1.0f / kCells) * r;
+        overlay.cells.push_back({x0, y0, x0 + 2 * r / kCells + 0.5f, y0 + 2 * r / kCells + 0.5f,
+                                 ch(e.x), ch(e.y), ch(e.z)});
       }
   }
+  return overlay;
+}
+
+void drawProbeView(const ProbeOverlay& overlay) {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  for (const auto& l : overlay.boxEdges)
+    dl->AddLine(ImVec2(l.x0, l.y0), ImVec2(l.x1, l.y1), IM_COL32(255, 220, 80, 200), 1.5f);
+  for (const auto& c : overlay.cells)
+    dl->AddRectFilled(ImVec2(c.x0, c.y0), ImVec2(c.x1, c.y1), IM_COL32(c.r, c.g, c.b, 255));
+}
+
+// The same overlay painted into an RGBA8 image (row 0 on top) for --offscreen: filled cells, and
+// the box edges as one-pixel lines sampled every half pixel.
+void paintProbeView(const ProbeOverlay& overlay, std::vector<unsigned char>& rgba, int w, int h) {
+  auto put = [&](int x, int y, unsigned char r, unsigned char g, unsigned char b) {
+    if (x < 0 || y < 0 || x >= w || y >= h) return;
+    unsigned char* p = &rgba[4 * (std::size_t(y) * w + x)];
+    p[0] = r, p[1] = g, p[2] = b, p[3] = 255;
+  };
+  for (const auto& l : overlay.boxEdges) {
+    const float len = std::max(std::abs(l.x1 - l.x0), std::abs(l.y1 - l.y0));
+    const int steps = int(std::min(2.0f * len, 1e5f)) + 1;
+    for (int t = 0; t <= steps; ++t) {
+      const float f = float(t) / steps;
+      put(int(l.x0 + f * (l.x1 - l.x0)), int(l.y0 + f * (l.y1 - l.y0)), 255, 220, 80);
+    }
+  }
+  for (const auto& c : overlay.cells)
+    for (int y = int(std::max(0.0f, c.y0)); y < int(std::min(float(h), c.y1)); ++y)
+      for (int x = int(std::max(0.0f, c.x0)); x < int(std::min(float(w), c.x1)); ++x)
+        put(x, y, c.r, c.g, c.b);
 }
 
 void controls(ViewerState& s, double frameMs) {
@@ -350,13 +396,26 @@ void controls(ViewerState& s, double frameMs) {
   ImGui::End();
 }
 
+// --offscreen: --frames N frames (default 1) through the embedded backend, their mean time on
+// stdout, then the last one, with the probe view painted in when asked, as the screenshot.
 int runOffscreen(ViewerState& s, const Options& o) {
   std::string log;
   auto context = gl::createContext(gl::Backend::Auto, &log);
   std::fputs(log.c_str(), stderr);
   gl::Renderer renderer(*context);
-  const Image img = renderer.render(sceneFor(s), o.width, o.height);
-  io::saveImage(o.screenshot, fromRgba8(toSrgb8(img, s.exposure), o.width, o.height, false));
+  const Scene scene = sceneFor(s);
+  const int frames = std::max(1, o.frames);
+  Image img;
+  const auto start = std::chrono::steady_clock::now();
+  for (int f = 0; f < frames; ++f) img = renderer.render(scene, o.width, o.height);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("prtlight_viewer: %d offscreen frame(s) at %dx%d, %.2f ms each\n", frames, o.width,
+              o.height, ms / frames);
+  std::vector<unsigned char> px = toSrgb8(img, s.exposure);
+  if (s.probeView)
+    paintProbeView(buildProbeOverlay(s, scene, o.width, o.height), px, o.width, o.height);
+  io::saveImage(o.screenshot, fromRgba8(px, o.width, o.height, false));
   return 0;
 }
 
@@ -439,7 +498,7 @@ int main(int argc, char** argv) {
         glViewport(0, 0, o.width, o.height);
         glBlitNamedFramebuffer(readFbo, 0, 0, 0, o.width, o.height, 0, 0, o.width, o.height,
                                GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        if (s.probeView) drawProbeView(s, scene, o.width, o.height);
+        if (s.probeView) drawProbeView(buildProbeOverlay(s, scene, o.width, o.height));
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (o.frames > 0 && frame == o.frames - 1 && !o.screenshot.empty()) {
