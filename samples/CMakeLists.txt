@@ -1,7 +1,4 @@
 # The demo (the README's main job) and the sample viewer.
-add_executable(prtlight_demo demo/demo.cpp)
-target_link_libraries(prtlight_demo PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
-                                            prtlight::bake prtlight::reference prtlight_internal TBB::tbb nlohmann_json::nlohmann_json prtlight_warnings)
 
 # The sample viewer: GLFW window + Dear ImGui (Debian's libimgui-dev ships the GLFW and OpenGL 3
 # backends in libimgui.a).
@@ -14,3 +11,10 @@ target_link_libraries(prtlight_viewer PRIVATE prtlight::runtime prtlight::io prt
 target_include_directories(prtlight_viewer PRIVATE /usr/include/imgui)
 target_compile_definitions(prtlight_viewer PRIVATE
   PRTLIGHT_VIEWER_DEFAULT_SCENE="${CMAKE_CURRENT_SOURCE_DIR}/viewer/scene.json")
+
+# The main job; Dear ImGui's font atlas draws the captions of its figure (no window involved).
+add_executable(prtlight_demo demo/demo.cpp)
+target_link_libraries(prtlight_demo PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
+                                            prtlight::bake prtlight::reference prtlight_internal TBB::tbb nlohmann_json::nlohmann_json
+                                            PkgConfig::IMGUI prtlight_warnings)
+target_include_directories(prtlight_demo PRIVATE /usr/include/imgui)

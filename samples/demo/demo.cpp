@@ -26,13 +26,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <memory>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <imgui.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -105,6 +106,59 @@ Image scaled(const Image& img, float k) {
   Image out = img;
   for (float& v : out.rgb) v *= k;
   return out;
+}
+
+// Captions inside the figure's panels, in Dear ImGui's built-in font (ProggyClean, rasterised on
+// the CPU by its font atlas): no GL, no font file, nothing beyond a dependency the viewer uses.
+class Captions {
+public:
+  Captions() : context_(ImGui::CreateContext()) {
+    font_ = ImGui::GetIO().Fonts->AddFontDefault();
+    ImGui::GetIO().Fonts->GetTexDataAsAlpha8(&atlas_, &atlasWidth_, &atlasHeight_);
+  }
+  ~Captions() { ImGui::DestroyContext(context_); }
+  Captions(const Captions&) = delete;
+  Captions& operator=(const Captions&) = delete;
+
+  // White text on a darkened band across the panel's top, as large as fits (1 to 3 image pixels
+  // per font pixel).
+  void draw(Image& img, const std::string& text) const {
+    float width = 0.0f;
+    for (char ch : text)
+      if (const ImFontGlyph* g = font_->FindGlyph(ImWchar((unsigned char)ch))) width += g->AdvanceX;
+    const int scale = std::clamp(int((img.width - 8) / std::max(width, 1.0f)), 1, 3);
+    const int band = int(font_->FontSize * scale) + 2 * scale;
+    for (int y = 0; y < std::min(band, img.height); ++y)
+      for (int x = 0; x < img.width; ++x)
+        for (int c = 0; c < 3; ++c) img.pixel(x, y)[c] *= 0.25f;
+    float pen = float(2 * scale);
+    for (char ch : text) {
+      const ImFontGlyph* g = font_->FindGlyph(ImWchar((unsigned char)ch));
+      if (!g) continue;
+      const int u0 = int(g->U0 * atlasWidth_), v0 = int(g->V0 * atlasHeight_);
+      const int gw = int(g->X1 - g->X0), gh = int(g->Y1 - g->Y0);
+      for (int j = 0; j < gh * scale; ++j)
+        for (int i = 0; i < gw * scale; ++i) {
+          const int x = int(pen + g->X0 * scale) + i, y = scale + int(g->Y0 * scale) + j;
+          if (x < 0 || y < 0 || x >= img.width || y >= img.height) continue;
+          const float a = atlas_[(v0 + j / scale) * atlasWidth_ + u0 + i / scale] / 255.0f;
+          for (int c = 0; c < 3; ++c) img.pixel(x, y)[c] += a * (1.0f - img.pixel(x, y)[c]);
+        }
+      pen += g->AdvanceX * scale;
+    }
+  }
+
+private:
+  ImGuiContext* context_;
+  ImFont* font_ = nullptr;
+  unsigned char* atlas_ = nullptr;
+  int atlasWidth_ = 0, atlasHeight_ = 0;
+};
+
+std::string percent(double fraction) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f %%", 100.0 * fraction);
+  return text;
 }
 
 // Panels side by side with a 4-pixel gap, for docs/.
@@ -282,13 +336,15 @@ int main(int argc, char** argv) {
     renderer.setScene(view);
     struct Variant {
       const char* name;
+      const char* label; // the figure's caption
       bool eight, gradients;
     };
-    const Variant variants[] = {{"one_sample", false, false},
-                                {"one_sample_gradient", false, true},
-                                {"eight_samples", true, false},
-                                {"eight_samples_gradient", true, true}};
+    const Variant variants[] = {{"one_sample", "1 sample", false, false},
+                                {"one_sample_gradient", "1 + gradient", false, true},
+                                {"eight_samples", "8 samples", true, false},
+                                {"eight_samples_gradient", "8 + gradients", true, true}};
     std::vector<Image> panels;
+    const Captions captions;
     std::ostringstream csv; // written by the safe-write path once complete
     csv << "image,samples,gradients,relative_rms,render_ms,error_floor\n";
     std::printf("%-24s %10s %12s %12s\n", "image", "render ms", "rel. RMS", "SH floor");
@@ -315,6 +371,7 @@ int main(int argc, char** argv) {
       io::saveImage((outDir / (std::string(var.name) + ".exr")).string(), img);
       io::saveImage((outDir / (std::string(var.name) + ".png")).string(), scaled(img, exposure));
       panels.push_back(scaled(img, exposure));
+      captions.draw(panels.back(), std::string(var.label) + "  " + percent(err));
     }
     // The same volume looked up per pixel on the GPU (3D texture, gradient-aware trilinear).
     {
@@ -332,6 +389,8 @@ int main(int argc, char** argv) {
       csv << "volume_per_pixel,0,1," << err << "," << ms << "," << errorFloor << "\n";
       io::saveImage((outDir / "volume_per_pixel.exr").string(), img);
       io::saveImage((outDir / "volume_per_pixel.png").string(), scaled(img, exposure));
+      panels.push_back(scaled(img, exposure));
+      captions.draw(panels.back(), "volume/pixel  " + percent(err));
       view.lightingVolume.reset();
     }
     std::printf("%-24s %10.1f %12s   (reference, %d spp, relative noise %.2f%%)\n", "ground_truth",
@@ -341,6 +400,7 @@ int main(int argc, char** argv) {
     io::saveImage((outDir / "ground_truth.exr").string(), truth);
     io::saveImage((outDir / "ground_truth.png").string(), scaled(truth, exposure));
     panels.push_back(scaled(truth, exposure));
+    captions.draw(panels.back(), "ground truth");
     io::saveImage((outDir / "figure.png").string(), strip(panels));
     report["seconds_total"] = seconds(start);
     io::saveText((outDir / "demo_errors.csv").string(), csv.str());
