@@ -123,10 +123,9 @@ Subcommand addHaar(CLI::App& app) {
         if (a.luminance && a.channels == "per-channel")
           throw Error("--luminance and --channels per-channel contradict each other");
         HaarCube h = haarTransform(cube);
-        const HaarSelection sel =
-            keepLargest(h, std::size_t(a.keep), ranking,
-                        a.channels == "per-channel" ? HaarChannels::PerChannel
-                                                    : HaarChannels::Luminance);
+        const HaarSelection sel = keepLargest(
+            h, std::size_t(a.keep), ranking,
+            a.channels == "per-channel" ? HaarChannels::PerChannel : HaarChannels::Luminance);
         std::size_t bytes = 0;
         if (a.bits > 0) bytes = quantize(h, a.bits);
         const CubeMap rec = haarReconstruct(h);
