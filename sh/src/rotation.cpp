@@ -1,9 +1,15 @@
 #include <prtlight/sh/rotation.hpp>
 
+
 #include <prtlight/core/error.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include "sh/internal/rotation_avx512.hpp"
+#include "sh/internal/rotation_kernels.hpp"
+
+#include <array>
 #include <cmath>
+#include <utility>
 #include <cstdlib>
 #include <limits>
 #include <mutex>
@@ -179,93 +185,181 @@ template <class T>
   }
 }
 
-template <class T>
-void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out) {
-  out[0] = in[0];
-  if (order < 2) return;
-  // Band 1: f_1(w) = k v.w with v = (-c_{1,1}, -c_{1,-1}, c_{1,0}) (band1() in sh_bands.hpp), so
-  // rotating f rotates v.
-  {
-    const glm::vec<3, T> v(-in[3], -in[1], in[2]);
-    const glm::vec<3, T> rv = R * v;
-    out[1] = -rv.y;
-    out[2] = rv.z;
-    out[3] = -rv.x;
+// ---- The unrolled path (orders up to kUnrolledMaxOrder) -------------------------------------
+
+constexpr int kUnrolledMaxOrder = 8;
+
+using detail::kXQuarterTurn;
+
+template <int L, bool Transposed> constexpr double xEntry(int i, int j) {
+  constexpr int n = 2 * L + 1;
+  return Transposed ? kXQuarterTurn<L>[std::size_t(j * n + i)]
+                    : kXQuarterTurn<L>[std::size_t(i * n + j)];
+}
+template <int L, bool Transposed> constexpr int firstNonZero(int i) {
+  for (int j = 0; j < 2 * L + 1; ++j)
+    if (xEntry<L, Transposed>(i, j) != 0.0) return j;
+  return -1;
+}
+
+template <int L, bool Tr, int I, int First, int J, class S, class V>
+[[gnu::always_inline]] inline void xTerm(V& acc, const V* in) {
+  constexpr double value = xEntry<L, Tr>(I, J);
+  if constexpr (J > First && value != 0.0) acc += in[J] * S(value);
+}
+template <int L, bool Tr, int I, class S, class V, int... J>
+[[gnu::always_inline]] inline V xRow(const V* in, std::integer_sequence<int, J...>) {
+  constexpr int first = firstNonZero<L, Tr>(I);
+  static_assert(first >= 0, "a rotation block has no zero row");
+  V acc = in[first] * S(xEntry<L, Tr>(I, first));
+  (xTerm<L, Tr, I, first, J, S>(acc, in), ...);
+  return acc;
+}
+// out = X in (or X^T in) for band L, every zero of X skipped at compile time.
+template <int L, bool Tr, class S, class V, int... I>
+[[gnu::always_inline]] inline void xApply(const V* in, V* out, std::integer_sequence<int, I...>) {
+  ((out[I] = xRow<L, Tr, I, S>(in, std::make_integer_sequence<int, 2 * L + 1>{})), ...);
+}
+
+// cos/sin of m*angle, m = 0 .. N-1, for the three zyz Euler angles.
+template <class S, int N> struct EulerTrig {
+  S cA[N], sA[N], cB[N], sB[N], cG[N], sG[N];
+};
+
+template <int L, class S, class V, int N>
+[[gnu::always_inline]] inline void zBandFixed(const S* c, const S* s, V* v) {
+  for (int m = 1; m <= L; ++m) {
+    const V a = v[L + m], b = v[L - m]; // cos-type (+m) and sin-type (-m)
+    v[L + m] = a * c[m] - b * s[m];
+    v[L - m] = a * s[m] + b * c[m];
   }
-  if (order < 3) return;
-  // Band 2 as f_2(w) = w^T Q w with Q symmetric and traceless (from band2()): rotating f gives
+}
+
+// Band L >= 3 by zxzxz: Rz(alpha) X^T Rz(beta) X Rz(gamma).
+template <int L, class S, class V, int N>
+[[gnu::always_inline]] inline void rotateBandZxzxz(const EulerTrig<S, N>& t, const V* in, V* out) {
+  constexpr auto rows = std::make_integer_sequence<int, 2 * L + 1>{};
+  V a[2 * L + 1], b[2 * L + 1];
+  for (int i = 0; i < 2 * L + 1; ++i) a[i] = in[i];
+  zBandFixed<L, S, V, N>(t.cG, t.sG, a);
+  xApply<L, false, S>(a, b, rows);
+  zBandFixed<L, S, V, N>(t.cB, t.sB, b);
+  xApply<L, true, S>(b, a, rows);
+  zBandFixed<L, S, V, N>(t.cA, t.sA, a);
+  for (int i = 0; i < 2 * L + 1; ++i) out[i] = a[i];
+}
+
+// zyz Euler angles of R = Rz(alpha) Ry(beta) Rz(gamma), as cos/sin of their multiples.
+template <class S, int N>
+[[gnu::always_inline]] inline EulerTrig<S, N> eulerTrig(const glm::mat<3, 3, S>& R) {
+  const detail::EulerCosSin<S> e = detail::eulerCosSin(R);
+  const S ca = e.ca, sa = e.sa, cb = e.cb, sbn = e.sb, cg = e.cg, sg = e.sg;
+  EulerTrig<S, N> t;
+  t.cA[0] = t.cB[0] = t.cG[0] = 1;
+  t.sA[0] = t.sB[0] = t.sG[0] = 0;
+  for (int m = 1; m < N; ++m) {
+    t.cA[m] = t.cA[m - 1] * ca - t.sA[m - 1] * sa;
+    t.sA[m] = t.sA[m - 1] * ca + t.cA[m - 1] * sa;
+    t.cB[m] = t.cB[m - 1] * cb - t.sB[m - 1] * sbn;
+    t.sB[m] = t.sB[m - 1] * cb + t.cB[m - 1] * sbn;
+    t.cG[m] = t.cG[m - 1] * cg - t.sG[m - 1] * sg;
+    t.sG[m] = t.sG[m - 1] * cg + t.cG[m - 1] * sg;
+  }
+  return t;
+}
+
+// Bands 0-2 in closed form, value type V (a scalar, or glm::vec3/dvec3 for fused RGB).
+template <class S, class V>
+[[gnu::always_inline]] inline void rotateBand1(const glm::mat<3, 3, S>& R, const V* in, V* out) {
+  // f_1(w) = k v.w with v = (-c_{1,1}, -c_{1,-1}, c_{1,0}) (band1() in sh_bands.hpp): rotating f
+  // rotates v. glm is column-major: (R v)_i = sum_j R[j][i] v_j.
+  const V v0 = -in[3], v1 = -in[1], v2 = in[2];
+  auto row = [&](int i) { return v0 * R[0][i] + v1 * R[1][i] + v2 * R[2][i]; };
+  out[1] = -row(1);
+  out[2] = row(2);
+  out[3] = -row(0);
+}
+template <class S, class V>
+[[gnu::always_inline]] inline void rotateBand2(const glm::mat<3, 3, S>& R, const V* c, V* o) {
+  // f_2(w) = w^T Q w with Q symmetric and traceless (from band2()): rotating f gives
   // Q' = R Q R^T, of which only the six distinct entries are formed.
-  {
-    constexpr T kA = T(1.0925484305920792 / 2), kC = T(0.31539156525252005),
-                kD = T(0.5462742152960396);
-    constexpr T kInvA = T(1) / kA, kInv2C = T(1) / (T(2) * kC), kInv2D = T(1) / (T(2) * kD);
-    const T* c = in + 4;
-    const T qxy = kA * c[0], qyz = -kA * c[1], qxz = -kA * c[3];
-    const T a = kC * c[2], b = kD * c[4];
-    const glm::mat<3, 3, T> Q(-a + b, qxy, qxz, // column 0
-                              qxy, -a - b, qyz, // column 1
-                              qxz, qyz, T(2) * a);
-    const glm::mat<3, 3, T> QRt = Q * glm::transpose(R);
-    // Entry (i, j) of R (Q R^T): row i of R dotted with column j of QRt.
-    auto entry = [&](int i, int j) {
-      return R[0][i] * QRt[j][0] + R[1][i] * QRt[j][1] + R[2][i] * QRt[j][2];
-    };
-    T* o = out + 4;
-    o[0] = entry(0, 1) * kInvA;
-    o[1] = -entry(1, 2) * kInvA;
-    o[2] = entry(2, 2) * kInv2C;
-    o[3] = -entry(0, 2) * kInvA;
-    o[4] = (entry(0, 0) - entry(1, 1)) * kInv2D;
+  constexpr S kA = S(1.0925484305920792 / 2), kC = S(0.31539156525252005),
+              kD = S(0.5462742152960396);
+  constexpr S kInvA = S(1) / kA, kInv2C = S(1) / (S(2) * kC), kInv2D = S(1) / (S(2) * kD);
+  const V qxy = c[0] * kA, qyz = -(c[1] * kA), qxz = -(c[3] * kA);
+  const V a = c[2] * kC, b = c[4] * kD;
+  const V Q[3][3] = {{b - a, qxy, qxz}, {qxy, -a - b, qyz}, {qxz, qyz, a * S(2)}};
+  // P = Q R^T: P[k][j] = sum_l Q[k][l] R_jl, with R_jl = R[l][j].
+  V P[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) P[k][j] = Q[k][0] * R[0][j] + Q[k][1] * R[1][j] + Q[k][2] * R[2][j];
+  // Q'_ij = sum_k R_ik P[k][j].
+  auto entry = [&](int i, int j) { return P[0][j] * R[0][i] + P[1][j] * R[1][i] + P[2][j] * R[2][i]; };
+  o[0] = entry(0, 1) * kInvA;
+  o[1] = -(entry(1, 2) * kInvA);
+  o[2] = entry(2, 2) * kInv2C;
+  o[3] = -(entry(0, 2) * kInvA);
+  o[4] = (entry(0, 0) - entry(1, 1)) * kInv2D;
+}
+
+template <int Order, class S, class V, int... L>
+[[gnu::always_inline]] inline void rotateHighBands(const EulerTrig<S, Order>& t, const V* in,
+                                                   V* out, std::integer_sequence<int, L...>) {
+  (rotateBandZxzxz<L + 3, S, V, Order>(t, in + (L + 3) * (L + 3), out + (L + 3) * (L + 3)), ...);
+}
+
+template <int Order, class S, class V>
+[[gnu::always_inline]] inline void rotateFixed(const glm::mat<3, 3, S>& R, const V* in, V* out) {
+  out[0] = in[0];
+  if constexpr (Order >= 2) rotateBand1<S, V>(R, in, out);
+  if constexpr (Order >= 3) rotateBand2<S, V>(R, in + 4, out + 4);
+  if constexpr (Order >= 4) {
+    const EulerTrig<S, Order> t = eulerTrig<S, Order>(R);
+    rotateHighBands<Order, S, V>(t, in, out, std::make_integer_sequence<int, Order - 3>{});
   }
-  if (order < 4) return;
-  // Bands >= 3: zyz Euler angles R = Rz(alpha) Ry(beta) Rz(gamma), Ry(beta) = Rx(-90) Rz(beta)
-  // Rx(90).
-  const T r02 = R[2][0], r12 = R[2][1], r22 = R[2][2], r20 = R[0][2], r21 = R[1][2];
-  const T sb = std::sqrt(r02 * r02 + r12 * r12);
-  T ca, sa, cb = r22, cg, sg;
-  if (sb > T(8) * std::numeric_limits<T>::epsilon()) {
-    ca = r02 / sb;
-    sa = r12 / sb;
-    cg = -r20 / sb;
-    sg = r21 / sb;
-  } else {
-    // beta is 0 or pi: put the whole z-rotation into alpha (gamma = 0).
-    cg = 1;
-    sg = 0;
-    const T sign = r22 >= 0 ? T(1) : T(-1);
-    ca = R[0][0] * sign;
-    sa = R[0][1] * sign;
-    const T n = std::sqrt(ca * ca + sa * sa);
-    ca /= n;
-    sa /= n;
+}
+
+template <class S, class V>
+[[gnu::always_inline]] inline bool rotateUnrolled(int order, const glm::mat<3, 3, S>& R, const V* in, V* out) {
+  switch (order) {
+  case 1: rotateFixed<1, S, V>(R, in, out); return true;
+  case 2: rotateFixed<2, S, V>(R, in, out); return true;
+  case 3: rotateFixed<3, S, V>(R, in, out); return true;
+  case 4: rotateFixed<4, S, V>(R, in, out); return true;
+  case 5: rotateFixed<5, S, V>(R, in, out); return true;
+  case 6: rotateFixed<6, S, V>(R, in, out); return true;
+  case 7: rotateFixed<7, S, V>(R, in, out); return true;
+  case 8: rotateFixed<8, S, V>(R, in, out); return true;
+  default: return false;
   }
-  const T cbn = cb / std::sqrt(cb * cb + sb * sb), sbn = sb / std::sqrt(cb * cb + sb * sb);
+}
+static_assert(kUnrolledMaxOrder == 8, "rotateUnrolled's cases cover the unrolled orders");
+
+// ---- The general path (any order): the same factorisation with run-time band sizes -----------
+
+template <class T>
+void rotateCoeffsGeneral(int order, const glm::mat<3, 3, T>& R, const T* in, T* out) {
+  rotateFixed<4, T, T>(R, in, out); // bands 0-3
   constexpr int kMaxBand = kMaxOrder;
-  T cA[kMaxBand], sA[kMaxBand], cB[kMaxBand], sB[kMaxBand], cG[kMaxBand], sG[kMaxBand];
-  cA[0] = cB[0] = cG[0] = 1;
-  sA[0] = sB[0] = sG[0] = 0;
-  for (int m = 1; m < order; ++m) {
-    cA[m] = cA[m - 1] * ca - sA[m - 1] * sa;
-    sA[m] = sA[m - 1] * ca + cA[m - 1] * sa;
-    cB[m] = cB[m - 1] * cbn - sB[m - 1] * sbn;
-    sB[m] = sB[m - 1] * cbn + cB[m - 1] * sbn;
-    cG[m] = cG[m - 1] * cg - sG[m - 1] * sg;
-    sG[m] = sG[m - 1] * cg + cG[m - 1] * sg;
-  }
+  const EulerTrig<T, kMaxBand> t = eulerTrig<T, kMaxBand>(R);
   const SparseEntry<T>*X = xEntries<T>(false), *Xt = xEntries<T>(true);
   const int *rows = xQuarterTurn().rowStart.data(), *rowsT = xQuarterTurn().rowStartT.data();
   T tmp[2 * kMaxBand + 1], tmp2[2 * kMaxBand + 1];
-  for (int l = 3; l < order; ++l) {
+  for (int l = 4; l < order; ++l) {
     const int n = 2 * l + 1;
-
     for (int i = 0; i < n; ++i) tmp[i] = in[l * l + i];
-    zBand(l, cG, sG, tmp);
+    zBand(l, t.cG, t.sG, tmp);
     xBandSparse(X, rows + l * l + l, n, tmp, tmp2);
-    zBand(l, cB, sB, tmp2);
+    zBand(l, t.cB, t.sB, tmp2);
     xBandSparse(Xt, rowsT + l * l + l, n, tmp2, tmp);
-    zBand(l, cA, sA, tmp);
+    zBand(l, t.cA, t.sA, tmp);
     for (int i = 0; i < n; ++i) out[l * l + i] = tmp[i];
   }
+}
+
+template <class T>
+[[gnu::always_inline]] inline void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out) {
+  if (!rotateUnrolled<T, T>(order, R, in, out)) rotateCoeffsGeneral(order, R, in, out);
 }
 
 } // namespace
@@ -343,6 +437,7 @@ void rotateCoeffs(int order, const glm::dmat3& R, const double* in, double* out)
   rotateCoeffsImpl(order, R, in, out);
 }
 void rotateCoeffs(int order, const glm::mat3& R, const float* in, float* out) {
+  if (detail::rotateAvx512(order, R, in, out)) return;
   rotateCoeffsImpl(order, R, in, out);
 }
 
@@ -363,17 +458,49 @@ void rotateZ(int order, double angle, double* coeffs) {
   }
 }
 
+void rotateCoeffs(int order, const glm::mat3& R, const glm::vec3* in, glm::vec3* out) {
+  if (detail::kHasAvx512 && order >= 2 && order <= 8) {
+    alignas(64) float planes[2][3][64];
+    for (int i = 0; i < order * order; ++i)
+      for (int ch = 0; ch < 3; ++ch) planes[0][ch][i] = in[i][ch];
+    const float* src[3] = {planes[0][0], planes[0][1], planes[0][2]};
+    float* dst[3] = {planes[1][0], planes[1][1], planes[1][2]};
+    detail::rotateAvx512Planar(order, R, src, dst);
+    for (int i = 0; i < order * order; ++i)
+      for (int ch = 0; ch < 3; ++ch) out[i][ch] = planes[1][ch][i];
+    return;
+  }
+  if (rotateUnrolled<float, glm::vec3>(order, R, in, out)) return;
+  std::vector<float> a(coeffCount(order)), b(coeffCount(order));
+  for (int ch = 0; ch < 3; ++ch) {
+    for (int i = 0; i < coeffCount(order); ++i) a[i] = in[i][ch];
+    rotateCoeffsGeneral(order, R, a.data(), b.data());
+    for (int i = 0; i < coeffCount(order); ++i) out[i][ch] = b[i];
+  }
+}
+
 ShRgb rotate(const ShRgb& in, const glm::dmat3& R) {
   checkRotation(R);
-  const ShRgb cs = toConvention(in, ShConvention::CondonShortley);
-  ShRgb out(in.order);
-  std::vector<double> a(coeffCount(in.order)), b(coeffCount(in.order));
-  for (int ch = 0; ch < 3; ++ch) {
-    for (int i = 0; i < coeffCount(in.order); ++i) a[i] = cs.coeffs[i][ch];
-    rotateCoeffs(in.order, R, a.data(), b.data());
-    for (int i = 0; i < coeffCount(in.order); ++i) out.coeffs[i][ch] = b[i];
+  ShRgb out(in.order, in.convention);
+  // The rotation of the no-CS coefficients is S M S with S = diag((-1)^m): flip, rotate, flip.
+  const bool flip = in.convention != ShConvention::CondonShortley;
+  const ShRgb flipped = flip ? toConvention(in, ShConvention::CondonShortley) : ShRgb();
+  const glm::dvec3* src = flip ? flipped.coeffs.data() : in.coeffs.data();
+  if (!rotateUnrolled<double, glm::dvec3>(in.order, R, src, out.coeffs.data())) {
+    std::vector<double> a(coeffCount(in.order)), b(coeffCount(in.order));
+    for (int ch = 0; ch < 3; ++ch) {
+      for (int i = 0; i < coeffCount(in.order); ++i) a[i] = src[i][ch];
+      rotateCoeffsGeneral(in.order, R, a.data(), b.data());
+      for (int i = 0; i < coeffCount(in.order); ++i) out.coeffs[i][ch] = b[i];
+    }
   }
-  return toConvention(out, in.convention);
+  if (flip)
+    for (int l = 1; l < in.order; ++l)
+      for (int m = 1; m <= l; m += 2) {
+        out.coeffs[shIndex(l, m)] = -out.coeffs[shIndex(l, m)];
+        out.coeffs[shIndex(l, -m)] = -out.coeffs[shIndex(l, -m)];
+      }
+  return out;
 }
 
 ShRgb mirrorX(const ShRgb& in) {

@@ -38,10 +38,13 @@ private:
 
 // Fast apply without forming the matrix (float or double). Band 1 rotates as a vector, band 2 as
 // the symmetric traceless quadratic form Q' = R Q R^T, and bands >= 3 by the zxzxz factorisation
-// R = Rz(a) Rx(-90) Rz(b) Rx(90) Rz(g) with constant, cached x-rotation blocks. R must be a
-// rotation (not checked here; see checkRotation).
+// R = Rz(a) Rx(-90) Rz(b) Rx(90) Rz(g) (Kautz02). The x-rotation blocks are compile-time constants
+// up to order 8, so their zeros (about three quarters) cost nothing; higher orders use cached
+// sparse tables. R must be a rotation (not checked here; see checkRotation).
 void rotateCoeffs(int order, const glm::dmat3& R, const double* in, double* out);
 void rotateCoeffs(int order, const glm::mat3& R, const float* in, float* out);
+// The same for RGB in one pass (in[i] = coefficient i), no allocation up to order 8.
+void rotateCoeffs(int order, const glm::mat3& R, const glm::vec3* in, glm::vec3* out);
 
 // Rotation about +z by angle (radians), in place: a cheap O(N^2) operation.
 void rotateZ(int order, double angle, double* coeffs);

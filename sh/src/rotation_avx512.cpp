@@ -1,0 +1,273 @@
+// The AVX-512 SH rotation (orders 2-8): the zxzxz factorisation of rotation.cpp with each group of
+// whole bands in one 16-lane register, coefficients in their storage order. An x quarter-turn is
+// one broadcast and one multiply-add per coefficient (its column, a compile-time table); a
+// z-rotation is a lane permutation to the (m, -m) partner and two multiply-adds with cos/sin of
+// |m| times the angle, gathered from the angle tables by one two-source permute each.
+#include "sh/internal/rotation_avx512.hpp"
+
+#include "sh/internal/rotation_kernels.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <utility>
+
+#include <immintrin.h>
+
+namespace prtlight::detail {
+
+namespace {
+
+// Whole bands per register: bands 0-3 fill 16 lanes; bands 4, 5, 6, 7 take one each.
+constexpr int kRegisters = 5;
+constexpr int kRegisterStart[kRegisters + 1] = {0, 16, 25, 36, 49, 64};
+
+constexpr int bandOf(int k) {
+  int l = 0;
+  while ((l + 1) * (l + 1) <= k) ++l;
+  return l;
+}
+
+// The x quarter-turn of one register as a sum of permuted products, X v = sum_k d_k * v[p_k]:
+// its non-zeros, coloured so that no row or column has a colour twice (greedy edge colouring of
+// the bipartite row/column graph), give one (p_k, d_k) per colour. A band has at most
+// ceil((l + 1) / 2) non-zeros in a row, so a register needs 2-5 terms, not 16 broadcasts.
+constexpr int kMaxTerms = 8;
+struct PermutedTerms {
+  int count = 0;
+  alignas(64) std::int32_t index[kMaxTerms][16] = {};
+  alignas(64) float factor[kMaxTerms][16] = {};
+};
+
+struct LaneTables {
+  PermutedTerms x[kRegisters], xt[kRegisters];
+  // Per register: lane of the (l, -m) partner; index of cos |m| angle in the [cLo | cHi] tables
+  // (4 |m| + angle, angle 0 = alpha, 1 = beta, 2 = gamma); sign bit of the sine term (flipped on
+  // the permuted data, where it adds no latency, rather than on the sines).
+  alignas(64) std::int32_t partner[kRegisters][16];
+  alignas(64) std::int32_t trigIndex[3][kRegisters][16];
+  alignas(64) std::int32_t sineFlip[kRegisters][16];
+};
+
+constexpr LaneTables makeLaneTables() {
+  LaneTables t{};
+  for (int r = 0; r < kRegisters; ++r) {
+    const int start = kRegisterStart[r], end = kRegisterStart[r + 1];
+    for (int lane = 0; lane < 16; ++lane) {
+      const int k = start + lane;
+      t.partner[r][lane] = lane;
+      for (int a = 0; a < 3; ++a) t.trigIndex[a][r][lane] = a; // |m| = 0: cos 1, sin 0
+      t.sineFlip[r][lane] = 0;
+      if (k >= end) continue;
+      const int l = bandOf(k), m = k - l * (l + 1);
+      t.partner[r][lane] = l * (l + 1) - m - start;
+      for (int a = 0; a < 3; ++a) t.trigIndex[a][r][lane] = 4 * (m < 0 ? -m : m) + a;
+      // (a, b) = (+m, -m) rotates to (a c - b s, a s + b c).
+      t.sineFlip[r][lane] = m > 0 ? std::int32_t(-2147483647 - 1) : 0;
+    }
+    for (int transposed = 0; transposed < 2; ++transposed) {
+      PermutedTerms& terms = transposed ? t.xt[r] : t.x[r];
+      bool rowHas[16][kMaxTerms] = {}, columnHas[16][kMaxTerms] = {};
+      for (int c = 0; c < kMaxTerms; ++c)
+        for (int lane = 0; lane < 16; ++lane) terms.index[c][lane] = lane;
+      for (int i = 0; i < end - start; ++i)
+        for (int j = 0; j < end - start; ++j) {
+          const int l = bandOf(start + i);
+          if (bandOf(start + j) != l) continue;
+          const int m = start + i - l * (l + 1), n = start + j - l * (l + 1);
+          const double value = transposed ? xQuarterTurnEntry(l, n, m) : xQuarterTurnEntry(l, m, n);
+          if (value == 0.0) continue;
+          int c = 0;
+          while (rowHas[i][c] || columnHas[j][c]) ++c; // kMaxTerms is checked below
+          rowHas[i][c] = columnHas[j][c] = true;
+          terms.index[c][i] = j;
+          terms.factor[c][i] = float(value);
+          if (c + 1 > terms.count) terms.count = c + 1;
+        }
+    }
+  }
+  return t;
+}
+
+constexpr LaneTables kLanes = makeLaneTables();
+static_assert(kLanes.x[4].count < kMaxTerms && kLanes.xt[4].count < kMaxTerms,
+              "the colouring stays within kMaxTerms");
+
+constexpr int registersFor(int order) {
+  int r = 0;
+  while (r < kRegisters && kRegisterStart[r] < order * order) ++r;
+  return r;
+}
+constexpr int registerLength(int order, int r) {
+  return std::min(order * order, kRegisterStart[r + 1]) - kRegisterStart[r];
+}
+
+// Everything from here to pop_options may use AVX-512; it is reached only after kHasAvx512.
+#pragma GCC push_options
+#pragma GCC target("arch=x86-64-v4")
+// GCC 12 reports the permute intrinsics' own undefined pass-through operand as uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#define PRTLIGHT_AVX512 [[gnu::always_inline]] inline
+
+// cos/sin of m alpha, m beta, m gamma in lanes 4m .. 4m+2 of [lo | hi] (m < 8).
+struct AngleTables {
+  __m512 cLo, cHi, sLo, sHi;
+};
+
+// 1/sqrt(x) from the 14-bit estimate and one Newton step (about 23 bits), without the latency of
+// a square root and a division.
+PRTLIGHT_AVX512 float reciprocalSqrt(float x) {
+  const float y = _mm_cvtss_f32(_mm_rsqrt14_ss(_mm_setzero_ps(), _mm_set_ss(x)));
+  return y * (1.5f - 0.5f * x * y * y);
+}
+
+// eulerCosSin (rotation_kernels.hpp) with reciprocal square roots.
+PRTLIGHT_AVX512 EulerCosSin<float> eulerCosSinFast(const glm::mat3& R) {
+  const float r02 = R[2][0], r12 = R[2][1], r22 = R[2][2];
+  const float sb2 = r02 * r02 + r12 * r12;
+  if (!(sb2 > 1e-10f)) return eulerCosSin(R); // beta near 0 or pi, or not finite
+  // (r22, sb) is unit for a rotation; unlike the portable path it is not renormalised.
+  const float inv = reciprocalSqrt(sb2);
+  return {r02 * inv, r12 * inv, r22, sb2 * inv, -R[0][2] * inv, R[1][2] * inv};
+}
+
+PRTLIGHT_AVX512 AngleTables angleTables(const EulerCosSin<float>& e, int bands) {
+  // Powers of z = (cos, sin) for the three angles at once, by squaring: depth 3 up to z^7.
+  auto mul = [](__m128 ac, __m128 as, __m128 bc, __m128 bs, __m128& c, __m128& s) {
+    c = _mm_fmsub_ps(ac, bc, _mm_mul_ps(as, bs));
+    s = _mm_fmadd_ps(ac, bs, _mm_mul_ps(as, bc));
+  };
+  __m128 c[8], s[8];
+  c[0] = _mm_set1_ps(1.0f);
+  s[0] = _mm_setzero_ps();
+  c[1] = _mm_setr_ps(e.ca, e.cb, e.cg, 0.0f);
+  s[1] = _mm_setr_ps(e.sa, e.sb, e.sg, 0.0f);
+  for (int m = 4; m < 8; ++m) c[m] = s[m] = _mm_setzero_ps();
+  mul(c[1], s[1], c[1], s[1], c[2], s[2]);
+  mul(c[2], s[2], c[1], s[1], c[3], s[3]);
+  if (bands > 4) mul(c[2], s[2], c[2], s[2], c[4], s[4]);
+  if (bands > 5) {
+    mul(c[4], s[4], c[1], s[1], c[5], s[5]);
+    mul(c[4], s[4], c[2], s[2], c[6], s[6]);
+    mul(c[4], s[4], c[3], s[3], c[7], s[7]);
+  }
+  auto pack = [](const __m128* v) { // two levels of inserts, not a chain of three
+    const __m256 lo = _mm256_insertf128_ps(_mm256_castps128_ps256(v[0]), v[1], 1);
+    const __m256 hi = _mm256_insertf128_ps(_mm256_castps128_ps256(v[2]), v[3], 1);
+    return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1);
+  };
+  AngleTables t;
+  t.cLo = pack(c);
+  t.sLo = pack(s);
+  t.cHi = bands > 4 ? pack(c + 4) : _mm512_setzero_ps();
+  t.sHi = bands > 4 ? pack(s + 4) : _mm512_setzero_ps();
+  return t;
+}
+
+// The z-rotation factors of one register for one angle: v' = v cos + partner(v) sin.
+struct ZFactors {
+  __m512 cosines, sines;
+};
+
+PRTLIGHT_AVX512 ZFactors zFactors(const AngleTables& t, int angle, int r) {
+  const __m512i index = _mm512_load_si512(kLanes.trigIndex[angle][r]);
+  ZFactors z;
+  z.cosines = _mm512_permutex2var_ps(t.cLo, index, t.cHi);
+  z.sines = _mm512_permutex2var_ps(t.sLo, index, t.sHi);
+  return z;
+}
+
+PRTLIGHT_AVX512 __m512 zRotate(__m512 v, const ZFactors& z, int r) {
+  const __m512 partner =
+      _mm512_xor_ps(_mm512_permutexvar_ps(_mm512_load_si512(kLanes.partner[r]), v),
+                    _mm512_castsi512_ps(_mm512_load_si512(kLanes.sineFlip[r])));
+  return _mm512_fmadd_ps(partner, z.sines, _mm512_mul_ps(v, z.cosines));
+}
+
+// out_r = sum over the coefficients j of register r of v_j column_j, in four partial sums.
+// X v (or X^T v) for register R: one permute and one multiply-add per colour.
+template <int R, bool Transposed> PRTLIGHT_AVX512 __m512 xRotate(__m512 v) {
+  constexpr const PermutedTerms& terms = Transposed ? kLanes.xt[R] : kLanes.x[R];
+  __m512 acc[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+#pragma GCC unroll 8
+  for (int k = 0; k < terms.count; ++k)
+    acc[k & 1] = _mm512_fmadd_ps(_mm512_permutexvar_ps(_mm512_load_si512(terms.index[k]), v),
+                                 _mm512_load_ps(terms.factor[k]), acc[k & 1]);
+  return _mm512_add_ps(acc[0], acc[1]);
+}
+
+template <bool Transposed, int... R>
+PRTLIGHT_AVX512 void xRotateAll(__m512* v, std::integer_sequence<int, R...>) {
+  ((v[R] = xRotate<R, Transposed>(v[R])), ...);
+}
+
+template <int Order, int Channels>
+void rotateFixed(const glm::mat3& R, const float* const* in,
+                                                   float* const* out) {
+  constexpr int kRegs = registersFor(Order);
+  constexpr auto kRegSeq = std::make_integer_sequence<int, kRegs>{};
+  const AngleTables t = angleTables(eulerCosSinFast(R), Order);
+  ZFactors za[kRegs], zb[kRegs], zg[kRegs];
+#pragma GCC unroll 8
+  for (int r = 0; r < kRegs; ++r) {
+    za[r] = zFactors(t, 0, r);
+    zb[r] = zFactors(t, 1, r);
+    zg[r] = zFactors(t, 2, r);
+  }
+  for (int ch = 0; ch < Channels; ++ch) {
+    __m512 a[kRegs];
+#pragma GCC unroll 8
+    for (int r = 0; r < kRegs; ++r) {
+      const __mmask16 mask = __mmask16((1u << registerLength(Order, r)) - 1u);
+      a[r] = zRotate(_mm512_maskz_loadu_ps(mask, in[ch] + kRegisterStart[r]), zg[r], r);
+    }
+    xRotateAll<false>(a, kRegSeq);
+#pragma GCC unroll 8
+    for (int r = 0; r < kRegs; ++r) a[r] = zRotate(a[r], zb[r], r);
+    xRotateAll<true>(a, kRegSeq);
+#pragma GCC unroll 8
+    for (int r = 0; r < kRegs; ++r) {
+      const __mmask16 mask = __mmask16((1u << registerLength(Order, r)) - 1u);
+      _mm512_mask_storeu_ps(out[ch] + kRegisterStart[r], mask, zRotate(a[r], za[r], r));
+    }
+  }
+}
+
+template <int Channels>
+bool rotateDispatch(int order, const glm::mat3& R, const float* const* in, float* const* out) {
+  switch (order) {
+  case 2: rotateFixed<2, Channels>(R, in, out); return true;
+  case 3: rotateFixed<3, Channels>(R, in, out); return true;
+  case 4: rotateFixed<4, Channels>(R, in, out); return true;
+  case 5: rotateFixed<5, Channels>(R, in, out); return true;
+  case 6: rotateFixed<6, Channels>(R, in, out); return true;
+  case 7: rotateFixed<7, Channels>(R, in, out); return true;
+  case 8: rotateFixed<8, Channels>(R, in, out); return true;
+  default: return false;
+  }
+}
+
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+#undef PRTLIGHT_AVX512
+
+bool detectAvx512() {
+  __builtin_cpu_init(); // may run before the constructors that would otherwise do it
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
+}
+
+} // namespace
+
+const bool kHasAvx512 = detectAvx512();
+
+bool rotateAvx512(int order, const glm::mat3& R, const float* in, float* out) {
+  return kHasAvx512 && rotateDispatch<1>(order, R, &in, &out);
+}
+
+bool rotateAvx512Planar(int order, const glm::mat3& R, const float* const in[3],
+                        float* const out[3]) {
+  return kHasAvx512 && rotateDispatch<3>(order, R, in, out);
+}
+
+} // namespace prtlight::detail
