@@ -125,6 +125,29 @@ template <int Order>
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) out[k] = y[k] * gc[l];
 }
 
+void capLightFast(int order, float cosTau, const glm::vec3& axis, const glm::vec3& color,
+                  glm::vec3* out, const char* orderError) {
+  switch (order) {
+  case 1:
+    sphereLightOrder<1>(cosTau, axis, color, out);
+    return;
+  case 2:
+    sphereLightOrder<2>(cosTau, axis, color, out);
+    return;
+  case 3:
+    sphereLightOrder<3>(cosTau, axis, color, out);
+    return;
+  case 4:
+    sphereLightOrder<4>(cosTau, axis, color, out);
+    return;
+  case 5:
+    sphereLightOrder<5>(cosTau, axis, color, out);
+    return;
+  default:
+    throw Error(orderError);
+  }
+}
+
 } // namespace
 
 void sphereLightFast(int order, const glm::vec3& center, float radius, const glm::vec3& at,
@@ -143,25 +166,14 @@ void sphereLightFast(int order, const glm::vec3& center, float radius, const glm
     cosTau = std::sqrt(d2 - r2) * invD;
     axis = v * invD;
   }
-  switch (order) {
-  case 1:
-    sphereLightOrder<1>(cosTau, axis, c, out);
-    return;
-  case 2:
-    sphereLightOrder<2>(cosTau, axis, c, out);
-    return;
-  case 3:
-    sphereLightOrder<3>(cosTau, axis, c, out);
-    return;
-  case 4:
-    sphereLightOrder<4>(cosTau, axis, c, out);
-    return;
-  case 5:
-    sphereLightOrder<5>(cosTau, axis, c, out);
-    return;
-  default:
-    throw Error("sphereLightFast supports orders 1..5");
-  }
+  capLightFast(order, cosTau, axis, c, out, "sphereLightFast supports orders 1..5");
+}
+
+void discLightFast(int order, const glm::vec3& dir, float halfAngle, const glm::vec3& color,
+                   glm::vec3* out) {
+  const float tau = std::clamp(halfAngle, 0.0f, std::numbers::pi_v<float>);
+  const glm::vec3 axis = dir * (1.0f / std::sqrt(glm::dot(dir, dir)));
+  capLightFast(order, std::cos(tau), axis, color, out, "discLightFast supports orders 1..5");
 }
 
 ShRgb hemisphereLight(int order, const glm::dvec3& up, const glm::dvec3& sky,

@@ -77,6 +77,34 @@ TEST(DiscLight, RotatedDiscMatchesMonteCarloOfCap) {
       EXPECT_NEAR(analytic.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol * color[ch]) << i;
 }
 
+// Reference: the seed's closed-form zonal table rotated to the axis with std::sph_legendre
+// (l_lm = sqrt(4 pi / (2l+1)) z_l y_lm(axis), Sloan05), nothing from prtlight.
+TEST(DiscLight, FastFloatPathMatchesTheSeedTableRotated) {
+  std::mt19937_64 rng(21);
+  for (int k = 0; k < 40; ++k) {
+    const glm::dvec3 axis = test::randomUnit(rng);
+    const double tau = std::numbers::pi * (k + 0.5) / 40.0;
+    const glm::dvec3 color(1.0, 2.0, 3.0);
+    for (int order = 1; order <= 5; ++order) {
+      glm::vec3 out[25];
+      discLightFast(order, glm::vec3(axis * 3.0), float(tau), glm::vec3(color), out); // not unit
+      for (int l = 0; l < order; ++l)
+        for (int m = -l; m <= l; ++m) {
+          const double want = std::sqrt(4.0 * std::numbers::pi / (2 * l + 1)) * seedDisc(l, tau) *
+                              test::referenceSh(l, m, axis);
+          for (int ch = 0; ch < 3; ++ch)
+            ASSERT_NEAR(out[l * (l + 1) + m][ch], want * color[ch], kFastPathTol * 10 * color[ch])
+                << "order " << order << " l " << l << " m " << m << " tau " << tau;
+        }
+    }
+  }
+  glm::vec3 out[36];
+  EXPECT_THROW(discLightFast(6, glm::vec3(0, 0, 1), 0.5f, glm::vec3(1), out), Error);
+  discLightFast(3, glm::vec3(0, 0, 1), 10.0f, glm::vec3(1), out); // clamped to pi: uniform
+  EXPECT_NEAR(out[0].x, 2.0 * std::sqrt(std::numbers::pi), 1e-5);
+  for (int i = 1; i < 9; ++i) EXPECT_NEAR(out[i].x, 0.0, 1e-5);
+}
+
 TEST(DirectionalLight, IsTheBasisAtTheDirection) {
   const glm::dvec3 d(-1, 0, 0);
   const ShRgb l = directionalLight(4, d, glm::dvec3(2, 3, 4));

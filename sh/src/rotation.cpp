@@ -14,6 +14,7 @@
 #include <limits>
 #include <mutex>
 
+#include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 
 namespace prtlight {
@@ -365,6 +366,15 @@ template <class T>
 } // namespace
 
 void checkRotation(const glm::dmat3& R) {
+  // One pass for the common case: the squared deviation of R^T R from I is NaN for any non-finite
+  // entry, so a single comparison also rejects those.
+  const glm::dvec3 c0 = R[0], c1 = R[1], c2 = R[2];
+  auto sq = [](double v) { return v * v; };
+  const double deviation = sq(glm::dot(c0, c0) - 1.0) + sq(glm::dot(c1, c1) - 1.0) +
+                           sq(glm::dot(c2, c2) - 1.0) + 2.0 * sq(glm::dot(c0, c1)) +
+                           2.0 * sq(glm::dot(c0, c2)) + 2.0 * sq(glm::dot(c1, c2));
+  const double det = glm::dot(c0, glm::cross(c1, c2));
+  if (deviation <= 1e-12 && det > 0.0) return;
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r)
       if (!std::isfinite(R[c][r])) throw Error("rotation matrix has a non-finite entry");
@@ -374,8 +384,7 @@ void checkRotation(const glm::dmat3& R) {
     for (int r = 0; r < 3; ++r) err = std::max(err, std::abs(rtr[c][r] - (c == r ? 1.0 : 0.0)));
   if (err > 1e-6)
     throw Error("matrix is not orthonormal (|R^T R - I| = " + std::to_string(err) + ")");
-  if (glm::determinant(R) < 0.0)
-    throw Error("matrix is a reflection (determinant -1), not a rotation");
+  if (det < 0.0) throw Error("matrix is a reflection (determinant -1), not a rotation");
 }
 
 ShRotation ShRotation::fromMatrix(int order, const glm::dmat3& R) {
@@ -436,9 +445,32 @@ ShRgb ShRotation::apply(const ShRgb& in) const {
 void rotateCoeffs(int order, const glm::dmat3& R, const double* in, double* out) {
   rotateCoeffsImpl(order, R, in, out);
 }
-void rotateCoeffs(int order, const glm::mat3& R, const float* in, float* out) {
-  if (detail::rotateAvx512(order, R, in, out)) return;
+namespace detail {
+
+void rotateCoeffsPortable(int order, const glm::mat3& R, const float* in, float* out) {
   rotateCoeffsImpl(order, R, in, out);
+}
+
+void rotateCoeffsPortableRgb(int order, const glm::mat3& R, const glm::vec3* in, glm::vec3* out) {
+  if (rotateUnrolled<float, glm::vec3>(order, R, in, out)) return;
+  std::vector<float> a(coeffCount(order)), b(coeffCount(order));
+  for (int ch = 0; ch < 3; ++ch) {
+    for (int i = 0; i < coeffCount(order); ++i) a[i] = in[i][ch];
+    rotateCoeffsGeneral(order, R, a.data(), b.data());
+    for (int i = 0; i < coeffCount(order); ++i) out[i][ch] = b[i];
+  }
+}
+
+} // namespace detail
+
+void rotateCoeffs(int order, const glm::mat3& R, const float* in, float* out) {
+  if (!detail::rotateAvx512(order, R, in, out)) detail::rotateCoeffsPortable(order, R, in, out);
+}
+
+void rotateCoeffs(int order, const glm::mat3& R, const glm::vec3* in, glm::vec3* out) {
+  static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "glm::vec3 is three packed floats");
+  if (!detail::rotateAvx512Rgb(order, R, &in[0].x, &out[0].x))
+    detail::rotateCoeffsPortableRgb(order, R, in, out);
 }
 
 void rotateZ(int order, double angle, double* coeffs) {
@@ -455,27 +487,6 @@ void rotateZ(int order, double angle, double* coeffs) {
       b = a * s + b * c;
       a = na;
     }
-  }
-}
-
-void rotateCoeffs(int order, const glm::mat3& R, const glm::vec3* in, glm::vec3* out) {
-  if (detail::kHasAvx512 && order >= 2 && order <= 8) {
-    alignas(64) float planes[2][3][64];
-    for (int i = 0; i < order * order; ++i)
-      for (int ch = 0; ch < 3; ++ch) planes[0][ch][i] = in[i][ch];
-    const float* src[3] = {planes[0][0], planes[0][1], planes[0][2]};
-    float* dst[3] = {planes[1][0], planes[1][1], planes[1][2]};
-    detail::rotateAvx512Planar(order, R, src, dst);
-    for (int i = 0; i < order * order; ++i)
-      for (int ch = 0; ch < 3; ++ch) out[i][ch] = planes[1][ch][i];
-    return;
-  }
-  if (rotateUnrolled<float, glm::vec3>(order, R, in, out)) return;
-  std::vector<float> a(coeffCount(order)), b(coeffCount(order));
-  for (int ch = 0; ch < 3; ++ch) {
-    for (int i = 0; i < coeffCount(order); ++i) a[i] = in[i][ch];
-    rotateCoeffsGeneral(order, R, a.data(), b.data());
-    for (int i = 0; i < coeffCount(order); ++i) out[i][ch] = b[i];
   }
 }
 

@@ -184,7 +184,6 @@ PRTLIGHT_AVX512 __m512 zRotate(__m512 v, const ZFactors& z, int r) {
   return _mm512_fmadd_ps(partner, z.sines, _mm512_mul_ps(v, z.cosines));
 }
 
-// out_r = sum over the coefficients j of register r of v_j column_j, in four partial sums.
 // X v (or X^T v) for register R: one permute and one multiply-add per colour.
 template <int R, bool Transposed> PRTLIGHT_AVX512 __m512 xRotate(__m512 v) {
   constexpr const PermutedTerms& terms = Transposed ? kLanes.xt[R] : kLanes.x[R];
@@ -201,48 +200,118 @@ PRTLIGHT_AVX512 void xRotateAll(__m512* v, std::integer_sequence<int, R...>) {
   ((v[R] = xRotate<R, Transposed>(v[R])), ...);
 }
 
-template <int Order, int Channels>
-void rotateFixed(const glm::mat3& R, const float* const* in,
-                                                   float* const* out) {
-  constexpr int kRegs = registersFor(Order);
-  constexpr auto kRegSeq = std::make_integer_sequence<int, kRegs>{};
+template <int Order> struct Factors {
+  static constexpr int kRegs = registersFor(Order);
+  ZFactors alpha[kRegs], beta[kRegs], gamma[kRegs];
+};
+
+template <int Order> PRTLIGHT_AVX512 Factors<Order> factors(const glm::mat3& R) {
   const AngleTables t = angleTables(eulerCosSinFast(R), Order);
-  ZFactors za[kRegs], zb[kRegs], zg[kRegs];
+  Factors<Order> f;
+#pragma GCC unroll 8
+  for (int r = 0; r < Factors<Order>::kRegs; ++r) {
+    f.alpha[r] = zFactors(t, 0, r);
+    f.beta[r] = zFactors(t, 1, r);
+    f.gamma[r] = zFactors(t, 2, r);
+  }
+  return f;
+}
+
+// Rz(alpha) X^T Rz(beta) X Rz(gamma) on one channel's registers, in place.
+template <int Order> PRTLIGHT_AVX512 void rotateRegisters(const Factors<Order>& f, __m512* a) {
+  constexpr int kRegs = Factors<Order>::kRegs;
+  constexpr auto kRegSeq = std::make_integer_sequence<int, kRegs>{};
+#pragma GCC unroll 8
+  for (int r = 0; r < kRegs; ++r) a[r] = zRotate(a[r], f.gamma[r], r);
+  xRotateAll<false>(a, kRegSeq);
+#pragma GCC unroll 8
+  for (int r = 0; r < kRegs; ++r) a[r] = zRotate(a[r], f.beta[r], r);
+  xRotateAll<true>(a, kRegSeq);
+#pragma GCC unroll 8
+  for (int r = 0; r < kRegs; ++r) a[r] = zRotate(a[r], f.alpha[r], r);
+}
+
+constexpr __mmask16 laneMask(int n) {
+  return n >= 16 ? __mmask16(0xffff) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1u);
+}
+
+template <int Order> void rotateFixed(const glm::mat3& R, const float* in, float* out) {
+  constexpr int kRegs = Factors<Order>::kRegs;
+  const Factors<Order> f = factors<Order>(R);
+  __m512 a[kRegs];
+#pragma GCC unroll 8
+  for (int r = 0; r < kRegs; ++r)
+    a[r] = _mm512_maskz_loadu_ps(laneMask(registerLength(Order, r)), in + kRegisterStart[r]);
+  rotateRegisters<Order>(f, a);
+#pragma GCC unroll 8
+  for (int r = 0; r < kRegs; ++r)
+    _mm512_mask_storeu_ps(out + kRegisterStart[r], laneMask(registerLength(Order, r)), a[r]);
+}
+
+// Interleaved RGB (r0 g0 b0 r1 ...) to and from planar registers: lane i of channel c is float
+// 3 i + c of the three registers [p0 | p1 | p2], picked by two two-source permutes.
+struct InterleaveTables {
+  alignas(64) std::int32_t split[3][2][16]; // channel c: first from (p0, p1), then with p2
+  alignas(64) std::int32_t join[3][2][16];  // output register o: first from (r, g), then with b
+};
+constexpr InterleaveTables makeInterleaveTables() {
+  InterleaveTables t{};
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < 16; ++i) {
+      const int f = 3 * i + c;
+      t.split[c][0][i] = f < 32 ? f : 0;
+      t.split[c][1][i] = f < 32 ? i : 16 + (f - 32);
+    }
+  for (int o = 0; o < 3; ++o)
+    for (int i = 0; i < 16; ++i) {
+      const int f = 16 * o + i, coefficient = f / 3, channel = f % 3;
+      t.join[o][0][i] = channel == 0 ? coefficient : channel == 1 ? 16 + coefficient : 0;
+      t.join[o][1][i] = channel == 2 ? 16 + coefficient : i;
+    }
+  return t;
+}
+constexpr InterleaveTables kInterleave = makeInterleaveTables();
+
+template <int Order> void rotateFixedRgb(const glm::mat3& R, const float* in, float* out) {
+  constexpr int kRegs = Factors<Order>::kRegs;
+  const Factors<Order> f = factors<Order>(R);
+  __m512 rgb[3][kRegs];
+  auto index = [](const std::int32_t* p) { return _mm512_load_si512(p); };
 #pragma GCC unroll 8
   for (int r = 0; r < kRegs; ++r) {
-    za[r] = zFactors(t, 0, r);
-    zb[r] = zFactors(t, 1, r);
-    zg[r] = zFactors(t, 2, r);
+    const int n = 3 * registerLength(Order, r);
+    const float* p = in + 3 * kRegisterStart[r];
+    const __m512 p0 = _mm512_maskz_loadu_ps(laneMask(n), p);
+    const __m512 p1 = _mm512_maskz_loadu_ps(laneMask(n - 16), p + 16);
+    const __m512 p2 = _mm512_maskz_loadu_ps(laneMask(n - 32), p + 32);
+    for (int c = 0; c < 3; ++c)
+      rgb[c][r] = _mm512_permutex2var_ps(
+          _mm512_permutex2var_ps(p0, index(kInterleave.split[c][0]), p1),
+          index(kInterleave.split[c][1]), p2);
   }
-  for (int ch = 0; ch < Channels; ++ch) {
-    __m512 a[kRegs];
+  for (int c = 0; c < 3; ++c) rotateRegisters<Order>(f, rgb[c]);
 #pragma GCC unroll 8
-    for (int r = 0; r < kRegs; ++r) {
-      const __mmask16 mask = __mmask16((1u << registerLength(Order, r)) - 1u);
-      a[r] = zRotate(_mm512_maskz_loadu_ps(mask, in[ch] + kRegisterStart[r]), zg[r], r);
-    }
-    xRotateAll<false>(a, kRegSeq);
-#pragma GCC unroll 8
-    for (int r = 0; r < kRegs; ++r) a[r] = zRotate(a[r], zb[r], r);
-    xRotateAll<true>(a, kRegSeq);
-#pragma GCC unroll 8
-    for (int r = 0; r < kRegs; ++r) {
-      const __mmask16 mask = __mmask16((1u << registerLength(Order, r)) - 1u);
-      _mm512_mask_storeu_ps(out[ch] + kRegisterStart[r], mask, zRotate(a[r], za[r], r));
+  for (int r = 0; r < kRegs; ++r) {
+    const int n = 3 * registerLength(Order, r);
+    float* p = out + 3 * kRegisterStart[r];
+    for (int o = 0; o < 3; ++o) {
+      const __m512 v = _mm512_permutex2var_ps(
+          _mm512_permutex2var_ps(rgb[0][r], index(kInterleave.join[o][0]), rgb[1][r]),
+          index(kInterleave.join[o][1]), rgb[2][r]);
+      _mm512_mask_storeu_ps(p + 16 * o, laneMask(n - 16 * o), v);
     }
   }
 }
 
-template <int Channels>
-bool rotateDispatch(int order, const glm::mat3& R, const float* const* in, float* const* out) {
+template <bool Rgb> bool rotateDispatch(int order, const glm::mat3& R, const float* in, float* out) {
   switch (order) {
-  case 2: rotateFixed<2, Channels>(R, in, out); return true;
-  case 3: rotateFixed<3, Channels>(R, in, out); return true;
-  case 4: rotateFixed<4, Channels>(R, in, out); return true;
-  case 5: rotateFixed<5, Channels>(R, in, out); return true;
-  case 6: rotateFixed<6, Channels>(R, in, out); return true;
-  case 7: rotateFixed<7, Channels>(R, in, out); return true;
-  case 8: rotateFixed<8, Channels>(R, in, out); return true;
+  case 2: Rgb ? rotateFixedRgb<2>(R, in, out) : rotateFixed<2>(R, in, out); return true;
+  case 3: Rgb ? rotateFixedRgb<3>(R, in, out) : rotateFixed<3>(R, in, out); return true;
+  case 4: Rgb ? rotateFixedRgb<4>(R, in, out) : rotateFixed<4>(R, in, out); return true;
+  case 5: Rgb ? rotateFixedRgb<5>(R, in, out) : rotateFixed<5>(R, in, out); return true;
+  case 6: Rgb ? rotateFixedRgb<6>(R, in, out) : rotateFixed<6>(R, in, out); return true;
+  case 7: Rgb ? rotateFixedRgb<7>(R, in, out) : rotateFixed<7>(R, in, out); return true;
+  case 8: Rgb ? rotateFixedRgb<8>(R, in, out) : rotateFixed<8>(R, in, out); return true;
   default: return false;
   }
 }
@@ -262,12 +331,11 @@ bool detectAvx512() {
 const bool kHasAvx512 = detectAvx512();
 
 bool rotateAvx512(int order, const glm::mat3& R, const float* in, float* out) {
-  return kHasAvx512 && rotateDispatch<1>(order, R, &in, &out);
+  return kHasAvx512 && rotateDispatch<false>(order, R, in, out);
 }
 
-bool rotateAvx512Planar(int order, const glm::mat3& R, const float* const in[3],
-                        float* const out[3]) {
-  return kHasAvx512 && rotateDispatch<3>(order, R, in, out);
+bool rotateAvx512Rgb(int order, const glm::mat3& R, const float* in, float* out) {
+  return kHasAvx512 && rotateDispatch<true>(order, R, in, out);
 }
 
 } // namespace prtlight::detail

@@ -11,6 +11,8 @@
 
 #include <prtlight/testing/quadrature.hpp>
 
+#include "sh/internal/rotation_avx512.hpp"
+
 using namespace prtlight;
 
 namespace {
@@ -169,4 +171,59 @@ TEST(ShRotation, MirrorXIsTheReflectionOfTheFunction) {
     const ShRgb twice = mirrorX(m);
     for (std::size_t k = 0; k < c.coeffs.size(); ++k) EXPECT_EQ(twice.coeffs[k], c.coeffs[k]);
   }
+}
+
+// The reference shares nothing with the rotation code: a delta at w has coefficients y(w), so
+// rotating them must give y(R w), evaluated by the basis recurrence. Covers the compile-time
+// unrolled orders, the AVX-512 kernel (2-8, when the CPU has it), the general path (9-12), the
+// fused RGB entry point and rotations near the zyz singularity (beta near 0 and pi). The portable
+// float paths are called directly too, so that an AVX-512 machine checks them as well.
+TEST(ShRotation, EveryFastPathMovesTheBasisWithTheDirection) {
+  std::mt19937_64 rng(11);
+  std::vector<glm::dmat3> rotations;
+  for (int k = 0; k < 12; ++k) rotations.push_back(randomRotation(rng));
+  for (double angle : {1e-3, 1e-4, 3e-6, 1e-8, std::numbers::pi - 1e-4, std::numbers::pi})
+    rotations.push_back(glm::dmat3(glm::rotate(glm::dmat4(1.0), angle, glm::dvec3(0.6, 0.8, 0))));
+  for (const glm::dmat3& R : rotations)
+    for (int order = 1; order <= 12; ++order) {
+      const int n = coeffCount(order);
+      std::vector<double> in(n), want(n), got(n);
+      std::vector<float> inF(n), gotF(n), gotPortable(n);
+      std::vector<glm::vec3> inRgb(n), gotRgb(n), gotRgbPortable(n);
+      std::vector<std::vector<double>> wantRgb(3, std::vector<double>(n));
+      for (int ch = 0; ch < 3; ++ch) {
+        const glm::dvec3 w = test::randomUnit(rng);
+        evalBasis(order, w, in.data());
+        evalBasis(order, R * w, wantRgb[ch].data());
+        for (int i = 0; i < n; ++i) inRgb[i][ch] = float(in[i]);
+      }
+      const glm::dvec3 w = test::randomUnit(rng);
+      evalBasis(order, w, in.data());
+      evalBasis(order, R * w, want.data());
+      for (int i = 0; i < n; ++i) inF[i] = float(in[i]);
+      rotateCoeffs(order, R, in.data(), got.data());
+      rotateCoeffs(order, glm::mat3(R), inF.data(), gotF.data());
+      rotateCoeffs(order, glm::mat3(R), inRgb.data(), gotRgb.data());
+      detail::rotateCoeffsPortable(order, glm::mat3(R), inF.data(), gotPortable.data());
+      detail::rotateCoeffsPortableRgb(order, glm::mat3(R), inRgb.data(), gotRgbPortable.data());
+      ShRgb shIn(order), shInNoCs(order, ShConvention::NoCondonShortley);
+      for (int i = 0; i < n; ++i) shIn.coeffs[i] = glm::dvec3(inRgb[i]);
+      shInNoCs = toConvention(shIn, ShConvention::NoCondonShortley);
+      const ShRgb shOut = rotate(shIn, R);
+      const ShRgb shOutNoCs = toConvention(rotate(shInNoCs, R), ShConvention::CondonShortley);
+      ASSERT_EQ(rotate(shInNoCs, R).convention, ShConvention::NoCondonShortley);
+      // float input rounding (6e-8 relative) is carried through the rotation of the RGB sets
+      const double floatTol = kFloatTol * (order <= 8 ? 1.0 : 4.0);
+      for (int i = 0; i < n; ++i) {
+        ASSERT_NEAR(got[i], want[i], kDoubleTol * 10) << "order " << order << " i " << i;
+        ASSERT_NEAR(gotF[i], want[i], floatTol) << "order " << order << " i " << i;
+        ASSERT_NEAR(gotPortable[i], want[i], floatTol) << "order " << order << " i " << i;
+        for (int ch = 0; ch < 3; ++ch) {
+          ASSERT_NEAR(gotRgb[i][ch], wantRgb[ch][i], floatTol) << "order " << order << " i " << i;
+          ASSERT_NEAR(gotRgbPortable[i][ch], wantRgb[ch][i], floatTol) << "order " << order;
+          ASSERT_NEAR(shOut.coeffs[i][ch], wantRgb[ch][i], 1e-6) << "order " << order;
+          ASSERT_NEAR(shOutNoCs.coeffs[i][ch], wantRgb[ch][i], 1e-6) << "order " << order;
+        }
+      }
+    }
 }

@@ -56,6 +56,13 @@ std::array<ShRgb, 3> sphereLightGradient(int order, const glm::dvec3& center, do
 void sphereLightFast(int order, const glm::vec3& center, float radius, const glm::vec3& at,
                      const glm::vec3& color, glm::vec3* out);
 
+// Fast float path for a disc (cone) light, orders 1..5, with no allocation: RGB out[i] =
+// coefficient i of discLight(order, dir, halfAngle, color). dir need not be unit length (it is
+// normalised) but must be non-zero and finite; halfAngle is clamped to [0, pi]. Not validated
+// further: the real-time counterpart of discLight, which checks its arguments.
+void discLightFast(int order, const glm::vec3& dir, float halfAngle, const glm::vec3& color,
+                   glm::vec3* out);
+
 // Hemisphere light: radiance sky over the hemisphere around `up`, ground below.
 ShRgb hemisphereLight(int order, const glm::dvec3& up, const glm::dvec3& sky,
                       const glm::dvec3& ground);
