@@ -5,8 +5,12 @@
 // it pulls in) start threads in their static constructors; linked into the executable, a failure
 // there (low memory, `ulimit -v`) ended the process before main with an uncaught std::system_error.
 // Loaded here, after the terminate handler is installed, any such failure, and any exception that
-// escapes a thread, is one "prtlight: error:" line and exit status 1.
+// escapes a thread, is one "prtlight: error:" line and exit status 1. Under a tight `ulimit -v`
+// those constructors also throw std::bad_alloc (even the handler cannot allocate then) or crash
+// (OpenImageIO's string table): the handlers below allocate nothing, and while the library loads
+// a crash or a hang is reported the same way.
 #include <csignal>
+#include <new>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -16,29 +20,96 @@
 #include "command_table.hpp"
 
 #include <dlfcn.h>
+#include <signal.h>
 #include <limits.h>
 #include <unistd.h>
 
 namespace {
 
+// write(2) only: usable from signal handlers and when memory is exhausted.
+void writeAll(const char* text) {
+  std::size_t n = 0;
+  while (text[n] != '\0') ++n;
+  while (n > 0) {
+    const ssize_t k = ::write(STDERR_FILENO, text, n);
+    if (k <= 0) return;
+    text += k;
+    n -= std::size_t(k);
+  }
+}
+
 [[noreturn]] void reportAndExit(const char* what) {
-  std::fprintf(stderr, "prtlight: error: %s\n", what);
   std::fflush(stderr);
+  writeAll("prtlight: error: ");
+  writeAll(what);
+  writeAll("\n");
   std::_Exit(1);
 }
 
 [[noreturn]] void onTerminate() {
-  std::string what = "the process could not continue (out of memory or threads?)";
+  const char* what = "the process could not continue (out of memory or threads?)";
   if (std::current_exception()) {
     try {
       throw;
+    } catch (const std::bad_alloc&) {
+      what = "out of memory";
     } catch (const std::exception& x) {
-      what = std::string(x.what()) + " (out of memory or threads?)";
+      // Copied into a fixed buffer: the message may be all that is left of the heap.
+      static char buffer[512];
+      const char* suffix = " (out of memory or threads?)";
+      std::size_t n = 0;
+      for (const char* p = x.what(); *p && n + 40 < sizeof buffer; ++p) buffer[n++] = *p;
+      for (const char* p = suffix; *p; ++p) buffer[n++] = *p;
+      buffer[n] = '\0';
+      what = buffer;
     } catch (...) {
     }
   }
-  reportAndExit(what.c_str());
+  reportAndExit(what);
 }
+
+// While the CLI library loads: its libraries' start-up code, not prtlight's, is running.
+constexpr const char* kLoadFailure =
+    "out of memory while loading the CLI's libraries (their start-up code failed)";
+[[noreturn]] void onLoadCrash(int) {
+  reportAndExit(kLoadFailure);
+}
+[[noreturn]] void onLoadHang(int) {
+  reportAndExit("loading the CLI's libraries did not finish within a minute");
+}
+
+// Crashes and hangs inside dlopen become one error line; the defaults are restored afterwards so
+// that a crash in prtlight itself stays a crash (and a core file).
+class LoadGuard {
+public:
+  LoadGuard() {
+    static char altStack[64 * 1024]; // the handler may run on an exhausted or overflowed stack
+    stack_t st{};
+    st.ss_sp = altStack;
+    st.ss_size = sizeof altStack;
+    ::sigaltstack(&st, nullptr);
+    struct sigaction crash {};
+    crash.sa_handler = onLoadCrash;
+    crash.sa_flags = SA_ONSTACK | SA_RESETHAND;
+    ::sigaction(SIGSEGV, &crash, &oldSegv_);
+    ::sigaction(SIGBUS, &crash, &oldBus_);
+    struct sigaction hang {};
+    hang.sa_handler = onLoadHang;
+    ::sigaction(SIGALRM, &hang, &oldAlarm_);
+    ::alarm(60);
+  }
+  ~LoadGuard() {
+    ::alarm(0);
+    ::sigaction(SIGSEGV, &oldSegv_, nullptr);
+    ::sigaction(SIGBUS, &oldBus_, nullptr);
+    ::sigaction(SIGALRM, &oldAlarm_, nullptr);
+  }
+  LoadGuard(const LoadGuard&) = delete;
+  LoadGuard& operator=(const LoadGuard&) = delete;
+
+private:
+  struct sigaction oldSegv_ {}, oldBus_ {}, oldAlarm_ {};
+};
 
 std::string executableFolder() {
   std::vector<char> buf(PATH_MAX + 1, 0);
@@ -67,7 +138,11 @@ int main(int argc, char** argv) {
   std::string errors;
   for (const std::string& candidate : candidates) {
     if (::access(candidate.c_str(), R_OK) != 0) continue;
-    void* library = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+    void* library = nullptr;
+    {
+      const LoadGuard guard;
+      library = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+    }
     if (!library) {
       errors += std::string(" ") + ::dlerror();
       continue;
@@ -76,10 +151,11 @@ int main(int argc, char** argv) {
     auto cliMain = reinterpret_cast<CliMain>(::dlsym(library, "prtlight_cli_main"));
     if (!cliMain) reportAndExit(("\"" + candidate + "\" has no prtlight_cli_main").c_str());
     const int status = cliMain(argc, argv);
-    std::fflush(stdout);
-    // Leave without unloading: the libraries' own exit-time clean-up is not needed and may start
-    // threads again.
-    std::exit(status);
+    // Leave without running the libraries' exit-time clean-up: every output is complete (written
+    // and renamed) by now, and their destructors join thread pools, which can block for good when
+    // memory ran out.
+    std::fflush(nullptr);
+    std::_Exit(status);
   }
   reportAndExit(("cannot load the prtlight CLI library next to " + folder +
                  (errors.empty() ? std::string(": not found") : ":" + errors))

@@ -64,20 +64,21 @@ std::string shBasisGlsl() {
       "// Real SH basis, Condon-Shortley phase, index l(l+1)+m, orders 1-5: the same polynomials,\n"
       "// constants and order of operations as the C++ float path (shBasisF).\n"
       "void prtShBasis(vec3 d, out float y[PRT_SH_COEFFS]) {\n";
-  auto store = [&out](int k, const Expr& v) {
+  // The factored bands share sub-expressions (z^2, C_m, S_m), which are written out in full in
+  // each output; the GLSL compiler merges them again. Each output is guarded by its band.
+  int openBand = 0;
+  auto store = [&out, &openBand](int k, const Expr& v) {
+    const int band = k < 1 ? 0 : k < 4 ? 1 : k < 9 ? 2 : k < 16 ? 3 : 4;
+    if (band != openBand) {
+      if (openBand > 0) out += "#endif\n";
+      out += "#if PRT_SH_ORDER > " + std::to_string(band) + "\n";
+      openBand = band;
+    }
     out += "  y[" + std::to_string(k) + "] = " + v.text + ";\n";
   };
   const Expr x("d.x"), y("d.y"), z("d.z");
-  band0<Expr>(store);
-  const auto guarded = [&](int band, auto&& emit) {
-    out += "#if PRT_SH_ORDER > " + std::to_string(band) + "\n";
-    emit();
-    out += "#endif\n";
-  };
-  guarded(1, [&] { band1(x, y, z, store); });
-  guarded(2, [&] { band2(x, y, z, store); });
-  guarded(3, [&] { band3(x, y, z, store); });
-  guarded(4, [&] { band4(x, y, z, store); });
+  evalUnrolled<5>(x, y, z, store);
+  if (openBand > 0) out += "#endif\n";
   out += "}\n";
   return out;
 }

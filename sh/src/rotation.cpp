@@ -282,7 +282,7 @@ template <class S, class V>
 }
 template <class S, class V>
 [[gnu::always_inline]] inline void rotateBand2(const glm::mat<3, 3, S>& R, const V* c, V* o) {
-  // f_2(w) = w^T Q w with Q symmetric and traceless (from band2()): rotating f gives
+  // f_2(w) = w^T Q w with Q symmetric and traceless (band 2 of evalUnrolled): rotating f gives
   // Q' = R Q R^T, of which only the six distinct entries are formed.
   constexpr S kA = S(1.0925484305920792 / 2), kC = S(0.31539156525252005),
               kD = S(0.5462742152960396);

@@ -153,19 +153,24 @@ TEST(CliReliability, DevicesFifosAndSymlinksAreWrittenThrough) {
 TEST(CliReliability, LowMemoryIsAResultOrOneErrorLine) {
   if (sanitized()) GTEST_SKIP() << "the sanitizers' shadow memory does not fit under ulimit -v";
   // `light` is served by the light library; `project` loads the full one, whose libraries start
-  // threads in their static constructors (the case that used to abort before main).
-  for (const std::string command : {std::string("light directional --dir 0,1,0 --order 3"),
-                                    "project " + kForest + " --order 2"})
-    for (const char* limit : {"300000", "450000", "600000", "800000"}) {
-      const Result r = run(command, std::string("ulimit -v ") + limit + ";");
-      EXPECT_LT(r.code, 128) << "killed at ulimit -v " << limit << ": " << command << "\n" << r.err;
-      if (r.code == 0) {
-        EXPECT_FALSE(json::parse(r.out)["coeffs"].empty());
-      } else {
-        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << limit << ": " << r.err;
-        EXPECT_EQ(r.err.rfind("prtlight: error: ", 0), 0u) << limit << ": " << r.err;
-      }
+  // threads in their static constructors (the case that used to abort before main). Between
+  // about 600 and 660 MB those constructors throw std::bad_alloc or crash (OpenImageIO's string
+  // table); the sweep crosses that band in steps smaller than it.
+  std::vector<std::pair<std::string, int>> runs;
+  for (int limit : {300000, 450000, 600000, 800000})
+    runs.emplace_back("light directional --dir 0,1,0 --order 3", limit);
+  for (int limit = 300000; limit <= 900000; limit += 10000)
+    runs.emplace_back("project " + kForest + " --order 2", limit);
+  for (const auto& [command, limit] : runs) {
+    const Result r = run(command, "ulimit -v " + std::to_string(limit) + ";");
+    EXPECT_LT(r.code, 128) << "killed at ulimit -v " << limit << ": " << command << "\n" << r.err;
+    if (r.code == 0) {
+      EXPECT_FALSE(json::parse(r.out)["coeffs"].empty());
+    } else {
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << limit << ": " << r.err;
+      EXPECT_EQ(r.err.rfind("prtlight: error: ", 0), 0u) << limit << ": " << r.err;
     }
+  }
 }
 
 // Defect 6: values that overflow float are refused where they enter, and results that are not

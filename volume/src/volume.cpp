@@ -158,6 +158,66 @@ blendGradientInto(float* __restrict out, const float* __restrict l, const float*
   return wsum;
 }
 
+// The common real-time case (no normal, no depth moments) in float, for a compile-time number of
+// floats per probe M, so that the blend of the 8 corners stays in registers. Same weights as
+// neighbourWeights (trilinear, 0 for invalid probes, renormalised) and the same gradient blend.
+template <std::size_t M>
+[[gnu::always_inline]] inline void lookupPlain(const VolumeView& v, const glm::dvec3& qIn,
+                                               bool gradient, float* __restrict out) {
+  const VolumeGrid& g = v.grid;
+  const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
+  const std::size_t axisStride[3] = {1, std::size_t(g.dims.x), std::size_t(g.dims.x) * g.dims.y};
+  std::size_t base = 0, stride[3];
+  float t[3], d0[3], s[3];
+  for (int a = 0; a < 3; ++a) {
+    stride[a] = 0, t[a] = 0.0f, s[a] = 0.0f;
+    int i0 = 0;
+    double spacing = 0.0;
+    if (g.dims[a] > 1) {
+      spacing = (g.boundsMax[a] - g.boundsMin[a]) / (g.dims[a] - 1);
+      double f = (q[a] - g.boundsMin[a]) / spacing; // clamped as in cellCorners (NaN too)
+      if (!(f >= 0.0)) f = 0.0;
+      f = std::min(f, double(g.dims[a] - 1));
+      i0 = std::min(int(f), g.dims[a] - 2);
+      t[a] = float(std::clamp(f - i0, 0.0, 1.0));
+      stride[a] = axisStride[a];
+      s[a] = float(spacing);
+    }
+    base += std::size_t(i0) * axisStride[a];
+    // q - p along the axis for the corner at i0 (the one at i0 + 1 is s[a] closer).
+    d0[a] = float(q[a] - (g.boundsMin[a] + i0 * spacing));
+  }
+  std::size_t idx[8];
+  float w[8], wsum = 0.0f;
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    idx[c] = base + di * stride[0] + dj * stride[1] + dk * stride[2];
+    w[c] = (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]) *
+           float(v.valid[idx[c]] != 0);
+    wsum += w[c];
+  }
+  float acc[M] = {};
+  if (wsum > 0.0f) {
+    const float inv = 1.0f / wsum;
+    for (int c = 0; c < 8; ++c) {
+      const float wc = w[c] * inv;
+      const float* __restrict l = v.coeffs + idx[c] * M;
+      if (!gradient) {
+        for (std::size_t e = 0; e < M; ++e) acc[e] += wc * l[e];
+        continue;
+      }
+      const float k = float(kGradientBlendWeight) * wc;
+      const float dx = k * (d0[0] - ((c & 1) ? s[0] : 0.0f)),
+                  dy = k * (d0[1] - ((c >> 1) & 1 ? s[1] : 0.0f)),
+                  dz = k * (d0[2] - ((c >> 2) & 1 ? s[2] : 0.0f));
+      const float* __restrict gr = v.gradients + idx[c] * 3 * M;
+      for (std::size_t e = 0; e < M; ++e)
+        acc[e] += wc * l[e] + dx * gr[e] + dy * gr[M + e] + dz * gr[2 * M + e];
+    }
+  }
+  for (std::size_t e = 0; e < M; ++e) out[e] = acc[e];
+}
+
 // No exceptions in here: they do not unwind through target_clones' dispatch (checks are in
 // lookup()).
 PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
@@ -165,6 +225,17 @@ void lookupImpl(const VolumeView& v, const glm::dvec3& qIn, LookupMode mode,
                 const glm::dvec3* normal, bool useDepth, float* out) {
   const VolumeGrid& g = v.grid;
   const std::size_t n = v.coeffsPerProbe();
+  if (!normal && !(useDepth && v.depth)) {
+    const bool gradient = mode == LookupMode::Gradient;
+    switch (n * 3) {
+    case 3: return lookupPlain<3>(v, qIn, gradient, out);
+    case 12: return lookupPlain<12>(v, qIn, gradient, out);
+    case 27: return lookupPlain<27>(v, qIn, gradient, out);
+    case 48: return lookupPlain<48>(v, qIn, gradient, out);
+    case 75: return lookupPlain<75>(v, qIn, gradient, out);
+    default: break;
+    }
+  }
   const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
   std::fill(out, out + n * 3, 0.0f);
   double w[8];
