@@ -4,14 +4,18 @@
 #include <prtlight/sh/sh.hpp>
 
 #include "core/internal/simd_dispatch.hpp"
+#include "sh/internal/sh_bands.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 namespace prtlight {
+
+using detail::Float8;
 
 glm::dvec3 VolumeGrid::spacing() const {
   glm::dvec3 s(0.0);
@@ -174,8 +178,11 @@ template <std::size_t M>
     int i0 = 0;
     double spacing = 0.0;
     if (g.dims[a] > 1) {
-      spacing = (g.boundsMax[a] - g.boundsMin[a]) / (g.dims[a] - 1);
-      double f = (q[a] - g.boundsMin[a]) / spacing; // clamped as in cellCorners (NaN too)
+      const double extent = g.boundsMax[a] - g.boundsMin[a];
+      spacing = extent / (g.dims[a] - 1);
+      // (q - min) / spacing with the division off the path from q (clamped as in cellCorners,
+      // NaN included, for a box of zero extent).
+      double f = (q[a] - g.boundsMin[a]) * ((g.dims[a] - 1) / extent);
       if (!(f >= 0.0)) f = 0.0;
       f = std::min(f, double(g.dims[a] - 1));
       i0 = std::min(int(f), g.dims[a] - 2);
@@ -188,34 +195,60 @@ template <std::size_t M>
     d0[a] = float(q[a] - (g.boundsMin[a] + i0 * spacing));
   }
   std::size_t idx[8];
-  float w[8], wsum = 0.0f;
+  float w[8];
+  bool allValid = true;
   for (int c = 0; c < 8; ++c) {
     const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
     idx[c] = base + di * stride[0] + dj * stride[1] + dk * stride[2];
-    w[c] = (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]) *
-           float(v.valid[idx[c]] != 0);
-    wsum += w[c];
+    const bool valid = v.valid[idx[c]] != 0;
+    allValid = allValid && valid;
+    w[c] = (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]) * float(valid);
   }
-  float acc[M] = {};
+  // The trilinear weights sum to 1 (to rounding) when every corner is valid: the division is
+  // needed only for renormalisation, the uncommon case. Pairwise sums keep the chain short.
+  const float wsum = allValid ? 1.0f
+                              : ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
+  // Eight-float vectors (GCC's vector extension: AVX in the x86-64-v3 clone, SSE pairs in the
+  // default one) so that the blend does not depend on the auto-vectoriser; the tail of M is
+  // loaded into a zeroed vector.
+  constexpr std::size_t kFull = M / 8, kTail = M % 8, kVectors = kFull + (kTail ? 1 : 0);
+  auto load = [](const float* p, std::size_t v) {
+    Float8 r{};
+    if (v < kFull) std::memcpy(&r, p + 8 * v, 8 * sizeof(float));
+    else for (std::size_t e = 0; e < kTail; ++e) r[e] = p[8 * v + e];
+    return r;
+  };
+  Float8 acc[kVectors] = {}, accOdd[kVectors] = {}; // even and odd corners: two shorter chains
   if (wsum > 0.0f) {
-    const float inv = 1.0f / wsum;
+    const float inv = allValid ? 1.0f : 1.0f / wsum;
+#pragma GCC unroll 8
     for (int c = 0; c < 8; ++c) {
       const float wc = w[c] * inv;
-      const float* __restrict l = v.coeffs + idx[c] * M;
+      const float* l = v.coeffs + idx[c] * M;
+      Float8* sum = (c & 1) ? accOdd : acc;
       if (!gradient) {
-        for (std::size_t e = 0; e < M; ++e) acc[e] += wc * l[e];
+#pragma GCC unroll 16
+        for (std::size_t k = 0; k < kVectors; ++k) sum[k] += wc * load(l, k);
         continue;
       }
-      const float k = float(kGradientBlendWeight) * wc;
-      const float dx = k * (d0[0] - ((c & 1) ? s[0] : 0.0f)),
-                  dy = k * (d0[1] - ((c >> 1) & 1 ? s[1] : 0.0f)),
-                  dz = k * (d0[2] - ((c >> 2) & 1 ? s[2] : 0.0f));
-      const float* __restrict gr = v.gradients + idx[c] * 3 * M;
-      for (std::size_t e = 0; e < M; ++e)
-        acc[e] += wc * l[e] + dx * gr[e] + dy * gr[M + e] + dz * gr[2 * M + e];
+      const float h = float(kGradientBlendWeight) * wc;
+      const float dx = h * (d0[0] - ((c & 1) ? s[0] : 0.0f)),
+                  dy = h * (d0[1] - ((c >> 1) & 1 ? s[1] : 0.0f)),
+                  dz = h * (d0[2] - ((c >> 2) & 1 ? s[2] : 0.0f));
+      const float* gr = v.gradients + idx[c] * 3 * M;
+#pragma GCC unroll 16
+      for (std::size_t k = 0; k < kVectors; ++k)
+        sum[k] += wc * load(l, k) + dx * load(gr, k) + dy * load(gr + M, k) +
+                  dz * load(gr + 2 * M, k);
     }
   }
-  for (std::size_t e = 0; e < M; ++e) out[e] = acc[e];
+#pragma GCC unroll 16
+  for (std::size_t k = 0; k < kVectors; ++k) acc[k] += accOdd[k];
+#pragma GCC unroll 16
+  for (std::size_t k = 0; k < kVectors; ++k) {
+    if (k < kFull) std::memcpy(out + 8 * k, &acc[k], 8 * sizeof(float));
+    else for (std::size_t e = 0; e < kTail; ++e) out[8 * k + e] = acc[k][e];
+  }
 }
 
 // No exceptions in here: they do not unwind through target_clones' dispatch (checks are in
