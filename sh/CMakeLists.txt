@@ -2,3 +2,6 @@
 prtlight_module(sh SOURCES src/sh.cpp src/coeffs.cpp src/rotation.cpp src/rotation_avx512.cpp PUBLIC prtlight_core glm::glm)
 prtlight_module_tests(sh SOURCES tests/sh_test.cpp tests/rotation_test.cpp
                       LIBS prtlight::sh prtlight::lighting prtlight::testing)
+# Fused multiply-adds in the kernels: -std=c++20 (no GNU extensions) otherwise turns contraction
+# off, and the FMA clones would run separate multiplies and adds.
+target_compile_options(prtlight_sh PRIVATE -ffp-contract=fast)

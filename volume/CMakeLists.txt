@@ -2,3 +2,4 @@
 # (Annen04), lookup and validity.
 prtlight_module(volume SOURCES src/volume.cpp PUBLIC prtlight_sh)
 prtlight_module_tests(volume SOURCES tests/volume_test.cpp LIBS prtlight::volume prtlight::lighting prtlight::testing)
+target_compile_options(prtlight_volume PRIVATE -ffp-contract=fast) # as in sh/CMakeLists.txt

@@ -8,6 +8,7 @@
 #include "sh/internal/sh_bands.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -15,6 +16,7 @@
 #include <mutex>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "core/internal/parallel_for.hpp"
 #include <glm/geometric.hpp>
@@ -26,7 +28,12 @@ namespace prtlight {
 
 namespace {
 
-constexpr int kLanes = 8; // accumulator width; row buffers are padded to a multiple of it
+#define PRTLIGHT_INLINE __attribute__((always_inline))
+
+// Row buffers are padded to a multiple of the widest kernel's vector (16 floats, AVX-512).
+constexpr int kLanes = 16;
+// The lat-long kernel with all Fourier sums of a row in registers covers orders up to this.
+constexpr int kFusedMaxOrder = 8;
 
 std::size_t padded(std::size_t n) {
   return (n + kLanes - 1) / kLanes * kLanes;
@@ -155,6 +162,161 @@ void latLongRows(const float* band, int bandRow0, int width, int height, int ord
   }
 }
 
+using detail::Float16;
+using detail::Float8;
+template <class V> [[gnu::always_inline]] inline V loadV(const float* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+// Pairwise (a tree), in float like the lanes themselves: a few operations per row, not 2 per lane.
+template <class V> [[gnu::always_inline]] inline double horizontalSum(const V& v) {
+  constexpr std::size_t n = sizeof(V) / sizeof(float);
+  float a[n];
+  std::memcpy(a, &v, sizeof a);
+  for (std::size_t half = n / 2; half >= 1; half /= 2)
+    for (std::size_t i = 0; i < half; ++i) a[i] += a[i + half];
+  return a[0];
+}
+
+// Lanes 0..kV of the three channels from interleaved RGB (px[3 i + c]), two two-source shuffles
+// per channel, so that the fused kernels read each pixel once, straight from the image. Fewer
+// than kV pixels left: the rest of the vectors is zero (and so are the tables' padded entries).
+template <class V> struct LaneIndex;
+template <> struct LaneIndex<Float8> {
+  typedef int type __attribute__((vector_size(32)));
+};
+template <> struct LaneIndex<Float16> {
+  typedef int type __attribute__((vector_size(64)));
+};
+template <class V> constexpr typename LaneIndex<V>::type shuffleIndex(int channel, int step) {
+  constexpr int n = int(sizeof(V) / sizeof(float));
+  typename LaneIndex<V>::type index{};
+  for (int i = 0; i < n; ++i) {
+    const int f = 3 * i + channel; // 0 .. 3n: from (p0, p1), then from (that, p2)
+    index[i] = step == 0 ? (f < 2 * n ? f : 0) : (f < 2 * n ? i : n + (f - 2 * n));
+  }
+  return index;
+}
+template <class V>
+[[gnu::always_inline]] inline void splitRgb(V p0, V p1, V p2, bool zeroNonFinite, V& r, V& g,
+                                            V& b) {
+#define PRTLIGHT_CHANNEL(c)                                                                        \
+  __builtin_shuffle(__builtin_shuffle(p0, p1, shuffleIndex<V>(c, 0)), p2, shuffleIndex<V>(c, 1))
+  r = PRTLIGHT_CHANNEL(0);
+  g = PRTLIGHT_CHANNEL(1);
+  b = PRTLIGHT_CHANNEL(2);
+#undef PRTLIGHT_CHANNEL
+  if (zeroNonFinite) { // x - x is NaN for NaN and Inf
+    r = r - r == V{} ? r : V{};
+    g = g - g == V{} ? g : V{};
+    b = b - b == V{} ? b : V{};
+  }
+}
+
+// Calls body(i, r, g, b) for every group of kV pixels of a row; a last partial group is read
+// through a zero-padded copy.
+template <class V, class Body>
+[[gnu::always_inline]] inline void forPixelGroups(const float* px, std::size_t pixels,
+                                                  bool zeroNonFinite, Body&& body) {
+  constexpr std::size_t kV = sizeof(V) / sizeof(float);
+  std::size_t i = 0;
+  for (; i + kV <= pixels; i += kV) {
+    V r, g, b;
+    splitRgb(loadV<V>(px + 3 * i), loadV<V>(px + 3 * i + kV), loadV<V>(px + 3 * i + 2 * kV),
+             zeroNonFinite, r, g, b);
+    body(i, r, g, b);
+  }
+  if (i < pixels) {
+    float tail[3 * kV] = {};
+    std::memcpy(tail, px + 3 * i, 3 * (pixels - i) * sizeof(float));
+    V r, g, b;
+    splitRgb(loadV<V>(tail), loadV<V>(tail + kV), loadV<V>(tail + 2 * kV), zeroNonFinite, r, g, b);
+    body(i, r, g, b);
+  }
+}
+
+// Orders 1-8 in one pass over each row: the Fourier sums F_m, G_m of the three channels for all m
+// at once (each pixel and table entry loaded once, not once per m and channel), in vectors of V.
+template <int Order, class V>
+[[gnu::always_inline]] inline void latLongRowsFused(const float* band, int bandRow0, int width,
+                                                    int row0, int row1, bool zeroNonFinite,
+                                                    const float* cosTable, const float* sinTable,
+                                                    const double* rowBasis, double* sums) {
+  constexpr std::size_t kV = sizeof(V) / sizeof(float);
+  const std::size_t w = width, wp = padded(w);
+  for (int row = row0; row < row1; ++row) {
+    // The row's solid angle is in its basis values (AzimuthTables), not on every pixel.
+    const double* basis = rowBasis + std::size_t(row) * (Order * Order);
+    const float* px = band + std::size_t(row - bandRow0) * w * 3;
+    V fc[Order][3] = {}, fs[Order][3] = {};
+    // Lambdas here are always_inline: one left out of line would be compiled for the default
+    // target and take its vector arguments by another ABI than the AVX-512 caller passes them.
+    forPixelGroups<V>(px, w, zeroNonFinite, [&](std::size_t i, V r, V g, V b) PRTLIGHT_INLINE {
+      fc[0][0] += r;
+      fc[0][1] += g;
+      fc[0][2] += b;
+      for (int m = 1; m < Order; ++m) {
+        const V c = loadV<V>(cosTable + m * wp + i), s = loadV<V>(sinTable + m * wp + i);
+        fc[m][0] += r * c;
+        fc[m][1] += g * c;
+        fc[m][2] += b * c;
+        fs[m][0] += r * s;
+        fs[m][1] += g * s;
+        fs[m][2] += b * s;
+      }
+    });
+    // In the local frame (pole = world +Y, phi' = -phi) the basis at (sin t, 0, cos t) gives
+    // sqrt2 Q_l^m sin^m t for m > 0 and Q_l^0 for m = 0 (see evalBasis).
+    for (int l = 0; l < Order; ++l) {
+      for (int ch = 0; ch < 3; ++ch)
+        sums[3 * shIndex(l, 0) + ch] += basis[shIndex(l, 0)] * horizontalSum(fc[0][ch]);
+      for (int m = 1; m <= l; ++m) {
+        const double bl = basis[shIndex(l, m)];
+        for (int ch = 0; ch < 3; ++ch) {
+          sums[3 * shIndex(l, m) + ch] += bl * horizontalSum(fc[m][ch]);
+          sums[3 * shIndex(l, -m) + ch] -= bl * horizontalSum(fs[m][ch]); // sin(m phi') = -sin
+        }
+      }
+    }
+  }
+}
+
+template <class V>
+[[gnu::always_inline]] inline bool latLongRowsFusedAnyOrder(const float* band, int bandRow0,
+                                                            int width, int order, int row0,
+                                                            int row1, bool zeroNonFinite,
+                                                            const float* cosTable,
+                                                            const float* sinTable,
+                                                            const double* rowBasis, double* sums) {
+#define PRTLIGHT_LATLONG_CASE(N)                                                                   \
+  case N:                                                                                          \
+    latLongRowsFused<N, V>(band, bandRow0, width, row0, row1, zeroNonFinite, cosTable, sinTable,   \
+                           rowBasis, sums);                                                        \
+    return true;
+  switch (order) {
+    PRTLIGHT_LATLONG_CASE(1)
+    PRTLIGHT_LATLONG_CASE(2)
+    PRTLIGHT_LATLONG_CASE(3)
+    PRTLIGHT_LATLONG_CASE(4)
+    PRTLIGHT_LATLONG_CASE(5)
+    PRTLIGHT_LATLONG_CASE(6)
+    PRTLIGHT_LATLONG_CASE(7)
+    PRTLIGHT_LATLONG_CASE(8)
+  default:
+    return false;
+  }
+#undef PRTLIGHT_LATLONG_CASE
+}
+
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+bool latLongRowsFusedPortable(const float* band, int bandRow0, int width, int order, int row0,
+                              int row1, bool zeroNonFinite, const float* cosTable,
+                              const float* sinTable, const double* rowBasis, double* sums) {
+  return latLongRowsFusedAnyOrder<Float8>(band, bandRow0, width, order, row0, row1, zeroNonFinite,
+                                          cosTable, sinTable, rowBasis, sums);
+}
+
 // ---- cube map ---------------------------------------------------------------------------------
 
 // Per face size: unit-direction components of the canonical face (sc inv, tc inv, inv) and the
@@ -200,71 +362,118 @@ constexpr float kFaceMap[6][3][3] = {
     {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}, // -Z: (-sc, -tc, -1)
 };
 
-using detail::Float8;
-[[gnu::always_inline]] inline Float8 load8(const float* p) {
-  Float8 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
 
 // Fused kernel for orders 2-5: direction, unrolled basis and weighted radiance stay in registers;
 // 3 order^2 vector accumulators persist over the chunk's rows and are reduced once at the end.
-template <int Order>
-[[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int face, int row0,
-                                                     int row1, bool zeroNonFinite,
-                                                     const CubeTables& t, double* sums) {
+// Face is a template parameter so that the face matrix (entries 0 and +-1) folds away.
+template <int Order, int Face, class V>
+[[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int row0, int row1,
+                                                     bool zeroNonFinite, const CubeTables& t,
+                                                     double* sums) {
   constexpr int nc = Order * Order;
-  const int size = faceImage.width;
+  const std::size_t size = faceImage.width;
   const std::size_t sp = padded(size);
-  std::vector<float> buf(3 * sp);
-  float *r = buf.data(), *g = r + sp, *b = g + sp;
-  const float(&M)[3][3] = kFaceMap[face];
-  Float8 acc[3 * nc] = {};
+  constexpr const float(&M)[3][3] = kFaceMap[Face];
+  V acc[3 * nc] = {};
   for (int row = row0; row < row1; ++row) {
-    deinterleave(faceImage.pixel(0, row), size, sp, 1.0f, zeroNonFinite, r, g, b);
+    const float* px = faceImage.pixel(0, row);
     const float* U = t.u.data() + row * sp;
-    const float* V = t.v.data() + row * sp;
+    const float* Vt = t.v.data() + row * sp;
     const float* W = t.w.data() + row * sp;
     const float* SA = t.solidAngle.data() + row * sp;
-    for (std::size_t i = 0; i < sp; i += kLanes) {
-      const Float8 u = load8(U + i), v = load8(V + i), w = load8(W + i), sa = load8(SA + i);
-      const Float8 x = M[0][0] * u + M[0][1] * v + M[0][2] * w;
-      const Float8 y = M[1][0] * u + M[1][1] * v + M[1][2] * w;
-      const Float8 z = M[2][0] * u + M[2][1] * v + M[2][2] * w;
-      const Float8 lr = load8(r + i) * sa, lg = load8(g + i) * sa, lb = load8(b + i) * sa;
-      detail::evalUnrolled<Order>(x, y, z, [&](int k, Float8 yk) {
+    forPixelGroups<V>(px, size, zeroNonFinite,
+                      [&](std::size_t i, V red, V green, V blue) PRTLIGHT_INLINE {
+      const V u = loadV<V>(U + i), v = loadV<V>(Vt + i), w = loadV<V>(W + i),
+              sa = loadV<V>(SA + i);
+      // Each row of the face matrix has one entry, +-1.
+#define PRTLIGHT_FACE_ROW(a) (M[a][0] != 0 ? M[a][0] * u : M[a][1] != 0 ? M[a][1] * v : M[a][2] * w)
+      const V x = PRTLIGHT_FACE_ROW(0), y = PRTLIGHT_FACE_ROW(1), z = PRTLIGHT_FACE_ROW(2);
+#undef PRTLIGHT_FACE_ROW
+      const V lr = red * sa, lg = green * sa, lb = blue * sa;
+      detail::evalUnrolled<Order>(x, y, z, [&](int k, V yk) PRTLIGHT_INLINE {
         acc[3 * k] += yk * lr;
         acc[3 * k + 1] += yk * lg;
         acc[3 * k + 2] += yk * lb;
       });
-    }
+    });
   }
-  for (int k = 0; k < 3 * nc; ++k) {
-    double s = 0.0;
-    for (int lane = 0; lane < kLanes; ++lane) s += acc[k][lane];
-    sums[k] += s;
+  for (int k = 0; k < 3 * nc; ++k) sums[k] += horizontalSum(acc[k]);
+}
+
+// A switch, not a generic lambda: a lambda's body is not cloned with the function that holds it
+// and would run in the default (SSE2) clone.
+template <int Order, class V>
+[[gnu::always_inline]] inline void cubeFaceRowsAnyFace(const Image& faceImage, int face, int row0,
+                                                       int row1, bool zeroNonFinite,
+                                                       const CubeTables& t, double* sums) {
+  switch (face) {
+  case 0: return cubeFaceRowsFused<Order, 0, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 1: return cubeFaceRowsFused<Order, 1, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 2: return cubeFaceRowsFused<Order, 2, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 3: return cubeFaceRowsFused<Order, 3, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 4: return cubeFaceRowsFused<Order, 4, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  default: return cubeFaceRowsFused<Order, 5, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
   }
 }
 
-PRTLIGHT_TARGET_CLONES("arch=x86-64-v4", "arch=x86-64-v3", "default")
+template <class V>
+[[gnu::always_inline]] inline void cubeFaceRowsAnyOrder(const Image& faceImage, int face, int order,
+                                                        int row0, int row1, bool zeroNonFinite,
+                                                        const CubeTables& t, double* sums) {
+  switch (order) {
+  case 2: return cubeFaceRowsAnyFace<2, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  case 3: return cubeFaceRowsAnyFace<3, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  case 4: return cubeFaceRowsAnyFace<4, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  case 5: return cubeFaceRowsAnyFace<5, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  default: return;
+  }
+}
+
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void cubeFaceRowsFusedPortable(const Image& faceImage, int face, int order, int row0, int row1,
+                               bool zeroNonFinite, const CubeTables& t, double* sums) {
+  cubeFaceRowsAnyOrder<Float8>(faceImage, face, order, row0, row1, zeroNonFinite, t, sums);
+}
+
+// The AVX-512 builds of the fused kernels: 16-float vectors. A separate function rather than a
+// target_clones clone, whose body is shared and so could not change the vector width; reached
+// only when the CPU has AVX-512 (detail::kHasAvx512).
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c")
+void cubeFaceRowsFusedAvx512(const Image& faceImage, int face, int order, int row0, int row1,
+                             bool zeroNonFinite, const CubeTables& t, double* sums) {
+  cubeFaceRowsAnyOrder<Float16>(faceImage, face, order, row0, row1, zeroNonFinite, t, sums);
+}
+bool latLongRowsFusedAvx512(const float* band, int bandRow0, int width, int order, int row0,
+                            int row1, bool zeroNonFinite, const float* cosTable,
+                            const float* sinTable, const double* rowBasis, double* sums) {
+  return latLongRowsFusedAnyOrder<Float16>(band, bandRow0, width, order, row0, row1,
+                                           zeroNonFinite, cosTable, sinTable, rowBasis, sums);
+}
+#pragma GCC pop_options
+
 void cubeFaceRowsFusedDispatch(const Image& faceImage, int face, int order, int row0, int row1,
                                bool zeroNonFinite, const CubeTables& t, double* sums) {
-  switch (order) {
-  case 2:
-    cubeFaceRowsFused<2>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-    return;
-  case 3:
-    cubeFaceRowsFused<3>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-    return;
-  case 4:
-    cubeFaceRowsFused<4>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-    return;
-  case 5:
-    cubeFaceRowsFused<5>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-    return;
-  default:
+  if (detail::kHasAvx512)
+    cubeFaceRowsFusedAvx512(faceImage, face, order, row0, row1, zeroNonFinite, t, sums);
+  else
+    cubeFaceRowsFusedPortable(faceImage, face, order, row0, row1, zeroNonFinite, t, sums);
+}
+
+void latLongRowsDispatch(const float* band, int bandRow0, int width, int height, int order,
+                         int row0, int row1, bool zeroNonFinite, const float* cosTable,
+                         const float* sinTable, const double* rowBasis, double* sums) {
+  if (order <= kFusedMaxOrder) {
+    if (detail::kHasAvx512)
+      latLongRowsFusedAvx512(band, bandRow0, width, order, row0, row1, zeroNonFinite, cosTable,
+                             sinTable, rowBasis, sums);
+    else
+      latLongRowsFusedPortable(band, bandRow0, width, order, row0, row1, zeroNonFinite, cosTable,
+                               sinTable, rowBasis, sums);
     return;
   }
+  latLongRows(band, bandRow0, width, height, order, row0, row1, zeroNonFinite, cosTable, sinTable,
+              sums);
 }
 
 // General orders (> 5): rows [row0, row1) of one face through the batched basis.
@@ -310,20 +519,59 @@ ShRgb sumsToRgb(int order, const std::vector<std::vector<double>>& chunks) {
 
 } // namespace
 
+// cos(m phi) and sin(m phi) of every column's centre, m < order, rows padded to padded(width)
+// with zeros. Built once per (width, order) and shared, as the cube tables are: a map's projection
+// would otherwise spend more on order x width trigonometric calls than on the map.
+struct AzimuthTables {
+  std::vector<float> cosines, sines;
+  // Per row: the local-frame basis at the row's polar angle times the row's pixel solid angle
+  // (order^2 doubles per row), for the fused kernels.
+  std::vector<double> rowBasis;
+};
+
+namespace {
+
+std::shared_ptr<const AzimuthTables> azimuthTables(int width, int height, int order) {
+  static std::mutex mutex;
+  static std::map<std::array<int, 3>, std::shared_ptr<const AzimuthTables>> cache;
+  const std::array<int, 3> key{width, height, order};
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  auto t = std::make_shared<AzimuthTables>();
+  const std::size_t wp = padded(width);
+  t->cosines.assign(std::size_t(order) * wp, 0.0f);
+  t->sines.assign(t->cosines.size(), 0.0f);
+  for (int i = 0; i < width; ++i) {
+    const double phi = 2.0 * std::numbers::pi * ((i + 0.5) / width - 0.5);
+    for (int m = 0; m < order; ++m) {
+      t->cosines[m * wp + i] = float(std::cos(m * phi));
+      t->sines[m * wp + i] = float(std::sin(m * phi));
+    }
+  }
+  if (order <= kFusedMaxOrder) {
+    const int n = coeffCount(order);
+    t->rowBasis.resize(std::size_t(height) * n);
+    for (int row = 0; row < height; ++row) {
+      const double theta = std::numbers::pi * (row + 0.5) / height;
+      double* basis = t->rowBasis.data() + std::size_t(row) * n;
+      evalBasis(order, glm::dvec3(std::sin(theta), 0.0, std::cos(theta)), basis);
+      const double weight = latLongPixelSolidAngle(width, height, row);
+      for (int k = 0; k < n; ++k) basis[k] *= weight;
+    }
+  }
+  if (cache.size() > 16) cache.clear(); // bound the cache; sizes in use are few
+  cache.emplace(key, t);
+  return t;
+}
+
+} // namespace
+
 LatLongStream::LatLongStream(int width, int height, int order, const ProjectOptions& options)
     : width_(width), height_(height), order_(order), options_(options) {
   checkOrder(order);
   if (width <= 0 || height <= 0 || double(width) * height > double(1ull << 40))
     throw Error("environment map is empty or malformed");
-  const std::size_t wp = padded(width);
-  cosTable_.assign(std::size_t(order) * wp, 0.0f);
-  sinTable_.assign(cosTable_.size(), 0.0f);
-  for (int m = 0; m < order; ++m)
-    for (int i = 0; i < width; ++i) {
-      const double phi = 2.0 * std::numbers::pi * ((i + 0.5) / width - 0.5);
-      cosTable_[m * wp + i] = float(std::cos(m * phi));
-      sinTable_[m * wp + i] = float(std::sin(m * phi));
-    }
+  tables_ = azimuthTables(width, height, order);
   const int chunks = (height + kRowAlignment - 1) / kRowAlignment;
   partial_.assign(chunks, std::vector<double>(3 * coeffCount(order), 0.0));
 }
@@ -338,9 +586,10 @@ void LatLongStream::addRows(int row0, int rowCount, const float* rgb) {
   const int c0 = row0 / kRowAlignment, c1 = (row0 + rowCount + kRowAlignment - 1) / kRowAlignment;
   forChunks(c1 - c0, options_.threads, [&](int k) {
     const int c = c0 + k;
-    latLongRows(rgb, row0, width_, height_, order_, c * kRowAlignment,
+    latLongRowsDispatch(rgb, row0, width_, height_, order_, c * kRowAlignment,
                 std::min(row0 + rowCount, (c + 1) * kRowAlignment), options_.skipNonFinite,
-                cosTable_.data(), sinTable_.data(), partial_[c].data());
+                tables_->cosines.data(), tables_->sines.data(), tables_->rowBasis.data(),
+                        partial_[c].data());
   });
   // A NaN or Inf texel always reaches its chunk's DC sum, so the count pass runs only then.
   bool finite = true;

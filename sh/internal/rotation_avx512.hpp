@@ -7,8 +7,6 @@
 
 namespace prtlight::detail {
 
-extern const bool kHasAvx512;
-
 // out = rotation of in (order^2 floats; no aliasing).
 bool rotateAvx512(int order, const glm::mat3& R, const float* in, float* out);
 // The same for interleaved RGB (3 order^2 floats, r0 g0 b0 r1 ...), sharing the angle set-up.

@@ -6,6 +6,7 @@
 namespace prtlight::detail {
 
 typedef float Float8 __attribute__((vector_size(32)));
+typedef float Float16 __attribute__((vector_size(64))); // AVX-512 kernels only
 
 template <class T> struct ScalarOf { using type = T; };
 template <> struct ScalarOf<Float8> { using type = float; };
@@ -14,6 +15,10 @@ template <class T> struct Zero {
 };
 template <> struct Zero<Float8> {
   static Float8 value() { return Float8{}; }
+};
+template <> struct ScalarOf<Float16> { using type = float; };
+template <> struct Zero<Float16> {
+  static Float16 value() { return Float16{}; }
 };
 
 // Hand-unrolled bands, written through an output functor o(index, value) so that the same

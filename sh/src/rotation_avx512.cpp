@@ -5,6 +5,7 @@
 // |m| times the angle, gathered from the angle tables by one two-source permute each.
 #include "sh/internal/rotation_avx512.hpp"
 
+#include "core/internal/simd_dispatch.hpp"
 #include "sh/internal/rotation_kernels.hpp"
 
 #include <algorithm>
@@ -103,7 +104,9 @@ constexpr int registerLength(int order, int r) {
 
 // Everything from here to pop_options may use AVX-512; it is reached only after kHasAvx512.
 #pragma GCC push_options
-#pragma GCC target("arch=x86-64-v4")
+// Features added to the build's own (not "arch=x86-64-v4", which would drop those of a
+// -march=native build and stop its intrinsics from inlining here).
+#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c")
 // GCC 12 reports the permute intrinsics' own undefined pass-through operand as uninitialised.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
@@ -320,15 +323,7 @@ template <bool Rgb> bool rotateDispatch(int order, const glm::mat3& R, const flo
 #pragma GCC pop_options
 #undef PRTLIGHT_AVX512
 
-bool detectAvx512() {
-  __builtin_cpu_init(); // may run before the constructors that would otherwise do it
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
-}
-
 } // namespace
-
-const bool kHasAvx512 = detectAvx512();
 
 bool rotateAvx512(int order, const glm::mat3& R, const float* in, float* out) {
   return kHasAvx512 && rotateDispatch<false>(order, R, in, out);

@@ -108,9 +108,17 @@ template <int Order>
   alignas(32) float tile[Order * Order][kTile];
   std::size_t i0 = 0;
   for (; i0 + kTile <= n; i0 += kTile) {
-    const float *xs = x + i0, *ys = y + i0, *zs = z + i0;
-    for (std::size_t i = 0; i < kTile; ++i)
-      evalUnrolled<Order>(xs[i], ys[i], zs[i], [&tile, i](int k, float v) { tile[k][i] = v; });
+    // Eight directions at a time in GCC's vector type, so that the loop is vector code in every
+    // build (AVX in the x86-64-v3 clone or under -march, SSE pairs otherwise) whatever the
+    // auto-vectoriser's cost model decides.
+    for (std::size_t i = 0; i < kTile; i += 8) {
+      detail::Float8 xs, ys, zs;
+      std::memcpy(&xs, x + i0 + i, sizeof xs);
+      std::memcpy(&ys, y + i0 + i, sizeof ys);
+      std::memcpy(&zs, z + i0 + i, sizeof zs);
+      evalUnrolled<Order>(xs, ys, zs,
+                          [&tile, i](int k, detail::Float8 v) { std::memcpy(&tile[k][i], &v, sizeof v); });
+    }
     for (int k = 0; k < Order * Order; ++k) std::memcpy(out + k * n + i0, tile[k], sizeof tile[k]);
   }
   for (std::size_t i = i0; i < n; ++i)

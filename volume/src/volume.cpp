@@ -212,10 +212,12 @@ template <std::size_t M>
   // default one) so that the blend does not depend on the auto-vectoriser; the tail of M is
   // loaded into a zeroed vector.
   constexpr std::size_t kFull = M / 8, kTail = M % 8, kVectors = kFull + (kTail ? 1 : 0);
-  auto load = [](const float* p, std::size_t v) {
+  // always_inline: out of line, a lambda is compiled for the default target, not the clone's,
+  // and would take its vector by another ABI.
+  auto load = [](const float* p, std::size_t vector) __attribute__((always_inline)) {
     Float8 r{};
-    if (v < kFull) std::memcpy(&r, p + 8 * v, 8 * sizeof(float));
-    else for (std::size_t e = 0; e < kTail; ++e) r[e] = p[8 * v + e];
+    if (vector < kFull) std::memcpy(&r, p + 8 * vector, 8 * sizeof(float));
+    else for (std::size_t e = 0; e < kTail; ++e) r[e] = p[8 * vector + e];
     return r;
   };
   Float8 acc[kVectors] = {}, accOdd[kVectors] = {}; // even and odd corners: two shorter chains

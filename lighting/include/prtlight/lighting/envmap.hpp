@@ -4,6 +4,7 @@
 // combined in a fixed order, so the result does not depend on the thread count.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <prtlight/core/image.hpp>
@@ -35,7 +36,7 @@ public:
 private:
   int width_, height_, order_;
   ProjectOptions options_;
-  std::vector<float> cosTable_, sinTable_;
+  std::shared_ptr<const struct AzimuthTables> tables_; // cos, sin (m phi), cached per size
   std::vector<std::vector<double>> partial_;
   int nextRow_ = 0;
   std::size_t nonFinite_ = 0;
