@@ -1,5 +1,6 @@
-// Google Benchmark programs for the figures in docs/benchmarks.md. Each fast path has a naive
-// baseline in the same binary so that ratios come from one run on one machine.
+// Google Benchmark programs for the figures in docs/benchmarks.md. The prtlight-only figures; the
+// side-by-side ratios to DirectXMath, google/spherical-harmonics and three.js come from the peer
+// harness (docs/benchmarks.md, "Side by side"), which needs their sources and stays outside.
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/haar.hpp>
 #include <prtlight/lighting/lights.hpp>
@@ -50,7 +51,7 @@ void BM_BasisUnrolled(benchmark::State& state) {
 }
 BENCHMARK(BM_BasisUnrolled)->Arg(3)->Arg(5);
 
-// Baseline: the general recurrence (any order), float.
+// Like for like with the unrolled forms: the general recurrence (any order), float, no allocation.
 void BM_BasisGeneral(benchmark::State& state) {
   const int order = int(state.range(0));
   const auto dirs = directions(1024);
@@ -96,7 +97,7 @@ void BM_RotateFast(benchmark::State& state) {
 }
 BENCHMARK(BM_RotateFast)->Arg(3)->Arg(5)->Arg(8);
 
-// Baseline: build the full block matrix by Ivanic-Ruedenberg (double), then multiply.
+// The matrix path (double, allocating): ShRotation for callers that apply one rotation many times.
 void BM_RotateMatrixIR(benchmark::State& state) {
   const int order = int(state.range(0));
   const auto rots = rotations(256);
@@ -112,7 +113,52 @@ void BM_RotateMatrixIR(benchmark::State& state) {
 }
 BENCHMARK(BM_RotateMatrixIR)->Arg(3)->Arg(5)->Arg(8);
 
-// --- spherical light ---------------------------------------------------------------------------
+// Fused RGB: one set-up, three channels (the RGB row against 3 x XMSHRotate).
+void BM_RotateRgbFused(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto rots = rotations(256);
+  std::vector<glm::vec3> in(order * order, glm::vec3(0.5f)), out(order * order);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    rotateCoeffs(order, rots[i++ & 255], in.data(), out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RotateRgbFused)->Arg(3)->Arg(5)->Arg(8);
+
+// The checked double API: validation, one allocation, the fused double path.
+void BM_RotateShRgb(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto rots = rotations(256);
+  ShRgb in(order);
+  for (auto& c : in.coeffs) c = glm::dvec3(0.5);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    ShRgb out = rotate(in, glm::dmat3(rots[i++ & 255]));
+    benchmark::DoNotOptimize(out.coeffs.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RotateShRgb)->Arg(3)->Arg(5)->Arg(8);
+
+// --- disc and spherical lights -----------------------------------------------------------------
+
+void BM_DiscLightFast(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const auto dirs = directions(1024);
+  glm::vec3 out[25];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    discLightFast(order, dirs[i++ & 1023], 0.3f, glm::vec3(1, 2, 3), out);
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DiscLightFast)->Arg(3)->Arg(5);
+
 
 void BM_SphereLightFast(benchmark::State& state) {
   const int order = int(state.range(0));
@@ -128,7 +174,7 @@ void BM_SphereLightFast(benchmark::State& state) {
 }
 BENCHMARK(BM_SphereLightFast)->Arg(3)->Arg(5);
 
-// Baseline: the double path with asin, allocation and validation.
+// The checked double API (asin, allocation, validation): reported beside, not as a baseline.
 void BM_SphereLightDouble(benchmark::State& state) {
   const int order = int(state.range(0));
   const auto dirs = directions(1024);
