@@ -159,7 +159,6 @@ void BM_DiscLightFast(benchmark::State& state) {
 }
 BENCHMARK(BM_DiscLightFast)->Arg(3)->Arg(5);
 
-
 void BM_SphereLightFast(benchmark::State& state) {
   const int order = int(state.range(0));
   const auto dirs = directions(1024);

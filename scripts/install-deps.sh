@@ -9,7 +9,6 @@ packages=(
   libopenimageio-dev    # HDR/EXR/PNG image I/O
   openimageio-tools     # its CMake config references /usr/bin/iconvert and friends
   libtbb-dev            # parallel projection
-  libhwy-dev            # SIMD with runtime dispatch
   nlohmann-json3-dev    # coefficient JSON
   libcli11-dev          # command-line parsing
   libgtest-dev googletest libbenchmark-dev

@@ -10,18 +10,18 @@
 // (OpenImageIO's string table): the handlers below allocate nothing, and while the library loads
 // a crash or a hang is reported the same way.
 #include <csignal>
-#include <new>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "command_table.hpp"
 
 #include <dlfcn.h>
-#include <signal.h>
 #include <limits.h>
+#include <signal.h>
 #include <unistd.h>
 
 namespace {
@@ -108,7 +108,8 @@ public:
   LoadGuard& operator=(const LoadGuard&) = delete;
 
 private:
-  struct sigaction oldSegv_ {}, oldBus_ {}, oldAlarm_ {};
+  struct sigaction oldSegv_ {
+  }, oldBus_{}, oldAlarm_{};
 };
 
 std::string executableFolder() {

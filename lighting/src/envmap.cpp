@@ -183,12 +183,8 @@ template <class V> [[gnu::always_inline]] inline double horizontalSum(const V& v
 // per channel, so that the fused kernels read each pixel once, straight from the image. Fewer
 // than kV pixels left: the rest of the vectors is zero (and so are the tables' padded entries).
 template <class V> struct LaneIndex;
-template <> struct LaneIndex<Float8> {
-  typedef int type __attribute__((vector_size(32)));
-};
-template <> struct LaneIndex<Float16> {
-  typedef int type __attribute__((vector_size(64)));
-};
+template <> struct LaneIndex<Float8> { typedef int type __attribute__((vector_size(32))); };
+template <> struct LaneIndex<Float16> { typedef int type __attribute__((vector_size(64))); };
 template <class V> constexpr typename LaneIndex<V>::type shuffleIndex(int channel, int step) {
   constexpr int n = int(sizeof(V) / sizeof(float));
   typename LaneIndex<V>::type index{};
@@ -283,12 +279,10 @@ template <int Order, class V>
 }
 
 template <class V>
-[[gnu::always_inline]] inline bool latLongRowsFusedAnyOrder(const float* band, int bandRow0,
-                                                            int width, int order, int row0,
-                                                            int row1, bool zeroNonFinite,
-                                                            const float* cosTable,
-                                                            const float* sinTable,
-                                                            const double* rowBasis, double* sums) {
+[[gnu::always_inline]] inline bool
+latLongRowsFusedAnyOrder(const float* band, int bandRow0, int width, int order, int row0, int row1,
+                         bool zeroNonFinite, const float* cosTable, const float* sinTable,
+                         const double* rowBasis, double* sums) {
 #define PRTLIGHT_LATLONG_CASE(N)                                                                   \
   case N:                                                                                          \
     latLongRowsFused<N, V>(band, bandRow0, width, row0, row1, zeroNonFinite, cosTable, sinTable,   \
@@ -362,7 +356,6 @@ constexpr float kFaceMap[6][3][3] = {
     {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}, // -Z: (-sc, -tc, -1)
 };
 
-
 // Fused kernel for orders 2-5: direction, unrolled basis and weighted radiance stay in registers;
 // 3 order^2 vector accumulators persist over the chunk's rows and are reduced once at the end.
 // Face is a template parameter so that the face matrix (entries 0 and +-1) folds away.
@@ -381,21 +374,21 @@ template <int Order, int Face, class V>
     const float* Vt = t.v.data() + row * sp;
     const float* W = t.w.data() + row * sp;
     const float* SA = t.solidAngle.data() + row * sp;
-    forPixelGroups<V>(px, size, zeroNonFinite,
-                      [&](std::size_t i, V red, V green, V blue) PRTLIGHT_INLINE {
-      const V u = loadV<V>(U + i), v = loadV<V>(Vt + i), w = loadV<V>(W + i),
-              sa = loadV<V>(SA + i);
+    forPixelGroups<V>(
+        px, size, zeroNonFinite, [&](std::size_t i, V red, V green, V blue) PRTLIGHT_INLINE {
+          const V u = loadV<V>(U + i), v = loadV<V>(Vt + i), w = loadV<V>(W + i),
+                  sa = loadV<V>(SA + i);
       // Each row of the face matrix has one entry, +-1.
 #define PRTLIGHT_FACE_ROW(a) (M[a][0] != 0 ? M[a][0] * u : M[a][1] != 0 ? M[a][1] * v : M[a][2] * w)
-      const V x = PRTLIGHT_FACE_ROW(0), y = PRTLIGHT_FACE_ROW(1), z = PRTLIGHT_FACE_ROW(2);
+          const V x = PRTLIGHT_FACE_ROW(0), y = PRTLIGHT_FACE_ROW(1), z = PRTLIGHT_FACE_ROW(2);
 #undef PRTLIGHT_FACE_ROW
-      const V lr = red * sa, lg = green * sa, lb = blue * sa;
-      detail::evalUnrolled<Order>(x, y, z, [&](int k, V yk) PRTLIGHT_INLINE {
-        acc[3 * k] += yk * lr;
-        acc[3 * k + 1] += yk * lg;
-        acc[3 * k + 2] += yk * lb;
-      });
-    });
+          const V lr = red * sa, lg = green * sa, lb = blue * sa;
+          detail::evalUnrolled<Order>(x, y, z, [&](int k, V yk) PRTLIGHT_INLINE {
+            acc[3 * k] += yk * lr;
+            acc[3 * k + 1] += yk * lg;
+            acc[3 * k + 2] += yk * lb;
+          });
+        });
   }
   for (int k = 0; k < 3 * nc; ++k) sums[k] += horizontalSum(acc[k]);
 }
@@ -407,12 +400,18 @@ template <int Order, class V>
                                                        int row1, bool zeroNonFinite,
                                                        const CubeTables& t, double* sums) {
   switch (face) {
-  case 0: return cubeFaceRowsFused<Order, 0, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
-  case 1: return cubeFaceRowsFused<Order, 1, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
-  case 2: return cubeFaceRowsFused<Order, 2, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
-  case 3: return cubeFaceRowsFused<Order, 3, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
-  case 4: return cubeFaceRowsFused<Order, 4, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
-  default: return cubeFaceRowsFused<Order, 5, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 0:
+    return cubeFaceRowsFused<Order, 0, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 1:
+    return cubeFaceRowsFused<Order, 1, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 2:
+    return cubeFaceRowsFused<Order, 2, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 3:
+    return cubeFaceRowsFused<Order, 3, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  case 4:
+    return cubeFaceRowsFused<Order, 4, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
+  default:
+    return cubeFaceRowsFused<Order, 5, V>(faceImage, row0, row1, zeroNonFinite, t, sums);
   }
 }
 
@@ -421,11 +420,16 @@ template <class V>
                                                         int row0, int row1, bool zeroNonFinite,
                                                         const CubeTables& t, double* sums) {
   switch (order) {
-  case 2: return cubeFaceRowsAnyFace<2, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-  case 3: return cubeFaceRowsAnyFace<3, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-  case 4: return cubeFaceRowsAnyFace<4, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-  case 5: return cubeFaceRowsAnyFace<5, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
-  default: return;
+  case 2:
+    return cubeFaceRowsAnyFace<2, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  case 3:
+    return cubeFaceRowsAnyFace<3, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  case 4:
+    return cubeFaceRowsAnyFace<4, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  case 5:
+    return cubeFaceRowsAnyFace<5, V>(faceImage, face, row0, row1, zeroNonFinite, t, sums);
+  default:
+    return;
   }
 }
 
@@ -447,8 +451,8 @@ void cubeFaceRowsFusedAvx512(const Image& faceImage, int face, int order, int ro
 bool latLongRowsFusedAvx512(const float* band, int bandRow0, int width, int order, int row0,
                             int row1, bool zeroNonFinite, const float* cosTable,
                             const float* sinTable, const double* rowBasis, double* sums) {
-  return latLongRowsFusedAnyOrder<Float16>(band, bandRow0, width, order, row0, row1,
-                                           zeroNonFinite, cosTable, sinTable, rowBasis, sums);
+  return latLongRowsFusedAnyOrder<Float16>(band, bandRow0, width, order, row0, row1, zeroNonFinite,
+                                           cosTable, sinTable, rowBasis, sums);
 }
 #pragma GCC pop_options
 
@@ -587,8 +591,8 @@ void LatLongStream::addRows(int row0, int rowCount, const float* rgb) {
   forChunks(c1 - c0, options_.threads, [&](int k) {
     const int c = c0 + k;
     latLongRowsDispatch(rgb, row0, width_, height_, order_, c * kRowAlignment,
-                std::min(row0 + rowCount, (c + 1) * kRowAlignment), options_.skipNonFinite,
-                tables_->cosines.data(), tables_->sines.data(), tables_->rowBasis.data(),
+                        std::min(row0 + rowCount, (c + 1) * kRowAlignment), options_.skipNonFinite,
+                        tables_->cosines.data(), tables_->sines.data(), tables_->rowBasis.data(),
                         partial_[c].data());
   });
   // A NaN or Inf texel always reaches its chunk's DC sum, so the count pass runs only then.

@@ -239,7 +239,8 @@ TEST(DiscLight, ClosedFormIrradianceMatchesQuadratureAcrossTheHorizon) {
       for (int i = 0; i < steps; ++i)
         for (int j = 0; j < steps; ++j) {
           const double ca = 1.0 - (i + 0.5) / steps * (1.0 - std::cos(tau));
-          const double sa = std::sqrt(1.0 - ca * ca), phi = 2 * std::numbers::pi * (j + 0.5) / steps;
+          const double sa = std::sqrt(1.0 - ca * ca),
+                       phi = 2 * std::numbers::pi * (j + 0.5) / steps;
           const glm::dvec3 w(sa * std::cos(phi), ca, sa * std::sin(phi));
           e += std::max(0.0, glm::dot(n, w));
         }

@@ -66,7 +66,8 @@ template <int L> constexpr BandArray<L> xQuarterTurnNoCs() {
         if (u != 0.0) value += u * P(0, m, n);
         if (v != 0.0) {
           double V = 0.0;
-          if (m == 0) V = P(1, 1, n) + P(-1, -1, n);
+          if (m == 0)
+            V = P(1, 1, n) + P(-1, -1, n);
           else if (m > 0)
             V = P(1, m - 1, n) * constexprSqrt(m == 1 ? 2.0 : 1.0) -
                 P(-1, -m + 1, n) * (m == 1 ? 0.0 : 1.0);
@@ -76,7 +77,8 @@ template <int L> constexpr BandArray<L> xQuarterTurnNoCs() {
           value += v * V;
         }
         if (w != 0.0)
-          value += w * (m > 0 ? P(1, m + 1, n) + P(-1, -m - 1, n) : P(1, m - 1, n) - P(-1, -m + 1, n));
+          value +=
+              w * (m > 0 ? P(1, m + 1, n) + P(-1, -m - 1, n) : P(1, m - 1, n) - P(-1, -m + 1, n));
         out[std::size_t((m + l) * (2 * l + 1) + (n + l))] = value;
       }
     }
@@ -102,22 +104,29 @@ template <int L> inline constexpr BandArray<L> kXQuarterTurn = xQuarterTurnBand<
 constexpr double xQuarterTurnEntry(int l, int m, int n) {
   const std::size_t k = std::size_t((m + l) * (2 * l + 1) + (n + l));
   switch (l) {
-  case 0: return 1.0;
-  case 1: return kXQuarterTurn<1>[k];
-  case 2: return kXQuarterTurn<2>[k];
-  case 3: return kXQuarterTurn<3>[k];
-  case 4: return kXQuarterTurn<4>[k];
-  case 5: return kXQuarterTurn<5>[k];
-  case 6: return kXQuarterTurn<6>[k];
-  case 7: return kXQuarterTurn<7>[k];
-  default: return 0.0;
+  case 0:
+    return 1.0;
+  case 1:
+    return kXQuarterTurn<1>[k];
+  case 2:
+    return kXQuarterTurn<2>[k];
+  case 3:
+    return kXQuarterTurn<3>[k];
+  case 4:
+    return kXQuarterTurn<4>[k];
+  case 5:
+    return kXQuarterTurn<5>[k];
+  case 6:
+    return kXQuarterTurn<6>[k];
+  case 7:
+    return kXQuarterTurn<7>[k];
+  default:
+    return 0.0;
   }
 }
 
 // cos/sin of the zyz Euler angles of R = Rz(alpha) Ry(beta) Rz(gamma), glm column-major R.
-template <class S> struct EulerCosSin {
-  S ca, sa, cb, sb, cg, sg;
-};
+template <class S> struct EulerCosSin { S ca, sa, cb, sb, cg, sg; };
 template <class S>
 [[gnu::always_inline]] inline EulerCosSin<S> eulerCosSin(const glm::mat<3, 3, S>& R) {
   const S r02 = R[2][0], r12 = R[2][1], r22 = R[2][2], r20 = R[0][2], r21 = R[1][2];

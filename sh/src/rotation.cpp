@@ -1,6 +1,5 @@
 #include <prtlight/sh/rotation.hpp>
 
-
 #include <prtlight/core/error.hpp>
 #include <prtlight/sh/sh.hpp>
 
@@ -9,10 +8,10 @@
 
 #include <array>
 #include <cmath>
-#include <utility>
 #include <cstdlib>
 #include <limits>
 #include <mutex>
+#include <utility>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -223,9 +222,7 @@ template <int L, bool Tr, class S, class V, int... I>
 }
 
 // cos/sin of m*angle, m = 0 .. N-1, for the three zyz Euler angles.
-template <class S, int N> struct EulerTrig {
-  S cA[N], sA[N], cB[N], sB[N], cG[N], sG[N];
-};
+template <class S, int N> struct EulerTrig { S cA[N], sA[N], cB[N], sB[N], cG[N], sG[N]; };
 
 template <int L, class S, class V, int N>
 [[gnu::always_inline]] inline void zBandFixed(const S* c, const S* s, V* v) {
@@ -295,7 +292,9 @@ template <class S, class V>
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < 3; ++j) P[k][j] = Q[k][0] * R[0][j] + Q[k][1] * R[1][j] + Q[k][2] * R[2][j];
   // Q'_ij = sum_k R_ik P[k][j].
-  auto entry = [&](int i, int j) { return P[0][j] * R[0][i] + P[1][j] * R[1][i] + P[2][j] * R[2][i]; };
+  auto entry = [&](int i, int j) {
+    return P[0][j] * R[0][i] + P[1][j] * R[1][i] + P[2][j] * R[2][i];
+  };
   o[0] = entry(0, 1) * kInvA;
   o[1] = -(entry(1, 2) * kInvA);
   o[2] = entry(2, 2) * kInv2C;
@@ -321,17 +320,35 @@ template <int Order, class S, class V>
 }
 
 template <class S, class V>
-[[gnu::always_inline]] inline bool rotateUnrolled(int order, const glm::mat<3, 3, S>& R, const V* in, V* out) {
+[[gnu::always_inline]] inline bool rotateUnrolled(int order, const glm::mat<3, 3, S>& R,
+                                                  const V* in, V* out) {
   switch (order) {
-  case 1: rotateFixed<1, S, V>(R, in, out); return true;
-  case 2: rotateFixed<2, S, V>(R, in, out); return true;
-  case 3: rotateFixed<3, S, V>(R, in, out); return true;
-  case 4: rotateFixed<4, S, V>(R, in, out); return true;
-  case 5: rotateFixed<5, S, V>(R, in, out); return true;
-  case 6: rotateFixed<6, S, V>(R, in, out); return true;
-  case 7: rotateFixed<7, S, V>(R, in, out); return true;
-  case 8: rotateFixed<8, S, V>(R, in, out); return true;
-  default: return false;
+  case 1:
+    rotateFixed<1, S, V>(R, in, out);
+    return true;
+  case 2:
+    rotateFixed<2, S, V>(R, in, out);
+    return true;
+  case 3:
+    rotateFixed<3, S, V>(R, in, out);
+    return true;
+  case 4:
+    rotateFixed<4, S, V>(R, in, out);
+    return true;
+  case 5:
+    rotateFixed<5, S, V>(R, in, out);
+    return true;
+  case 6:
+    rotateFixed<6, S, V>(R, in, out);
+    return true;
+  case 7:
+    rotateFixed<7, S, V>(R, in, out);
+    return true;
+  case 8:
+    rotateFixed<8, S, V>(R, in, out);
+    return true;
+  default:
+    return false;
   }
 }
 static_assert(kUnrolledMaxOrder == 8, "rotateUnrolled's cases cover the unrolled orders");
@@ -359,7 +376,8 @@ void rotateCoeffsGeneral(int order, const glm::mat<3, 3, T>& R, const T* in, T* 
 }
 
 template <class T>
-[[gnu::always_inline]] inline void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R, const T* in, T* out) {
+[[gnu::always_inline]] inline void rotateCoeffsImpl(int order, const glm::mat<3, 3, T>& R,
+                                                    const T* in, T* out) {
   if (!rotateUnrolled<T, T>(order, R, in, out)) rotateCoeffsGeneral(order, R, in, out);
 }
 

@@ -288,9 +288,9 @@ template <int Order> void rotateFixedRgb(const glm::mat3& R, const float* in, fl
     const __m512 p1 = _mm512_maskz_loadu_ps(laneMask(n - 16), p + 16);
     const __m512 p2 = _mm512_maskz_loadu_ps(laneMask(n - 32), p + 32);
     for (int c = 0; c < 3; ++c)
-      rgb[c][r] = _mm512_permutex2var_ps(
-          _mm512_permutex2var_ps(p0, index(kInterleave.split[c][0]), p1),
-          index(kInterleave.split[c][1]), p2);
+      rgb[c][r] =
+          _mm512_permutex2var_ps(_mm512_permutex2var_ps(p0, index(kInterleave.split[c][0]), p1),
+                                 index(kInterleave.split[c][1]), p2);
   }
   for (int c = 0; c < 3; ++c) rotateRegisters<Order>(f, rgb[c]);
 #pragma GCC unroll 8
@@ -306,16 +306,32 @@ template <int Order> void rotateFixedRgb(const glm::mat3& R, const float* in, fl
   }
 }
 
-template <bool Rgb> bool rotateDispatch(int order, const glm::mat3& R, const float* in, float* out) {
+template <bool Rgb>
+bool rotateDispatch(int order, const glm::mat3& R, const float* in, float* out) {
   switch (order) {
-  case 2: Rgb ? rotateFixedRgb<2>(R, in, out) : rotateFixed<2>(R, in, out); return true;
-  case 3: Rgb ? rotateFixedRgb<3>(R, in, out) : rotateFixed<3>(R, in, out); return true;
-  case 4: Rgb ? rotateFixedRgb<4>(R, in, out) : rotateFixed<4>(R, in, out); return true;
-  case 5: Rgb ? rotateFixedRgb<5>(R, in, out) : rotateFixed<5>(R, in, out); return true;
-  case 6: Rgb ? rotateFixedRgb<6>(R, in, out) : rotateFixed<6>(R, in, out); return true;
-  case 7: Rgb ? rotateFixedRgb<7>(R, in, out) : rotateFixed<7>(R, in, out); return true;
-  case 8: Rgb ? rotateFixedRgb<8>(R, in, out) : rotateFixed<8>(R, in, out); return true;
-  default: return false;
+  case 2:
+    Rgb ? rotateFixedRgb<2>(R, in, out) : rotateFixed<2>(R, in, out);
+    return true;
+  case 3:
+    Rgb ? rotateFixedRgb<3>(R, in, out) : rotateFixed<3>(R, in, out);
+    return true;
+  case 4:
+    Rgb ? rotateFixedRgb<4>(R, in, out) : rotateFixed<4>(R, in, out);
+    return true;
+  case 5:
+    Rgb ? rotateFixedRgb<5>(R, in, out) : rotateFixed<5>(R, in, out);
+    return true;
+  case 6:
+    Rgb ? rotateFixedRgb<6>(R, in, out) : rotateFixed<6>(R, in, out);
+    return true;
+  case 7:
+    Rgb ? rotateFixedRgb<7>(R, in, out) : rotateFixed<7>(R, in, out);
+    return true;
+  case 8:
+    Rgb ? rotateFixedRgb<8>(R, in, out) : rotateFixed<8>(R, in, out);
+    return true;
+  default:
+    return false;
   }
 }
 

@@ -116,8 +116,9 @@ template <int Order>
       std::memcpy(&xs, x + i0 + i, sizeof xs);
       std::memcpy(&ys, y + i0 + i, sizeof ys);
       std::memcpy(&zs, z + i0 + i, sizeof zs);
-      evalUnrolled<Order>(xs, ys, zs,
-                          [&tile, i](int k, detail::Float8 v) { std::memcpy(&tile[k][i], &v, sizeof v); });
+      evalUnrolled<Order>(xs, ys, zs, [&tile, i](int k, detail::Float8 v) {
+        std::memcpy(&tile[k][i], &v, sizeof v);
+      });
     }
     for (int k = 0; k < Order * Order; ++k) std::memcpy(out + k * n + i0, tile[k], sizeof tile[k]);
   }

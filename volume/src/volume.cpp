@@ -206,8 +206,8 @@ template <std::size_t M>
   }
   // The trilinear weights sum to 1 (to rounding) when every corner is valid: the division is
   // needed only for renormalisation, the uncommon case. Pairwise sums keep the chain short.
-  const float wsum = allValid ? 1.0f
-                              : ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
+  const float wsum =
+      allValid ? 1.0f : ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
   // Eight-float vectors (GCC's vector extension: AVX in the x86-64-v3 clone, SSE pairs in the
   // default one) so that the blend does not depend on the auto-vectoriser; the tail of M is
   // loaded into a zeroed vector.
@@ -216,8 +216,10 @@ template <std::size_t M>
   // and would take its vector by another ABI.
   auto load = [](const float* p, std::size_t vector) __attribute__((always_inline)) {
     Float8 r{};
-    if (vector < kFull) std::memcpy(&r, p + 8 * vector, 8 * sizeof(float));
-    else for (std::size_t e = 0; e < kTail; ++e) r[e] = p[8 * vector + e];
+    if (vector < kFull)
+      std::memcpy(&r, p + 8 * vector, 8 * sizeof(float));
+    else
+      for (std::size_t e = 0; e < kTail; ++e) r[e] = p[8 * vector + e];
     return r;
   };
   Float8 acc[kVectors] = {}, accOdd[kVectors] = {}; // even and odd corners: two shorter chains
@@ -240,16 +242,18 @@ template <std::size_t M>
       const float* gr = v.gradients + idx[c] * 3 * M;
 #pragma GCC unroll 16
       for (std::size_t k = 0; k < kVectors; ++k)
-        sum[k] += wc * load(l, k) + dx * load(gr, k) + dy * load(gr + M, k) +
-                  dz * load(gr + 2 * M, k);
+        sum[k] +=
+            wc * load(l, k) + dx * load(gr, k) + dy * load(gr + M, k) + dz * load(gr + 2 * M, k);
     }
   }
 #pragma GCC unroll 16
   for (std::size_t k = 0; k < kVectors; ++k) acc[k] += accOdd[k];
 #pragma GCC unroll 16
   for (std::size_t k = 0; k < kVectors; ++k) {
-    if (k < kFull) std::memcpy(out + 8 * k, &acc[k], 8 * sizeof(float));
-    else for (std::size_t e = 0; e < kTail; ++e) out[8 * k + e] = acc[k][e];
+    if (k < kFull)
+      std::memcpy(out + 8 * k, &acc[k], 8 * sizeof(float));
+    else
+      for (std::size_t e = 0; e < kTail; ++e) out[8 * k + e] = acc[k][e];
   }
 }
 
@@ -263,12 +267,18 @@ void lookupImpl(const VolumeView& v, const glm::dvec3& qIn, LookupMode mode,
   if (!normal && !(useDepth && v.depth)) {
     const bool gradient = mode == LookupMode::Gradient;
     switch (n * 3) {
-    case 3: return lookupPlain<3>(v, qIn, gradient, out);
-    case 12: return lookupPlain<12>(v, qIn, gradient, out);
-    case 27: return lookupPlain<27>(v, qIn, gradient, out);
-    case 48: return lookupPlain<48>(v, qIn, gradient, out);
-    case 75: return lookupPlain<75>(v, qIn, gradient, out);
-    default: break;
+    case 3:
+      return lookupPlain<3>(v, qIn, gradient, out);
+    case 12:
+      return lookupPlain<12>(v, qIn, gradient, out);
+    case 27:
+      return lookupPlain<27>(v, qIn, gradient, out);
+    case 48:
+      return lookupPlain<48>(v, qIn, gradient, out);
+    case 75:
+      return lookupPlain<75>(v, qIn, gradient, out);
+    default:
+      break;
     }
   }
   const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
