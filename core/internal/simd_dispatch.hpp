@@ -19,3 +19,20 @@ namespace prtlight::detail {
 // false and the portable paths run.
 extern const bool kHasAvx512;
 } // namespace prtlight::detail
+
+// Brackets the AVX-512 kernels: the features are added to the build's own (not "arch=x86-64-v4",
+// which would lower a -march=native build and stop its intrinsics from inlining there). GCC takes
+// a target pragma; clang (the fuzz build) the same target as an attribute on every function,
+// lambdas included.
+#if defined(__clang__)
+#define PRTLIGHT_AVX512_BEGIN                                                                      \
+  _Pragma("clang attribute "                                                                       \
+          "push(__attribute__((target(\"avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,"     \
+          "f16c\"))), apply_to = function)")
+#define PRTLIGHT_AVX512_END _Pragma("clang attribute pop")
+#else
+#define PRTLIGHT_AVX512_BEGIN                                                                      \
+  _Pragma("GCC push_options")                                                                      \
+      _Pragma("GCC target(\"avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c\")")
+#define PRTLIGHT_AVX512_END _Pragma("GCC pop_options")
+#endif

@@ -197,12 +197,21 @@ template <class V> constexpr typename LaneIndex<V>::type shuffleIndex(int channe
 template <class V>
 [[gnu::always_inline]] inline void splitRgb(V p0, V p1, V p2, bool zeroNonFinite, V& r, V& g,
                                             V& b) {
+#if defined(__clang__) // the fuzz build: no __builtin_shuffle with a mask vector; lane by lane
+  constexpr int n = int(sizeof(V) / sizeof(float));
+  float all[3 * n];
+  std::memcpy(all, &p0, sizeof p0);
+  std::memcpy(all + n, &p1, sizeof p1);
+  std::memcpy(all + 2 * n, &p2, sizeof p2);
+  for (int i = 0; i < n; ++i) r[i] = all[3 * i], g[i] = all[3 * i + 1], b[i] = all[3 * i + 2];
+#else
 #define PRTLIGHT_CHANNEL(c)                                                                        \
   __builtin_shuffle(__builtin_shuffle(p0, p1, shuffleIndex<V>(c, 0)), p2, shuffleIndex<V>(c, 1))
   r = PRTLIGHT_CHANNEL(0);
   g = PRTLIGHT_CHANNEL(1);
   b = PRTLIGHT_CHANNEL(2);
 #undef PRTLIGHT_CHANNEL
+#endif
   if (zeroNonFinite) { // x - x is NaN for NaN and Inf
     r = r - r == V{} ? r : V{};
     g = g - g == V{} ? g : V{};
@@ -442,8 +451,7 @@ void cubeFaceRowsFusedPortable(const Image& faceImage, int face, int order, int 
 // The AVX-512 builds of the fused kernels: 16-float vectors. A separate function rather than a
 // target_clones clone, whose body is shared and so could not change the vector width; reached
 // only when the CPU has AVX-512 (detail::kHasAvx512).
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c")
+PRTLIGHT_AVX512_BEGIN
 void cubeFaceRowsFusedAvx512(const Image& faceImage, int face, int order, int row0, int row1,
                              bool zeroNonFinite, const CubeTables& t, double* sums) {
   cubeFaceRowsAnyOrder<Float16>(faceImage, face, order, row0, row1, zeroNonFinite, t, sums);
@@ -454,7 +462,7 @@ bool latLongRowsFusedAvx512(const float* band, int bandRow0, int width, int orde
   return latLongRowsFusedAnyOrder<Float16>(band, bandRow0, width, order, row0, row1, zeroNonFinite,
                                            cosTable, sinTable, rowBasis, sums);
 }
-#pragma GCC pop_options
+PRTLIGHT_AVX512_END
 
 void cubeFaceRowsFusedDispatch(const Image& faceImage, int face, int order, int row0, int row1,
                                bool zeroNonFinite, const CubeTables& t, double* sums) {

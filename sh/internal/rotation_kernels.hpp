@@ -30,28 +30,37 @@ constexpr int constexprAbs(int v) {
 
 template <int L> using BandArray = std::array<double, std::size_t(2 * L + 1) * (2 * L + 1)>;
 
-// Band L of the Rx(+90 deg) SH rotation without the Condon-Shortley phase (band 1 is (y, z, x)).
-template <int L> constexpr BandArray<L> xQuarterTurnNoCs() {
-  BandArray<L> out{};
-  if constexpr (L == 1) {
+constexpr int kTableBands = 8; // bands 0-7: up to order 8
+
+// All bands of the Rx(+90 deg) SH rotation, band l a row-major (2l+1)^2 block with signed indices
+// (m, n) at [(m + l)(2l + 1) + n + l]. One constexpr function fills them in order (no template
+// recursion, which clang does not evaluate), first without the Condon-Shortley phase (band 1 is
+// (y, z, x)), then with it (flip where m + n is odd) and the rounding residue of exact zeros
+// removed.
+struct XQuarterTurnTable {
+  double band[kTableBands][15 * 15];
+};
+
+constexpr XQuarterTurnTable makeXQuarterTurnTable() {
+  XQuarterTurnTable noCs{};
+  noCs.band[0][0] = 1.0;
+  {
     // Rx(90) rows {{1,0,0},{0,0,-1},{0,1,0}}; element (m, n) = R[axis(m)][axis(n)], axis (y, z, x).
     const double r[3][3] = {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
     const int axis[3] = {1, 2, 0};
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) out[std::size_t(i * 3 + j)] = r[axis[i]][axis[j]];
-  } else {
-    constexpr BandArray<1> r1a = xQuarterTurnNoCs<1>();
-    constexpr BandArray<L - 1> pa = xQuarterTurnNoCs<L - 1>();
-    auto r1 = [&](int m, int n) { return r1a[std::size_t((m + 1) * 3 + (n + 1))]; };
-    auto prev = [&](int m, int n) {
-      return pa[std::size_t((m + L - 1) * (2 * L - 1) + (n + L - 1))];
-    };
+      for (int j = 0; j < 3; ++j) noCs.band[1][i * 3 + j] = r[axis[i]][axis[j]];
+  }
+  for (int l = 2; l < kTableBands; ++l) {
+    const double* r1a = noCs.band[1];
+    const double* pa = noCs.band[l - 1];
+    auto r1 = [&](int m, int n) { return r1a[(m + 1) * 3 + (n + 1)]; };
+    auto prev = [&](int m, int n) { return pa[(m + l - 1) * (2 * l - 1) + (n + l - 1)]; };
     auto P = [&](int i, int a, int b) {
-      if (b == L) return r1(i, 1) * prev(a, L - 1) - r1(i, -1) * prev(a, -L + 1);
-      if (b == -L) return r1(i, 1) * prev(a, -L + 1) + r1(i, -1) * prev(a, L - 1);
+      if (b == l) return r1(i, 1) * prev(a, l - 1) - r1(i, -1) * prev(a, -l + 1);
+      if (b == -l) return r1(i, 1) * prev(a, -l + 1) + r1(i, -1) * prev(a, l - 1);
       return r1(i, 0) * prev(a, b);
     };
-    const int l = L;
     for (int m = -l; m <= l; ++m) {
       const int am = constexprAbs(m);
       const double d = m == 0 ? 1.0 : 0.0;
@@ -79,51 +88,34 @@ template <int L> constexpr BandArray<L> xQuarterTurnNoCs() {
         if (w != 0.0)
           value +=
               w * (m > 0 ? P(1, m + 1, n) + P(-1, -m - 1, n) : P(1, m - 1, n) - P(-1, -m + 1, n));
-        out[std::size_t((m + l) * (2 * l + 1) + (n + l))] = value;
+        noCs.band[l][(m + l) * (2 * l + 1) + (n + l)] = value;
       }
     }
   }
-  return out;
+  XQuarterTurnTable t = noCs;
+  for (int l = 1; l < kTableBands; ++l)
+    for (int m = -l; m <= l; ++m)
+      for (int n = -l; n <= l; ++n) {
+        double& v = t.band[l][(m + l) * (2 * l + 1) + (n + l)];
+        if ((constexprAbs(m + n) % 2) == 1) v = -v;
+        if (v < 1e-12 && v > -1e-12) v = 0.0;
+      }
+  return t;
+}
+inline constexpr XQuarterTurnTable kXQuarterTurnTable = makeXQuarterTurnTable();
+
+// Band l, entry (m, n), for constant expressions.
+constexpr double xQuarterTurnEntry(int l, int m, int n) {
+  return l < kTableBands ? kXQuarterTurnTable.band[l][(m + l) * (2 * l + 1) + (n + l)] : 0.0;
 }
 
-// With the Condon-Shortley phase (flip where m + n is odd) and the rounding residue of the exact
-// zeros removed.
+// Band L as an array, for the unrolled path.
 template <int L> constexpr BandArray<L> xQuarterTurnBand() {
-  BandArray<L> b = xQuarterTurnNoCs<L>();
-  for (int m = -L; m <= L; ++m)
-    for (int n = -L; n <= L; ++n) {
-      double& v = b[std::size_t((m + L) * (2 * L + 1) + (n + L))];
-      if ((constexprAbs(m + n) % 2) == 1) v = -v;
-      if (v < 1e-12 && v > -1e-12) v = 0.0;
-    }
+  BandArray<L> b{};
+  for (std::size_t k = 0; k < b.size(); ++k) b[k] = kXQuarterTurnTable.band[L][k];
   return b;
 }
 template <int L> inline constexpr BandArray<L> kXQuarterTurn = xQuarterTurnBand<L>();
-
-// Any band 0..7 at run time (for building lane tables in constant expressions).
-constexpr double xQuarterTurnEntry(int l, int m, int n) {
-  const std::size_t k = std::size_t((m + l) * (2 * l + 1) + (n + l));
-  switch (l) {
-  case 0:
-    return 1.0;
-  case 1:
-    return kXQuarterTurn<1>[k];
-  case 2:
-    return kXQuarterTurn<2>[k];
-  case 3:
-    return kXQuarterTurn<3>[k];
-  case 4:
-    return kXQuarterTurn<4>[k];
-  case 5:
-    return kXQuarterTurn<5>[k];
-  case 6:
-    return kXQuarterTurn<6>[k];
-  case 7:
-    return kXQuarterTurn<7>[k];
-  default:
-    return 0.0;
-  }
-}
 
 // cos/sin of the zyz Euler angles of R = Rz(alpha) Ry(beta) Rz(gamma), glm column-major R.
 template <class S> struct EulerCosSin { S ca, sa, cb, sb, cg, sg; };

@@ -103,10 +103,7 @@ constexpr int registerLength(int order, int r) {
 }
 
 // Everything from here to pop_options may use AVX-512; it is reached only after kHasAvx512.
-#pragma GCC push_options
-// Features added to the build's own (not "arch=x86-64-v4", which would drop those of a
-// -march=native build and stop its intrinsics from inlining here).
-#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c")
+PRTLIGHT_AVX512_BEGIN
 // GCC 12 reports the permute intrinsics' own undefined pass-through operand as uninitialised.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
@@ -336,7 +333,7 @@ bool rotateDispatch(int order, const glm::mat3& R, const float* in, float* out) 
 }
 
 #pragma GCC diagnostic pop
-#pragma GCC pop_options
+PRTLIGHT_AVX512_END
 #undef PRTLIGHT_AVX512
 
 } // namespace
