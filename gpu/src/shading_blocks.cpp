@@ -27,24 +27,20 @@ ShadingBlocks makeShadingBlocks(const Scene& scene) {
   ShadingBlocks b{};
   for (const auto& l : scene.sphericalLights) {
     if (!l.shadeDirect) continue;
-    Std140SphericalLight& out = b.lights.lights[b.lights.count++];
-    out.positionRadius = {l.position.x, l.position.y, l.position.z, l.radius};
-    out.radiance = {l.radiance.x, l.radiance.y, l.radiance.z, 0.0f};
+    b.lights.add(l.position, l.radius, l.radiance);
   }
   const int n = coeffCount(scene.shOrder);
   if (scene.environment.order > 0) {
     const ShRgb e = convolveIrradiance(
         withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder));
-    for (int i = 0; i < n; ++i) b.environment.irradiance[i] = vec4(e.coeffs[i]);
+    for (int i = 0; i < n; ++i) b.environment.set(i, glm::vec3(e.coeffs[i]));
   }
-  b.probes.count = int(scene.probeSamples.size());
   for (std::size_t k = 0; k < scene.probeSamples.size(); ++k) {
     const ProbeSampleSource& s = scene.probeSamples[k];
     if (s.radiance.order != scene.shOrder || s.gradient.size() != std::size_t(3 * n))
       throw Error("probe sample " + std::to_string(k) + " does not match the scene's SH order");
     const ShRgb cs = toConvention(s.radiance, ShConvention::CondonShortley);
-    Std140ProbeSample& out = b.probes.samples[k];
-    out.position = vec4(glm::dvec3(s.position));
+    Std140ProbeSample& out = b.probes.add(s.position);
     for (int l = 0; l < scene.shOrder; ++l) {
       const double a = clampedCosineFactor(l);
       for (int m = -l; m <= l; ++m) {

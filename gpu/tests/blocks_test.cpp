@@ -2,6 +2,7 @@
 // structs in blocks.hpp against offsets computed by the std140 rules (GL 4.5 core, 7.6.2.2) from
 // the GLSL declarations in blocks.glsl. The rendering tests compare the same structs with what
 // the driver reports for the linked program.
+#include <prtlight/core/error.hpp>
 #include <prtlight/gpu/blocks.hpp>
 
 #include <cstddef>
@@ -129,4 +130,42 @@ TEST(Std140Blocks, CppOffsetsFollowTheRulesForTheGlslDeclarations) {
                                                         sizeof(Std140ProbeSample) +
                                                         offsetof(Std140ProbeSample, coeffs));
   EXPECT_EQ(probes.size, sizeof(ProbeSamplesBlock));
+}
+
+// The setters are constexpr: a block built at compile time, checked at compile time.
+constexpr SphericalLightsBlock twoLights() {
+  SphericalLightsBlock b;
+  b.add({1, 2, 3}, 0.5f, {4, 5, 6});
+  b.add({-1, 0, 0}, 0.25f, {1, 1, 1});
+  return b;
+}
+static_assert(twoLights().count == 2);
+static_assert(twoLights().lights[0].positionRadius.w == 0.5f);
+static_assert(twoLights().lights[1].positionRadius.x == -1.0f);
+static_assert(twoLights().lights[0].radiance.y == 5.0f && twoLights().lights[0].radiance.w == 0.0f);
+static_assert(twoLights().lights[2].positionRadius.w == 0.0f, "unused lights keep the defaults");
+static_assert(SphericalLightsBlock{}.pad0[2] == 0 && ProbeSamplesBlock{}.count == 0);
+
+TEST(Std140Blocks, SettersFillTheSlotsAndRefuseWhatDoesNotFit) {
+  SphericalLightsBlock lights;
+  for (int i = 0; i < kMaxSphericalLights; ++i) lights.add(glm::vec3(float(i)), 0.1f, glm::vec3(1));
+  EXPECT_EQ(lights.count, kMaxSphericalLights);
+  EXPECT_EQ(lights.lights[kMaxSphericalLights - 1].positionRadius.x,
+            float(kMaxSphericalLights - 1));
+  EXPECT_THROW(lights.add(glm::vec3(0), 0.1f, glm::vec3(1)), Error);
+  EXPECT_EQ(lights.count, kMaxSphericalLights); // nothing written past the array
+
+  ProbeSamplesBlock probes;
+  for (int i = 0; i < kMaxProbeSamples; ++i)
+    probes.add(glm::vec3(float(i), 0, 0)).coeffs[0].x = 1.0f;
+  EXPECT_EQ(probes.count, kMaxProbeSamples);
+  EXPECT_EQ(probes.samples[3].position.x, 3.0f);
+  EXPECT_EQ(probes.samples[3].coeffs[0].x, 1.0f);
+  EXPECT_THROW(probes.add(glm::vec3(0)), Error);
+
+  EnvironmentShBlock env;
+  env.set(24, glm::vec3(1, 2, 3));
+  EXPECT_EQ(env.irradiance[24].z, 3.0f);
+  EXPECT_THROW(env.set(25, glm::vec3(0)), Error);
+  EXPECT_THROW(env.set(-1, glm::vec3(0)), Error);
 }
