@@ -203,6 +203,101 @@ BENCHMARK(BM_BakeRate)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// --- the GPU check (scripts/gpu-check.sh) ------------------------------------------------------
+// On the backend PRTLIGHT_GL names (egl-gpu there; any backend works, e.g. egl for llvmpipe).
+// Frames include the RGBA32F readback: the renderer has no draw-only path yet (issue 17).
+
+gl::Context* envContext() {
+  static std::unique_ptr<gl::Context> ctx;
+  static bool tried = false;
+  if (!tried) {
+    tried = true;
+    try {
+      ctx = gl::createContext(gl::Backend::Auto);
+    } catch (const Error&) {
+    }
+  }
+  return ctx.get();
+}
+
+// The bunny with 16 spherical lights around it and, with range(0) = 1, the per-pixel volume
+// lookup (order 3 with gradients), at 1920x1080.
+Scene gpuCheckScene(bool withVolume) {
+  Scene s = bunny();
+  s.sphericalLights.clear();
+  for (int i = 0; i < 16; ++i) {
+    const float a = 6.2831853f * float(i) / 16.0f;
+    s.sphericalLights.push_back(
+        {glm::vec3(1.6f * std::cos(a), 0.6f + 0.1f * float(i % 4), 1.6f * std::sin(a)), 0.1f,
+         glm::vec3(2.0f)});
+  }
+  if (withVolume) {
+    VolumeGrid g;
+    g.boundsMin = glm::dvec3(-1.5);
+    g.boundsMax = glm::dvec3(1.5);
+    g.dims = {8, 8, 8};
+    auto v = std::make_shared<RadianceVolume>(g, true);
+    for (std::size_t p = 0; p < g.probeCount(); ++p)
+      v->setProbe(p, sphereLight(3, {1.8, 1.5, 1.8}, 0.2, g.probePosition(p), {12, 5, 4}));
+    gradientsFromNeighbours(*v);
+    s.lightingVolume = v;
+  }
+  return s;
+}
+
+void BM_GpuCheckFrame(benchmark::State& state) {
+  gl::Context* ctx = envContext();
+  if (!ctx) {
+    state.SkipWithError("no GL context for PRTLIGHT_GL");
+    return;
+  }
+  gl::Renderer r(*ctx);
+  r.setScene(gpuCheckScene(state.range(0) != 0));
+  for (auto _ : state) benchmark::DoNotOptimize(r.renderFrame(1920, 1080));
+  state.SetLabel(ctx->description() + (ctx->isHardware() ? " (hardware)" : " (software)"));
+}
+BENCHMARK(BM_GpuCheckFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Pixels the bunny covers at 1920x1080 (from cpu_ref's image): the divisor that turns the
+// frame-time difference with and without the volume into a lookup cost per pixel.
+void BM_GpuCheckCoveredPixels(benchmark::State& state) {
+  std::size_t covered = 0;
+  for (auto _ : state) {
+    const Image img = cpu_ref::render(gpuCheckScene(false), 1920, 1080);
+    covered = 0;
+    for (std::size_t i = 0; i < img.rgb.size(); i += 3)
+      covered += img.rgb[i] + img.rgb[i + 1] + img.rgb[i + 2] > 0;
+  }
+  state.counters["covered_pixels"] = double(covered);
+}
+BENCHMARK(BM_GpuCheckCoveredPixels)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// GPU cube capture + projection: probes per second, order 3, 6 x 32^2 texels.
+void BM_GpuCheckBake(benchmark::State& state) {
+  gl::Context* ctx = envContext();
+  if (!ctx) {
+    state.SkipWithError("no GL context for PRTLIGHT_GL");
+    return;
+  }
+  Scene s = bunny();
+  s.meshes.push_back(makeSphere(glm::vec3(0), 3.0f, 32));
+  for (auto& i : s.meshes.back().normals) i = -i;
+  for (std::size_t i = 0; i < s.meshes.back().indices.size(); i += 3)
+    std::swap(s.meshes.back().indices[i + 1], s.meshes.back().indices[i + 2]);
+  gl::Renderer r(*ctx);
+  VolumeGrid g;
+  g.boundsMin = glm::dvec3(-1.5);
+  g.boundsMax = glm::dvec3(1.5);
+  g.dims = {4, 4, 4};
+  r.setScene(gl::captureScene(s));
+  for (auto _ : state)
+    for (std::size_t p = 0; p < g.probeCount(); ++p)
+      benchmark::DoNotOptimize(gl::captureRadianceAt(r, glm::vec3(g.probePosition(p)), 3, 32));
+  state.SetItemsProcessed(state.iterations() * g.probeCount());
+  state.SetLabel(ctx->description());
+}
+BENCHMARK(BM_GpuCheckBake)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The GL capture path on the same room + bunny (one bounce is what it renders: surfaces lit
 // directly), 64 probes per iteration, 6 x 32^2 texels each, on OSMesa/llvmpipe.
 void BM_BakeRateGl(benchmark::State& state) {

@@ -16,6 +16,7 @@
 #include <prtlight/testing/image_diff.hpp>
 #include <prtlight/volume/volume.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -59,9 +60,24 @@ const fs::path kSceneDir = PRTLIGHT_TEST_SCENES;
 const fs::path kGoldenDir = PRTLIGHT_TEST_GOLDENS;
 const fs::path kOutputDir = PRTLIGHT_TEST_OUTPUT;
 
+// The context the render tests draw with: OSMesa, unless PRTLIGHT_TEST_GL names another backend
+// (scripts/gpu-check.sh sets egl-gpu to run them on a GPU).
 gl::Context& osmesa() {
-  static std::unique_ptr<gl::Context> ctx = gl::createContext(gl::Backend::OSMesa);
+  static std::unique_ptr<gl::Context> ctx = [] {
+    const char* name = std::getenv("PRTLIGHT_TEST_GL");
+    return gl::createContext(name && *name ? gl::parseBackend(name) : gl::Backend::OSMesa);
+  }();
   return *ctx;
+}
+
+// The gate on hardware rasterisers (scripts/gpu-check.sh): GL lets them place edge samples and
+// round transcendental functions (sqrt, inversesqrt, exp) differently from llvmpipe and cpu_ref,
+// which follow the same rules as each other. Twice the software gate on both the share of pixels
+// over the threshold and the mean, a first allowance to be replaced by the figures of the first
+// GPU run (docs/benchmarks.md records them).
+constexpr double kHardwareGateFactor = 2.0;
+double gateFactor() {
+  return osmesa().isHardware() ? kHardwareGateFactor : 1.0;
 }
 
 void writeFailureImages(const std::string& name, const Image& actual, const Image& expected) {
@@ -76,11 +92,12 @@ void expectImagesMatch(const std::string& name, const Image& actual, const Image
   ::testing::Test::RecordProperty(name + "_max", std::to_string(d.maxAbs));
   ::testing::Test::RecordProperty(name + "_mean", std::to_string(d.mean));
   ::testing::Test::RecordProperty(name + "_over", std::to_string(d.fractionOver));
-  const bool ok = d.fractionOver <= kMaxFractionOver && d.mean <= kMaxMean;
+  const double factor = gateFactor();
+  const bool ok = d.fractionOver <= kMaxFractionOver * factor && d.mean <= kMaxMean * factor;
   if (!ok) writeFailureImages(name, actual, expected);
-  EXPECT_LE(d.fractionOver, kMaxFractionOver)
+  EXPECT_LE(d.fractionOver, kMaxFractionOver * factor)
       << name << ": max " << d.maxAbs << "/255, images in " << kOutputDir;
-  EXPECT_LE(d.mean, kMaxMean) << name << ": images in " << kOutputDir;
+  EXPECT_LE(d.mean, kMaxMean * factor) << name << ": images in " << kOutputDir;
 }
 
 struct SceneCase {
@@ -205,6 +222,15 @@ TEST(GlLayout, Std140OffsetsMatchTheLinkedProgram) {
     for (std::size_t i = 0; i < names.size(); ++i)
       EXPECT_EQ(offsets[i], int(members[i].offset)) << names[i] << " at order " << order;
   }
+}
+
+// The render tests' context (OSMesa, or what PRTLIGHT_TEST_GL names): created, and named in the
+// output, which scripts/gpu-check.sh reads to tell which device ran the tests.
+TEST(GlContexts, TestContextDescribesItself) {
+  const gl::Context& c = osmesa();
+  std::printf("test context: %s (%s)\n", c.description().c_str(),
+              c.isHardware() ? "hardware" : "software");
+  EXPECT_FALSE(c.description().empty());
 }
 
 TEST(GlContexts, EglMatchesOSMesaBitForBit) {
