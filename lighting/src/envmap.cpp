@@ -248,7 +248,6 @@ template <int Order, class V>
                                                     int row0, int row1, bool zeroNonFinite,
                                                     const float* cosTable, const float* sinTable,
                                                     const double* rowBasis, double* sums) {
-  constexpr std::size_t kV = sizeof(V) / sizeof(float);
   const std::size_t w = width, wp = padded(w);
   for (int row = row0; row < row1; ++row) {
     // The row's solid angle is in its basis values (AzimuthTables), not on every pixel.
