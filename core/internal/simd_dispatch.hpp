@@ -24,15 +24,13 @@ extern const bool kHasAvx512;
 // which would lower a -march=native build and stop its intrinsics from inlining there). GCC takes
 // a target pragma; clang (the fuzz build) the same target as an attribute on every function,
 // lambdas included.
+// _Pragma takes one string literal, which the formatter would split:
+// clang-format off
 #if defined(__clang__)
-#define PRTLIGHT_AVX512_BEGIN                                                                      \
-  _Pragma("clang attribute "                                                                       \
-          "push(__attribute__((target(\"avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,"     \
-          "f16c\"))), apply_to = function)")
+#define PRTLIGHT_AVX512_BEGIN _Pragma("clang attribute push(__attribute__((target(\"avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c\"))), apply_to = function)")
 #define PRTLIGHT_AVX512_END _Pragma("clang attribute pop")
 #else
-#define PRTLIGHT_AVX512_BEGIN                                                                      \
-  _Pragma("GCC push_options")                                                                      \
-      _Pragma("GCC target(\"avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c\")")
+#define PRTLIGHT_AVX512_BEGIN _Pragma("GCC push_options") _Pragma("GCC target(\"avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi,bmi2,f16c\")")
 #define PRTLIGHT_AVX512_END _Pragma("GCC pop_options")
 #endif
+// clang-format on
