@@ -9,6 +9,7 @@
 // those constructors also throw std::bad_alloc (even the handler cannot allocate then) or crash
 // (OpenImageIO's string table): the handlers below allocate nothing, and while the library loads
 // a crash or a hang is reported the same way.
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -21,7 +22,9 @@
 
 #include <dlfcn.h>
 #include <limits.h>
+#include <pthread.h>
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 namespace {
@@ -74,12 +77,55 @@ constexpr const char* kLoadFailure =
 [[noreturn]] void onLoadCrash(int) {
   reportAndExit(kLoadFailure);
 }
-[[noreturn]] void onLoadHang(int) {
-  reportAndExit("loading the CLI's libraries did not finish within a minute");
-}
 
-// Crashes and hangs inside dlopen become one error line; the defaults are restored afterwards so
-// that a crash in prtlight itself stays a crash (and a core file).
+// A hang while the library loads: log4cplus's start-up, short of memory, has been seen to wait
+// for good in pthread_cond_destroy with every signal blocked, so no alarm or SIGTERM gets
+// through. A watchdog thread, which has its own signal mask, ends the process instead.
+class LoadWatchdog {
+public:
+  LoadWatchdog() {
+    pthread_attr_t attr;
+    if (::pthread_attr_init(&attr) != 0) return;
+    ::pthread_attr_setstacksize(&attr, 64 * 1024); // little to map when memory is short
+    started_ = ::pthread_create(&thread_, &attr, &LoadWatchdog::watch, this) == 0;
+    ::pthread_attr_destroy(&attr);
+  }
+  ~LoadWatchdog() {
+    if (!started_) return;
+    ::pthread_mutex_lock(&mutex_);
+    done_ = true;
+    ::pthread_cond_signal(&cond_);
+    ::pthread_mutex_unlock(&mutex_);
+    ::pthread_join(thread_, nullptr);
+  }
+  LoadWatchdog(const LoadWatchdog&) = delete;
+  LoadWatchdog& operator=(const LoadWatchdog&) = delete;
+
+private:
+  static void* watch(void* self) {
+    auto* w = static_cast<LoadWatchdog*>(self);
+    timespec until{};
+    ::clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_sec += kSeconds;
+    ::pthread_mutex_lock(&w->mutex_);
+    int rc = 0;
+    while (!w->done_ && rc != ETIMEDOUT)
+      rc = ::pthread_cond_timedwait(&w->cond_, &w->mutex_, &until);
+    const bool hung = !w->done_;
+    ::pthread_mutex_unlock(&w->mutex_);
+    if (hung)
+      reportAndExit("loading the CLI's libraries did not finish within 30 s (out of memory?)");
+    return nullptr;
+  }
+  static constexpr int kSeconds = 30; // loading takes 0.3 s; far more only when something is stuck
+  pthread_t thread_{};
+  pthread_mutex_t mutex_ = PTHREAD_MUTEX_INITIALIZER;
+  pthread_cond_t cond_ = PTHREAD_COND_INITIALIZER;
+  bool done_ = false, started_ = false;
+};
+
+// Crashes inside dlopen become one error line (hangs: LoadWatchdog); the defaults are restored
+// afterwards so that a crash in prtlight itself stays a crash (and a core file).
 class LoadGuard {
 public:
   LoadGuard() {
@@ -93,16 +139,10 @@ public:
     crash.sa_flags = SA_ONSTACK | SA_RESETHAND;
     ::sigaction(SIGSEGV, &crash, &oldSegv_);
     ::sigaction(SIGBUS, &crash, &oldBus_);
-    struct sigaction hang {};
-    hang.sa_handler = onLoadHang;
-    ::sigaction(SIGALRM, &hang, &oldAlarm_);
-    ::alarm(60);
   }
   ~LoadGuard() {
-    ::alarm(0);
     ::sigaction(SIGSEGV, &oldSegv_, nullptr);
     ::sigaction(SIGBUS, &oldBus_, nullptr);
-    ::sigaction(SIGALRM, &oldAlarm_, nullptr);
   }
   LoadGuard(const LoadGuard&) = delete;
   LoadGuard& operator=(const LoadGuard&) = delete;
@@ -141,6 +181,7 @@ int main(int argc, char** argv) {
     if (::access(candidate.c_str(), R_OK) != 0) continue;
     void* library = nullptr;
     {
+      const LoadWatchdog watchdog;
       const LoadGuard guard;
       library = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
     }
