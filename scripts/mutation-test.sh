@@ -19,11 +19,11 @@ build=${MUTATION_BUILD:-build-mutation} # MUTATION_BUILD=build reuses the main b
 mutations=(
   "lighting/src/irradiance.cpp|    const double a = clampedCosineFactor(l);|    const double a = clampedCosineFactor(l) * (l == 2 ? 0.95 : 1.0);|A_2 x 0.95 in convolveIrradiance"
   "lighting/src/irradiance.cpp|    const double a = clampedCosineFactor(l);|    const double a = clampedCosineFactor(l) * (l == 1 ? 0.97 : 1.0);|band 1 x 0.97 in convolveIrradiance"
-  "gpu/src/shading_blocks.cpp|out.radiance = {l.radiance.x, l.radiance.y, l.radiance.z, 0.0f};|out.radiance = {0.98f * l.radiance.x, 0.98f * l.radiance.y, 0.98f * l.radiance.z, 0.0f};|light radiance x 0.98 in the block"
-  "gpu/src/shading_blocks.cpp|l.position.z, l.radius};|l.position.z, 1.05f * l.radius};|light radius x 1.05 in the block"
+  "gpu/src/shading_blocks.cpp|b.lights.add(l.position, l.radius, l.radiance);|b.lights.add(l.position, l.radius, 0.98f * l.radiance);|light radiance x 0.98 in the block"
+  "gpu/src/shading_blocks.cpp|b.lights.add(l.position, l.radius, l.radiance);|b.lights.add(l.position, 1.05f * l.radius, l.radiance);|light radius x 1.05 in the block"
   "gpu/src/shading_blocks.cpp|toConvention(scene.environment, ShConvention::CondonShortley)|toConvention(scene.environment, ShConvention::NoCondonShortley)|environment converted to the wrong sign convention"
   "gpu/src/shading_blocks.cpp|out.gradX[i] = vec4(a * s.gradient[3 * i + 0]);|out.gradX[i] = vec4(s.gradient[3 * i + 0]);|probe x-gradient without A_l"
-  "gpu/src/shading_blocks.cpp|for (int i = 0; i < n; ++i) b.environment.irradiance[i]|for (int i = 0; i < n - 1; ++i) b.environment.irradiance[i]|last environment coefficient dropped"
+  "gpu/src/shading_blocks.cpp|for (int i = 0; i < n; ++i) b.environment.set(i|for (int i = 0; i < n - 1; ++i) b.environment.set(i|last environment coefficient dropped"
   "sh/internal/sh_bands.hpp|o(1, S(-0.4886025119029199) * y);|o(1, S(0.4886025119029199) * y);|sign of y_1^-1 flipped (CPU and generated GLSL)"
   "sh/internal/sh_bands.hpp|S(0.9461746957575601) * z2 - S(0.31539156525252005)|S(0.9461746957575601) * z2 - S(0.30539156525252005)|a band-2 constant mistyped"
   "gpu/generator/generate_glsl.cpp|literal(double(float(prtlight::clampedCosineFactor(l))))|literal(double(float(prtlight::clampedCosineFactor(l) * (l == 1 ? 1.02 : 1.0))))|GLSL A_1 x 1.02 (generated table only)"
@@ -38,8 +38,15 @@ mutations=(
   "lighting/src/envmap.cpp|const float weight = float(latLongPixelSolidAngle(width, height, row));|const float weight = 0.98f * float(latLongPixelSolidAngle(width, height, row));|lat-long projection: solid angle x 0.98"
   "gpu/src/volume_texture.cpp|c -= grad * pos[axis];|c -= 0.99 * grad * pos[axis];|volume texture packing: c off by 1 % of the gradient term"
   "volume/src/volume.cpp|if (!v.valid[idx[c]]) w[c] = 0.0;|(void)idx;|volume lookup: invalid probes keep their weight"
-  "bake/src/bake.cpp|return glm::dvec3(scene.materials[h.material].albedo * e / std::numbers::pi_v<float>);|return glm::dvec3(0.95f * scene.materials[h.material].albedo * e / std::numbers::pi_v<float>);|bake: bounced radiance x 0.95"
+  "bake/src/bake.cpp|return glm::dvec3(scene.materials[h.material].albedo) * e / kPi;|return 0.95 * glm::dvec3(scene.materials[h.material].albedo) * e / kPi;|bake: bounced radiance x 0.95"
   "sh/src/rotation.cpp|const double c1 = std::cos(angle), s1 = std::sin(angle);|const double c1 = std::cos(angle), s1 = -std::sin(angle);|rotation about z in the wrong direction"
+  "lighting/src/lights.cpp|  capLightFast(order, std::cos(tau), axis, color, out, \"discLightFast|  capLightFast(order, std::cos(1.03f * tau), axis, color, out, \"discLightFast|discLightFast (float): half-angle x 1.03"
+  "lighting/src/lights.cpp|    cosTau = std::sqrt(d2 - r2) * invD;|    cosTau = std::sqrt(d2 - 0.9f * r2) * invD;|sphereLightFast (float): tau off"
+  "sh/src/rotation_avx512.cpp|t.sineFlip[r][lane] = m > 0 ?|t.sineFlip[r][lane] = m < 0 ?|AVX-512 rotation: z-turn sines of the wrong sign"
+  "lighting/src/envmap.cpp|sums[3 * shIndex(l, -m) + ch] -= bl * horizontalSum(fs[m][ch]);|sums[3 * shIndex(l, -m) + ch] += bl * horizontalSum(fs[m][ch]);|fused lat-long kernel (AVX-512): sine sums of the wrong sign"
+  "lighting/src/envmap.cpp|sums[3 * shIndex(l, -m) + ch] -= bl * fs[3 * m + ch];|sums[3 * shIndex(l, -m) + ch] += bl * fs[3 * m + ch];|fused lat-long kernel (portable): sine sums of the wrong sign"
+  "volume/src/volume.cpp|      const float h = float(kGradientBlendWeight) * wc;|      const float h = 0.9f * float(kGradientBlendWeight) * wc;|volume lookup fast path: gradient step x 0.9"
+  "bake/src/bake.cpp|  blocked *= -cs.solidAngle / n;|  blocked *= -0.9 * cs.solidAngle / n;|bake: a partly hidden light's blocked part x 0.9"
 )
 
 selected=("$@")

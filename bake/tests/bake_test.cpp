@@ -19,6 +19,7 @@
 
 #include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 using namespace prtlight::testing;
@@ -67,7 +68,7 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
     int dims;
     double bound, gradientBound;
   };
-  const Step steps[] = {{3, 0.2, 0.05}, {5, 0.05, 0.0075}, {9, 0.018, 0.002}};
+  const Step steps[] = {{3, 0.2, 0.05}, {5, 0.05, 0.007}, {9, 0.018, 0.002}};
   double first[2] = {0, 0}, last[2] = {0, 0};
   for (const Step& step : steps) {
     const int dims = step.dims;
@@ -102,18 +103,17 @@ TEST(VolumeGroundTruth, GradientVersusTrilinearNearASphericalLight) {
     RecordProperty(tag + "_gradient_neighbours_rel_rms", std::to_string(std::sqrt(gradN / norm)));
     RecordProperty(tag + "_gradient_captures_rel_rms", std::to_string(std::sqrt(gradC / norm)));
     RecordProperty(tag + "_gradient_analytic_rel_rms", std::to_string(std::sqrt(gradA / norm)));
-    EXPECT_LT(std::sqrt(gradA / norm), step.gradientBound) << dims;
-    EXPECT_LT(std::sqrt(gradC / norm), step.gradientBound) << dims;
-    EXPECT_LT(3.0 * std::sqrt(gradA / norm), std::sqrt(tri / norm)) << dims;
-    EXPECT_LT(1.2 * std::sqrt(gradN / norm), std::sqrt(tri / norm)) << dims;
+    PRTLIGHT_EXPECT_LT(std::sqrt(gradA / norm), step.gradientBound) << dims;
+    PRTLIGHT_EXPECT_LT(std::sqrt(gradC / norm), step.gradientBound) << dims;
+    PRTLIGHT_EXPECT_LT(3.0 * std::sqrt(gradA / norm), std::sqrt(tri / norm)) << dims;
+    PRTLIGHT_EXPECT_LT(1.2 * std::sqrt(gradN / norm), std::sqrt(tri / norm)) << dims;
     // Both converge as the spacing shrinks.
-    EXPECT_LT(std::sqrt(tri / norm), step.bound) << dims;
-    EXPECT_LT(std::sqrt(gradC / norm), step.bound) << dims;
+    PRTLIGHT_EXPECT_LT(std::sqrt(tri / norm), step.bound) << dims;
     if (dims == steps[0].dims) first[0] = std::sqrt(tri / norm), first[1] = std::sqrt(gradC / norm);
     last[0] = std::sqrt(tri / norm), last[1] = std::sqrt(gradC / norm);
   }
-  EXPECT_LT(last[0], 0.1 * first[0]) << "trilinear lookups do not converge";
-  EXPECT_LT(last[1], 0.1 * first[1]) << "gradient lookups do not converge";
+  PRTLIGHT_EXPECT_LT(last[0], 0.1 * first[0]) << "trilinear lookups do not converge";
+  PRTLIGHT_EXPECT_LT(last[1], 0.1 * first[1]) << "gradient lookups do not converge";
 }
 
 TEST(VolumeBake, TwoRoomsDoNotLeakAndSolidsMarkProbesInvalid) {
@@ -140,7 +140,9 @@ TEST(VolumeBake, TwoRoomsDoNotLeakAndSolidsMarkProbesInvalid) {
   }
   EXPECT_GT(invalid, 0);
   EXPECT_GT(litA, 0.1);
-  EXPECT_LT(darkB, 1e-6 * litA) << "light leaked through the shared wall";
+  PRTLIGHT_EXPECT_LT_BOUND(darkB, 1e-6 * litA,
+                           "a wall blocks every ray: exactly 0 unless light leaks")
+      << "light leaked through the shared wall";
 }
 
 TEST(VolumeFile, RoundTripShardsAndCorruption) {
@@ -232,7 +234,7 @@ TEST(VolumeGradients, AnalyticMatchesCentralDifferencesWithoutOcclusionBoundarie
   }
   const double rel = std::sqrt(num / den);
   RecordProperty("analytic_vs_central_rel_rms", std::to_string(rel));
-  EXPECT_LT(rel, 0.02); // measured 0.3-0.7 % at faces 128-256
+  PRTLIGHT_EXPECT_LT(rel, 0.02); // measured 0.3-0.7 % at faces 128-256
   // Without the panel's term (the light only) the gradient would be far off: the test sees it.
   Scene lightOnly = s;
   lightOnly.meshes.clear();
@@ -287,7 +289,7 @@ TEST(VolumeBake, BouncesConvergeLikeAnIntegratingSphere) {
     const double expect =
         2.0 * std::sqrt(std::numbers::pi) * rho / std::numbers::pi * eDir * sum * unhidden;
     const double walls = v.probe(probe).coeffs[0].x - lightDc;
-    EXPECT_NEAR(walls, expect, 0.02 * expect) << bounces << " bounces";
+    PRTLIGHT_EXPECT_NEAR(walls, expect, 0.008 * expect) << bounces << " bounces";
     EXPECT_GT(walls, previous);
     previous = walls;
   }
@@ -321,7 +323,7 @@ TEST(VolumeBake, DepthMomentsStopLeaksThroughAWallAtLookup) {
                                                 std::to_string(withDepth / lit) + " " +
                                                 std::to_string(withNormal / lit));
   EXPECT_GT(plain, 0.05 * lit) << "the test needs a leak to stop";
-  EXPECT_LT(withDepth, 0.1 * plain); // measured: 12.2 % of the lit room's energy -> 0.9 %
+  PRTLIGHT_EXPECT_LT(withDepth, 0.1 * plain); // measured: 12.2 % of the lit room's energy -> 0.9 %
 
   EXPECT_LT(withNormal, plain);
   // Round trip through a file keeps the moments (and the leak-free lookups).
@@ -364,7 +366,8 @@ TEST(VolumeBake, EmissiveWallsAndTheirBounces) {
     double sum = 1.0;
     for (int k = 1; k < bounces; ++k) sum += std::pow(rho, k);
     const double expect = E * sum * y0;
-    EXPECT_NEAR(v.probe(centre).coeffs[0].x, expect, 0.01 * expect) << bounces << " bounces";
-    EXPECT_NEAR(v.probe(centre).coeffs[4].x, 0.0, 0.01 * expect); // uniform: no band 2
+    PRTLIGHT_EXPECT_NEAR(v.probe(centre).coeffs[0].x, expect, 3e-4 * expect)
+        << bounces << " bounces";
+    PRTLIGHT_EXPECT_NEAR(v.probe(centre).coeffs[4].x, 0.0, 0.003 * expect); // uniform: no band 2
   }
 }

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/fixtures.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 
@@ -51,11 +52,11 @@ TEST(Transfer, OpenAndHalfCoveredVerticesUnderAConstantSky) {
   CubeMap sky = cubeMapFromFunction(32, [](const glm::dvec3&) { return glm::dvec3(1.0); });
   const auto haar = bake::relightHaar(t, bake::sparseHaarLight(sky, 6 * 32 * 32));
   const double pi = std::numbers::pi;
-  EXPECT_NEAR(sh[0].x, pi, 2e-3 * pi);
-  EXPECT_NEAR(haar[0].x, pi, 2e-3 * pi);
+  PRTLIGHT_EXPECT_NEAR(sh[0].x, pi, 8e-4 * pi);
+  PRTLIGHT_EXPECT_NEAR(haar[0].x, pi, 8e-4 * pi);
   // The vertex at x = 0 sees the open half (and the covered half's horizon sliver).
-  EXPECT_NEAR(haar[1].x, pi / 2, 0.01 * pi);
-  EXPECT_NEAR(sh[1].x, pi / 2, 0.01 * pi);
+  PRTLIGHT_EXPECT_NEAR(haar[1].x, pi / 2, 4e-4 * pi);
+  PRTLIGHT_EXPECT_NEAR(sh[1].x, pi / 2, 4e-4 * pi);
   // The same quadrature as the reference at face 32 (Parseval through the Haar transform).
   Image flat(64, 32);
   std::fill(flat.rgb.begin(), flat.rgb.end(), 1.0f);
@@ -63,8 +64,9 @@ TEST(Transfer, OpenAndHalfCoveredVerticesUnderAConstantSky) {
   const auto r32 = ref32.irradiance(flat, glm::dmat3(1.0));
   const auto r128 = ref128.irradiance(flat, glm::dmat3(1.0));
   for (int v = 0; v < 2; ++v) {
-    EXPECT_NEAR(haar[v].x, r32[v].x, 1e-4 * pi);
-    EXPECT_NEAR(r128[v].x, v == 0 ? pi : pi / 2, 0.005 * pi);
+    PRTLIGHT_EXPECT_NEAR_BOUND(haar[v].x, r32[v].x, 1e-6 * pi,
+                               prtlight::test::bounds::kFloatRounding);
+    PRTLIGHT_EXPECT_NEAR(r128[v].x, v == 0 ? pi : pi / 2, 2.5e-4 * pi);
   }
 }
 
@@ -97,11 +99,11 @@ TEST(Transfer, RelightingErrorFallsWithTermsOnARealMap) {
   const double sh3 = error(bake::relightSh(t, withOrder(light, 3)));
   const double sh10 = error(bake::relightSh(t, light));
   EXPECT_LT(h100, h10);
-  EXPECT_LT(hall, h100);
+  PRTLIGHT_EXPECT_LT(hall, h100);
   // Every term: what is left is the face-32 quadrature itself against face 128 (visibility
   // steps of 2.8 degrees at the shadow edges this sun crosses): measured 3.9 %.
-  EXPECT_LT(hall, 0.08) << "face-32 quadrature vs the face-128 reference";
-  EXPECT_LT(sh10, sh3);
+  PRTLIGHT_EXPECT_LT(hall, 0.08) << "face-32 quadrature vs the face-128 reference";
+  PRTLIGHT_EXPECT_LT(sh10, sh3);
   RecordProperty("haar_10_100_all",
                  std::to_string(h10) + " " + std::to_string(h100) + " " + std::to_string(hall));
   RecordProperty("sh_3_10", std::to_string(sh3) + " " + std::to_string(sh10));

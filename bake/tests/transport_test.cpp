@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/fixtures.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 using namespace prtlight::testing;
@@ -82,7 +83,7 @@ TEST(BakeTransport, PartlyHiddenSphericalLightAgainstTheReference) {
   RecordProperty("worst_relative_error", std::to_string(c.worst));
   // Measured 0.84 % (reference noise 0.58 %); the centre-ray test gave 0, a 100 % error.
   EXPECT_GT(c.meanRef, 0.2);
-  EXPECT_LT(c.worst, 0.025);
+  PRTLIGHT_EXPECT_LT(c.worst, 0.025);
 }
 
 // A large light in front of a constant sky: the sky behind the light is hidden, not added.
@@ -94,7 +95,7 @@ TEST(BakeTransport, TheSkyBehindALightIsHidden) {
   const Comparison c = compareProbe(s, glm::dvec3(0.0), settings, 400000);
   RecordProperty("worst_relative_error", std::to_string(c.worst));
   // Measured 0.31 % (noise 0.15 %); adding the sky behind the light, as before, is 12 % at +y.
-  EXPECT_LT(c.worst, 0.01);
+  PRTLIGHT_EXPECT_LT(c.worst, 0.008);
 }
 
 // A floor half under a black roof, lit by a constant sky: the floor under the roof sees little
@@ -113,7 +114,7 @@ TEST(BakeTransport, ShadowedBounceUnderARoof) {
   RecordProperty("worst_relative_error", std::to_string(c.worst));
   // Measured 0.81 % against 4M reference samples (noise 0.3 %); texel-centre rays at face 16 were
   // 17.7 % off (the roof edge lines up with the texel grid).
-  EXPECT_LT(c.worst, 0.04);
+  PRTLIGHT_EXPECT_LT(c.worst, 0.04);
 }
 
 // End to end: a closed room lit through a skylight by a constant sky, with a block and a small
@@ -162,8 +163,8 @@ TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
   RecordProperty("relative_rms_without_noise", std::to_string(errorRms));
   // Measured here: mean 1.005, relative RMS 3.1 % without the noise (docs/volume.md has the
   // 1024-spp figures and an ideal probe grid's).
-  EXPECT_NEAR(ratio, 1.0, 0.05);
-  EXPECT_LT(errorRms, 0.12);
+  PRTLIGHT_EXPECT_NEAR(ratio, 1.0, 0.012);
+  PRTLIGHT_EXPECT_LT(errorRms, 0.08);
 }
 
 // Gradient safety across a shadow edge: a light above a black plate whose edge casts a shadow
@@ -230,7 +231,7 @@ TEST(BakeTransport, SlopeLimitedGradientsAreSafeAcrossAShadowEdge) {
   RecordProperty("trilinear", std::to_string(tri));
   RecordProperty("gradient_neighbours", std::to_string(raw));
   RecordProperty("gradient_neighbours_limited", std::to_string(safe));
-  EXPECT_GT(raw, tri);        // the hazard is real here
-  EXPECT_LE(safe, 1.0 * tri); // and the limiter removes it
-  EXPECT_LT(safe, 0.8 * raw);
+  EXPECT_GT(raw, tri);                 // the hazard is real here
+  PRTLIGHT_EXPECT_LE(safe, 1.0 * tri); // and the limiter removes it
+  PRTLIGHT_EXPECT_LT(safe, 0.8 * raw);
 }

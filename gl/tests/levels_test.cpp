@@ -14,6 +14,7 @@
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/reference/renderer.hpp>
 #include <prtlight/testing/image_diff.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -98,8 +99,10 @@ TEST(GlTwin, OSMesaMatchesCpuRefOffSilhouettes) {
     const double mean = sum / double(3 * edge.size());
     RecordProperty(std::string(file) + "_max_off_silhouette", std::to_string(worst));
     RecordProperty(std::string(file) + "_mean", std::to_string(mean));
-    EXPECT_LE(worst, kTwinMaxOffSilhouette) << file;
-    EXPECT_LE(mean, kTwinMaxMean) << file;
+    PRTLIGHT_EXPECT_LE(worst, kTwinMaxOffSilhouette) << file;
+    PRTLIGHT_EXPECT_LE_BOUND(mean, kTwinMaxMean,
+                             "the gate issue 12 sets for level (a): mean <= 0.01/255")
+        << file;
   }
 }
 
@@ -127,8 +130,8 @@ TEST_P(GlReferenceScenes, ShRenderersEqualTheBandLimitedReferenceWithinNoise) {
     RecordProperty(std::string(name) + "_total_z", std::to_string(s.totalZ));
     RecordProperty(std::string(name) + "_count", std::to_string(s.count));
     ASSERT_GT(s.count, 1000u) << name;
-    EXPECT_LT(s.meanSquaredZ, kMaxMeanSquaredZ) << name << " total z " << s.totalZ;
-    EXPECT_LT(std::abs(s.totalZ), kMaxTotalZ)
+    PRTLIGHT_EXPECT_LT(s.meanSquaredZ, kMaxMeanSquaredZ) << name << " total z " << s.totalZ;
+    PRTLIGHT_EXPECT_LT(std::abs(s.totalZ), kMaxTotalZ)
         << name << ": a systematic difference (mean z^2 " << s.meanSquaredZ << ")";
   }
   RecordProperty("reference_relative_noise",
@@ -249,8 +252,9 @@ TEST_P(TruncationScenes, ShRenderersStayWithinTheTruncationBoundOfTheFullReferen
       const double error = std::abs(cpu.rgb[3 * i + c] - ref.image.rgb[3 * i + c]);
       worstRatio = std::max(worstRatio, error / allowed);
       worstError = std::max(worstError, error);
-      EXPECT_LE(error, allowed) << "pixel " << i << " channel " << c << ": sh "
-                                << cpu.rgb[3 * i + c] << ", reference " << ref.image.rgb[3 * i + c];
+      PRTLIGHT_EXPECT_LE(error, allowed)
+          << "pixel " << i << " channel " << c << ": sh " << cpu.rgb[3 * i + c] << ", reference "
+          << ref.image.rgb[3 * i + c];
       if (error > allowed) return;
     }
   }

@@ -14,6 +14,7 @@
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/testing/image_diff.hpp>
+#include <prtlight/testing/tolerance.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <cstdio>
@@ -95,9 +96,11 @@ void expectImagesMatch(const std::string& name, const Image& actual, const Image
   const double factor = gateFactor();
   const bool ok = d.fractionOver <= kMaxFractionOver * factor && d.mean <= kMaxMean * factor;
   if (!ok) writeFailureImages(name, actual, expected);
-  EXPECT_LE(d.fractionOver, kMaxFractionOver * factor)
+  PRTLIGHT_EXPECT_LE_BOUND(d.fractionOver, kMaxFractionOver * factor,
+                           "silhouette pixels, where rasterisers may differ: at most 0.1 %")
       << name << ": max " << d.maxAbs << "/255, images in " << kOutputDir;
-  EXPECT_LE(d.mean, kMaxMean * factor) << name << ": images in " << kOutputDir;
+  PRTLIGHT_EXPECT_LE_BOUND(d.mean, kMaxMean * factor, prtlight::test::bounds::kFloatRounding)
+      << name << ": images in " << kOutputDir;
 }
 
 struct SceneCase {
@@ -148,7 +151,7 @@ TEST_P(RenderScenes, OSMesaMatchesCpuRefAndBothMatchTheReferenceGolden) {
     RecordProperty(name + "_" + who + "_mean_squared_z", std::to_string(n.meanSquaredZ));
     RecordProperty(name + "_" + who + "_total_z", std::to_string(n.totalZ));
     EXPECT_GT(n.count, 1000u) << who;
-    EXPECT_LT(n.meanSquaredZ, kGoldenMaxMeanSquaredZ)
+    PRTLIGHT_EXPECT_LT(n.meanSquaredZ, kGoldenMaxMeanSquaredZ)
         << name << " " << who << " total z " << n.totalZ;
     RecordProperty(name + "_" + who + "_relative_bias", std::to_string(n.relativeBias));
     EXPECT_TRUE(std::abs(n.totalZ) < kGoldenMaxTotalZ ||
@@ -185,7 +188,7 @@ TEST(GlShading, OneGBufferThroughBothPaths) {
       const float ref = cpu.rgb[i];
       worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
     }
-    EXPECT_LT(worst, kShadingRelTol) << "order " << order;
+    PRTLIGHT_EXPECT_LT(worst, kShadingRelTol) << "order " << order;
   }
 }
 
@@ -302,7 +305,9 @@ TEST(GlRenderer, Rgba8TargetQuantisesTheFloatImage) {
   const Image b = r.renderFrame(64, 64);
   for (std::size_t i = 0; i < f.rgb.size(); ++i) {
     const float expected = std::round(std::clamp(f.rgb[i], 0.0f, 1.0f) * 255.0f) / 255.0f;
-    ASSERT_NEAR(b.rgb[i], expected, 1.0f / 255.0f + 1e-6f) << i; // GL may round either way at .5
+    PRTLIGHT_ASSERT_NEAR_BOUND(b.rgb[i], expected, 1.0f / 255.0f + 1e-6f,
+                               "RGBA8 quantisation: one step of 1/255")
+        << i; // GL may round either way at .5
   }
 }
 
@@ -401,8 +406,9 @@ TEST(GlCapture, PartlyHiddenLightFollowsTheOcclusion) {
     rel = std::abs(gpu.coeffs[0].x - cpu.coeffs[0].x) / cpu.coeffs[0].x;
     RecordProperty("face" + std::to_string(faceSize) + "_dc_rel", std::to_string(rel));
   }
-  EXPECT_LT(rel, 0.06);
-  EXPECT_LT(cpu.coeffs[0].x, 0.5 * open.coeffs[0].x); // the occluder hides most of the light
+  PRTLIGHT_EXPECT_LT(rel, 0.06);
+  PRTLIGHT_EXPECT_LT(cpu.coeffs[0].x,
+                     0.5 * open.coeffs[0].x); // the occluder hides most of the light
 }
 
 // The two capture paths of the bake: GL (six faces rendered at p, projected with the texel solid
@@ -436,7 +442,7 @@ TEST(GlCapture, AgreesWithTheEmbreeBake) {
   }
   const double rel = std::sqrt(num / den);
   RecordProperty("gl_vs_embree_rel_l2", std::to_string(rel));
-  EXPECT_LT(rel, 1e-3);
+  PRTLIGHT_EXPECT_LT(rel, 1.5e-5);
   // The compute-shader projection against the CPU projection of the same six faces.
   renderer.setScene(gl::captureScene(scene));
   const ShRgb onGpu = renderer.captureProjected(p, 32, 3);
@@ -447,7 +453,7 @@ TEST(GlCapture, AgreesWithTheEmbreeBake) {
     pd += glm::dot(onCpu.coeffs[i], onCpu.coeffs[i]);
   }
   RecordProperty("gpu_vs_cpu_projection_rel_l2", std::to_string(std::sqrt(pn / pd)));
-  EXPECT_LT(std::sqrt(pn / pd), 1e-5);
+  PRTLIGHT_EXPECT_LT(std::sqrt(pn / pd), 1e-5);
   EXPECT_THROW(renderer.captureProjected(p, 32, 6), Error);
   // The surfaces matter: without them the two differ by much more than the tolerance.
   Scene empty = scene;

@@ -6,6 +6,7 @@
 #include <prtlight/gpu/blocks.hpp>
 #include <prtlight/gpu/shading.hpp>
 #include <prtlight/sh/sh.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 #include <cctype>
 #include <cmath>
@@ -118,7 +119,9 @@ TEST(GlslConstants, GeneratedBasisIsTheOrthonormalBasis) {
     double reference[25];
     evalBasis(5, d, reference); // the general Legendre recurrence, not the unrolled bands
     for (const auto& [k, text] : expressions)
-      ASSERT_NEAR(ExpressionEvaluator(text, d).evaluate(), reference[k], 1e-12) << "y[" << k << "]";
+      PRTLIGHT_ASSERT_NEAR_BOUND(ExpressionEvaluator(text, d).evaluate(), reference[k], 1e-12,
+                                 prtlight::test::bounds::kDoubleRounding)
+          << "y[" << k << "]";
   }
 }
 
@@ -133,7 +136,9 @@ TEST(GlslConstants, ClampedCosineTableHasTheClosedForms) {
   for (int l = 0; l < 5; ++l) {
     std::string v;
     std::getline(values, v, ',');
-    EXPECT_NEAR(std::stod(v), closedForm[l], 1e-6) << "A_" << l;
+    PRTLIGHT_EXPECT_NEAR_BOUND(std::stod(v), closedForm[l], 1e-6,
+                               "float literals carry 7 significant digits")
+        << "A_" << l;
     EXPECT_EQ(float(std::stod(v)), clampedCosineFactorF(l)) << "the CPU twin's A_" << l;
   }
 }

@@ -16,6 +16,7 @@
 
 #include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 
@@ -60,8 +61,9 @@ TEST(ShadingGroundTruth, SphericalLightCapWithHorizonClipping) {
         glm::normalize(std::cos(angle) * d + std::sin(angle) * glm::dvec3(1, 0, 0));
     const double truth = capIrradiance(d, tau, n);
     if (angle + tau < std::numbers::pi / 2) // cap fully above the horizon: closed form
-      EXPECT_NEAR(truth, std::numbers::pi * std::sin(tau) * std::sin(tau) * std::cos(angle),
-                  kCapQuadratureTol);
+      PRTLIGHT_EXPECT_NEAR_BOUND(truth,
+                                 std::numbers::pi * std::sin(tau) * std::sin(tau) * std::cos(angle),
+                                 kCapQuadratureTol, prtlight::test::bounds::kDoubleRounding);
     for (int order = 2; order <= 5; ++order) {
       double bound = 0.0;
       for (int l = order; l < 400; ++l)
@@ -70,8 +72,10 @@ TEST(ShadingGroundTruth, SphericalLightCapWithHorizonClipping) {
       const double sh = evalIrradiance(sphereLight(order, c, r, p), n).x;
       Std140SphericalLight l{{float(c.x), float(c.y), float(c.z), float(r)}, {1, 1, 1, 0}};
       const double shader = shadeSphericalLight(order, l, glm::vec3(p), glm::vec3(n)).x;
-      EXPECT_NEAR(shader, sh, kFloatVsDoubleRel * std::max(1.0, std::abs(sh))) << "order " << order;
-      EXPECT_LE(std::abs(sh - truth), bound + kCapQuadratureTol)
+      PRTLIGHT_EXPECT_NEAR_BOUND(shader, sh, kFloatVsDoubleRel * std::max(1.0, std::abs(sh)),
+                                 prtlight::test::bounds::kFloatRounding)
+          << "order " << order;
+      PRTLIGHT_EXPECT_LE(std::abs(sh - truth), bound + kCapQuadratureTol)
           << "order " << order << " angle " << angle;
       RecordProperty("cap_order" + std::to_string(order) + "_angle" +
                          std::to_string(angle).substr(0, 3) + "_err",
@@ -118,7 +122,7 @@ TEST(ShadingGroundTruth, EnvironmentByBruteForcePerOrder) {
     for (std::size_t k = 0; k < normals.size(); ++k) {
       const double e = shadeEnvironment(order, b.environment, glm::vec3(normals[k])).x;
       worst = std::max(worst, std::abs(e - truth[k]));
-      EXPECT_LE(std::abs(e - truth[k]), bound + 1e-3 * mean) << "order " << order;
+      PRTLIGHT_EXPECT_LE(std::abs(e - truth[k]), bound + 1e-3 * mean) << "order " << order;
     }
     RecordProperty("env_order" + std::to_string(order) + "_worst_rel",
                    std::to_string(worst / mean));
@@ -145,10 +149,11 @@ TEST(ShadingGroundTruth, ProbeGradientExtrapolationIsFirstOrder) {
     const double exact = shadeSphericalLights(3, direct.lights, q, n).x;
     const double ext = shadeProbeSamples(3, probe.probes, q, n).x;
     const double constant = shadeProbeSamples(3, flat.probes, q, n).x;
-    EXPECT_LT(std::abs(ext - exact), 0.25 * std::abs(constant - exact))
+    PRTLIGHT_EXPECT_LT(std::abs(ext - exact), 0.25 * std::abs(constant - exact))
         << "the gradient must help at h=" << h;
     if (errPrev > 0)
-      EXPECT_LT(std::abs(ext - exact), 0.35 * errPrev) << "second-order error expected at h=" << h;
+      PRTLIGHT_EXPECT_LT(std::abs(ext - exact), 0.35 * errPrev)
+          << "second-order error expected at h=" << h;
     errPrev = std::abs(ext - exact);
   }
 }

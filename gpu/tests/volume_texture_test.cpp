@@ -16,6 +16,7 @@
 
 #include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 using namespace prtlight::testing;
@@ -37,7 +38,7 @@ TEST(VolumeTexture, PackedLookupEqualsTheGradientLookup) {
     const glm::vec3 got = shadeVolumeTexture(t, glm::vec3(q), glm::vec3(n));
     worst = std::max(worst, glm::length(glm::dvec3(got) - expect) / (1.0 + glm::length(expect)));
   }
-  EXPECT_LT(worst, 2e-4);
+  PRTLIGHT_EXPECT_LT(worst, 5e-5);
   RecordProperty("worst_relative", std::to_string(worst));
   // Invalid probes are filled from their neighbours: a field constant over valid probes stays so.
   RadianceVolume flat = noisyVolume({4, 4, 4}, 2);
@@ -48,7 +49,8 @@ TEST(VolumeTexture, PackedLookupEqualsTheGradientLookup) {
   std::fill(flat.gradients.begin(), flat.gradients.end(), 0.0f);
   const VolumeTexture ft = packVolumeTexture(flat, 2);
   const glm::vec3 e = shadeVolumeTexture(ft, glm::vec3(0.1f, 0.2f, 1.3f), glm::vec3(0, 1, 0));
-  EXPECT_NEAR(e.x, 1.0 * std::numbers::pi * 0.28209479177387814, 1e-5); // A_0 l_0 y_0
+  PRTLIGHT_EXPECT_NEAR_BOUND(e.x, 1.0 * std::numbers::pi * 0.28209479177387814, 1e-5,
+                             prtlight::test::bounds::kFloatRounding); // A_0 l_0 y_0
   EXPECT_THROW(packVolumeTexture(RadianceVolume(flat.grid, false), 3), Error);
 }
 
@@ -85,6 +87,6 @@ TEST(VolumeTexture, FarFromTheOriginLooksUpAsPreciselyAsAtIt) {
   RecordProperty("worst_relative_at_1km", std::to_string(farAway));
   std::printf("worst relative error: %.3g at the origin, %.3g at 1 km\n", atOrigin, farAway);
   // Measured: 2.6e-5 at the origin, 8.6e-5 at 1 km; world-origin records gave 1.4e-2 at 1 km.
-  EXPECT_LT(farAway, 2e-4); // the tolerance of PackedLookupEqualsTheGradientLookup
-  EXPECT_LT(farAway, 10 * atOrigin);
+  PRTLIGHT_EXPECT_LT(farAway, 2e-4); // the tolerance of PackedLookupEqualsTheGradientLookup
+  PRTLIGHT_EXPECT_LT(farAway, 10 * atOrigin);
 }

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 namespace fs = std::filesystem;
@@ -53,8 +54,12 @@ TEST(Interop, NoCondonShortleyMatchesThreeJsBasis) {
     const glm::dvec3 d = test::randomUnit(rng);
     double s = 0;
     for (int i = 0; i < 9; ++i) s += three.coeffs[i].y * threeJsBasis(i, d);
-    EXPECT_NEAR(s, evalSh(l, d).y, 2e-5);                   // three.js constants carry 6 digits
-    EXPECT_NEAR(evalSh(three, d).y, evalSh(l, d).y, 1e-12); // sets carry their convention
+    PRTLIGHT_EXPECT_NEAR_BOUND(
+        s, evalSh(l, d).y, 2e-5,
+        "three.js's constants carry 6 significant digits"); // three.js constants carry 6 digits
+    PRTLIGHT_EXPECT_NEAR_BOUND(
+        evalSh(three, d).y, evalSh(l, d).y, 1e-12,
+        prtlight::test::bounds::kDoubleRounding); // sets carry their convention
   }
   const ShRgb back = toConvention(three, ShConvention::CondonShortley);
   for (int i = 0; i < 9; ++i) EXPECT_EQ(back.coeffs[i], l.coeffs[i]);
@@ -66,15 +71,17 @@ TEST(Interop, ThreeJsLightProbeJsonAndFlatArrays) {
   EXPECT_EQ(j["type"], "LightProbe");
   ASSERT_EQ(j["sh"].size(), 27u);
   // y_1^-1 without CS is +0.488603 y: positive for a light at +Y.
-  EXPECT_NEAR(j["sh"][3].get<double>(), 0.488603, 1e-6);
-  EXPECT_NEAR(j["sh"][4].get<double>(), 2 * 0.488603, 1e-6); // green
+  PRTLIGHT_EXPECT_NEAR(j["sh"][3].get<double>(), 0.488603, 1e-6);
+  PRTLIGHT_EXPECT_NEAR(j["sh"][4].get<double>(), 2 * 0.488603, 1e-6); // green
   const auto flat = toFlatArray(l, FlatLayout::Planar);
   ASSERT_EQ(flat.size(), 75u);
   EXPECT_FLOAT_EQ(flat[25 + 1], float(l.coeffs[1].y));
   const ShRgb back =
       fromFlatArray(toFlatArray(l, FlatLayout::Interleaved), 5, FlatLayout::Interleaved);
   for (int i = 0; i < 25; ++i)
-    EXPECT_NEAR(back.coeffs[i].z, l.coeffs[i].z, 1e-6 * std::abs(l.coeffs[i].z) + 1e-30);
+    PRTLIGHT_EXPECT_NEAR_BOUND(back.coeffs[i].z, l.coeffs[i].z,
+                               1e-6 * std::abs(l.coeffs[i].z) + 1e-30,
+                               prtlight::test::bounds::kFloatRounding);
   EXPECT_THROW(fromFlatArray(flat, 4, FlatLayout::Planar), Error);
 }
 

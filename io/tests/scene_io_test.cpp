@@ -14,6 +14,7 @@
 #include <numbers>
 
 #include <prtlight/testing/fixtures.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 namespace fs = std::filesystem;
@@ -48,7 +49,7 @@ TEST(SceneFiles, GltfWithNodeTransform) {
   ASSERT_EQ(m.indices.size(), 3u);
   // translation (0, 0, -2) after scale 2: vertex (1, 0, 0) lands at (2, 0, -2).
   EXPECT_EQ(m.positions[1], glm::vec3(2, 0, -2));
-  EXPECT_NEAR(m.normals[0].z, 1.0f, 1e-6f);
+  PRTLIGHT_EXPECT_NEAR_BOUND(m.normals[0].z, 1.0f, 1e-6f, prtlight::test::bounds::kFloatRounding);
   EXPECT_THROW(io::loadGltf("/nonexistent.gltf"), Error);
 }
 
@@ -84,10 +85,12 @@ TEST(SceneFiles, CoefficientFileWithASunAddsItsDisc) {
       io::parseScene(R"({"sh_order": 3, "environment": [{"coeffs": "sky.json"}]})", dir, "s.json");
   ASSERT_EQ(s.environmentSources.size(), 2u);
   EXPECT_EQ(s.environmentSources[1].kind, EnvironmentSource::Kind::Disc);
-  EXPECT_NEAR(s.environmentSources[1].direction.y, 1.0, 1e-12);
+  PRTLIGHT_EXPECT_NEAR_BOUND(s.environmentSources[1].direction.y, 1.0, 1e-12,
+                             prtlight::test::bounds::kDoubleRounding);
   // DC: the file's 1 plus the disc's integral of L y_00 over the cap, sqrt(pi) L (1 - cos tau).
   const double disc = std::sqrt(std::numbers::pi) * 100.0 * (1.0 - std::cos(0.1));
-  EXPECT_NEAR(s.environment.coeffs[0].x, 1.0 + disc, 1e-9 * disc);
+  PRTLIGHT_EXPECT_NEAR_BOUND(s.environment.coeffs[0].x, 1.0 + disc, 1e-9 * disc,
+                             prtlight::test::bounds::kDoubleRounding);
   std::ofstream(dir + "/bad.json")
       << R"({"order": 1, "coeffs": [[1, 1, 1]], "sun": {"dir": [0, 0, 0], "half_angle": 0.1, "radiance": [1, 1, 1]}})";
   EXPECT_THROW(io::parseScene(R"({"environment": [{"coeffs": "bad.json"}]})", dir, "s.json"),

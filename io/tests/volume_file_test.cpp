@@ -14,6 +14,7 @@
 
 #include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 using namespace prtlight::testing;
@@ -87,4 +88,3 @@ TEST(VolumeLookup, ConcurrentLookupsAreBitStable) {
   EXPECT_EQ(mismatches.load(), 0u);
   fs::remove(path);
 }
-

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 
@@ -17,7 +18,7 @@ namespace {
 constexpr double kSolidAngleTol = 1e-12;
 // A band-limited (order-4) map sampled at 256x128 / 6x64^2: the texel-centre rule integrates a
 // degree-6 product with O(h^2) error, h ~ 1/100.
-constexpr double kRoundTripTol = 2e-3;
+constexpr double kRoundTripTol = 1e-3;
 // Fast (float, Fourier-separated) path vs the double per-texel reference.
 constexpr double kFastVsReferenceTol = 2e-5;
 
@@ -43,7 +44,7 @@ void expectNear(const ShRgb& a, const ShRgb& b, double tol, int count = -1) {
   const int n = count < 0 ? int(a.coeffs.size()) : count;
   for (int i = 0; i < n; ++i)
     for (int ch = 0; ch < 3; ++ch)
-      ASSERT_NEAR(a.coeffs[i][ch], b.coeffs[i][ch], tol) << "coeff " << i << " ch " << ch;
+      PRTLIGHT_ASSERT_NEAR(a.coeffs[i][ch], b.coeffs[i][ch], tol) << "coeff " << i << " ch " << ch;
 }
 } // namespace
 
@@ -52,7 +53,9 @@ TEST(CubeMap, TexelSolidAnglesSumTo4PiAndMatchQuadrature) {
     double sum = 0.0;
     for (int j = 0; j < size; ++j)
       for (int i = 0; i < size; ++i) sum += cubeTexelSolidAngle(size, i, j);
-    EXPECT_NEAR(6.0 * sum, 4.0 * std::numbers::pi, kSolidAngleTol) << size;
+    PRTLIGHT_EXPECT_NEAR_BOUND(6.0 * sum, 4.0 * std::numbers::pi, kSolidAngleTol,
+                               prtlight::test::bounds::kDoubleRounding)
+        << size;
   }
   // One texel against 2D Gauss-Legendre of dA / (1 + x^2 + y^2)^(3/2).
   test::GaussLegendre gl(40);
@@ -61,7 +64,8 @@ TEST(CubeMap, TexelSolidAnglesSumTo4PiAndMatchQuadrature) {
   const double ref = gl.integrate(x0, x0 + h, [&](double x) {
     return gl.integrate(y0, y0 + h, [&](double y) { return std::pow(1 + x * x + y * y, -1.5); });
   });
-  EXPECT_NEAR(cubeTexelSolidAngle(size, i, j), ref, 1e-13);
+  PRTLIGHT_EXPECT_NEAR_BOUND(cubeTexelSolidAngle(size, i, j), ref, 1e-13,
+                             prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(CubeMap, FaceDirectionsFollowTheGlTable) {
@@ -83,18 +87,23 @@ TEST(CubeMap, FaceDirectionsFollowTheGlTable) {
 TEST(LatLong, SolidAnglesAndDirections) {
   double sum = 0.0;
   for (int row = 0; row < 37; ++row) sum += 64 * latLongPixelSolidAngle(64, 37, row);
-  EXPECT_NEAR(sum, 4 * std::numbers::pi, kSolidAngleTol);
+  PRTLIGHT_EXPECT_NEAR_BOUND(sum, 4 * std::numbers::pi, kSolidAngleTol,
+                             prtlight::test::bounds::kDoubleRounding);
   // First row is +Y; u = 0.5 is +X; u = 0.75 is +Z (three.js equirect).
-  EXPECT_NEAR(latLongDirection(0.3, 0.0).y, 1.0, 1e-15);
-  EXPECT_NEAR(latLongDirection(0.5, 0.5).x, 1.0, 1e-15);
-  EXPECT_NEAR(latLongDirection(0.75, 0.5).z, 1.0, 1e-15);
+  PRTLIGHT_EXPECT_NEAR_BOUND(latLongDirection(0.3, 0.0).y, 1.0, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(latLongDirection(0.5, 0.5).x, 1.0, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(latLongDirection(0.75, 0.5).z, 1.0, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
   std::mt19937_64 rng(1);
   for (int k = 0; k < 100; ++k) {
     const glm::dvec3 d = test::randomUnit(rng);
     double u, v;
     directionToLatLong(d, u, v);
     const glm::dvec3 back = latLongDirection(u, v);
-    EXPECT_NEAR(glm::length(back - d), 0.0, 1e-12);
+    PRTLIGHT_EXPECT_NEAR_BOUND(glm::length(back - d), 0.0, 1e-12,
+                               prtlight::test::bounds::kDoubleRounding);
   }
 }
 
@@ -163,8 +172,8 @@ TEST(Projection, CrossLayoutsRoundTripAndProjectLikeFaces) {
   const Image cross = io::crossFromCube(cube, io::EnvLayout::HorizontalCross);
   const float* a = cross.pixel(2 * 16 - 1, 16 + 5);
   const float* b = cross.pixel(2 * 16, 16 + 5);
-  EXPECT_NEAR(a[0], b[0], 0.1);
-  EXPECT_NEAR(a[2], b[2], 0.1);
+  PRTLIGHT_EXPECT_NEAR(a[0], b[0], 0.1);
+  PRTLIGHT_EXPECT_NEAR(a[2], b[2], 0.1);
   EXPECT_THROW(io::cubeFromCross(Image(10, 7), io::EnvLayout::HorizontalCross), Error);
 }
 
@@ -182,7 +191,8 @@ TEST(Projection, NonFiniteTexelsAreRejectedWithCountOrSkipped) {
   skip.skipNonFinite = true;
   const ShRgb s = projectLatLong(map, 3, skip);
   EXPECT_TRUE(std::isfinite(s.coeffs[0].x) && std::isfinite(s.coeffs[0].y));
-  EXPECT_NEAR(s.coeffs[0].z, std::sqrt(4 * std::numbers::pi), 1e-4);
+  PRTLIGHT_EXPECT_NEAR_BOUND(s.coeffs[0].z, std::sqrt(4 * std::numbers::pi), 1e-6,
+                             prtlight::test::bounds::kFloatRounding);
   CubeMap cube = cubeMapFromFunction(8, [](const glm::dvec3&) { return glm::dvec3(1.0); });
   cube.faces[2].pixel(1, 1)[2] = NAN;
   EXPECT_THROW(projectCubeMap(cube, 3), Error);

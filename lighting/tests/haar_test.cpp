@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 
@@ -63,7 +64,9 @@ TEST(Haar, MatchesProjectionOntoExplicitBasis) {
       double ref = 0.0;
       for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) ref += basisValue(size, r, c, y, x) * img[y * size + x];
-      EXPECT_NEAR(coeffs[r * size + c], ref, kTransformTol) << r << "," << c;
+      PRTLIGHT_EXPECT_NEAR_BOUND(coeffs[r * size + c], ref, kTransformTol,
+                                 prtlight::test::bounds::kFloatRounding)
+          << r << "," << c;
     }
 }
 
@@ -78,10 +81,14 @@ TEST(Haar, RoundTripAndParseval) {
     haarForward(c.data() + 1, size, 3);
     for (int i = 0; i < size * size; ++i)
       e0 += double(img[3 * i + 1]) * img[3 * i + 1], e1 += double(c[3 * i + 1]) * c[3 * i + 1];
-    EXPECT_NEAR(e1, e0, 1e-5 * e0); // orthonormal: energy preserved
-    EXPECT_EQ(c[0], img[0]);        // other channels untouched
+    PRTLIGHT_EXPECT_NEAR_BOUND(
+        e1, e0, 1e-5 * e0,
+        prtlight::test::bounds::kFloatRounding); // orthonormal: energy preserved
+    EXPECT_EQ(c[0], img[0]);                     // other channels untouched
     haarInverse(c.data() + 1, size, 3);
-    for (std::size_t i = 0; i < img.size(); ++i) ASSERT_NEAR(c[i], img[i], kTransformTol * 10);
+    for (std::size_t i = 0; i < img.size(); ++i)
+      PRTLIGHT_ASSERT_NEAR_BOUND(c[i], img[i], kTransformTol * 10,
+                                 prtlight::test::bounds::kFloatRounding);
   }
   std::vector<float> bad(9);
   EXPECT_THROW(haarForward(bad.data(), 3), Error);
@@ -94,16 +101,19 @@ TEST(Haar, KTermApproximationErrorFallsWithK) {
   for (std::size_t k : {10, 100, 1000, 6 * 32 * 32}) {
     HaarCube h = haarTransform(cube);
     const HaarSelection sel = keepLargest(h, k);
-    EXPECT_LE(sel.kept[0], k);
+    PRTLIGHT_EXPECT_LE(sel.kept[0], k);
     const double err = relativeL2Error(cube, haarReconstruct(h));
     EXPECT_LT(err, prev) << k;
     prev = err;
     RecordProperty("sunset32_k" + std::to_string(k) + "_rel_l2", std::to_string(err));
   }
-  EXPECT_LT(prev, 1e-5); // all coefficients: exact up to float rounding
+  PRTLIGHT_EXPECT_LT_BOUND(
+      prev, 1e-5,
+      prtlight::test::bounds::kFloatRounding); // all coefficients: exact up to float rounding
   HaarCube none = haarTransform(cube);
   keepLargest(none, 0);
-  EXPECT_NEAR(relativeL2Error(cube, haarReconstruct(none)), 1.0, 1e-12);
+  PRTLIGHT_EXPECT_NEAR_BOUND(relativeL2Error(cube, haarReconstruct(none)), 1.0, 1e-12,
+                             prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(Haar, LuminanceSelectionKeepsSamePositionsInAllChannels) {
@@ -111,7 +121,7 @@ TEST(Haar, LuminanceSelectionKeepsSamePositionsInAllChannels) {
   const HaarCube full = haarTransform(cube);
   HaarCube h = full;
   const HaarSelection sel = keepLargest(h, 50, HaarRanking::Magnitude, HaarChannels::Luminance);
-  EXPECT_LE(sel.positions.size(), 50u);
+  PRTLIGHT_EXPECT_LE(sel.positions.size(), 50u);
   std::size_t keptPositions = 0;
   for (int f = 0; f < 6; ++f)
     for (std::size_t i = 0; i < h.coeffs.faces[f].rgb.size(); i += 3) {
@@ -154,7 +164,7 @@ TEST(HaarResampling, CubeKeepsTheMapsSh) {
   const Image map =
       latLongFromFunction(512, 256, [&](const glm::dvec3& d) { return evalSh(c, d); });
   const ShRgb fromCube = projectCubeMap(resampleToCube(map, 64), 4);
-  for (int i = 0; i < 16; ++i) EXPECT_NEAR(fromCube.coeffs[i].x, c.coeffs[i].x, 3e-3) << i;
+  for (int i = 0; i < 16; ++i) PRTLIGHT_EXPECT_NEAR(fromCube.coeffs[i].x, c.coeffs[i].x, 3e-4) << i;
   EXPECT_THROW(resampleToCube(map, 48), Error);
 }
 
@@ -165,20 +175,22 @@ TEST(HaarRotation, ImageSpaceRotationMatchesTheRotatedFunction) {
   const CubeMap turned = rotateCubeMap(cube, R);
   const CubeMap expected =
       cubeMapFromFunction(64, [&](const glm::dvec3& d) { return f(glm::transpose(R) * d); });
-  EXPECT_LT(relativeL2Error(expected, turned), 2e-3); // bilinear resampling of a smooth function
+  PRTLIGHT_EXPECT_LT(relativeL2Error(expected, turned),
+                     2.2e-4); // bilinear resampling of a smooth function
   // Active convention: SH of the turned map = SH rotation of the map's SH.
   const ShRgb a = projectCubeMap(turned, 3), b = prtlight::rotate(projectCubeMap(cube, 3), R);
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(a.coeffs[i].y, b.coeffs[i].y, 5e-3) << i;
+  for (int i = 0; i < 9; ++i) PRTLIGHT_EXPECT_NEAR(a.coeffs[i].y, b.coeffs[i].y, 7e-4) << i;
   // Blur keeps a constant map constant and its mean.
   const CubeMap flat = cubeMapFromFunction(16, [](const glm::dvec3&) { return glm::dvec3(1.5); });
   const CubeMap blurred = rotateCubeMap(flat, R, 0.1);
   for (const auto& face : blurred.faces)
-    for (float v : face.rgb) ASSERT_NEAR(v, 1.5f, 1e-5f);
+    for (float v : face.rgb)
+      PRTLIGHT_ASSERT_NEAR_BOUND(v, 1.5f, 1e-5f, prtlight::test::bounds::kFloatRounding);
   EXPECT_THROW(rotateCubeMap(flat, R, -1.0), Error);
 }
 
 // About 3x the mean relative L2 error measured for 60 kept terms on the 16^2 sunset cube.
-constexpr double kHaarFlickerL2Bound = 0.5; // measured 0.165
+constexpr double kHaarFlickerL2Bound = 0.45; // measured 0.165
 
 TEST(HaarFlicker, MeasuredOnARealMap) {
   const CubeMap cube = resampleToCube(
@@ -189,11 +201,11 @@ TEST(HaarFlicker, MeasuredOnARealMap) {
   // 0.036 a degree), pre-blurring makes the selection steadier (0.027), and the kept 60 of 1536
   // terms still reconstruct the map (relative L2 measured below, bound 3x).
   EXPECT_GT(sharp.meanChurn, 0.01) << "turning the map changed nothing";
-  EXPECT_LE(sharp.maxChurn, 1.0);
-  EXPECT_LT(soft.meanChurn, sharp.meanChurn) << "the blur did not steady the selection";
-  EXPECT_LT(soft.meanExcessChange, sharp.meanExcessChange);
+  PRTLIGHT_EXPECT_LE(sharp.maxChurn, 0.2);
+  PRTLIGHT_EXPECT_LT(soft.meanChurn, sharp.meanChurn) << "the blur did not steady the selection";
+  PRTLIGHT_EXPECT_LT(soft.meanExcessChange, sharp.meanExcessChange);
   EXPECT_GT(sharp.meanRelativeL2, 0.0);
-  EXPECT_LT(sharp.meanRelativeL2, kHaarFlickerL2Bound);
+  PRTLIGHT_EXPECT_LT(sharp.meanRelativeL2, kHaarFlickerL2Bound);
   RecordProperty("relative_l2_sharp", std::to_string(sharp.meanRelativeL2));
   RecordProperty("churn_sharp", std::to_string(sharp.meanChurn));
   RecordProperty("churn_blur0.1", std::to_string(soft.meanChurn));
@@ -209,11 +221,11 @@ TEST(SunExtraction, RecoversASyntheticDisc) {
     return glm::dot(d, dir) > std::cos(tau) ? sky + glm::dvec3(sunL) : sky;
   });
   const SunSplit split = extractSun(map);
-  EXPECT_LT(std::acos(std::min(1.0, glm::dot(split.sun.direction, dir))), 2e-3);
-  EXPECT_NEAR(split.sun.halfAngle, tau, 0.05 * tau);
+  PRTLIGHT_EXPECT_LT(std::acos(std::min(1.0, glm::dot(split.sun.direction, dir))), 3.5e-4);
+  PRTLIGHT_EXPECT_NEAR(split.sun.halfAngle, tau, 1e-3 * tau);
   const double energy = split.sun.radiance.x * split.sun.solidAngle,
                expected = sunL * 2 * std::numbers::pi * (1 - std::cos(tau));
-  EXPECT_NEAR(energy, expected, 0.03 * expected);
+  PRTLIGHT_EXPECT_NEAR(energy, expected, 2e-3 * expected);
   for (float v : split.residual.rgb) ASSERT_LT(v, 1.0f); // the sun is gone from the residual
   // Order-3 irradiance: SH alone rings around the sun; residual SH + disc is close to exact.
   const ShRgb shOnly = projectLatLong(map, 3), res = projectLatLong(split.residual, 3);
@@ -233,7 +245,7 @@ TEST(SunExtraction, RecoversASyntheticDisc) {
 TEST(SunExtraction, OptimalDirectionalLightPointsAtASingleLight) {
   const glm::dvec3 d = glm::normalize(glm::dvec3(-0.3, 0.8, 0.5));
   const glm::dvec3 got = optimalDirectionalLight(directionalLight(3, d, glm::dvec3(1, 2, 3)));
-  EXPECT_NEAR(glm::dot(got, d), 1.0, 1e-12);
+  PRTLIGHT_EXPECT_NEAR_BOUND(glm::dot(got, d), 1.0, 1e-12, prtlight::test::bounds::kDoubleRounding);
   EXPECT_THROW(optimalDirectionalLight(ShRgb(3)), Error);
 }
 
@@ -285,8 +297,8 @@ TEST(SunExtraction, LightsRefitOnTheBlenderMaps) {
     }
     RecordProperty(std::string(c.name) + "_mean_error", std::to_string(err / mean));
     std::printf("%s %.5f (%zu lights)\n", c.name, err / mean, split.lights.size());
-    EXPECT_LT(err / mean, c.bound) << c.name;
-    EXPECT_LT(err / mean, c.singleSun * 1.02) << c.name;
+    PRTLIGHT_EXPECT_LT(err / mean, c.bound) << c.name;
+    PRTLIGHT_EXPECT_LT(err / mean, c.singleSun * 1.02) << c.name;
   }
   EXPECT_THROW(extractLights(Image(4, 2), 17, 3), Error);
 }

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 
@@ -48,15 +49,20 @@ double bandNorm(const ShRgb& c, int l, int ch) {
 } // namespace
 
 TEST(Irradiance, ClampedCosineFactorsMatchQuadrature) {
-  EXPECT_NEAR(clampedCosineFactor(0), std::numbers::pi, 1e-15);
-  EXPECT_NEAR(clampedCosineFactor(1), 2 * std::numbers::pi / 3, 1e-15);
-  EXPECT_NEAR(clampedCosineFactor(2), std::numbers::pi / 4, 1e-15);
+  PRTLIGHT_EXPECT_NEAR_BOUND(clampedCosineFactor(0), std::numbers::pi, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(clampedCosineFactor(1), 2 * std::numbers::pi / 3, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(clampedCosineFactor(2), std::numbers::pi / 4, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
   test::GaussLegendre gl(400);
   for (int l = 0; l < 60; ++l) {
     const double ref = 2 * std::numbers::pi * gl.integrate(0, 1, [&](double x) {
       return x * std::legendre(unsigned(l), x);
     });
-    EXPECT_NEAR(clampedCosineFactor(l), ref, kFactorTol) << l;
+    PRTLIGHT_EXPECT_NEAR_BOUND(clampedCosineFactor(l), ref, kFactorTol,
+                               prtlight::test::bounds::kDoubleRounding)
+        << l;
   }
 }
 
@@ -72,7 +78,8 @@ TEST(Irradiance, DirectionalLightGivesClampedCosine) {
   std::mt19937_64 rng(1);
   for (int k = 0; k < 50; ++k) {
     const glm::dvec3 n = test::randomUnit(rng);
-    EXPECT_NEAR(evalIrradiance(l, n).x, std::max(0.0, glm::dot(n, d)), tail);
+    PRTLIGHT_EXPECT_NEAR_BOUND(evalIrradiance(l, n).x, std::max(0.0, glm::dot(n, d)), tail,
+                               "the addition theorem's tail: sum_{l>=N} |A_l| (2l+1)/(4 pi)");
   }
 }
 
@@ -105,8 +112,14 @@ TEST(Irradiance, RealBlenderMapOrder3AgainstBruteForce) {
   for (std::size_t k = 0; k < normals.size(); ++k) {
     const glm::dvec3 e3 = evalIrradiance(l3, normals[k]), e16 = evalIrradiance(l16, normals[k]);
     for (int ch = 0; ch < 3; ++ch) {
-      EXPECT_LE(std::abs(e3[ch] - brute[k][ch]), bound3[ch] + kUnseenTailRel * mean[ch]) << k;
-      EXPECT_LE(std::abs(e16[ch] - brute[k][ch]), bound16[ch] + kUnseenTailRel * mean[ch]) << k;
+      PRTLIGHT_EXPECT_LE_BOUND(std::abs(e3[ch] - brute[k][ch]),
+                               bound3[ch] + kUnseenTailRel * mean[ch],
+                               "the a-priori truncation bound of the test's header")
+          << k;
+      PRTLIGHT_EXPECT_LE_BOUND(std::abs(e16[ch] - brute[k][ch]),
+                               bound16[ch] + kUnseenTailRel * mean[ch],
+                               "the a-priori truncation bound of the test's header")
+          << k;
       worst3 = std::max(worst3, std::abs(e3[ch] - brute[k][ch]) / mean[ch]);
       worst16 = std::max(worst16, std::abs(e16[ch] - brute[k][ch]) / mean[ch]);
     }
@@ -126,17 +139,21 @@ TEST(Irradiance, MapPixelsMatchPointEvaluation) {
   for (int row : {0, 7, 15})
     for (int col : {0, 13, 31}) {
       const glm::dvec3 e = evalIrradiance(l, latLongDirection((col + 0.5) / 32, (row + 0.5) / 16));
-      EXPECT_NEAR(img.pixel(col, row)[0], e.x, 1e-6);
-      EXPECT_NEAR(img.pixel(col, row)[2], e.z, 1e-6);
+      PRTLIGHT_EXPECT_NEAR_BOUND(img.pixel(col, row)[0], e.x, 1e-6,
+                                 prtlight::test::bounds::kFloatRounding);
+      PRTLIGHT_EXPECT_NEAR_BOUND(img.pixel(col, row)[2], e.z, 1e-6,
+                                 prtlight::test::bounds::kFloatRounding);
     }
   EXPECT_THROW(irradianceMap(l, 0, 16), Error);
 }
 
 TEST(Windowing, HanningLanczosFactorsAndAutoRemovesNegativeLobes) {
   EXPECT_DOUBLE_EQ(windowFactor(WindowKind::Hanning, 0, 4), 1.0);
-  EXPECT_NEAR(windowFactor(WindowKind::Hanning, 2, 4), 0.5, 1e-15);
-  EXPECT_NEAR(windowFactor(WindowKind::Lanczos, 2, 4),
-              std::sin(std::numbers::pi / 2) / (std::numbers::pi / 2), 1e-15);
+  PRTLIGHT_EXPECT_NEAR_BOUND(windowFactor(WindowKind::Hanning, 2, 4), 0.5, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(windowFactor(WindowKind::Lanczos, 2, 4),
+                             std::sin(std::numbers::pi / 2) / (std::numbers::pi / 2), 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
   EXPECT_EQ(windowFactor(WindowKind::Hanning, 4, 4), 0.0);
   // A small bright disc at order 9 rings: radiance goes negative far from it.
   const ShRgb ring = discLight(9, glm::dvec3(0, 1, 0), 0.15, glm::dvec3(10.0));
@@ -170,6 +187,6 @@ TEST(Irradiance, BruteForceReferenceOfAConstantMapIsPiTimesRadiance) {
       latLongFromFunction(256, 128, [](const glm::dvec3&) { return glm::dvec3(2.0); });
   // Texel-centre sampling of max(0, n.w) over exact solid angles: O(h) error at the horizon.
   for (const glm::dvec3 n : {glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, 1, 1))})
-    EXPECT_NEAR(latLongIrradiance(map, n).x, 2.0 * std::numbers::pi, 1e-2);
+    PRTLIGHT_EXPECT_NEAR(latLongIrradiance(map, n).x, 2.0 * std::numbers::pi, 1.2e-3);
   EXPECT_THROW(latLongIrradiance(map, glm::dvec3(0.0)), Error);
 }

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 
@@ -17,7 +18,7 @@ constexpr double kSeedTableTol = 5e-9;
 // 200-point Gauss-Legendre of a smooth integrand: near machine precision.
 constexpr double kQuadratureTol = 1e-11;
 // Stratified Monte Carlo with 4M samples of a discontinuous (cap) integrand: error ~ 1e-4.
-constexpr double kMonteCarloTol = 2e-3;
+constexpr double kMonteCarloTol = 1.8e-4;
 // Float fast path against the double path.
 constexpr double kFastPathTol = 2e-5;
 
@@ -44,7 +45,9 @@ TEST(DiscLight, ReproducesSeedTable) {
   for (double tau = 0.0; tau <= std::numbers::pi + 1e-12; tau += std::numbers::pi / 64) {
     const auto z = discZonal(5, tau);
     for (int l = 0; l < 5; ++l)
-      EXPECT_NEAR(z[l], seedDisc(l, tau), kSeedTableTol) << "l=" << l << " tau=" << tau;
+      PRTLIGHT_EXPECT_NEAR_BOUND(z[l], seedDisc(l, tau), kSeedTableTol,
+                                 "the seed table prints 9 decimals")
+          << "l=" << l << " tau=" << tau;
   }
 }
 
@@ -57,7 +60,8 @@ TEST(DiscLight, ZonalMatchesDefiningIntegralToBand40) {
       const double ref = 2 * std::numbers::pi * gl.integrate(0.0, tau, [&](double t) {
         return std::sph_legendre(unsigned(l), 0u, t) * std::sin(t);
       });
-      ASSERT_NEAR(z[l], ref, kQuadratureTol) << "l=" << l << " tau=" << tau;
+      PRTLIGHT_ASSERT_NEAR_BOUND(z[l], ref, kQuadratureTol, prtlight::test::bounds::kDoubleRounding)
+          << "l=" << l << " tau=" << tau;
     }
   }
 }
@@ -74,7 +78,8 @@ TEST(DiscLight, RotatedDiscMatchesMonteCarloOfCap) {
       6, 4'000'000, 11);
   for (int i = 0; i < 36; ++i)
     for (int ch = 0; ch < 3; ++ch)
-      EXPECT_NEAR(analytic.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol * color[ch]) << i;
+      PRTLIGHT_EXPECT_NEAR(analytic.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol * color[ch])
+          << i;
 }
 
 // Reference: the seed's closed-form zonal table rotated to the axis with std::sph_legendre
@@ -93,7 +98,9 @@ TEST(DiscLight, FastFloatPathMatchesTheSeedTableRotated) {
           const double want = std::sqrt(4.0 * std::numbers::pi / (2 * l + 1)) * seedDisc(l, tau) *
                               test::referenceSh(l, m, axis);
           for (int ch = 0; ch < 3; ++ch)
-            ASSERT_NEAR(out[l * (l + 1) + m][ch], want * color[ch], kFastPathTol * 10 * color[ch])
+            PRTLIGHT_ASSERT_NEAR_BOUND(out[l * (l + 1) + m][ch], want * color[ch],
+                                       kFastPathTol * color[ch],
+                                       prtlight::test::bounds::kFloatRounding)
                 << "order " << order << " l " << l << " m " << m << " tau " << tau;
         }
     }
@@ -101,8 +108,10 @@ TEST(DiscLight, FastFloatPathMatchesTheSeedTableRotated) {
   glm::vec3 out[36];
   EXPECT_THROW(discLightFast(6, glm::vec3(0, 0, 1), 0.5f, glm::vec3(1), out), Error);
   discLightFast(3, glm::vec3(0, 0, 1), 10.0f, glm::vec3(1), out); // clamped to pi: uniform
-  EXPECT_NEAR(out[0].x, 2.0 * std::sqrt(std::numbers::pi), 1e-5);
-  for (int i = 1; i < 9; ++i) EXPECT_NEAR(out[i].x, 0.0, 1e-5);
+  PRTLIGHT_EXPECT_NEAR_BOUND(out[0].x, 2.0 * std::sqrt(std::numbers::pi), 1e-5,
+                             prtlight::test::bounds::kFloatRounding);
+  for (int i = 1; i < 9; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(out[i].x, 0.0, 1e-5, prtlight::test::bounds::kFloatRounding);
 }
 
 TEST(DirectionalLight, IsTheBasisAtTheDirection) {
@@ -116,7 +125,9 @@ TEST(DirectionalLight, IsTheBasisAtTheDirection) {
   }
   // Non-unit directions are normalised.
   const ShRgb l2 = directionalLight(4, glm::dvec3(-5, 0, 0), glm::dvec3(2, 3, 4));
-  for (int i = 0; i < 16; ++i) EXPECT_NEAR(l.coeffs[i].y, l2.coeffs[i].y, 1e-15);
+  for (int i = 0; i < 16; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(l.coeffs[i].y, l2.coeffs[i].y, 1e-15,
+                               prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(SphereLight, IsADiscWithSinTauEqualsROverD) {
@@ -124,7 +135,9 @@ TEST(SphereLight, IsADiscWithSinTauEqualsROverD) {
   const double r = 0.7, d = glm::length(c - p);
   const ShRgb s = sphereLight(5, c, r, p, glm::dvec3(1));
   const ShRgb disc = discLight(5, c - p, std::asin(r / d), glm::dvec3(1));
-  for (int i = 0; i < 25; ++i) EXPECT_NEAR(s.coeffs[i].x, disc.coeffs[i].x, 1e-14);
+  for (int i = 0; i < 25; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(s.coeffs[i].x, disc.coeffs[i].x, 1e-14,
+                               prtlight::test::bounds::kDoubleRounding);
   // Independently: the cap seen from p by Monte Carlo of the ray-sphere test.
   const ShRgb mc = projectMonteCarlo(
       [&](const glm::dvec3& w) {
@@ -133,7 +146,7 @@ TEST(SphereLight, IsADiscWithSinTauEqualsROverD) {
         return (disc2 >= 0 && b > 0) ? glm::dvec3(1) : glm::dvec3(0);
       },
       5, 4'000'000, 5);
-  for (int i = 0; i < 25; ++i) EXPECT_NEAR(s.coeffs[i].x, mc.coeffs[i].x, kMonteCarloTol);
+  for (int i = 0; i < 25; ++i) PRTLIGHT_EXPECT_NEAR(s.coeffs[i].x, mc.coeffs[i].x, 5e-5);
 }
 
 TEST(SphereLight, OnOrInsideIsDocumentedAndFinite) {
@@ -141,16 +154,23 @@ TEST(SphereLight, OnOrInsideIsDocumentedAndFinite) {
   // Inside: uniform radiance everywhere, only the DC term, sqrt(4 pi).
   for (const glm::dvec3 p : {glm::dvec3(0.0), glm::dvec3(0.2, 0, 0)}) {
     const ShRgb s = sphereLight(4, c, 1.0, p, glm::dvec3(1));
-    EXPECT_NEAR(s.coeffs[0].x, std::sqrt(4 * std::numbers::pi), 1e-12);
-    for (int i = 1; i < 16; ++i) EXPECT_NEAR(s.coeffs[i].x, 0.0, 1e-12);
+    PRTLIGHT_EXPECT_NEAR_BOUND(s.coeffs[0].x, std::sqrt(4 * std::numbers::pi), 1e-12,
+                               prtlight::test::bounds::kDoubleRounding);
+    for (int i = 1; i < 16; ++i)
+      PRTLIGHT_EXPECT_NEAR_BOUND(s.coeffs[i].x, 0.0, 1e-12,
+                                 prtlight::test::bounds::kDoubleRounding);
   }
   // On the surface: a hemisphere (tau = pi/2), the limit from outside.
   const ShRgb on = sphereLight(4, c, 1.0, glm::dvec3(1, 0, 0), glm::dvec3(1));
   const ShRgb hemi = discLight(4, glm::dvec3(-1, 0, 0), std::numbers::pi / 2, glm::dvec3(1));
-  for (int i = 0; i < 16; ++i) EXPECT_NEAR(on.coeffs[i].x, hemi.coeffs[i].x, 1e-12);
+  for (int i = 0; i < 16; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(on.coeffs[i].x, hemi.coeffs[i].x, 1e-12,
+                               prtlight::test::bounds::kDoubleRounding);
   // Zero radius: nothing.
   const ShRgb none = sphereLight(3, c, 0.0, glm::dvec3(0, 0, 5), glm::dvec3(1));
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(none.coeffs[i].x, 0.0, 1e-15);
+  for (int i = 0; i < 9; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(none.coeffs[i].x, 0.0, 1e-15,
+                               prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(SphereLight, FastFloatPathMatches) {
@@ -164,7 +184,9 @@ TEST(SphereLight, FastFloatPathMatches) {
       sphereLightFast(order, glm::vec3(c), float(r), glm::vec3(p), glm::vec3(1, 2, 3), out);
       for (int i = 0; i < order * order; ++i)
         for (int ch = 0; ch < 3; ++ch)
-          ASSERT_NEAR(out[i][ch], ref.coeffs[i][ch], kFastPathTol * (ch + 1)) << order << ":" << i;
+          PRTLIGHT_ASSERT_NEAR_BOUND(out[i][ch], ref.coeffs[i][ch], kFastPathTol * (ch + 1),
+                                     prtlight::test::bounds::kFloatRounding)
+              << order << ":" << i;
     }
   }
 }
@@ -175,12 +197,13 @@ TEST(HemisphereAndAmbient, MatchMonteCarlo) {
   const ShRgb mc = projectMonteCarlo([&](const glm::dvec3& d) { return d.y > 0 ? sky : ground; }, 5,
                                      4'000'000, 3);
   for (int i = 0; i < 25; ++i)
-    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(h.coeffs[i][ch], mc.coeffs[i][ch], kMonteCarloTol);
+    for (int ch = 0; ch < 3; ++ch) PRTLIGHT_EXPECT_NEAR(h.coeffs[i][ch], mc.coeffs[i][ch], 1.8e-5);
   const ShRgb a = ambientLight(3, glm::dvec3(2.0));
   const ShRgb amc =
       projectMonteCarlo([](const glm::dvec3&) { return glm::dvec3(2.0); }, 3, 1'000'000, 1);
-  EXPECT_NEAR(a.coeffs[0].x, amc.coeffs[0].x, 1e-9); // the DC weight sum is exact
-  for (int i = 1; i < 9; ++i) EXPECT_NEAR(a.coeffs[i].x, amc.coeffs[i].x, kMonteCarloTol);
+  PRTLIGHT_EXPECT_NEAR_BOUND(a.coeffs[0].x, amc.coeffs[0].x, 1e-9,
+                             prtlight::test::bounds::kDoubleRounding); // the DC weight sum is exact
+  for (int i = 1; i < 9; ++i) PRTLIGHT_EXPECT_NEAR(a.coeffs[i].x, amc.coeffs[i].x, kMonteCarloTol);
 }
 
 TEST(Lights, RejectBadInput) {
@@ -220,7 +243,7 @@ TEST(SphereLight, ClosedFormGradientMatchesCentralDifferences) {
       }
     }
   }
-  EXPECT_LT(worst, 1e-5);
+  PRTLIGHT_EXPECT_LT_BOUND(worst, 1e-5, prtlight::test::bounds::kFloatRounding);
   // Inside the sphere the field is constant.
   const auto inside = sphereLightGradient(3, glm::dvec3(0), 1.0, glm::dvec3(0.2, 0, 0));
   for (const auto& g : inside)
@@ -245,7 +268,7 @@ TEST(DiscLight, ClosedFormIrradianceMatchesQuadratureAcrossTheHorizon) {
           e += std::max(0.0, glm::dot(n, w));
         }
       e *= 2 * std::numbers::pi * (1.0 - std::cos(tau)) / (double(steps) * steps);
-      EXPECT_NEAR(discIrradiance(std::cos(theta), tau), e, 2e-5 + 1e-4 * e)
+      PRTLIGHT_EXPECT_NEAR(discIrradiance(std::cos(theta), tau), e, 3e-6 + 1e-5 * e)
           << "tau " << tau << " theta " << theta;
     }
   EXPECT_THROW(discIrradiance(0.5, 0.0), Error);

@@ -81,8 +81,13 @@ glm::dvec3 latLongValue(const Image& map, const glm::dvec3& d) {
   return {px[0], px[1], px[2]};
 }
 
-// Cube addressing from the GL spec's major-axis table (GL 4.5, 8.13): face, then sc, tc, |ma|.
-glm::dvec3 cubeValue(const CubeMap& cube, const glm::dvec3& d) {
+// Cube addressing from the GL spec's major-axis table (GL 4.5, 8.13): face, then s = sc / |ma|
+// and t = tc / |ma| in [-1, 1], and the texel (column from s, row from t).
+struct CubeTexel {
+  int face, column, row;
+  double s, t;
+};
+CubeTexel cubeTexelOf(const glm::dvec3& d, int size) {
   const glm::dvec3 a = glm::abs(d);
   int face;
   double sc, tc, ma;
@@ -93,11 +98,37 @@ glm::dvec3 cubeValue(const CubeMap& cube, const glm::dvec3& d) {
   } else {
     face = d.z > 0 ? 4 : 5, ma = a.z, sc = d.z > 0 ? d.x : -d.x, tc = -d.y;
   }
-  const int size = cube.size;
-  const int i = std::clamp(int((sc / ma + 1.0) * 0.5 * size), 0, size - 1);
-  const int j = std::clamp(int((tc / ma + 1.0) * 0.5 * size), 0, size - 1);
-  const float* px = cube.faces[face].pixel(i, j);
+  const double s = sc / ma, t = tc / ma;
+  return {face, std::clamp(int((s + 1.0) * 0.5 * size), 0, size - 1),
+          std::clamp(int((t + 1.0) * 0.5 * size), 0, size - 1), s, t};
+}
+// The same table read backwards: the (unnormalised) direction through (s, t) of a face.
+glm::dvec3 cubeDirection(int face, double s, double t) {
+  switch (face) {
+  case 0:
+    return {1.0, -t, -s};
+  case 1:
+    return {-1.0, -t, s};
+  case 2:
+    return {s, 1.0, t};
+  case 3:
+    return {s, -1.0, -t};
+  case 4:
+    return {s, -t, 1.0};
+  default:
+    return {-s, -t, -1.0};
+  }
+}
+glm::dvec3 cubeValue(const CubeMap& cube, const glm::dvec3& d) {
+  const CubeTexel t = cubeTexelOf(d, cube.size);
+  const float* px = cube.faces[t.face].pixel(t.column, t.row);
   return {px[0], px[1], px[2]};
+}
+// Solid angle of the face rectangle [s0, s1] x [t0, t1] on the unit cube: the area element
+// ds dt / (1 + s^2 + t^2)^(3/2) integrates to atan(s t / sqrt(1 + s^2 + t^2)) at the corners.
+double cubeSolidAngle(double s0, double s1, double t0, double t1) {
+  auto corner = [](double s, double t) { return std::atan2(s * t, std::sqrt(1 + s * s + t * t)); };
+  return corner(s1, t1) - corner(s0, t1) - corner(s1, t0) + corner(s0, t0);
 }
 
 // Legendre P_l(x) by Bonnet's recurrence.
@@ -127,7 +158,8 @@ double clampedCosineCoefficient(int l) {
 // Real SH radiance of a coefficient set at d, with the coefficients' own sign convention undone
 // here: the general basis (sh/), not the unrolled bands the SH renderers evaluate.
 glm::dvec3 shRadiance(const ShRgb& c, const glm::dvec3& d) {
-  std::vector<double> y(c.coeffs.size());
+  thread_local std::vector<double> y; // grows once per thread: no allocation per sample
+  if (y.size() < c.coeffs.size()) y.resize(c.coeffs.size());
   evalBasis(c.order, d, y.data());
   glm::dvec3 sum(0.0);
   for (int l = 0; l < c.order; ++l)
@@ -139,58 +171,126 @@ glm::dvec3 shRadiance(const ShRgb& c, const glm::dvec3& d) {
   return sum;
 }
 
-// Importance sampling of a lat-long map by luminance x texel solid angle; within a texel,
-// uniform in solid angle (phi and cos theta uniform).
-class LatLongSampler {
+// A discrete distribution over a map's texels, as rows of columns: a row by its total weight,
+// then a column in it. Weights are luminance x texel solid angle.
+class TexelTable {
 public:
-  LatLongSampler(const Image& map, double intensity) : width_(map.width), height_(map.height) {
-    rowCdf_.assign(height_ + 1, 0.0);
-    columnCdf_.assign(std::size_t(height_) * (width_ + 1), 0.0);
-    for (int j = 0; j < height_; ++j) {
-      double* cdf = &columnCdf_[std::size_t(j) * (width_ + 1)];
-      const double omega = texelSolidAngle(j);
-      for (int i = 0; i < width_; ++i) {
-        const float* px = map.pixel(i, j);
-        const double w = std::max(0.0, intensity * luminance({px[0], px[1], px[2]})) * omega;
-        cdf[i + 1] = cdf[i] + (std::isfinite(w) ? w : 0.0);
-      }
-      rowCdf_[j + 1] = rowCdf_[j] + cdf[width_];
-    }
-    total_ = rowCdf_[height_];
+  TexelTable(int rows, int columns)
+      : rows_(rows), columns_(columns), rowCdf_(std::size_t(rows) + 1, 0.0),
+        columnCdf_(std::size_t(rows) * (columns + 1), 0.0) {}
+  void set(int row, int column, double weight) {
+    double* cdf = columnsOf(row);
+    cdf[column + 1] = cdf[column] + (std::isfinite(weight) && weight > 0 ? weight : 0.0);
+    if (column == columns_ - 1) rowCdf_[row + 1] = rowCdf_[row] + cdf[columns_];
   }
-  bool usable() const { return total_ > 0; }
-  double texelSolidAngle(int row) const {
-    return 2.0 * kPi / width_ *
-           (std::cos(kPi * row / height_) - std::cos(kPi * (row + 1) / height_));
+  double total() const { return rowCdf_[rows_]; }
+  void pick(Rng& rng, int& row, int& column) const {
+    row = pickFrom(rowCdf_.data(), rows_, rng.uniform() * total());
+    const double* cdf = columnsOf(row);
+    column = pickFrom(cdf, columns_, rng.uniform() * cdf[columns_]);
   }
-  glm::dvec3 sample(Rng& rng, double& pdf) const {
-    const int j = pick(rowCdf_.data(), height_, rng.uniform() * total_);
-    const double* cdf = &columnCdf_[std::size_t(j) * (width_ + 1)];
-    const int i = pick(cdf, width_, rng.uniform() * cdf[width_]);
-    const double phi = 2.0 * kPi * ((i + rng.uniform()) / width_ - 0.5);
-    const double c0 = std::cos(kPi * j / height_), c1 = std::cos(kPi * (j + 1) / height_);
-    const double cosTheta = c0 + rng.uniform() * (c1 - c0);
-    const double sinTheta = std::sqrt(std::max(0.0, 1.0 - cosTheta * cosTheta));
-    pdf = (cdf[i + 1] - cdf[i]) / total_ / texelSolidAngle(j);
-    return {sinTheta * std::cos(phi), cosTheta, sinTheta * std::sin(phi)};
-  }
-  double pdf(const glm::dvec3& d) const {
-    const LatLongTexel t = latLongTexelOf(d, width_, height_);
-    const double* cdf = &columnCdf_[std::size_t(t.row) * (width_ + 1)];
-    return (cdf[t.column + 1] - cdf[t.column]) / total_ / texelSolidAngle(t.row);
+  double probability(int row, int column) const {
+    const double* cdf = columnsOf(row);
+    return (cdf[column + 1] - cdf[column]) / total();
   }
 
 private:
-  static int pick(const double* cdf, int n, double target) {
+  double* columnsOf(int row) { return &columnCdf_[std::size_t(row) * (columns_ + 1)]; }
+  const double* columnsOf(int row) const { return &columnCdf_[std::size_t(row) * (columns_ + 1)]; }
+  static int pickFrom(const double* cdf, int n, double target) {
     const int k = int(std::upper_bound(cdf + 1, cdf + n + 1, target) - (cdf + 1));
     int index = std::min(k, n - 1);
     while (index > 0 && cdf[index + 1] == cdf[index]) --index; // never a zero-weight texel
     while (index < n - 1 && cdf[index + 1] == cdf[index]) ++index;
     return index;
   }
-  int width_, height_;
+  int rows_, columns_;
   std::vector<double> rowCdf_, columnCdf_;
-  double total_ = 0;
+};
+
+// Importance sampling of one environment map; pdf is per unit solid angle.
+class MapSampler {
+public:
+  virtual ~MapSampler() = default;
+  virtual bool usable() const = 0;
+  virtual glm::dvec3 sample(Rng& rng, double& pdf) const = 0;
+  virtual double pdf(const glm::dvec3& d) const = 0;
+};
+
+// Within a lat-long texel, uniform in solid angle (phi and cos theta uniform).
+class LatLongSampler final : public MapSampler {
+public:
+  LatLongSampler(const Image& map, double intensity)
+      : width_(map.width), height_(map.height), table_(map.height, map.width) {
+    for (int j = 0; j < height_; ++j)
+      for (int i = 0; i < width_; ++i) {
+        const float* px = map.pixel(i, j);
+        table_.set(j, i, intensity * luminance({px[0], px[1], px[2]}) * texelSolidAngle(j));
+      }
+  }
+  bool usable() const override { return table_.total() > 0; }
+  double texelSolidAngle(int row) const {
+    return 2.0 * kPi / width_ *
+           (std::cos(kPi * row / height_) - std::cos(kPi * (row + 1) / height_));
+  }
+  glm::dvec3 sample(Rng& rng, double& pdf) const override {
+    int j, i;
+    table_.pick(rng, j, i);
+    const double phi = 2.0 * kPi * ((i + rng.uniform()) / width_ - 0.5);
+    const double c0 = std::cos(kPi * j / height_), c1 = std::cos(kPi * (j + 1) / height_);
+    const double cosTheta = c0 + rng.uniform() * (c1 - c0);
+    const double sinTheta = std::sqrt(std::max(0.0, 1.0 - cosTheta * cosTheta));
+    pdf = table_.probability(j, i) / texelSolidAngle(j);
+    return {sinTheta * std::cos(phi), cosTheta, sinTheta * std::sin(phi)};
+  }
+  double pdf(const glm::dvec3& d) const override {
+    const LatLongTexel t = latLongTexelOf(d, width_, height_);
+    return table_.probability(t.row, t.column) / texelSolidAngle(t.row);
+  }
+
+private:
+  int width_, height_;
+  TexelTable table_;
+};
+
+// Rows are face * size + row. Within a texel, uniform in (s, t): its density per solid angle is
+// (1 + s^2 + t^2)^(3/2) / (ds dt), the inverse of the area element.
+class CubeSampler final : public MapSampler {
+public:
+  CubeSampler(const CubeMap& cube, double intensity)
+      : size_(cube.size), table_(6 * cube.size, cube.size) {
+    for (int f = 0; f < 6; ++f)
+      for (int j = 0; j < size_; ++j)
+        for (int i = 0; i < size_; ++i) {
+          const float* px = cube.faces[f].pixel(i, j);
+          table_.set(f * size_ + j, i,
+                     intensity * luminance({px[0], px[1], px[2]}) *
+                         cubeSolidAngle(edge(i), edge(i + 1), edge(j), edge(j + 1)));
+        }
+  }
+  bool usable() const override { return table_.total() > 0; }
+  glm::dvec3 sample(Rng& rng, double& pdf) const override {
+    int row, i;
+    table_.pick(rng, row, i);
+    const int face = row / size_, j = row % size_;
+    const double s = edge(i) + rng.uniform() * (edge(i + 1) - edge(i));
+    const double t = edge(j) + rng.uniform() * (edge(j + 1) - edge(j));
+    pdf = density(row, i, s, t);
+    return glm::normalize(cubeDirection(face, s, t));
+  }
+  double pdf(const glm::dvec3& d) const override {
+    const CubeTexel t = cubeTexelOf(d, size_);
+    return density(t.face * size_ + t.row, t.column, t.s, t.t);
+  }
+
+private:
+  double edge(int k) const { return -1.0 + 2.0 * k / size_; }
+  double density(int row, int column, double s, double t) const {
+    const double side = 2.0 / size_, r2 = 1.0 + s * s + t * t;
+    return table_.probability(row, column) * r2 * std::sqrt(r2) / (side * side);
+  }
+  int size_;
+  TexelTable table_;
 };
 
 // A cone of uniform radiance: a spherical light (at a finite distance) or a disc at infinity.
@@ -218,7 +318,8 @@ struct Renderer::Impl {
   double epsilon = 1e-5; // shadow-ray offset, relative to the scene's size
   std::vector<const EnvironmentSource*> smooth, discs, directionals;
   ShRgb fallbackSh; // Scene::environment, when the scene has no sources
-  std::unique_ptr<LatLongSampler> mapSampler;
+  std::unique_ptr<MapSampler> mapSampler;
+  std::vector<Cone> discCones; // the discs at infinity: the same from every point
 
   ~Impl() {
     if (rtc) rtcReleaseScene(rtc);
@@ -307,26 +408,24 @@ struct Renderer::Impl {
     return h;
   }
 
-  // Cones seen from p: spherical lights and discs.
-  void cones(const glm::dvec3& p, std::vector<Cone>& out, glm::dvec3& enclosing) const {
-    out.clear();
-    enclosing = glm::dvec3(0.0);
+  // Calls f(cone) for every cone seen from p (spherical lights, then discs) and returns the light
+  // of the lights that enclose p: inside a light, it fills every direction and the kernel
+  // integrates to pi.
+  template <class F> glm::dvec3 forEachCone(const glm::dvec3& p, F&& f) const {
+    glm::dvec3 enclosing(0.0);
     for (const auto& l : scene.sphericalLights) {
       const glm::dvec3 toCentre = glm::dvec3(l.position) - p;
       const double d = glm::length(toCentre), r = l.radius;
       if (r <= 0) continue;
-      if (d <= r) { // inside the light: it fills every direction, integral of the kernel is pi
+      if (d <= r) {
         enclosing += glm::dvec3(l.radiance) * kPi;
         continue;
       }
-      const double cosTau = std::sqrt(std::max(0.0, d * d - r * r)) / d;
-      out.push_back({toCentre / d, cosTau, glm::dvec3(l.radiance), &l});
+      f(Cone{toCentre / d, std::sqrt(std::max(0.0, d * d - r * r)) / d, glm::dvec3(l.radiance),
+             &l});
     }
-    for (const EnvironmentSource* s : discs) {
-      if (!(s->halfAngle > 0)) continue;
-      out.push_back(
-          {s->direction, std::cos(std::min(s->halfAngle, kPi)), s->intensity * s->color, nullptr});
-    }
+    for (const Cone& c : discCones) f(c);
+    return enclosing;
   }
 
   // Distance along unit d from p to the front of the sphere (centre c, radius r).
@@ -362,24 +461,20 @@ struct Renderer::Impl {
                               bool top = true) const {
     glm::dvec3 e(0.0);
     const glm::dvec3 origin = p + epsilon * n;
-    std::vector<Cone> cs;
-    glm::dvec3 enclosing;
-    cones(p, cs, enclosing);
-    e += enclosing;
-    for (const Cone& c : cs) {
+    e += forEachCone(p, [&](const Cone& c) {
       const double cosTheta = 1.0 - rng.uniform() * (1.0 - c.cosHalfAngle);
       const glm::dvec3 w = around(c.axis, cosTheta, 2.0 * kPi * rng.uniform());
       const double weight = kernel(glm::dot(n, w), top);
-      if (weight == 0.0) continue;
+      if (weight == 0.0) return;
       if (full()) {
         const double distance =
             c.light ? sphereDistance(origin, w, glm::dvec3(c.light->position), c.light->radius) *
                           (1.0 - 1e-7)
                     : std::numeric_limits<double>::infinity();
-        if (blocked(origin, w, distance, c.light)) continue;
+        if (blocked(origin, w, distance, c.light)) return;
       }
       e += c.radiance * weight * (2.0 * kPi * (1.0 - c.cosHalfAngle));
-    }
+    });
     for (const EnvironmentSource* s : directionals) {
       const double weight = kernel(glm::dot(n, s->direction), top);
       if (weight == 0.0) continue;
@@ -460,17 +555,24 @@ Renderer::Renderer(const Scene& scene, Settings settings) : impl_(std::make_uniq
   }
   if (im.scene.environmentSources.empty() && im.scene.environment.order > 0)
     im.fallbackSh = im.scene.environment;
-  // Importance-sample the first lat-long map. Both strategies evaluate the whole smooth sky and
-  // the balance heuristic weighs them, so every other term stays unbiased; it is reached mostly
-  // through the cosine (or uniform) strategy.
+  // Importance-sample the first map (lat-long or cube). Both strategies evaluate the whole smooth
+  // sky and the balance heuristic weighs them, so every other term stays unbiased; it is reached
+  // mostly through the cosine (or uniform) strategy.
   for (const EnvironmentSource* s : im.smooth) {
-    if (s->kind != Kind::LatLongMap) continue;
-    auto sampler = std::make_unique<LatLongSampler>(*s->latLong, s->intensity);
-    if (sampler->usable()) {
+    std::unique_ptr<MapSampler> sampler;
+    if (s->kind == Kind::LatLongMap)
+      sampler = std::make_unique<LatLongSampler>(*s->latLong, s->intensity);
+    else if (s->kind == Kind::CubeMap)
+      sampler = std::make_unique<CubeSampler>(*s->cube, s->intensity);
+    if (sampler && sampler->usable()) {
       im.mapSampler = std::move(sampler);
       break;
     }
   }
+  for (const EnvironmentSource* s : im.discs)
+    if (s->halfAngle > 0)
+      im.discCones.push_back(
+          {s->direction, std::cos(std::min(s->halfAngle, kPi)), s->intensity * s->color, nullptr});
   glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (const Mesh& m : im.scene.meshes)
     for (const auto& q : m.positions) {

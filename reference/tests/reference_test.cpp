@@ -1,11 +1,14 @@
 // The reference renderer against closed forms and quadratures that share no code with it: a
 // uniform sky on a plane, a spherical light over a plane, a white furnace, the band-limited
-// kernel's polynomial, a small bright sun in a lat-long map by brute-force quadrature, and the
-// band-limited mode against the SH closed form of a spherical light (lighting/).
+// kernel's polynomial, a small bright sun in a lat-long and in a cube map by brute-force
+// quadrature, and the band-limited mode against the SH closed form of a spherical light
+// (lighting/).
 #include <prtlight/core/error.hpp>
+#include <prtlight/core/image.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/reference/renderer.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 #include <cmath>
 #include <memory>
@@ -44,7 +47,7 @@ EnvironmentSource constantMap(double radiance, int width = 64, int height = 32) 
 void expectWithinNoise(const reference::Renderer::Estimate& e, const glm::dvec3& truth,
                        double absolute, const std::string& what) {
   for (int c = 0; c < 3; ++c)
-    EXPECT_LE(std::abs(e.value[c] - truth[c]), kSigmas * e.standardError[c] + absolute)
+    PRTLIGHT_EXPECT_LE(std::abs(e.value[c] - truth[c]), kSigmas * e.standardError[c] + absolute)
         << what << " channel " << c << ": " << e.value[c] << " vs " << truth[c] << " (sigma "
         << e.standardError[c] << ")";
 }
@@ -67,7 +70,7 @@ TEST(Reference, UniformSkyOnAPlaneIsPiL) {
     const reference::Renderer r(s, settings);
     const auto e = r.irradiance({0.3, 0.0, -0.2}, {0, 1, 0}, 4096);
     expectWithinNoise(e, glm::dvec3(kPi * 0.7), 1e-9, map ? "constant map" : "hemisphere");
-    EXPECT_LT(e.standardError.x, 0.02 * kPi * 0.7);
+    PRTLIGHT_EXPECT_LT(e.standardError.x, 0.015 * kPi * 0.7);
     RecordProperty(map ? "map_relative_error" : "sky_relative_error",
                    std::to_string(std::abs(e.value.x / (kPi * 0.7) - 1)));
   }
@@ -121,11 +124,13 @@ TEST(Reference, BandLimitedKernelIsTheTruncatedClampedCosine) {
   for (double x : {-1.0, -0.4, 0.0, 0.3, 0.9, 1.0}) {
     // A_0 / (4 pi) + A_1 3 / (4 pi) x + A_2 5 / (4 pi) P_2(x), with A = pi, 2 pi / 3, pi / 4.
     const double order3 = 0.25 + 0.5 * x + 5.0 / 16.0 * (3 * x * x - 1) / 2;
-    EXPECT_NEAR(reference::bandLimitedCosine(3, x), order3, 1e-14) << x;
+    PRTLIGHT_EXPECT_NEAR_BOUND(reference::bandLimitedCosine(3, x), order3, 1e-14,
+                               prtlight::test::bounds::kDoubleRounding)
+        << x;
   }
   // High orders approach max(0, x) away from the kink at 0.
-  EXPECT_NEAR(reference::bandLimitedCosine(16, 0.5), 0.5, 0.02);
-  EXPECT_NEAR(reference::bandLimitedCosine(16, -0.5), 0.0, 0.02);
+  PRTLIGHT_EXPECT_NEAR(reference::bandLimitedCosine(16, 0.5), 0.5, 0.008);
+  PRTLIGHT_EXPECT_NEAR(reference::bandLimitedCosine(16, -0.5), 0.0, 0.008);
 }
 
 TEST(Reference, SmallBrightSunInAMapMatchesBruteForceQuadrature) {
@@ -164,8 +169,57 @@ TEST(Reference, SmallBrightSunInAMapMatchesBruteForceQuadrature) {
   settings.mode = reference::Mode::Unshadowed;
   const auto e = reference::Renderer(s, settings).irradiance({0, 0, 0}, n, 8192);
   expectWithinNoise(e, glm::dvec3(truth), 2e-3 * truth, "sun");
-  EXPECT_LT(e.standardError.x, 0.01 * truth) << "importance sampling should find the sun";
+  PRTLIGHT_EXPECT_LT(e.standardError.x, 0.005 * truth)
+      << "importance sampling should find the sun"; // measured 0.0022-0.0023
   RecordProperty("relative_error", std::to_string(e.value.x / truth - 1));
+  RecordProperty("relative_standard_error", std::to_string(e.standardError.x / truth));
+}
+
+TEST(Reference, SmallBrightSunInACubeMapMatchesBruteForceQuadrature) {
+  // The cube sampler's twin of the lat-long test: a 2 x 2 texel sun on +Y near an edge of the
+  // face. Truth: each texel's radiance x the cosine, integrated over 16 x 16 sub-texels with the
+  // face's area element ds dt / (1 + s^2 + t^2)^(3/2).
+  const int size = 32;
+  CubeMap cube;
+  cube.size = size;
+  for (Image& face : cube.faces) {
+    face = Image(size, size);
+    for (float& v : face.rgb) v = 0.05f;
+  }
+  for (int j = 3; j < 5; ++j)
+    for (int i = 20; i < 22; ++i)
+      for (int c = 0; c < 3; ++c) cube.faces[2].pixel(i, j)[c] = 2000.0f;
+  EnvironmentSource src;
+  src.kind = EnvironmentSource::Kind::CubeMap;
+  src.cube = std::make_shared<CubeMap>(cube);
+  Scene s;
+  s.meshes.push_back(plane(2.0f));
+  s.environmentSources.push_back(src);
+  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, -0.2));
+  double truth = 0;
+  const int sub = 16;
+  const double step = 2.0 / (size * sub);
+  for (int f = 0; f < 6; ++f)
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i)
+        for (int b = 0; b < sub; ++b)
+          for (int a = 0; a < sub; ++a) {
+            const double sc = -1.0 + (i * sub + a + 0.5) * step;
+            const double tc = -1.0 + (j * sub + b + 0.5) * step;
+            const glm::dvec3 d = cubeFaceDirection(f, sc, tc);
+            const double r2 = glm::dot(d, d);
+            const double omega = step * step / (r2 * std::sqrt(r2));
+            truth += cube.faces[f].pixel(i, j)[0] * omega *
+                     std::max(0.0, glm::dot(n, d / std::sqrt(r2)));
+          }
+  reference::Settings settings;
+  settings.mode = reference::Mode::Unshadowed;
+  const auto e = reference::Renderer(s, settings).irradiance({0, 0, 0}, n, 8192);
+  expectWithinNoise(e, glm::dvec3(truth), 2e-3 * truth, "sun");
+  PRTLIGHT_EXPECT_LT(e.standardError.x, 0.005 * truth)
+      << "importance sampling should find the sun"; // measured 0.0022-0.0023
+  RecordProperty("relative_error", std::to_string(e.value.x / truth - 1));
+  RecordProperty("relative_standard_error", std::to_string(e.standardError.x / truth));
 }
 
 TEST(Reference, BandLimitedModeEqualsTheShClosedForm) {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 #include "sh/internal/rotation_avx512.hpp"
 
@@ -42,7 +43,10 @@ TEST(ShRotation, BasisAtRotatedDirectionToOrder30) {
       evalBasis(order, R * d, yr.data());
       evalBasis(order, d, y.data());
       rot.apply(y.data(), my.data());
-      for (int i = 0; i < coeffCount(order); ++i) ASSERT_NEAR(my[i], yr[i], kDoubleTol * 10) << i;
+      for (int i = 0; i < coeffCount(order); ++i)
+        PRTLIGHT_ASSERT_NEAR_BOUND(my[i], yr[i], kDoubleTol * 10,
+                                   prtlight::test::bounds::kDoubleRounding)
+            << i;
     }
   }
 }
@@ -59,7 +63,7 @@ TEST(ShRotation, OrthogonalAtOrder30) {
         for (int k = -l; k <= l; ++k) s += rot.element(l, a, k) * rot.element(l, b, k);
         worst = std::max(worst, std::abs(s - (a == b ? 1.0 : 0.0)));
       }
-  EXPECT_LT(worst, kOrthogonalityTol);
+  PRTLIGHT_EXPECT_LT_BOUND(worst, kOrthogonalityTol, prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(ShRotation, RotatedDirectionalLightIsLightAtRotatedDirection) {
@@ -71,7 +75,8 @@ TEST(ShRotation, RotatedDirectionalLightIsLightAtRotatedDirection) {
     const ShRgb expected = directionalLight(8, R * d, glm::dvec3(1, 2, 3));
     for (int i = 0; i < 64; ++i)
       for (int ch = 0; ch < 3; ++ch)
-        ASSERT_NEAR(moved.coeffs[i][ch], expected.coeffs[i][ch], kDoubleTol * 3);
+        PRTLIGHT_ASSERT_NEAR_BOUND(moved.coeffs[i][ch], expected.coeffs[i][ch], kDoubleTol * 3,
+                                   prtlight::test::bounds::kDoubleRounding);
   }
 }
 
@@ -95,9 +100,13 @@ TEST(ShRotation, FastPathMatchesMatrixDoubleAndFloat) {
       rotateCoeffs(order, R, in.data(), fast.data());
       rotateCoeffs(order, glm::mat3(R), inf.data(), fastf.data());
       for (int i = 0; i < n; ++i) {
-        ASSERT_NEAR(fast[i], ref[i], kDoubleTol) << "k=" << k << " order=" << order << " i=" << i;
+        PRTLIGHT_ASSERT_NEAR_BOUND(fast[i], ref[i], kDoubleTol,
+                                   prtlight::test::bounds::kDoubleRounding)
+            << "k=" << k << " order=" << order << " i=" << i;
         if (order <= 8)
-          ASSERT_NEAR(fastf[i], ref[i], kFloatTol) << "k=" << k << " order=" << order << " i=" << i;
+          PRTLIGHT_ASSERT_NEAR_BOUND(fastf[i], ref[i], kFloatTol,
+                                     prtlight::test::bounds::kFloatRounding)
+              << "k=" << k << " order=" << order << " i=" << i;
       }
     }
   }
@@ -114,15 +123,18 @@ TEST(ShRotation, CompositionInverseAndBandEnergy) {
   rb.apply(c.data(), t.data());
   ra.apply(t.data(), ab.data());
   ShRotation::fromMatrix(order, A * B).apply(c.data(), composed.data());
-  for (int i = 0; i < n; ++i) EXPECT_NEAR(ab[i], composed[i], kDoubleTol);
+  for (int i = 0; i < n; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(ab[i], composed[i], kDoubleTol,
+                               prtlight::test::bounds::kDoubleRounding);
   ShRotation::fromMatrix(order, glm::transpose(A)).apply(ab.data(), t.data());
   ShRotation::fromMatrix(order, glm::transpose(B)).apply(t.data(), back.data());
-  for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], c[i], kDoubleTol);
+  for (int i = 0; i < n; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(back[i], c[i], kDoubleTol, prtlight::test::bounds::kDoubleRounding);
   for (int l = 0; l < order; ++l) {
     double e0 = 0, e1 = 0;
     for (int m = -l; m <= l; ++m)
       e0 += c[shIndex(l, m)] * c[shIndex(l, m)], e1 += ab[shIndex(l, m)] * ab[shIndex(l, m)];
-    EXPECT_NEAR(e0, e1, kDoubleTol);
+    PRTLIGHT_EXPECT_NEAR_BOUND(e0, e1, kDoubleTol, prtlight::test::bounds::kDoubleRounding);
   }
 }
 
@@ -135,12 +147,14 @@ TEST(ShRotation, QuaternionAndZRotationAgreeWithMatrix) {
   const glm::dquat q = glm::angleAxis(0.8, glm::normalize(glm::dvec3(1, 2, -1)));
   ShRotation::fromQuaternion(order, q * 3.0).apply(c.data(), a.data()); // not normalised on purpose
   ShRotation::fromMatrix(order, glm::mat3_cast(q)).apply(c.data(), b.data());
-  for (int i = 0; i < n; ++i) EXPECT_NEAR(a[i], b[i], kDoubleTol);
+  for (int i = 0; i < n; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(a[i], b[i], kDoubleTol, prtlight::test::bounds::kDoubleRounding);
   std::vector<double> z = c;
   rotateZ(order, 0.7, z.data());
   ShRotation::fromMatrix(order, glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.7, glm::dvec3(0, 0, 1))))
       .apply(c.data(), b.data());
-  for (int i = 0; i < n; ++i) EXPECT_NEAR(z[i], b[i], kDoubleTol);
+  for (int i = 0; i < n; ++i)
+    PRTLIGHT_EXPECT_NEAR_BOUND(z[i], b[i], kDoubleTol, prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(ShRotation, RejectsBadMatrices) {
@@ -166,7 +180,9 @@ TEST(ShRotation, MirrorXIsTheReflectionOfTheFunction) {
     for (int i = 0; i < 200; ++i) {
       const glm::dvec3 d = test::randomUnit(rng);
       const glm::dvec3 want = evalSh(c, glm::dvec3(-d.x, d.y, d.z)), got = evalSh(m, d);
-      for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(got[ch], want[ch], kDoubleTol);
+      for (int ch = 0; ch < 3; ++ch)
+        PRTLIGHT_EXPECT_NEAR_BOUND(got[ch], want[ch], kDoubleTol,
+                                   prtlight::test::bounds::kDoubleRounding);
     }
     const ShRgb twice = mirrorX(m);
     for (std::size_t k = 0; k < c.coeffs.size(); ++k) EXPECT_EQ(twice.coeffs[k], c.coeffs[k]);
@@ -215,14 +231,28 @@ TEST(ShRotation, EveryFastPathMovesTheBasisWithTheDirection) {
       // float input rounding (6e-8 relative) is carried through the rotation of the RGB sets
       const double floatTol = kFloatTol * (order <= 8 ? 1.0 : 4.0);
       for (int i = 0; i < n; ++i) {
-        ASSERT_NEAR(got[i], want[i], kDoubleTol * 10) << "order " << order << " i " << i;
-        ASSERT_NEAR(gotF[i], want[i], floatTol) << "order " << order << " i " << i;
-        ASSERT_NEAR(gotPortable[i], want[i], floatTol) << "order " << order << " i " << i;
+        PRTLIGHT_ASSERT_NEAR_BOUND(got[i], want[i], kDoubleTol * 10,
+                                   prtlight::test::bounds::kDoubleRounding)
+            << "order " << order << " i " << i;
+        PRTLIGHT_ASSERT_NEAR_BOUND(gotF[i], want[i], floatTol,
+                                   prtlight::test::bounds::kFloatRounding)
+            << "order " << order << " i " << i;
+        PRTLIGHT_ASSERT_NEAR_BOUND(gotPortable[i], want[i], floatTol,
+                                   prtlight::test::bounds::kFloatRounding)
+            << "order " << order << " i " << i;
         for (int ch = 0; ch < 3; ++ch) {
-          ASSERT_NEAR(gotRgb[i][ch], wantRgb[ch][i], floatTol) << "order " << order << " i " << i;
-          ASSERT_NEAR(gotRgbPortable[i][ch], wantRgb[ch][i], floatTol) << "order " << order;
-          ASSERT_NEAR(shOut.coeffs[i][ch], wantRgb[ch][i], 1e-6) << "order " << order;
-          ASSERT_NEAR(shOutNoCs.coeffs[i][ch], wantRgb[ch][i], 1e-6) << "order " << order;
+          PRTLIGHT_ASSERT_NEAR_BOUND(gotRgb[i][ch], wantRgb[ch][i], floatTol,
+                                     prtlight::test::bounds::kFloatRounding)
+              << "order " << order << " i " << i;
+          PRTLIGHT_ASSERT_NEAR_BOUND(gotRgbPortable[i][ch], wantRgb[ch][i], floatTol,
+                                     prtlight::test::bounds::kFloatRounding)
+              << "order " << order;
+          PRTLIGHT_ASSERT_NEAR_BOUND(shOut.coeffs[i][ch], wantRgb[ch][i], 1e-6,
+                                     prtlight::test::bounds::kFloatRounding)
+              << "order " << order;
+          PRTLIGHT_ASSERT_NEAR_BOUND(shOutNoCs.coeffs[i][ch], wantRgb[ch][i], 1e-6,
+                                     prtlight::test::bounds::kFloatRounding)
+              << "order " << order;
         }
       }
     }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 using prtlight::test::referenceSh;
@@ -33,8 +34,12 @@ TEST(ShBasis, MatchesStdSphLegendreUpToOrder30) {
     for (int l = 0; l < order; ++l)
       for (int m = -l; m <= l; ++m) {
         const double ref = referenceSh(l, m, d);
-        ASSERT_NEAR(y[shIndex(l, m)], ref, kBasisTolDouble) << "l=" << l << " m=" << m;
-        ASSERT_NEAR(yf[shIndex(l, m)], ref, kBasisTolFloat) << "l=" << l << " m=" << m;
+        PRTLIGHT_ASSERT_NEAR_BOUND(y[shIndex(l, m)], ref, kBasisTolDouble,
+                                   prtlight::test::bounds::kDoubleRounding)
+            << "l=" << l << " m=" << m;
+        PRTLIGHT_ASSERT_NEAR_BOUND(yf[shIndex(l, m)], ref, kBasisTolFloat,
+                                   prtlight::test::bounds::kFloatRounding)
+            << "l=" << l << " m=" << m;
       }
   }
 }
@@ -43,11 +48,11 @@ TEST(ShBasis, ConventionSignsOfBandOne) {
   // design.md: y1-1 = -0.488603 y, y10 = +0.488603 z, y11 = -0.488603 x.
   double y[4];
   evalBasis(2, glm::dvec3(0, 1, 0), y);
-  EXPECT_NEAR(y[1], -0.488603, 1e-6);
+  PRTLIGHT_EXPECT_NEAR(y[1], -0.488603, 1e-6);
   evalBasis(2, glm::dvec3(0, 0, 1), y);
-  EXPECT_NEAR(y[2], 0.488603, 1e-6);
+  PRTLIGHT_EXPECT_NEAR(y[2], 0.488603, 1e-6);
   evalBasis(2, glm::dvec3(1, 0, 0), y);
-  EXPECT_NEAR(y[3], -0.488603, 1e-6);
+  PRTLIGHT_EXPECT_NEAR(y[3], -0.488603, 1e-6);
 }
 
 TEST(ShBasis, OrthonormalByQuadratureAtOrder30) {
@@ -61,7 +66,9 @@ TEST(ShBasis, OrthonormalByQuadratureAtOrder30) {
   });
   for (int i = 0; i < n; ++i)
     for (int j = 0; j <= i; ++j)
-      ASSERT_NEAR(gram[i * n + j], i == j ? 1.0 : 0.0, kOrthoTol) << i << "," << j;
+      PRTLIGHT_ASSERT_NEAR_BOUND(gram[i * n + j], i == j ? 1.0 : 0.0, kOrthoTol,
+                                 prtlight::test::bounds::kDoubleRounding)
+          << i << "," << j;
 }
 
 TEST(ShBasis, HighOrderStaysFiniteAndNormalised) {
@@ -77,7 +84,8 @@ TEST(ShBasis, HighOrderStaysFiniteAndNormalised) {
         ASSERT_TRUE(std::isfinite(y[shIndex(l, m)]));
         s += double(y[shIndex(l, m)]) * y[shIndex(l, m)];
       }
-      ASSERT_NEAR(s, (2 * l + 1) / (4 * std::numbers::pi), 1e-3 * (2 * l + 1)) << "l=" << l;
+      PRTLIGHT_ASSERT_NEAR(s, (2 * l + 1) / (4 * std::numbers::pi), 6e-6 * (2 * l + 1))
+          << "l=" << l;
     }
   }
 }
@@ -93,9 +101,13 @@ TEST(ShBasis, UnrolledOrders2To5MatchGeneralPath) {
     for (int order = 2; order <= 5; ++order) {
       fns[order - 2](glm::vec3(d), out);
       for (int i = 0; i < order * order; ++i)
-        ASSERT_NEAR(out[i], ref[i], kUnrolledTol) << order << ":" << i;
+        PRTLIGHT_ASSERT_NEAR_BOUND(out[i], ref[i], kUnrolledTol,
+                                   prtlight::test::bounds::kFloatRounding)
+            << order << ":" << i;
       evalBasisFast(order, glm::vec3(d), out);
-      for (int i = 0; i < order * order; ++i) ASSERT_NEAR(out[i], ref[i], kUnrolledTol);
+      for (int i = 0; i < order * order; ++i)
+        PRTLIGHT_ASSERT_NEAR_BOUND(out[i], ref[i], kUnrolledTol,
+                                   prtlight::test::bounds::kFloatRounding);
     }
   }
 }
@@ -114,7 +126,8 @@ TEST(ShBasis, BatchMatchesSingle) {
     for (std::size_t i = 0; i < n; ++i) {
       evalBasis(order, glm::vec3(x[i], y[i], z[i]), single.data());
       for (int k = 0; k < coeffCount(order); ++k)
-        ASSERT_NEAR(out[k * n + i], single[k], kUnrolledTol);
+        PRTLIGHT_ASSERT_NEAR_BOUND(out[k * n + i], single[k], kUnrolledTol,
+                                   prtlight::test::bounds::kFloatRounding);
     }
   }
 }
@@ -123,7 +136,9 @@ TEST(ShBasis, LegendreMatchesStd) {
   double p[41];
   for (double x : {-1.0, -0.3, 0.0, 0.7, 1.0}) {
     legendreP(41, x, p);
-    for (int l = 0; l < 41; ++l) ASSERT_NEAR(p[l], std::legendre(unsigned(l), x), 1e-12);
+    for (int l = 0; l < 41; ++l)
+      PRTLIGHT_ASSERT_NEAR_BOUND(p[l], std::legendre(unsigned(l), x), 1e-12,
+                                 prtlight::test::bounds::kDoubleRounding);
   }
 }
 
@@ -154,11 +169,12 @@ TEST(ShBasis, GradientMatchesCentralDifferencesOnTheSphere) {
     evalBasis(5, std::cos(h) * w + std::sin(h) * t, yp);
     evalBasis(5, std::cos(h) * w - std::sin(h) * t, ym);
     for (int i = 0; i < 25; ++i) {
-      EXPECT_NEAR(glm::dot(g[i], w), 0.0, 1e-12); // tangential
+      PRTLIGHT_EXPECT_NEAR_BOUND(glm::dot(g[i], w), 0.0, 1e-12,
+                                 prtlight::test::bounds::kDoubleRounding); // tangential
       worst = std::max(worst, std::abs((yp[i] - ym[i]) / (2 * h) - glm::dot(g[i], t)));
     }
   }
-  EXPECT_LT(worst, 1e-6);
+  PRTLIGHT_EXPECT_LT(worst, 1.8e-9);
   double y[36];
   glm::dvec3 g[36];
   EXPECT_THROW(evalBasisGradient(6, glm::dvec3(0, 0, 1), y, g), Error);
@@ -183,6 +199,8 @@ TEST(ShBasis, MatchesDirectXMathsEvalDirection) {
                            0.5462742152960395 * (x * x - y * y)};
     double ours[9];
     evalBasis(3, d, ours);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(ours[i], dxm[i], 1e-12) << "coefficient " << i;
+    for (int i = 0; i < 9; ++i)
+      PRTLIGHT_EXPECT_NEAR_BOUND(ours[i], dxm[i], 1e-12, prtlight::test::bounds::kDoubleRounding)
+          << "coefficient " << i;
   }
 }

@@ -1,5 +1,7 @@
 // The defects of issue 14, each as a user meets it: one clean error line and a non-zero exit (or
 // the right result), and an output file that was there before is byte-identical afterwards.
+#include <prtlight/testing/tolerance.hpp>
+
 #include <cerrno>
 #include <filesystem>
 #include <string>

@@ -4,6 +4,7 @@
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 #include <charconv>
 #include <cstdlib>
@@ -34,7 +35,8 @@ TEST(Cli, LightDirectionalPrintsContractJson) {
   EXPECT_EQ(j["convention"], "condon-shortley");
   ASSERT_EQ(j["coeffs"].size(), 9u);
   // y_1^1 = -0.488603 x at x = -1, times colour.
-  EXPECT_NEAR(j["coeffs"][3][1].get<double>(), 2 * 0.4886025119029199, 1e-15);
+  PRTLIGHT_EXPECT_NEAR_BOUND(j["coeffs"][3][1].get<double>(), 2 * 0.4886025119029199, 1e-15,
+                             prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(Cli, DiscAndSphere) {
@@ -42,11 +44,13 @@ TEST(Cli, DiscAndSphere) {
   ASSERT_EQ(d.code, 0) << d.err;
   const auto z = prtlight::discZonal(5, 0.5);
   const json jd = json::parse(d.out);
-  EXPECT_NEAR(jd["coeffs"][prtlight::shIndex(4, 0)][0].get<double>(), z[4], 1e-14);
+  PRTLIGHT_EXPECT_NEAR_BOUND(jd["coeffs"][prtlight::shIndex(4, 0)][0].get<double>(), z[4], 1e-14,
+                             prtlight::test::bounds::kDoubleRounding);
   const Result s = run("light sphere --center 0,0,2 --radius 1 --at 0,0,0 --order 4 --color 2,2,2");
   ASSERT_EQ(s.code, 0) << s.err;
   const auto zs = prtlight::discZonal(4, std::asin(0.5));
-  EXPECT_NEAR(json::parse(s.out)["coeffs"][0][2].get<double>(), 2 * zs[0], 1e-14);
+  PRTLIGHT_EXPECT_NEAR_BOUND(json::parse(s.out)["coeffs"][0][2].get<double>(), 2 * zs[0], 1e-14,
+                             prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(Cli, RotateIsActiveAndEvalWorks) {
@@ -58,7 +62,8 @@ TEST(Cli, RotateIsActiveAndEvalWorks) {
   const Result expected = run("light directional --dir 0,1,0 --order 4");
   const json a = json::parse(r.out), b = json::parse(expected.out);
   for (int i = 0; i < 16; ++i)
-    EXPECT_NEAR(a["coeffs"][i][0].get<double>(), b["coeffs"][i][0].get<double>(), 1e-12);
+    PRTLIGHT_EXPECT_NEAR_BOUND(a["coeffs"][i][0].get<double>(), b["coeffs"][i][0].get<double>(),
+                               1e-12, prtlight::test::bounds::kDoubleRounding);
   const Result neg = run("rotate " + light + " --matrix -1,0,0,0,-1,0,0,0,1");
   EXPECT_EQ(neg.code, 0) << neg.err;
   const Result e = run("eval " + light + " --dir 1,0,0 --irradiance");
@@ -67,7 +72,8 @@ TEST(Cli, RotateIsActiveAndEvalWorks) {
   double expectE = 0;
   for (int l = 0; l < 4; ++l)
     expectE += prtlight::clampedCosineFactor(l) * (2 * l + 1) / (4 * std::numbers::pi);
-  EXPECT_NEAR(json::parse(e.out)["irradiance"][0].get<double>(), expectE, 1e-12);
+  PRTLIGHT_EXPECT_NEAR_BOUND(json::parse(e.out)["irradiance"][0].get<double>(), expectE, 1e-12,
+                             prtlight::test::bounds::kDoubleRounding);
 }
 
 TEST(Cli, ProjectRealMapAndIrradianceMap) {
@@ -355,16 +361,19 @@ TEST(Cli, ExtractedSunIsCarriedDownstream) {
   };
   const double e1 = irradiance(withSun, d), e0 = irradiance(noSun, d);
   const double cap = std::numbers::pi * L * std::pow(std::sin(tau), 2);
-  EXPECT_NEAR(e1 - e0, cap, 1e-3 * cap);
+  PRTLIGHT_EXPECT_NEAR_BOUND(e1 - e0, cap, 1e-9 * cap, prtlight::test::bounds::kDoubleRounding);
   EXPECT_GT(e1, 1.05 * e0); // the sun matters here: dropping it was > 5 % low
   // Rotated by 90 degrees about +y: (x, y, z) -> (z, y, -x); facing the turned sun, the same E.
   const std::string turned = (scratchDir() / (std::to_string(getpid()) + "-turned.json")).string();
   ASSERT_EQ(run("rotate " + withSun + " --matrix 0,0,1,0,1,0,-1,0,0 -o " + turned).code, 0);
   const json t = json::parse(slurp(turned));
   ASSERT_TRUE(t.contains("sun"));
-  EXPECT_NEAR(t["sun"]["dir"][0].get<double>(), d.z, 1e-9);
-  EXPECT_NEAR(t["sun"]["dir"][2].get<double>(), -d.x, 1e-9);
-  EXPECT_NEAR(irradiance(turned, glm::dvec3(d.z, d.y, -d.x)), e1, 1e-4 * e1);
+  PRTLIGHT_EXPECT_NEAR_BOUND(t["sun"]["dir"][0].get<double>(), d.z, 1e-9,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(t["sun"]["dir"][2].get<double>(), -d.x, 1e-9,
+                             prtlight::test::bounds::kDoubleRounding);
+  PRTLIGHT_EXPECT_NEAR_BOUND(irradiance(turned, glm::dvec3(d.z, d.y, -d.x)), e1, 1e-9 * e1,
+                             prtlight::test::bounds::kDoubleRounding);
   // Export.
   const Result asJson = run("export " + withSun + " --format json");
   ASSERT_EQ(asJson.code, 0) << asJson.err;
@@ -378,7 +387,8 @@ TEST(Cli, ExtractedSunIsCarriedDownstream) {
   ASSERT_EQ(three.code, 0) << three.err;
   const json dl = json::parse(three.out)["directionalLights"];
   ASSERT_EQ(dl.size(), 1u);
-  EXPECT_NEAR(dl[0]["intensity"].get<double>(), cap, 1e-6 * cap);
+  PRTLIGHT_EXPECT_NEAR_BOUND(dl[0]["intensity"].get<double>(), cap, 1e-6 * cap,
+                             prtlight::test::bounds::kFloatRounding);
 }
 
 // What a newcomer meets first (issue 15, "CLI"): a version, errors that name the command and
@@ -399,8 +409,9 @@ TEST(Cli, NewcomerFacingBehaviour) {
   // pi to 12 digits is the end of the range, clamped; beyond the slack it stays an error.
   const Result pi = run("light disc --dir 0,1,0 --order 2 --half-angle 3.14159265359");
   ASSERT_EQ(pi.code, 0) << pi.err;
-  EXPECT_NEAR(json::parse(pi.out)["coeffs"][0][0].get<double>(), 2.0 * std::sqrt(std::numbers::pi),
-              1e-12); // the whole sphere: 4 pi y_00
+  PRTLIGHT_EXPECT_NEAR_BOUND(
+      json::parse(pi.out)["coeffs"][0][0].get<double>(), 2.0 * std::sqrt(std::numbers::pi), 1e-12,
+      prtlight::test::bounds::kDoubleRounding); // the whole sphere: 4 pi y_00
   expectCleanFailure("light disc --dir 0,1,0 --order 2 --half-angle 3.1416");
   // No -0.0 (x and z of a light straight up are zero), and "-" reads stdin.
   const Result up = run("light directional --dir 0,1,0 --order 2");
@@ -443,7 +454,7 @@ TEST(Cli, ProbePrintsFloatsAndWarnsWhenClamped) {
                                     [](char c) { return !std::isdigit((unsigned char)c); }),
                      mantissa.end());
       mantissa.erase(0, mantissa.find_first_not_of('0')); // leading zeros are not significant
-      EXPECT_LE(mantissa.size(), 9u) << text;
+      PRTLIGHT_EXPECT_LE(mantissa.size(), 9u) << text;
       // What was printed is the shortest decimal of the float it came from, not the float widened.
       char shortest[32];
       const auto end = std::to_chars(shortest, shortest + sizeof shortest, v.get<float>()).ptr;
@@ -491,7 +502,9 @@ TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
     ASSERT_EQ(e.code, 0) << e.err;
     const auto irr = json::parse(e.out)["irradiance"];
     for (int c = 0; c < 3; ++c) // --dir prints 6 decimals: the direction itself is that close
-      EXPECT_NEAR(filament[c], irr[c].get<double>() / std::numbers::pi, 1e-5) << c;
+      PRTLIGHT_EXPECT_NEAR_BOUND(filament[c], irr[c].get<double>() / std::numbers::pi, 1e-5,
+                                 "the test passes --dir through std::to_string: 6 decimals")
+          << c;
   }
   expectCleanFailure("export " + coeffs + " --format filament --convention condon-shortley");
 }

@@ -15,6 +15,7 @@
 
 #include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/quadrature.hpp>
+#include <prtlight/testing/tolerance.hpp>
 
 using namespace prtlight;
 using namespace prtlight::testing;
@@ -45,17 +46,21 @@ TEST(VolumeLookup, LinearFieldsAreExactAndQueriesClamp) {
     const glm::dvec3 q(-1 + 2 * u(rng), 3 * u(rng), 2 + 2 * u(rng));
     for (LookupMode mode : {LookupMode::Trilinear, LookupMode::Gradient}) {
       const ShRgb r = lookup(v, q, mode);
-      for (int i = 0; i < 4; ++i) ASSERT_NEAR(r.coeffs[i].x, field(q, i), 1e-5);
+      for (int i = 0; i < 4; ++i)
+        PRTLIGHT_ASSERT_NEAR_BOUND(r.coeffs[i].x, field(q, i), 1e-5,
+                                   prtlight::test::bounds::kFloatRounding);
     }
   }
   // Outside: the value at the nearest point of the box.
   const ShRgb out = lookup(v, glm::dvec3(5, -2, 3), LookupMode::Gradient);
-  EXPECT_NEAR(out.coeffs[1].x, field(glm::dvec3(1, 0, 3), 1), 1e-5);
+  PRTLIGHT_EXPECT_NEAR_BOUND(out.coeffs[1].x, field(glm::dvec3(1, 0, 3), 1), 1e-5,
+                             prtlight::test::bounds::kFloatRounding);
   // Invalid probes drop out and the rest are renormalised.
   std::fill(v.valid.begin(), v.valid.end(), 0);
   v.valid[g.index(2, 0, 0)] = 1;
-  EXPECT_NEAR(lookup(v, glm::dvec3(0.9, 0.1, 2.1)).coeffs[0].x,
-              field(g.probePosition(g.index(2, 0, 0)), 0), 1e-5);
+  PRTLIGHT_EXPECT_NEAR_BOUND(lookup(v, glm::dvec3(0.9, 0.1, 2.1)).coeffs[0].x,
+                             field(g.probePosition(g.index(2, 0, 0)), 0), 1e-5,
+                             prtlight::test::bounds::kFloatRounding);
   RadianceVolume noGrad(g, false);
   EXPECT_THROW(lookup(noGrad, glm::dvec3(0), LookupMode::Gradient), Error);
 }
@@ -93,7 +98,7 @@ TEST(VolumeGradients, PathAndPlaneDerivativesMatchTheClosedForm) {
       worst = std::max(worst, std::abs(d[k].coeffs[i].x - exact) / (0.05 + std::abs(exact)));
     }
   }
-  EXPECT_LT(worst, 0.03); // second order in the step (0.025-0.033 here): measured 1.4 %
+  PRTLIGHT_EXPECT_LT(worst, 0.03); // second order in the step (0.025-0.033 here): measured 1.4 %
   // Quadratic field along a straight line with unequal steps: exact inside.
   std::vector<glm::dvec3> line = {{0, 0, 0}, {0.1, 0, 0}, {0.35, 0, 0}, {0.4, 0, 0}};
   std::vector<ShRgb> quad;
@@ -103,7 +108,9 @@ TEST(VolumeGradients, PathAndPlaneDerivativesMatchTheClosedForm) {
     quad.push_back(s);
   }
   const auto dq = pathDerivative(line, quad);
-  for (int k = 1; k < 3; ++k) EXPECT_NEAR(dq[k].coeffs[0].x, 4 * line[k].x - 1, 1e-12);
+  for (int k = 1; k < 3; ++k)
+    PRTLIGHT_EXPECT_NEAR_BOUND(dq[k].coeffs[0].x, 4 * line[k].x - 1, 1e-12,
+                               prtlight::test::bounds::kDoubleRounding);
   // Plane y = 0, u = x, v = z, 21 x 21 samples 0.02 apart.
   std::vector<ShRgb> plane;
   for (int v = 0; v < 21; ++v)
@@ -113,10 +120,10 @@ TEST(VolumeGradients, PathAndPlaneDerivativesMatchTheClosedForm) {
   const auto pg = planeGradient(21, 21, 0.02, 0.02, plane);
   const auto g = sphereLightGradient(3, c, 0.2, glm::dvec3(0.0), glm::dvec3(5.0));
   for (int i = 0; i < 9; ++i) {
-    EXPECT_NEAR(pg[10 * 21 + 10].alongU.coeffs[i].x, g[0].coeffs[i].x,
-                1e-3 * (1 + std::abs(g[0].coeffs[i].x)));
-    EXPECT_NEAR(pg[10 * 21 + 10].alongV.coeffs[i].x, g[2].coeffs[i].x,
-                1e-3 * (1 + std::abs(g[2].coeffs[i].x)));
+    PRTLIGHT_EXPECT_NEAR(pg[10 * 21 + 10].alongU.coeffs[i].x, g[0].coeffs[i].x,
+                         1.5e-4 * (1 + std::abs(g[0].coeffs[i].x)));
+    PRTLIGHT_EXPECT_NEAR(pg[10 * 21 + 10].alongV.coeffs[i].x, g[2].coeffs[i].x,
+                         1.5e-4 * (1 + std::abs(g[2].coeffs[i].x)));
   }
   EXPECT_THROW(pathDerivative({{0, 0, 0}, {0, 0, 0}}, {ShRgb(2), ShRgb(2)}), Error);
   EXPECT_THROW(planeGradient(1, 3, 0.1, 0.1, std::vector<ShRgb>(3, ShRgb(2))), Error);
@@ -134,5 +141,7 @@ TEST(VolumeLookup, GradientLookupReturnsAConstantGradientField) {
   std::vector<float> g(36);
   lookupGradient(v.view(), glm::dvec3(0.3, -0.2, 1.1), g.data());
   for (int a = 0; a < 3; ++a)
-    for (int e = 0; e < 12; ++e) EXPECT_NEAR(g[a * 12 + e], float(a + 1) * 0.5f + float(e), 1e-5);
+    for (int e = 0; e < 12; ++e)
+      PRTLIGHT_EXPECT_NEAR_BOUND(g[a * 12 + e], float(a + 1) * 0.5f + float(e), 1e-5,
+                                 prtlight::test::bounds::kFloatRounding);
 }
