@@ -35,7 +35,7 @@ print("|---|---|---|---|---|")
 for site in sorted(sites, key=lambda s: (s.split(":")[0], int(s.split(":")[1]))):
     headroom, measured, limit, calls, reason = sites[site]
     if reason:
-        verdict = "a-priori: " + reason
+        verdict = "a-priori: " + reason.replace("|", "\\|")
     elif headroom <= 3.0:
         verdict = "ok"
     else:

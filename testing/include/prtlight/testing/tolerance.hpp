@@ -80,9 +80,9 @@ namespace bounds {
 // about 1e-12 for the thousands of operations of a basis, rotation or quadrature on values up to
 // 10. Limits of 1e-15 to 1e-9 sit between that and a thousand times it, room for the FMA and
 // AVX-512 paths other machines take; any real error (a constant, a sign, a term) is far above.
-inline constexpr const char* kDoubleRounding = "double rounding: n u sum|terms|, n <= 1e4";
+inline constexpr const char* kDoubleRounding = "double rounding: n u sum abs(terms), n <= 1e4";
 // The same in float (u = 6e-8): up to ~1e3 operations on values up to ~1 are off by <= 6e-5.
-inline constexpr const char* kFloatRounding = "float rounding: n u sum|terms|, n <= 1e3";
+inline constexpr const char* kFloatRounding = "float rounding: n u sum abs(terms), n <= 1e3";
 } // namespace bounds
 
 } // namespace prtlight::test
