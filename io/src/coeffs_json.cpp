@@ -3,6 +3,7 @@
 #include <prtlight/core/error.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -229,10 +230,14 @@ std::string toThreeJsLightProbe(const ShRgb& coeffs) {
   return j.dump() + "\n";
 }
 
-std::string toFilamentShTxt(const ShRgb& coeffs) {
+namespace {
+
+// k_i = A_l c_i K_i / pi for the polynomials p = (1, y, z, x, yx, yz, 3z^2 - 1, zx, x^2 - y^2):
+// sum_i k_i p_i(n) is the Lambertian E(n) / pi. c is the radiance SH (Condon-Shortley), A_l = pi,
+// 2pi/3, pi/4 the cosine lobe (Ramamoorthi01), K_i the signed basis constant in front of p_i.
+std::array<glm::dvec3, 9> preScaledIrradianceL2(const ShRgb& coeffs) {
   const ShRgb c = withOrder(toConvention(coeffs, ShConvention::CondonShortley), 3);
   const double pi = 3.141592653589793, sqrtPi = std::sqrt(pi);
-  // The Condon-Shortley basis constant in front of each polynomial p_i.
   const double basis[9] = {1.0 / (2.0 * sqrtPi),
                            -std::sqrt(3.0) / (2.0 * sqrtPi),
                            std::sqrt(3.0) / (2.0 * sqrtPi),
@@ -243,19 +248,52 @@ std::string toFilamentShTxt(const ShRgb& coeffs) {
                            -std::sqrt(15.0) / (2.0 * sqrtPi),
                            std::sqrt(15.0) / (4.0 * sqrtPi)};
   const double lobe[3] = {pi, 2.0 * pi / 3.0, pi / 4.0};
+  std::array<glm::dvec3, 9> k;
+  for (int i = 0; i < 9; ++i) {
+    const int l = i == 0 ? 0 : i < 4 ? 1 : 2;
+    k[std::size_t(i)] = c.coeffs[std::size_t(i)] * (lobe[l] * basis[i] / pi);
+    const glm::dvec3& v = k[std::size_t(i)];
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+      throw Error("refusing to write non-finite SH coefficients");
+  }
+  return k;
+}
+
+double noNegativeZero(double v) {
+  return v == 0 ? 0.0 : v;
+}
+
+} // namespace
+
+std::string toFilamentShTxt(const ShRgb& coeffs) {
+  const std::array<glm::dvec3, 9> k = preScaledIrradianceL2(coeffs);
   const char* names[9] = {"L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22"};
   std::string out;
   for (int i = 0; i < 9; ++i) {
-    const int l = i == 0 ? 0 : i < 4 ? 1 : 2;
-    const glm::dvec3 k = c.coeffs[std::size_t(i)] * (lobe[l] * basis[i] / pi);
-    if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.z))
-      throw Error("refusing to write non-finite SH coefficients");
+    const glm::dvec3& v = k[std::size_t(i)];
     char line[160];
     std::snprintf(line, sizeof line, "(%.15f, %.15f, %.15f); // %s, irradiance, pre-scaled base\n",
-                  k.x == 0 ? 0.0 : k.x, k.y == 0 ? 0.0 : k.y, k.z == 0 ? 0.0 : k.z, names[i]);
+                  noNegativeZero(v.x), noNegativeZero(v.y), noNegativeZero(v.z), names[i]);
     out += line;
   }
   return out;
+}
+
+std::string toUnitySphericalHarmonicsL2(const ShRgb& coeffs) {
+  const std::array<glm::dvec3, 9> k = preScaledIrradianceL2(coeffs);
+  // prtlight's frame is right-handed, Unity's left-handed, both +Y up: z_unity = -z, which turns
+  // the sign of the polynomials odd in z (z, yz, zx).
+  const double flip[9] = {1, 1, -1, 1, 1, -1, 1, -1, 1};
+  json sh = json::array();
+  for (int ch = 0; ch < 3; ++ch) {
+    json row = json::array();
+    for (int i = 0; i < 9; ++i) row.push_back(noNegativeZero(flip[i] * k[std::size_t(i)][ch]));
+    sh.push_back(row);
+  }
+  json j = {{"type", "SphericalHarmonicsL2"},
+            {"frame", "Unity: left-handed, +Y up; z is the negated z of prtlight's frame"},
+            {"sh", sh}};
+  return j.dump() + "\n";
 }
 
 } // namespace prtlight::io

@@ -32,7 +32,8 @@ Subcommand addExport(CLI::App& app) {
   Options& o = *stored;
   auto* exportCmd = app.add_subcommand("export", describe("export"));
   exportCmd->add_option("coeffs", o.input, "coefficient JSON file")->required();
-  exportCmd->add_option("--format", o.format, "json|threejs|filament|flat-interleaved|flat-planar")
+  exportCmd
+      ->add_option("--format", o.format, "json|threejs|filament|unity|flat-interleaved|flat-planar")
       ->default_str("json");
   exportCmd->add_option("--convention", o.convention,
                         "condon-shortley|no-condon-shortley (json and flat)");
@@ -63,12 +64,15 @@ Subcommand addExport(CLI::App& app) {
                           " cannot hold: pass --lights fold" +
                           (a.format == "threejs" ? " or --lights directional" : ""));
             ShRgb& c = file.coeffs;
-            if (!a.convention.empty() && (a.format == "threejs" || a.format == "filament"))
+            if (!a.convention.empty() &&
+                (a.format == "threejs" || a.format == "filament" || a.format == "unity"))
               throw Error("--convention does not apply to --format " + a.format +
                           ": the engine has one convention, which the export always uses");
             if (!a.convention.empty()) c = toConvention(c, parseConvention(a.convention));
             if (a.format == "filament") {
               emit(io::toFilamentShTxt(c), a.out);
+            } else if (a.format == "unity") {
+              emit(io::toUnitySphericalHarmonicsL2(c), a.out);
             } else if (a.format == "json") {
               emit(io::coeffsToJson(file), a.out);
             } else if (a.format == "threejs") {
@@ -103,7 +107,7 @@ Subcommand addExport(CLI::App& app) {
               emitJson(j, a.out);
             } else {
               throw Error("unknown --format \"" + a.format +
-                          "\" (json, threejs, flat-interleaved, flat-planar)");
+                          "\" (json, threejs, filament, unity, flat-interleaved, flat-planar)");
             }
           }};
 }

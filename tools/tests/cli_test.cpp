@@ -6,7 +6,10 @@
 #include <prtlight/sh/sh.hpp>
 #include <prtlight/testing/tolerance.hpp>
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -469,6 +472,55 @@ TEST(Cli, ProbePrintsFloatsAndWarnsWhenClamped) {
 // Irradiance_SphericalHarmonics(n) = sum k_i p_i(n), p = (1, y, z, x, yx, yz, 3z^2 - 1, zx,
 // x^2 - y^2), and takes that as the Lambertian diffuse, E(n)/pi. So the nine exported triples in
 // that bare polynomial must give prtlight's irradiance over pi.
+// Unity's definition, written out here: SphericalHarmonicsL2 holds what the shader sums.
+// unity_SHAr/g/b = (sh[c,3], sh[c,1], sh[c,2], sh[c,0] - sh[c,6]), unity_SHBr/g/b = (sh[c,4],
+// sh[c,5], 3 sh[c,6], sh[c,7]), unity_SHC = (sh[0,8], sh[1,8], sh[2,8]); ShadeSH9(n) =
+// SHA . (n, 1) + SHB . (n.x n.y, n.y n.z, n.z n.z, n.z n.x) + SHC (n.x^2 - n.y^2), the Lambertian
+// E / pi, in Unity's left-handed frame (z negated from prtlight's right-handed one).
+TEST(Cli, UnityExportIsWhatUnitysShaderEvaluates) {
+  const std::string coeffs =
+      writeFile("forest3u.json", run("project " + kForest + " --order 3").out);
+  const Result u = run("export " + coeffs + " --format unity");
+  ASSERT_EQ(u.code, 0) << u.err;
+  const json j = json::parse(u.out);
+  EXPECT_EQ(j["type"], "SphericalHarmonicsL2");
+  const json& sh = j["sh"];
+  ASSERT_EQ(sh.size(), 3u);
+  for (const glm::dvec3 n :
+       {glm::dvec3(0, 1, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, 1),
+        glm::normalize(glm::dvec3(1, 2, 3)), glm::normalize(glm::dvec3(-2, 0.5, 1))}) {
+    const glm::dvec3 nu(n.x, n.y, -n.z);
+    glm::dvec3 shade(0.0);
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(sh[std::size_t(c)].size(), 9u);
+      auto at = [&](int i) { return sh[std::size_t(c)][std::size_t(i)].get<double>(); };
+      const double a[4] = {at(3), at(1), at(2), at(0) - at(6)};
+      const double b[4] = {at(4), at(5), 3.0 * at(6), at(7)};
+      shade[c] = a[0] * nu.x + a[1] * nu.y + a[2] * nu.z + a[3] + b[0] * nu.x * nu.y +
+                 b[1] * nu.y * nu.z + b[2] * nu.z * nu.z + b[3] * nu.z * nu.x +
+                 at(8) * (nu.x * nu.x - nu.y * nu.y);
+    }
+    char dir[96];
+    std::snprintf(dir, sizeof dir, "%.17g,%.17g,%.17g", n.x, n.y, n.z);
+    const Result e = run("eval " + coeffs + " --dir " + dir + " --irradiance");
+    ASSERT_EQ(e.code, 0) << e.err;
+    const auto irr = json::parse(e.out)["irradiance"];
+    for (int c = 0; c < 3; ++c)
+      PRTLIGHT_EXPECT_NEAR_BOUND(shade[c], irr[c].get<double>() / std::numbers::pi,
+                                 1e-12 * std::max(1.0, std::abs(shade[c])),
+                                 prtlight::test::bounds::kDoubleRounding)
+          << c;
+  }
+  expectCleanFailure("export " + coeffs + " --format unity --convention condon-shortley");
+  // A file with an extracted sun cannot go into SphericalHarmonicsL2 unless folded.
+  const std::string sunny = writeFile(
+      "sunset_sun.json", run("project /usr/share/blender/datafiles/studiolights/world/sunset.exr "
+                             "--order 3 --extract-sun")
+                             .out);
+  expectCleanFailure("export " + sunny + " --format unity");
+  EXPECT_EQ(run("export " + sunny + " --format unity --lights fold").code, 0);
+}
+
 TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
   const std::string coeffs =
       writeFile("forest3.json", run("project " + kForest + " --order 3").out);

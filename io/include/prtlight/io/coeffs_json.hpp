@@ -49,4 +49,13 @@ std::string toThreeJsLightProbe(const ShRgb& coeffs);
 // zero-padded to order 3.
 std::string toFilamentShTxt(const ShRgb& coeffs);
 
+// Unity's SphericalHarmonicsL2 as JSON, {"type": "SphericalHarmonicsL2", "frame": ..., "sh":
+// [[9 red], [9 green], [9 blue]]}, where sh[c][i] is Unity's sh[c, i]. Unity stores the numbers its
+// shader sums (unity_SHAr = (sh[c,3], sh[c,1], sh[c,2], sh[c,0] - sh[c,6]), unity_SHBr = (sh[c,4],
+// sh[c,5], 3 sh[c,6], sh[c,7]), unity_SHC = sh[c,8]), so they are Filament's pre-scaled k_i above,
+// for the same E(n)/pi, in Unity's left-handed frame: z is negated, which flips k_2, k_5 and k_7.
+// (An importer that negates x instead, such as UnityGLTF's, differs by a half turn about +Y:
+// `prtlight rotate --matrix -1,0,0,0,1,0,0,0,-1` first.) Truncated or zero-padded to order 3.
+std::string toUnitySphericalHarmonicsL2(const ShRgb& coeffs);
+
 } // namespace prtlight::io
