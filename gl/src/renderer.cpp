@@ -384,10 +384,12 @@ Image Renderer::readBack(int width, int height) {
   check("reading back");
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   Image out(width, height);
+  coverage_.assign(std::size_t(width) * height, 0);
   for (int y = 0; y < height; ++y) // GL rows start at the bottom
     for (int x = 0; x < width; ++x) {
       const float* src = rgba.data() + (std::size_t(height - 1 - y) * width + x) * 4;
       std::memcpy(out.pixel(x, y), src, 3 * sizeof(float));
+      coverage_[std::size_t(y) * width + x] = src[3] > 0.0f; // meshes write alpha 1, the clear 0
     }
   return out;
 }

@@ -428,7 +428,8 @@ struct SceneParser {
 
   void camera(const json& v) {
     const json& c = v;
-    r.onlyKeys(c, "camera", {"position", "target", "up", "fov_y_degrees", "near", "far"});
+    r.onlyKeys(c, "camera",
+               {"position", "target", "up", "fov_y_degrees", "near", "far", "exposure"});
     if (c.contains("position")) s.camera.position = r.vec3(c["position"], "camera.position");
     if (c.contains("target")) s.camera.target = r.vec3(c["target"], "camera.target");
     if (c.contains("up")) s.camera.up = r.vec3(c["up"], "camera.up");
@@ -436,6 +437,21 @@ struct SceneParser {
       s.camera.fovYDegrees = float(r.number(c["fov_y_degrees"], "camera.fov_y_degrees"));
     if (c.contains("near")) s.camera.nearPlane = float(r.number(c["near"], "camera.near"));
     if (c.contains("far")) s.camera.farPlane = float(r.number(c["far"], "camera.far"));
+    if (c.contains("exposure")) {
+      const double e = r.number(c["exposure"], "camera.exposure");
+      if (!(std::abs(e) <= 64)) r.fail("camera.exposure", "must be within -64..64 stops");
+      s.camera.exposure = float(e);
+    }
+  }
+
+  void background(const json& v) {
+    const std::string b = r.string(v, "background");
+    if (b == "black")
+      s.background = Background::Black;
+    else if (b == "environment")
+      s.background = Background::Environment;
+    else
+      r.fail("background", "must be \"black\" or \"environment\", got \"" + b + "\"");
   }
 
   void materials(const json& v) {
@@ -708,13 +724,10 @@ struct SceneParser {
 
 using KeyParser = void (SceneParser::*)(const json&);
 const std::pair<const char*, KeyParser> kSceneKeys[] = {
-    {"sh_order", &SceneParser::shOrder},
-    {"camera", &SceneParser::camera},
-    {"materials", &SceneParser::materials},
-    {"meshes", &SceneParser::meshes},
-    {"spherical_lights", &SceneParser::sphericalLights},
-    {"environment", &SceneParser::environment},
-    {"probe_samples", &SceneParser::probeSamples},
+    {"sh_order", &SceneParser::shOrder},        {"camera", &SceneParser::camera},
+    {"background", &SceneParser::background},   {"materials", &SceneParser::materials},
+    {"meshes", &SceneParser::meshes},           {"spherical_lights", &SceneParser::sphericalLights},
+    {"environment", &SceneParser::environment}, {"probe_samples", &SceneParser::probeSamples},
     {"volume", &SceneParser::volume},
 };
 

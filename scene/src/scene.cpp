@@ -1,6 +1,8 @@
 #include <prtlight/scene/scene.hpp>
 
 #include <prtlight/core/error.hpp>
+#include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/haar.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -8,7 +10,9 @@
 #include <cmath>
 #include <numbers>
 
+#include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/mat4x4.hpp>
 
 namespace prtlight {
 
@@ -170,6 +174,57 @@ void validateScene(const Scene& scene) {
   for (const auto& l : scene.sphericalLights)
     if (!(l.radius >= 0.0f) || !std::isfinite(l.radius))
       throw Error("spherical light radius must be finite and >= 0");
+}
+
+glm::dvec3 environmentRadiance(const Scene& scene, const glm::dvec3& d) {
+  using Kind = EnvironmentSource::Kind;
+  if (scene.environmentSources.empty())
+    return scene.environment.order > 0 ? evalSh(scene.environment, d) : glm::dvec3(0.0);
+  glm::dvec3 sum(0.0);
+  for (const EnvironmentSource& s : scene.environmentSources) {
+    glm::dvec3 v(0.0);
+    switch (s.kind) {
+    case Kind::LatLongMap:
+      v = sampleLatLong(*s.latLong, d);
+      break;
+    case Kind::CubeMap:
+      v = sampleCubeMap(*s.cube, d);
+      break;
+    case Kind::Coefficients:
+      v = evalSh(s.coefficients, d);
+      break;
+    case Kind::Disc:
+      if (glm::dot(d, glm::normalize(s.direction)) >= std::cos(s.halfAngle)) v = s.color;
+      break;
+    case Kind::Hemisphere:
+      v = glm::dot(d, s.direction) > 0 ? s.sky : s.ground;
+      break;
+    case Kind::Directional:
+      break; // a delta: it lights surfaces, but no pixel sees it
+    }
+    sum += s.intensity * v;
+  }
+  return sum;
+}
+
+void drawBackground(const Scene& scene, Image& image, const std::vector<std::uint8_t>& covered) {
+  const int w = image.width, h = image.height;
+  if (covered.size() != std::size_t(w) * h)
+    throw Error("drawBackground: the coverage does not match the image size");
+  const glm::dmat4 worldFromClip =
+      glm::inverse(glm::dmat4(scene.camera.clipFromWorld(float(w) / float(h))));
+  const glm::dvec3 eye(scene.camera.position);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (covered[std::size_t(y) * w + x]) continue;
+      // Row 0 is the top: clip y = +1 there.
+      const glm::dvec4 far = worldFromClip * glm::dvec4(2.0 * (x + 0.5) / w - 1.0,
+                                                        1.0 - 2.0 * (y + 0.5) / h, 1.0, 1.0);
+      const glm::dvec3 d = glm::normalize(glm::dvec3(far) / far.w - eye);
+      const glm::dvec3 c = environmentRadiance(scene, d);
+      float* px = image.pixel(x, y);
+      for (int k = 0; k < 3; ++k) px[k] = float(c[k]);
+    }
 }
 
 } // namespace prtlight

@@ -27,7 +27,8 @@ struct Options {
   std::string out;
   std::string input;
   std::string backend = "auto";
-  double exposure = 0.0;
+  double exposure = std::nan(""); // NaN: the scene's camera.exposure
+  std::string background;         // default: the scene's "background"
   int spp = 64, bounces = 1, bandLimit = 0;
   std::uint64_t seed = 1;
   std::string mode = "full";
@@ -86,49 +87,71 @@ Subcommand addRender(CLI::App& app) {
                         "light surfaces only through this baked volume (looked up per pixel, "
                         "gradient-aware); the scene's sky and lights are left out");
   renderCmd->add_option("--size", o.size, "output size WxH")->default_str("512x512");
-  renderCmd->add_option("--exposure", o.exposure, "8-bit outputs only: scale by 2^exposure");
+  renderCmd->add_option("--exposure", o.exposure,
+                        "8-bit outputs only: scale by 2^exposure (default: the scene's "
+                        "camera.exposure, else 0)");
+  renderCmd->add_option("--background", o.background,
+                        "black|environment: what uncovered pixels show (default: the scene's "
+                        "\"background\", else black)");
   addOut(renderCmd, o.out, true);
-  return {renderCmd, [stored] {
-            Options& a = *stored;
-            int w = 512, h = 512;
-            if (!a.size.empty()) parseSize(a.size, w, h);
-            if (a.backend != "cpu" && a.backend != "reference")
-              gl::parseBackend(a.backend); // validate before loading anything
-            Scene scene = io::loadScene(a.input);
-            if (!a.volume.empty()) {
-              if (a.backend == "reference")
-                throw Error("--volume is for the cpu and GL backends; the reference renders the "
-                            "light itself");
-              // Lit only through the baked volume: it holds the sky and the lights as the bake
-              // saw them, so their direct terms would count twice.
-              auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume));
-              if (v->gradients.empty()) throw Error("volume \"" + a.volume + "\" has no gradients");
-              scene.lightingVolume = std::move(v);
-              scene.environment = ShRgb();
-              scene.environmentSources.clear();
-              scene.sphericalLights.clear();
-              scene.probeSamples.clear();
-            }
-            Image img;
-            if (a.backend == "cpu") {
-              img = cpu_ref::render(scene, w, h);
-            } else if (a.backend == "reference") {
-              img = renderReference(scene, w, h, a);
-            } else {
-              std::string log;
-              auto context = gl::createContext(gl::parseBackend(a.backend), &log);
-              std::cerr << log;
-              if (a.backend == "auto") // say what auto picked: hardware EGL, llvmpipe or OSMesa
-                std::cerr << "prtlight: render: " << context->description() << "\n";
-              gl::Renderer renderer(*context);
-              img = renderer.render(scene, w, h);
-            }
-            if (isEightBit(a.out)) {
-              const float s = float(std::exp2(a.exposure));
-              for (float& v : img.rgb) v *= s;
-            }
-            saveResultImage(a.out, img);
-          }};
+  return {
+      renderCmd, [stored] {
+        Options& a = *stored;
+        int w = 512, h = 512;
+        if (!a.size.empty()) parseSize(a.size, w, h);
+        if (a.backend != "cpu" && a.backend != "reference")
+          gl::parseBackend(a.backend); // validate before loading anything
+        Scene scene = io::loadScene(a.input);
+        if (a.background == "environment")
+          scene.background = Background::Environment;
+        else if (a.background == "black")
+          scene.background = Background::Black;
+        else if (!a.background.empty())
+          throw Error("--background must be black or environment, got \"" + a.background + "\"");
+        // The volume path below clears the environment from the lighting; the background
+        // still shows the sky the scene file names.
+        const Scene sky = scene;
+        if (!a.volume.empty()) {
+          if (a.backend == "reference")
+            throw Error("--volume is for the cpu and GL backends; the reference renders the "
+                        "light itself");
+          // Lit only through the baked volume: it holds the sky and the lights as the bake
+          // saw them, so their direct terms would count twice.
+          auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume));
+          if (v->gradients.empty()) throw Error("volume \"" + a.volume + "\" has no gradients");
+          scene.lightingVolume = std::move(v);
+          scene.environment = ShRgb();
+          scene.environmentSources.clear();
+          scene.sphericalLights.clear();
+          scene.probeSamples.clear();
+        }
+        Image img;
+        std::vector<std::uint8_t> covered;
+        if (a.backend == "cpu" || a.backend == "reference") {
+          img = a.backend == "cpu" ? cpu_ref::render(scene, w, h) : renderReference(scene, w, h, a);
+          if (scene.background == Background::Environment) {
+            const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, w, h);
+            covered.resize(g.material.size());
+            for (std::size_t i = 0; i < covered.size(); ++i) covered[i] = g.material[i] >= 0;
+          }
+        } else {
+          std::string log;
+          auto context = gl::createContext(gl::parseBackend(a.backend), &log);
+          std::cerr << log;
+          if (a.backend == "auto") // say what auto picked: hardware EGL, llvmpipe or OSMesa
+            std::cerr << "prtlight: render: " << context->description() << "\n";
+          gl::Renderer renderer(*context);
+          img = renderer.render(scene, w, h);
+          covered = renderer.coverage();
+        }
+        if (scene.background == Background::Environment) drawBackground(sky, img, covered);
+        if (isEightBit(a.out)) {
+          const float s =
+              float(std::exp2(std::isnan(a.exposure) ? scene.camera.exposure : a.exposure));
+          for (float& v : img.rgb) v *= s;
+        }
+        saveResultImage(a.out, img);
+      }};
 }
 
 } // namespace prtlight::cli

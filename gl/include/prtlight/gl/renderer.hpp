@@ -1,6 +1,7 @@
 #pragma once
 // Draws a fixed scene offscreen (FBO, RGBA32F colour, 24-bit depth) with diffuse shading from the
 // SH irradiance of spherical lights, the environment and probe samples, and reads it back.
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -33,6 +34,9 @@ public:
   Image renderFrame(int width, int height);
   // setScene + renderFrame. Throws Error for invalid scenes or GL failures.
   Image render(const Scene& scene, int width, int height);
+  // Per pixel of the last image read back (renderFrame, or a capture's last face), first row on
+  // top: 1 where a mesh was drawn, 0 where the clear colour shows (what drawBackground fills).
+  const std::vector<std::uint8_t>& coverage() const { return coverage_; }
 
   // Shades per-pixel world positions and normals (first row on top, width*height each) with
   // per-pixel albedo (albedo < 0 in x marks background) through gbuffer_frag.glsl: the lighting
@@ -81,6 +85,7 @@ private:
   VolumeTexture volume_;
   bool hasScene_ = false;
   TargetFormat format_ = TargetFormat::Rgba32F;
+  std::vector<std::uint8_t> coverage_;
 };
 
 // Incident radiance SH at p by GL capture: setScene(captureScene(scene)), the six faces projected

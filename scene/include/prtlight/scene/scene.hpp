@@ -43,6 +43,9 @@ struct SphericalLightSource {
 struct Camera {
   glm::vec3 position{0, 0, 4}, target{0, 0, 0}, up{0, 1, 0};
   float fovYDegrees = 45.0f, nearPlane = 0.1f, farPlane = 100.0f;
+  // Photographic exposure in stops: 8-bit outputs (PNG, the viewer's window) show linear radiance
+  // times 2^exposure through the sRGB curve. Renderers and EXR outputs ignore it.
+  float exposure = 0.0f;
   glm::mat4 clipFromWorld(float aspect) const;
 };
 
@@ -68,9 +71,14 @@ struct EnvironmentSource {
   glm::dvec3 sky{0.0}, ground{0.0};     // Hemisphere: radiance above and below the horizon
 };
 
+// What uncovered pixels show: black (the renderers' output, which the image tests compare) or the
+// distant environment seen along the camera ray (drawBackground).
+enum class Background { Black, Environment };
+
 struct Scene {
   int shOrder = 3; // 2..5: the GLSL and the CPU shading evaluate this many bands
   Camera camera;
+  Background background = Background::Black;
   std::vector<Material> materials{Material{"default", glm::vec3(0.8f)}};
   std::vector<Mesh> meshes;
   std::vector<SphericalLightSource> sphericalLights;
@@ -98,6 +106,16 @@ ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, 
 // pixels, coefficient files, analytic terms, intensities) and the SH order. Not the camera, probe
 // samples or lighting volume.
 std::uint64_t contentHash(const Scene& scene);
+
+// Radiance of the distant environment seen along unit direction d: the sources at full resolution
+// (maps bilinear, coefficient files as SH, a disc's radiance inside its cap, hemispheres), or
+// `environment` when there are no sources. Directional lights are deltas and are not seen.
+glm::dvec3 environmentRadiance(const Scene& scene, const glm::dvec3& d);
+
+// Fills the pixels of `image` (first row on top, the camera's aspect width/height) whose
+// `covered` entry is 0 with environmentRadiance along the camera ray through the pixel centre.
+// Throws Error when the sizes disagree.
+void drawBackground(const Scene& scene, Image& image, const std::vector<std::uint8_t>& covered);
 
 // Throws Error naming what is wrong (empty mesh, index out of range, NaN position, ...).
 void validateScene(const Scene& scene);
