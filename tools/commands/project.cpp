@@ -79,6 +79,8 @@ Subcommand addProject(CLI::App& app) {
             // Every plain lat-long projection reads its file in bands of scanlines (the same bits
             // as in memory, tested), so large maps never hold a float copy and show progress.
             const bool split = a.extractSun || a.extractLightsCount > 0;
+            if (a.stream && a.input.find(',') != std::string::npos)
+              throw Error("--stream is for lat-long maps; six comma-separated faces are a cube");
             if (!split && !mirrored && a.input.find(',') == std::string::npos) {
               const io::ImageInfo info = io::inspectImage(a.input);
               if (std::int64_t(info.width) == 2 * std::int64_t(info.height)) {
