@@ -268,7 +268,7 @@ TEST(Cli, StreamedProjectionPrintsTheSameJson) {
   ASSERT_EQ(streamed.code, 0) << streamed.err;
   EXPECT_EQ(loaded.out, streamed.out);
   expectCleanFailure("project " + writeFile("tall.exr", "not an image") + " --stream");
-  expectCleanFailure("project a.exr,b.exr,c.exr,d.exr,e.exr,f.exr --stream"); // six faces: a cube
+  expectCleanFailure("project a.exr,b.exr,c.exr,d.exr,e.exr,f.exr --order 3 --stream"); // a cube
 }
 
 // A room made of one closed box, written as a solid (faces out), with a light inside: "auto"
