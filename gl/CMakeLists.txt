@@ -17,15 +17,15 @@ set_target_properties(prtlight_glad PROPERTIES LINKER_LANGUAGE C)
 set_property(GLOBAL APPEND PROPERTY PRTLIGHT_INSTALL_TARGETS prtlight_glad)
 
 prtlight_module(gl
-  SOURCES src/context.cpp src/program.cpp src/renderer.cpp
+  SOURCES src/context.cpp src/program.cpp src/renderer.cpp src/lighting.cpp
   PUBLIC prtlight_gpu
   PRIVATE prtlight_glad ${PRTLIGHT_OSMESA_LIB} ${PRTLIGHT_EGL_LIB})
 
 # Rendering tests: OSMesa against cpu_ref and the goldens, std140 offsets from the linked program,
 # contexts, GPU capture against the Embree bake.
 prtlight_module_tests(gl
-  SOURCES tests/render_test.cpp tests/levels_test.cpp
-  LIBS prtlight::gl prtlight::cpu_ref prtlight::bake prtlight::reference prtlight::io prtlight::testing ${PRTLIGHT_OSMESA_LIB} TBB::tbb
+  SOURCES tests/render_test.cpp tests/levels_test.cpp tests/host_path_test.cpp
+  LIBS prtlight::gl prtlight_glad prtlight::cpu_ref prtlight::bake prtlight::reference prtlight::io prtlight::testing ${PRTLIGHT_OSMESA_LIB} TBB::tbb
   DEFINITIONS PRTLIGHT_TEST_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes"
               PRTLIGHT_TEST_GOLDENS="${PROJECT_SOURCE_DIR}/tests/goldens"
               PRTLIGHT_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output")

@@ -51,20 +51,17 @@ void makeTarget(FrameObjects& f, int width, int height, GLenum colorFormat = GL_
 
 } // namespace
 
-Renderer::Renderer(Context& context) : context_(context) {
-  context_.makeCurrent();
-  glCreateBuffers(3, ubos_);
-  glNamedBufferData(ubos_[0], sizeof(SphericalLightsBlock), nullptr, GL_DYNAMIC_DRAW);
-  glNamedBufferData(ubos_[1], sizeof(EnvironmentShBlock), nullptr, GL_DYNAMIC_DRAW);
-  glNamedBufferData(ubos_[2], sizeof(ProbeSamplesBlock), nullptr, GL_DYNAMIC_DRAW);
-  check("creating uniform buffers");
-}
+Renderer::Renderer(Context& context)
+    : context_(context), lighting_(std::make_unique<Lighting>(context)) {}
 
 Renderer::~Renderer() {
-  context_.makeCurrent();
+  try {
+    context_.makeCurrent();
+  } catch (const Error&) {
+    return; // the host destroyed its context first, and every GL object with it
+  }
   releaseMeshes();
-  glDeleteBuffers(3, ubos_);
-  if (volumeTexture_) glDeleteTextures(1, &volumeTexture_);
+  lighting_.reset();
   for (auto& [order, p] : programs_) glDeleteProgram(p);
 }
 
@@ -93,13 +90,7 @@ void Renderer::drawMeshes(unsigned prog) {
 }
 
 void Renderer::bindVolume(unsigned prog) {
-  if (!volumeTexture_) return;
-  glBindTextureUnit(0, volumeTexture_);
-  glUniform3fv(glGetUniformLocation(prog, "uVolumeMin"), 1, &volume_.boundsMin.x);
-  glUniform3fv(glGetUniformLocation(prog, "uVolumeMax"), 1, &volume_.boundsMax.x);
-  glUniform3fv(glGetUniformLocation(prog, "uVolumeInvSpacing"), 1, &volume_.invSpacing.x);
-  const glm::vec3 dims(volume_.dims);
-  glUniform3fv(glGetUniformLocation(prog, "uVolumeDims"), 1, &dims.x);
+  lighting_->bind(prog);
 }
 
 unsigned Renderer::skyProgram(int order) {
@@ -113,8 +104,9 @@ unsigned Renderer::skyProgram(int order) {
 CubeMap Renderer::captureCube(const glm::vec3& p, int faceSize) {
   CubeMap cube;
   cube.size = faceSize;
-  renderCaptureFaces(p, faceSize,
-                     [&](int face, unsigned) { cube.faces[face] = readBack(faceSize, faceSize); });
+  renderCaptureFaces(p, faceSize, [&](int face, unsigned) {
+    cube.faces[face] = readBack(kBoundFramebuffer, faceSize, faceSize);
+  });
   return cube;
 }
 
@@ -180,7 +172,7 @@ void Renderer::renderCaptureFaces(const glm::vec3& p, int faceSize,
   if (faceSize < 1 || faceSize > 4096) throw Error("capture face size must be within 1..4096");
   const ShadingBlocks blocks = makeShadingBlocks(scene_);
   context_.makeCurrent();
-  const GLuint prog = program(scene_.shOrder, false, volumeTexture_ != 0);
+  const GLuint prog = program(scene_.shOrder, false, lighting_->hasVolume());
   const int skyOrder = std::clamp(scene_.environment.order, 1, 5);
   const GLuint sky = skyProgram(skyOrder);
   const ShRgb skySh =
@@ -308,21 +300,7 @@ void Renderer::setScene(const Scene& scene) {
     meshes_.push_back(g);
   }
   check("uploading meshes");
-  if (volumeTexture_) glDeleteTextures(1, &volumeTexture_);
-  volumeTexture_ = 0;
-  if (scene.lightingVolume) {
-    volume_ = packVolumeTexture(*scene.lightingVolume, scene.shOrder);
-    glCreateTextures(GL_TEXTURE_3D, 1, &volumeTexture_);
-    glTextureStorage3D(volumeTexture_, 1, GL_RGBA32F, volume_.dims.x, volume_.dims.y,
-                       volume_.dims.z * volume_.slabs);
-    glTextureSubImage3D(volumeTexture_, 0, 0, 0, 0, volume_.dims.x, volume_.dims.y,
-                        volume_.dims.z * volume_.slabs, GL_RGBA, GL_FLOAT, volume_.texels.data());
-    glTextureParameteri(volumeTexture_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(volumeTexture_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-      glTextureParameteri(volumeTexture_, wrap, GL_CLAMP_TO_EDGE);
-    check("uploading the lighting volume");
-  }
+  lighting_->updateVolume(scene.lightingVolume, scene.shOrder);
   scene_ = scene;
   scene_.meshes.clear(); // on the GPU now; lights, camera and materials stay
   hasScene_ = true;
@@ -337,48 +315,61 @@ Image Renderer::renderFrame(int width, int height) {
   if (!hasScene_) throw Error("Renderer::renderFrame needs setScene first");
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     throw Error("render size must be within 1..16384 per side");
-  const ShadingBlocks blocks = makeShadingBlocks(scene_);
   context_.makeCurrent();
-  const GLuint prog = program(scene_.shOrder, false, volumeTexture_ != 0);
   FrameObjects f;
   makeTarget(f, width, height, format_ == TargetFormat::Rgba8 ? GL_RGBA8 : GL_RGBA32F);
-  uploadBlocks(blocks);
+  draw({f.fbo, width, height});
+  Image out = readBack(f.fbo, width, height);
+  return out;
+}
 
-  glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
-  glViewport(0, 0, width, height);
+void Renderer::draw(const DrawTarget& target) {
+  if (!hasScene_) throw Error("Renderer::draw needs setScene first");
+  if (target.width <= 0 || target.height <= 0)
+    throw Error("Renderer::draw needs the target's width and height");
+  lighting_->update(makeShadingBlocks(scene_)); // unchanged blocks are not sent again
+  context_.makeCurrent();
+  const GLuint prog = program(scene_.shOrder, false, lighting_->hasVolume());
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
+  glViewport(0, 0, target.width, target.height);
   glDisable(GL_BLEND);
   glDisable(GL_MULTISAMPLE);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
-  const float clear[4] = {0, 0, 0, 0};
-  glClearBufferfv(GL_COLOR, 0, clear);
-  const float one = 1.0f;
-  glClearBufferfv(GL_DEPTH, 0, &one);
+  if (target.clear) {
+    const float clear[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, clear);
+    const float one = 1.0f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+  }
   glUseProgram(prog);
-  const glm::mat4 clipFromWorld = scene_.camera.clipFromWorld(float(width) / float(height));
+  const glm::mat4 clipFromWorld =
+      scene_.camera.clipFromWorld(float(target.width) / float(target.height));
   glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE,
                      glm::value_ptr(clipFromWorld));
-  bindVolume(prog);
+  lighting_->bind(prog);
   drawMeshes(prog);
-  check("drawing");
-  Image out = readBack(width, height);
   glBindVertexArray(0);
-  return out;
+  check("drawing");
 }
 
-void Renderer::uploadBlocks(const ShadingBlocks& blocks) {
-  glNamedBufferSubData(ubos_[0], 0, sizeof blocks.lights, &blocks.lights);
-  glNamedBufferSubData(ubos_[1], 0, sizeof blocks.environment, &blocks.environment);
-  glNamedBufferSubData(ubos_[2], 0, sizeof blocks.probes, &blocks.probes);
-  for (GLuint i = 0; i < 3; ++i) glBindBufferBase(GL_UNIFORM_BUFFER, i, ubos_[i]);
-  check("uploading uniform blocks");
+Image Renderer::readPixels(unsigned framebuffer, int width, int height) {
+  context_.makeCurrent();
+  return readBack(framebuffer, width, height);
 }
 
-Image Renderer::readBack(int width, int height) {
+void Renderer::uploadBlocks(const ShadingBlocks& blocks, bool force) {
+  lighting_->update(blocks, force);
+  lighting_->bindBuffers();
+}
+
+Image Renderer::readBack(unsigned framebuffer, int width, int height) {
   std::vector<float> rgba(std::size_t(width) * height * 4);
+  if (framebuffer != kBoundFramebuffer) glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
   check("reading back");
@@ -439,7 +430,7 @@ Image Renderer::shadeGBuffer(const Scene& scene, int width, int height,
   glBindVertexArray(vao);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   check("shading the G-buffer");
-  Image out = readBack(width, height);
+  Image out = readBack(f.fbo, width, height);
   glBindVertexArray(0);
   glDeleteTextures(3, tex);
   return out;

@@ -1,16 +1,18 @@
 // "Link it into your GL app": this program owns its window, context and shaders. prtlight gives it
-// the GLSL (included into its own fragment shader) and the std140 uniform blocks, which it fills
-// every frame: two spherical lights, one of them moving, and one probe sample at the sphere's
-// centre with its gradient. GL calls go straight to the system's libOpenGL.
+// the GLSL (included into its own fragment shader) and the lighting on the GPU (gl::Lighting: the
+// std140 uniform buffers, updated every frame with only what changed): two spherical lights, one
+// of them moving, and one probe sample at the sphere's centre with its gradient. The program's own
+// GL calls go straight to the system's libOpenGL; prtlight loads its entry points through GLFW.
 //   host_app [--frames N]   (prints the centre pixel of the last frame)
+#include <prtlight/gl/context.hpp>
+#include <prtlight/gl/lighting.hpp>
 #include <prtlight/gl/program.hpp>
-#include <prtlight/gpu/blocks.hpp>
-#include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/scene/scene.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -105,7 +107,7 @@ int main(int argc, char** argv) {
                  compile(GL_FRAGMENT_SHADER, prtlight::gl::expandShader(kFragment, defines)));
   glLinkProgram(program);
 
-  GLuint vao, buffers[3], ubos[3];
+  GLuint vao, buffers[3];
   glCreateVertexArrays(1, &vao);
   glCreateBuffers(3, buffers);
   glNamedBufferStorage(buffers[0], GLsizeiptr(sphere.positions.size() * 12),
@@ -120,15 +122,11 @@ int main(int argc, char** argv) {
     glEnableVertexArrayAttrib(vao, a);
   }
   glVertexArrayElementBuffer(vao, buffers[2]);
-  // Binding points 0, 1, 2 as blocks.glsl declares them.
-  glCreateBuffers(3, ubos);
-  glNamedBufferStorage(ubos[0], sizeof(prtlight::SphericalLightsBlock), nullptr,
-                       GL_DYNAMIC_STORAGE_BIT);
-  glNamedBufferStorage(ubos[1], sizeof(prtlight::EnvironmentShBlock), nullptr,
-                       GL_DYNAMIC_STORAGE_BIT);
-  glNamedBufferStorage(ubos[2], sizeof(prtlight::ProbeSamplesBlock), nullptr,
-                       GL_DYNAMIC_STORAGE_BIT);
-  for (GLuint b = 0; b < 3; ++b) glBindBufferBase(GL_UNIFORM_BUFFER, b, ubos[b]);
+  // prtlight works in this window's context: it creates no context, only loads its entry points.
+  auto context = prtlight::gl::useHostContext(
+      reinterpret_cast<prtlight::gl::ProcAddressFn>(glfwGetProcAddress));
+  // The lighting's buffers live in this context: binding points 0, 1, 2 as blocks.glsl declares.
+  auto lighting = std::make_unique<prtlight::gl::Lighting>(*context);
 
   float centre[4] = {};
   for (int frame = 0; !glfwWindowShouldClose(window) && (frames == 0 || frame < frames); ++frame) {
@@ -138,10 +136,7 @@ int main(int argc, char** argv) {
     const float t = float(frame) * 0.05f;
     scene.sphericalLights[1].position = {-1.5f * std::cos(t), 0.5f, 1.5f * std::sin(t) + 0.5f};
     scene.probeSamples = {prtlight::probeSampleFromLights(scene, {0, 0, 0})};
-    const prtlight::ShadingBlocks blocks = prtlight::makeShadingBlocks(scene);
-    glNamedBufferSubData(ubos[0], 0, sizeof blocks.lights, &blocks.lights);
-    glNamedBufferSubData(ubos[1], 0, sizeof blocks.environment, &blocks.environment);
-    glNamedBufferSubData(ubos[2], 0, sizeof blocks.probes, &blocks.probes);
+    lighting->update(scene); // only the blocks that changed go to the GPU
 
     int w, h;
     glfwGetFramebufferSize(window, &w, &h);
@@ -151,6 +146,7 @@ int main(int argc, char** argv) {
     glClearColor(0.05f, 0.05f, 0.08f, 1);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glUseProgram(program);
+    lighting->bind(program);
     const glm::mat4 clip = scene.camera.clipFromWorld(float(w) / float(h));
     glUniformMatrix4fv(glGetUniformLocation(program, "uClipFromWorld"), 1, GL_FALSE, &clip[0][0]);
     glBindVertexArray(vao);
@@ -159,6 +155,7 @@ int main(int argc, char** argv) {
     glfwSwapBuffers(window);
   }
   std::printf("centre pixel %.3f %.3f %.3f\n", centre[0], centre[1], centre[2]);
+  lighting.reset(); // before the context goes
   glfwDestroyWindow(window);
   glfwTerminate();
   return 0;

@@ -1,14 +1,17 @@
 #pragma once
-// Draws a fixed scene offscreen (FBO, RGBA32F colour, 24-bit depth) with diffuse shading from the
-// SH irradiance of spherical lights, the environment and probe samples, and reads it back.
+// Draws a fixed scene with diffuse shading from the SH irradiance of spherical lights, the
+// environment, probe samples and a lighting volume: into the host's framebuffer (draw), or
+// offscreen (an FBO with RGBA32F colour and 24-bit depth) and read back (renderFrame).
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <prtlight/core/image.hpp>
 #include <prtlight/gl/context.hpp>
+#include <prtlight/gl/lighting.hpp>
 #include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/gpu/volume_texture.hpp>
 #include <prtlight/scene/scene.hpp>
@@ -34,6 +37,24 @@ public:
   Image renderFrame(int width, int height);
   // setScene + renderFrame. Throws Error for invalid scenes or GL failures.
   Image render(const Scene& scene, int width, int height);
+
+  // Where draw() draws: a framebuffer of the current context (0: the default one, a window's),
+  // its size, and whether to clear colour (to 0) and depth first. The host owns it.
+  struct DrawTarget {
+    unsigned framebuffer = 0;
+    int width = 0, height = 0;
+    bool clear = true;
+  };
+  // Draws the current scene into `target` with no framebuffer of its own and no readback: the
+  // host's frame loop path. The lighting (lighting()) uploads only blocks that changed since the
+  // last frame. Sets the viewport, depth test and back-face culling it needs; leaves `target`
+  // bound. Throws Error before setScene or for an empty size.
+  void draw(const DrawTarget& target);
+  // Explicit readback of a framebuffer's colour attachment 0 (tests, the CLI): linear RGB, first
+  // row on top; coverage() follows it.
+  Image readPixels(unsigned framebuffer, int width, int height);
+  // The GPU lighting state draw() uses; a host can bind it to its own programs too.
+  Lighting& lighting() { return *lighting_; }
   // Per pixel of the last image read back (renderFrame, or a capture's last face), first row on
   // top: 1 where a mesh was drawn, 0 where the clear colour shows (what drawBackground fills).
   const std::vector<std::uint8_t>& coverage() const { return coverage_; }
@@ -60,7 +81,7 @@ public:
 
 private:
   friend class RendererInternals; // gl/internal: the layout tests' and benchmarks' access
-  void uploadBlocks(const ShadingBlocks& blocks);
+  void uploadBlocks(const ShadingBlocks& blocks, bool force = true);
   std::vector<int> uniformOffsets(int shOrder, const std::vector<std::string>& names);
   unsigned program(int shOrder, bool gbuffer = false, bool volume = false);
   unsigned skyProgram(int order);
@@ -69,11 +90,12 @@ private:
   unsigned projectProgram(int order);
   void renderCaptureFaces(const glm::vec3& p, int faceSize,
                           const std::function<void(int face, unsigned colorTexture)>& perFace);
-  Image readBack(int width, int height);
+  static constexpr unsigned kBoundFramebuffer = ~0u; // readBack: whatever is bound
+  Image readBack(unsigned framebuffer, int width, int height);
   void releaseMeshes();
   Context& context_;
   std::map<int, unsigned> programs_; // key: order * 4 + volume * 2 + gbuffer; sky: -order
-  unsigned ubos_[3] = {};
+  std::unique_ptr<Lighting> lighting_;
   struct GpuMesh {
     unsigned vao = 0, buffers[4] = {};
     int indexCount = 0, material = 0;
@@ -81,8 +103,6 @@ private:
   };
   std::vector<GpuMesh> meshes_;
   Scene scene_;
-  unsigned volumeTexture_ = 0; // the scene's lighting volume (volume_texture.hpp layout)
-  VolumeTexture volume_;
   bool hasScene_ = false;
   TargetFormat format_ = TargetFormat::Rgba32F;
   std::vector<std::uint8_t> coverage_;

@@ -1,0 +1,145 @@
+// The host path: Renderer::draw into a framebuffer the test owns (as a host application's window
+// or FBO), gl::Lighting's uploads of only what changed, and its binding points in a program.
+// GL calls here go through glad, as the library's do.
+#include <prtlight/gl/context.hpp>
+#include <prtlight/gl/lighting.hpp>
+#include <prtlight/gl/program.hpp>
+#include <prtlight/gl/renderer.hpp>
+#include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/io/scene_io.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include <glad/gl.h>
+#include <gtest/gtest.h>
+
+using namespace prtlight;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSceneDir = PRTLIGHT_TEST_SCENES;
+
+gl::Context& context() {
+  static std::unique_ptr<gl::Context> ctx = gl::createContext(gl::Backend::OSMesa);
+  return *ctx;
+}
+
+// A host's own framebuffer: RGBA32F colour and 24-bit depth.
+struct HostFramebuffer {
+  GLuint fbo = 0, color = 0, depth = 0;
+  HostFramebuffer(int w, int h) {
+    glCreateTextures(GL_TEXTURE_2D, 1, &color);
+    glTextureStorage2D(color, 1, GL_RGBA32F, w, h);
+    glCreateRenderbuffers(1, &depth);
+    glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, w, h);
+    glCreateFramebuffers(1, &fbo);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, color, 0);
+    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  }
+  ~HostFramebuffer() {
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteTextures(1, &color);
+    glDeleteRenderbuffers(1, &depth);
+  }
+};
+
+// The bytes the buffer bound at a uniform binding point holds.
+template <class Block> Block boundBlock(unsigned point) {
+  GLint buffer = 0;
+  glGetIntegeri_v(GL_UNIFORM_BUFFER_BINDING, point, &buffer);
+  Block b{};
+  if (buffer) glGetNamedBufferSubData(GLuint(buffer), 0, sizeof(Block), &b);
+  return b;
+}
+
+template <class Block> bool sameBytes(const Block& a, const Block& b) {
+  return std::memcmp(&a, &b, sizeof(Block)) == 0;
+}
+
+} // namespace
+
+TEST(GlHostPath, DrawIntoTheHostsFramebufferIsWhatRenderFrameReadsBack) {
+  const Scene scene = io::loadScene((kSceneDir / "probe.json").string());
+  gl::Renderer renderer(context());
+  renderer.setScene(scene);
+  const int w = 96, h = 72;
+  const Image offscreen = renderer.renderFrame(w, h);
+  const std::vector<std::uint8_t> offscreenCoverage = renderer.coverage();
+  context().makeCurrent();
+  HostFramebuffer host(w, h);
+  ASSERT_EQ(glCheckNamedFramebufferStatus(host.fbo, GL_FRAMEBUFFER),
+            GLenum(GL_FRAMEBUFFER_COMPLETE));
+  renderer.draw({host.fbo, w, h});
+  const Image drawn = renderer.readPixels(host.fbo, w, h);
+  EXPECT_EQ(drawn.rgb, offscreen.rgb);
+  EXPECT_EQ(renderer.coverage(), offscreenCoverage);
+  std::size_t covered = 0;
+  for (auto c : offscreenCoverage) covered += c;
+  EXPECT_GT(covered, std::size_t(w * h / 20)) << "the scene should cover part of the frame";
+  EXPECT_LT(covered, std::size_t(w * h)) << "and leave background";
+  // The frame after: nothing changed, so the lighting sends nothing.
+  const gl::Lighting::Upload again = renderer.lighting().update(scene);
+  EXPECT_EQ(again.bytes, 0u);
+  EXPECT_FALSE(again.sphericalLights || again.environment || again.probeSamples || again.volume);
+  EXPECT_THROW(renderer.draw({host.fbo, 0, h}), Error);
+}
+
+TEST(GlHostPath, LightingUploadsOnlyWhatChanged) {
+  Scene scene = io::loadScene((kSceneDir / "probe.json").string());
+  ASSERT_FALSE(scene.sphericalLights.empty());
+  scene.sphericalLights[0].shadeDirect = true; // in the lights block, not only in the probes
+  gl::Lighting lighting(context());
+  const gl::Lighting::Upload first = lighting.update(scene);
+  EXPECT_TRUE(first.sphericalLights && first.environment && first.probeSamples);
+  EXPECT_EQ(first.bytes,
+            sizeof(SphericalLightsBlock) + sizeof(EnvironmentShBlock) + sizeof(ProbeSamplesBlock));
+  EXPECT_EQ(lighting.update(scene).bytes, 0u);
+
+  scene.sphericalLights[0].radiance *= 2.0f; // a light changes colour: its block alone is sent
+  const gl::Lighting::Upload lights = lighting.update(scene);
+  EXPECT_TRUE(lights.sphericalLights);
+  EXPECT_FALSE(lights.environment || lights.probeSamples || lights.volume);
+  EXPECT_EQ(lights.bytes, sizeof(SphericalLightsBlock));
+  lighting.bindBuffers();
+  const ShadingBlocks expected = makeShadingBlocks(scene);
+  EXPECT_TRUE(sameBytes(boundBlock<SphericalLightsBlock>(0), expected.lights));
+  EXPECT_TRUE(sameBytes(boundBlock<EnvironmentShBlock>(1), expected.environment));
+  EXPECT_TRUE(sameBytes(boundBlock<ProbeSamplesBlock>(2), expected.probes));
+
+  // A bad scene throws and sends nothing: the GPU keeps the last good blocks.
+  Scene bad = scene;
+  bad.probeSamples.resize(kMaxProbeSamples + 1, scene.probeSamples.front());
+  EXPECT_THROW(lighting.update(bad), Error);
+  EXPECT_EQ(lighting.update(scene).bytes, 0u);
+}
+
+TEST(GlHostPath, BindPointsTheProgramsBlocksAtTheChosenBindings) {
+  gl::Lighting::Bindings bindings;
+  bindings.sphericalLights = 5, bindings.environment = 6, bindings.probeSamples = 7;
+  bindings.volumeUnit = 3;
+  gl::Lighting lighting(context(), bindings);
+  const Scene scene = io::loadScene((kSceneDir / "probe.json").string());
+  lighting.update(scene);
+  context().makeCurrent();
+  const GLuint program =
+      gl::buildProgram("mesh_vert.glsl", "mesh_frag.glsl", {{"PRT_SH_ORDER", "3"}});
+  lighting.bind(program);
+  const std::pair<const char*, unsigned> blocks[] = {
+      {"SphericalLights", 5}, {"EnvironmentSh", 6}, {"ProbeSamples", 7}};
+  for (const auto& [name, point] : blocks) {
+    const GLuint index = glGetUniformBlockIndex(program, name);
+    ASSERT_NE(index, GL_INVALID_INDEX) << name;
+    GLint binding = -1;
+    glGetActiveUniformBlockiv(program, index, GL_UNIFORM_BLOCK_BINDING, &binding);
+    EXPECT_EQ(binding, GLint(point)) << name;
+    GLint buffer = 0;
+    glGetIntegeri_v(GL_UNIFORM_BUFFER_BINDING, point, &buffer);
+    EXPECT_NE(buffer, 0) << name;
+  }
+  EXPECT_TRUE(sameBytes(boundBlock<SphericalLightsBlock>(5), makeShadingBlocks(scene).lights));
+  glDeleteProgram(program);
+}
