@@ -15,9 +15,9 @@ set -e
 [ "$code" -eq 1 ] || { echo "no-display run exited $code, expected 1"; exit 1; }
 grep -q "no display" "$dir/err" || { echo "no-display message missing:"; cat "$dir/err"; exit 1; }
 
-xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "$scene" --frames 5 --size 320x240 --hide-ui \
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "$scene" --frames 5 --size 320x240 --hide-ui --no-light-spheres \
   --screenshot "$dir/window.png"
-"$cli" render "$scene" --size 320x240 --exposure -1.5 -o "$dir/offscreen.png"
+"$cli" render "$scene" --size 320x240 -o "$dir/offscreen.png" # the scene's exposure, as the viewer's default
 
 # Not blank: a mean over 5 % of full scale.
 mean=$(oiiotool "$dir/window.png" --printstats | awk '/Stats Avg/ {print ($3 + $4 + $5) / 3}')
@@ -25,6 +25,12 @@ awk -v m="$mean" 'BEGIN { exit !(m > 0.05 * 255) }' || { echo "screenshot is bla
 # Agreement: no more than 0.5 % of pixels differ by over 3/255, none by over 8/255.
 oiiotool "$dir/window.png" "$dir/offscreen.png" --fail 0.0118 --failpercent 0.5 --hardfail 0.0314 --diff \
   || { echo "window and offscreen render differ"; exit 1; }
+# Spherical lights are drawn as spheres unless --no-light-spheres: the window must change.
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "$scene" --frames 2 --size 320x240 --hide-ui \
+  --screenshot "$dir/window_lights.png"
+if oiiotool "$dir/window.png" "$dir/window_lights.png" --fail 0.0118 --failpercent 0.1 --diff >/dev/null 2>&1; then
+  echo "the spherical lights were not drawn as spheres"; exit 1
+fi
 # --offscreen honours --frames (N frames, their mean time printed) and --probe-view (the overlay
 # painted in: the image must differ from the plain one).
 "$viewer" "$scene" --offscreen --frames 3 --size 320x240 --screenshot "$dir/off_plain.png" >"$dir/frames"
@@ -33,4 +39,4 @@ grep -q "3 offscreen frame(s)" "$dir/frames" || { echo "--offscreen ignored --fr
 if oiiotool "$dir/off_plain.png" "$dir/off_probes.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
   echo "--offscreen ignored --probe-view (the images agree)"; exit 1
 fi
-echo "viewer screenshot: mean $mean/255, matches the offscreen render; --offscreen honours --frames and --probe-view"
+echo "viewer screenshot: mean $mean/255, matches the offscreen render; lights drawn as spheres; --offscreen honours --frames and --probe-view"

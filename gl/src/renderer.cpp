@@ -93,6 +93,11 @@ void Renderer::bindVolume(unsigned prog) {
   lighting_->bind(prog);
 }
 
+void Renderer::setOutputTransform(unsigned prog, float srgbScale) {
+  glUniform1f(glGetUniformLocation(prog, "uOutputScale"), srgbScale > 0 ? srgbScale : 1.0f);
+  glUniform1i(glGetUniformLocation(prog, "uOutputSrgb"), srgbScale > 0 ? 1 : 0);
+}
+
 unsigned Renderer::skyProgram(int order) {
   if (auto it = programs_.find(-order); it != programs_.end()) return it->second;
   const unsigned p = buildProgram("gbuffer_vert.glsl", "capture_sky_frag.glsl",
@@ -229,6 +234,7 @@ void Renderer::renderCaptureFaces(const glm::vec3& p, int faceSize,
     glUseProgram(prog);
     glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE,
                        glm::value_ptr(clipFromWorld));
+    setOutputTransform(prog, 0.0f); // captures are radiance, whatever a window frame set
     bindVolume(prog);
     drawMeshes(prog);
     check("capturing a cube face");
@@ -351,6 +357,7 @@ void Renderer::draw(const DrawTarget& target) {
       scene_.camera.clipFromWorld(float(target.width) / float(target.height));
   glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE,
                      glm::value_ptr(clipFromWorld));
+  setOutputTransform(prog, target.srgbScale);
   lighting_->bind(prog);
   drawMeshes(prog);
   glBindVertexArray(0);

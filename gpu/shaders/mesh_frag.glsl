@@ -10,7 +10,15 @@ in vec3 vNormal;
 in vec3 vRadiance;
 uniform vec3 uAlbedo;
 uniform vec3 uEmission;
+// Output transform for drawing straight into a window (Renderer::draw): radiance times
+// 2^exposure, then the sRGB curve. The defaults leave linear radiance, as the tests compare it.
+uniform float uOutputScale = 1.0;
+uniform bool uOutputSrgb = false;
 out vec4 fragColor;
+vec3 prtEncodeSrgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(4.045e-2 / 12.92, c));
+}
 // Diffuse exit radiance albedo/pi * E; mirrors cpu_ref's shadePixel().
 void main() {
   vec3 n = normalize(vNormal);
@@ -19,5 +27,7 @@ void main() {
 #ifdef PRT_VOLUME
   e += prtShadeVolume(vWorldPosition, n);
 #endif
-  fragColor = vec4(uAlbedo * (1.0 / PRT_PI) * e + vRadiance + uEmission, 1.0);
+  vec3 c = uAlbedo * (1.0 / PRT_PI) * e + vRadiance + uEmission;
+  if (uOutputSrgb) c = prtEncodeSrgb(uOutputScale * c);
+  fragColor = vec4(c, 1.0);
 }

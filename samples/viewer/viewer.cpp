@@ -1,7 +1,8 @@
 // The sample viewer: a GLFW window (GL 4.5 core) with Dear ImGui controls over prtlight's renderer,
-// which draws into its own framebuffer through the window's context (gl::useHostContext).
+// which draws straight into the window (Renderer::draw on the window's context through
+// gl::useHostContext: no readback, exposure and sRGB in the shader).
 //   prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] [--screenshot OUT.png]
-//                   [--hide-ui] [--offscreen]
+//                   [--hide-ui] [--offscreen] [--exposure EV] [--no-light-spheres]
 // Controls: orbit camera (drag with the left button, wheel to zoom), spherical lights (move, add,
 // remove), environment map and its live rotation (SH rotation, or Haar re-projection of the
 // rotated cube map), probe lookup (none, trilinear, gradient) from the scene's volume, SH order and
@@ -51,9 +52,10 @@ const char* const kLookups[] = {"none (lights and sky direct)", "trilinear", "gr
 
 struct Options {
   std::string scene = PRTLIGHT_VIEWER_DEFAULT_SCENE, volume, screenshot;
-  int width = 800, height = 600, frames = 0;
-  bool offscreen = false, hideUi = false, probeView = false;
+  int width = 1280, height = 720, frames = 0;
+  bool offscreen = false, hideUi = false, probeView = false, lightSpheres = true;
   int lookup = 0;
+  std::optional<float> exposure; // default: the scene's camera.exposure, as prtlight render
 };
 
 Options parseArgs(int argc, char** argv) {
@@ -77,6 +79,15 @@ Options parseArgs(int argc, char** argv) {
         throw Error("--size expects WxH within 16..8192, got \"" + v + "\"");
     } else if (a == "--offscreen")
       o.offscreen = true;
+    else if (a == "--exposure") {
+      const std::string v = value();
+      char* end = nullptr;
+      const float e = std::strtof(v.c_str(), &end);
+      if (end == v.c_str() || *end || !(std::abs(e) <= 64))
+        throw Error("--exposure expects stops within -64..64, got \"" + v + "\"");
+      o.exposure = e;
+    } else if (a == "--no-light-spheres")
+      o.lightSpheres = false;
     else if (a == "--hide-ui")
       o.hideUi = true;
     else if (a == "--probe-view")
@@ -88,7 +99,7 @@ Options parseArgs(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::puts("prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] "
                 "[--screenshot OUT.png] [--hide-ui] [--offscreen] [--probe-view] "
-                "[--lookup none|trilinear|gradient]");
+                "[--lookup none|trilinear|gradient] [--exposure EV] [--no-light-spheres]");
       std::exit(0);
     } else if (!a.empty() && a[0] == '-')
       throw Error("unknown option " + a);
@@ -105,8 +116,8 @@ struct ViewerState {
   Scene base;
   std::optional<RadianceVolume> volume;
   int map = 0, order = 3, window = 0, lookupMode = 0, haarKeep = 300;
-  float yawDeg = 0.0f, blur = 0.0f, exposure = -1.5f;
-  bool haar = false, probeView = false;
+  float yawDeg = 0.0f, blur = 0.0f, exposure = 0.0f;
+  bool haar = false, probeView = false, lightSpheres = true;
   float orbitYaw = 0.0f, orbitPitch = 0.1f, orbitDistance = 4.0f;
   glm::vec3 target{0.0f};
   // Caches: the map's radiance SH (order 5) and cube faces, re-made when the map changes.
@@ -201,6 +212,17 @@ Scene sceneFor(ViewerState& s) {
   return scene;
 }
 
+// What the window shows: the scene, and each spherical light as an emissive sphere of its radius
+// and radiance (black albedo: it emits and reflects nothing).
+Scene withLightSpheres(const Scene& scene) {
+  Scene shown = scene;
+  for (const auto& l : scene.sphericalLights) {
+    shown.materials.push_back({"spherical light", glm::vec3(0.0f), l.radiance});
+    shown.meshes.push_back(makeSphere(l.position, l.radius, 24, int(shown.materials.size()) - 1));
+  }
+  return shown;
+}
+
 std::vector<unsigned char> toSrgb8(const Image& img, float exposure) {
   std::vector<unsigned char> px(std::size_t(img.width) * img.height * 4, 255);
   const float k = std::exp2(exposure);
@@ -230,6 +252,8 @@ void initState(ViewerState& s, const Options& o) {
   s.base = io::loadScene(o.scene);
   s.probeView = o.probeView;
   s.lookupMode = o.lookup;
+  s.exposure = o.exposure.value_or(s.base.camera.exposure);
+  s.lightSpheres = o.lightSpheres;
   s.order = s.base.shOrder;
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (const auto& m : s.base.meshes)
@@ -356,7 +380,12 @@ void paintProbeView(const ProbeOverlay& overlay, std::vector<unsigned char>& rgb
 }
 
 void controls(ViewerState& s, double frameMs) {
+  // Top left, narrow enough to leave the model free at the default 1280x720; items 150 px wide,
+  // so every label fits beside its control.
+  ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("prtlight");
+  ImGui::PushItemWidth(150);
   ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
   ImGui::Combo("environment", &s.map, kMaps, IM_ARRAYSIZE(kMaps));
   ImGui::SliderFloat("rotate (deg)", &s.yawDeg, -180.0f, 180.0f);
@@ -371,6 +400,7 @@ void controls(ViewerState& s, double frameMs) {
   if (!s.volume && s.lookupMode > 0)
     ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "no volume: pass --volume or a scene \"volume\"");
   ImGui::Checkbox("probe view", &s.probeView);
+  ImGui::Checkbox("lights as spheres", &s.lightSpheres);
   ImGui::SliderFloat("exposure (EV)", &s.exposure, -6.0f, 6.0f);
   if (ImGui::CollapsingHeader("spherical lights", ImGuiTreeNodeFlags_DefaultOpen)) {
     for (std::size_t i = 0; i < s.base.sphericalLights.size(); ++i) {
@@ -393,6 +423,7 @@ void controls(ViewerState& s, double frameMs) {
       s.base.sphericalLights.push_back(
           {s.target + glm::vec3(0, 1.5f, 1.0f), 0.15f, glm::vec3(8.0f), true});
   }
+  ImGui::PopItemWidth();
   ImGui::End();
 }
 
@@ -407,7 +438,8 @@ int runOffscreen(ViewerState& s, const Options& o) {
   const int frames = std::max(1, o.frames);
   Image img;
   const auto start = std::chrono::steady_clock::now();
-  for (int f = 0; f < frames; ++f) img = renderer.render(scene, o.width, o.height);
+  const Scene shown = s.lightSpheres ? withLightSpheres(scene) : scene;
+  for (int f = 0; f < frames; ++f) img = renderer.render(shown, o.width, o.height);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::printf("prtlight_viewer: %d offscreen frame(s) at %dx%d, %.2f ms each\n", frames, o.width,
@@ -455,14 +487,8 @@ int main(int argc, char** argv) {
       ImGui::GetIO().IniFilename = nullptr;
       ImGui_ImplGlfw_InitForOpenGL(window, true);
       ImGui_ImplOpenGL3_Init("#version 450 core");
-      GLuint texture = 0, readFbo = 0;
-      glCreateTextures(GL_TEXTURE_2D, 1, &texture);
-      glTextureStorage2D(texture, 1, GL_RGBA8, o.width, o.height);
-      glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-      glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-      glCreateFramebuffers(1, &readFbo);
-      glNamedFramebufferTexture(readFbo, GL_COLOR_ATTACHMENT0, texture, 0);
-      double frameMs = 0.0;
+      double frameMs = 0.0, totalMs = 0.0;
+      int framesDrawn = 0, framesTimed = 0;
       double lastX = 0, lastY = 0;
       for (int frame = 0; !glfwWindowShouldClose(window) && (o.frames == 0 || frame < o.frames);
            ++frame) {
@@ -485,19 +511,9 @@ int main(int argc, char** argv) {
         lastX = x, lastY = y;
         if (!o.hideUi) controls(s, frameMs);
         const Scene scene = sceneFor(s);
-        renderer.setScene(scene);
-        const Image img = renderer.renderFrame(o.width, o.height);
-        // Show the frame: upload bottom-up, blit to the window.
-        std::vector<unsigned char> px = toSrgb8(img, s.exposure), flipped(px.size());
-        for (int row = 0; row < o.height; ++row)
-          std::copy_n(&px[std::size_t(row) * o.width * 4], std::size_t(o.width) * 4,
-                      &flipped[std::size_t(o.height - 1 - row) * o.width * 4]);
-        glTextureSubImage2D(texture, 0, 0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE,
-                            flipped.data());
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        glViewport(0, 0, o.width, o.height);
-        glBlitNamedFramebuffer(readFbo, 0, 0, 0, o.width, o.height, 0, 0, o.width, o.height,
-                               GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
+        // Straight into the window: no readback, no re-upload; exposure and sRGB in the shader.
+        renderer.draw({0, o.width, o.height, true, std::exp2(s.exposure)});
         if (s.probeView) drawProbeView(buildProbeOverlay(s, scene, o.width, o.height));
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -512,9 +528,13 @@ int main(int argc, char** argv) {
         glfwSwapBuffers(window);
         frameMs =
             1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // Timed: every frame but the first (shader compiles) and the screenshot's (readback).
+        const bool shot = o.frames > 0 && frame == o.frames - 1 && !o.screenshot.empty();
+        if (framesDrawn++ > 0 && !shot) totalMs += frameMs, ++framesTimed;
       }
-      glDeleteFramebuffers(1, &readFbo);
-      glDeleteTextures(1, &texture);
+      if (o.frames > 0 && framesTimed > 0)
+        std::printf("prtlight_viewer: %d window frame(s) at %dx%d, %.2f ms each (%d timed)\n",
+                    framesDrawn, o.width, o.height, totalMs / framesTimed, framesTimed);
       ImGui_ImplOpenGL3_Shutdown();
       ImGui_ImplGlfw_Shutdown();
       ImGui::DestroyContext();

@@ -40,10 +40,13 @@ public:
 
   // Where draw() draws: a framebuffer of the current context (0: the default one, a window's),
   // its size, and whether to clear colour (to 0) and depth first. The host owns it.
+  // `srgbScale` > 0 writes display values for a window: radiance times srgbScale (2^exposure)
+  // through the sRGB curve, clamped; 0 writes linear radiance.
   struct DrawTarget {
     unsigned framebuffer = 0;
     int width = 0, height = 0;
     bool clear = true;
+    float srgbScale = 0.0f;
   };
   // Draws the current scene into `target` with no framebuffer of its own and no readback: the
   // host's frame loop path. The lighting (lighting()) uploads only blocks that changed since the
@@ -86,6 +89,7 @@ private:
   unsigned program(int shOrder, bool gbuffer = false, bool volume = false);
   unsigned skyProgram(int order);
   void bindVolume(unsigned prog);
+  void setOutputTransform(unsigned prog, float srgbScale);
   void drawMeshes(unsigned prog);
   unsigned projectProgram(int order);
   void renderCaptureFaces(const glm::vec3& p, int faceSize,
