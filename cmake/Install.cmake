@@ -15,6 +15,12 @@ install(DIRECTORY ${install_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The GLSL library, for applications that compile it themselves (docs/gl.md).
 install(DIRECTORY gpu/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders FILES_MATCHING PATTERN "*.glsl")
 install(FILES ${PRTLIGHT_GENERATED_GLSL} DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/shaders)
+# The host-app example (docs/host-app.md), to copy into an empty folder and build against the
+# prefix; install_consumer builds this installed copy.
+if(PRTLIGHT_BUILD_GL)
+  install(FILES samples/host_app/CMakeLists.txt samples/host_app/main.cpp
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/prtlight/examples/host_app)
+endif()
 if(TARGET prtlight_cli)
   install(TARGETS prtlight_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(TARGETS prtlight_cli_impl prtlight_cli_light LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/prtlight)

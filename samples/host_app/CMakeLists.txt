@@ -1,5 +1,6 @@
 # A GL application that links prtlight from its install prefix (docs/host-app.md):
-#   cmake -S samples/host_app -B build-host -DCMAKE_PREFIX_PATH=/path/to/prefix && cmake --build build-host
+#   cp -r PREFIX/share/prtlight/examples/host_app . && cmake -S host_app -B build -DCMAKE_PREFIX_PATH=PREFIX
+#   cmake --build build && ./build/host_app
 cmake_minimum_required(VERSION 3.25)
 project(prtlight_host_app CXX)
 set(CMAKE_CXX_STANDARD 20)

@@ -19,10 +19,23 @@ if(rc OR NOT out MATCHES "\"order\": 3")
   message(FATAL_ERROR "the consumer did not run: ${rc} ${out}")
 endif()
 
-# The "link it into your GL app" sample, against the same prefix; run for a few frames under
-# xvfb-run when it is there. Its own shader must see the lights: a lit centre pixel.
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${HOST_APP_DIR} -B ${WORK_DIR}/host_app -G ${GENERATOR}
-                        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)
+# The "link it into your GL app" example as docs/host-app.md has a user build it: the installed
+# copy (share/prtlight/examples/host_app) copied into an empty folder and built against the
+# prefix; run for a few frames under xvfb-run when it is there. Its own shader must see the
+# lights: a lit centre pixel. The installed copy must be the source tree's sample.
+set(example ${prefix}/share/prtlight/examples/host_app)
+foreach(f CMakeLists.txt main.cpp)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${example}/${f} ${HOST_APP_DIR}/${f}
+                  RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "the installed example's ${f} is missing or differs from samples/host_app")
+  endif()
+endforeach()
+file(MAKE_DIRECTORY ${WORK_DIR}/empty)
+file(COPY ${example} DESTINATION ${WORK_DIR}/empty)
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/empty/host_app -B ${WORK_DIR}/host_app
+                        -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+                        RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "configuring samples/host_app failed: ${rc}")
 endif()
