@@ -141,7 +141,8 @@ TEST_P(GlReferenceScenes, ShRenderersEqualTheBandLimitedReferenceWithinNoise) {
 INSTANTIATE_TEST_SUITE_P(Scenes, GlReferenceScenes,
                          ::testing::Values("sphere_spherical.json", "sphere_directional.json",
                                            "sphere_disc.json", "sphere_hemisphere.json",
-                                           "sphere_envmap.json", "bunny.json"),
+                                           "sphere_envmap.json", "sphere_envmap_rotated.json",
+                                           "bunny.json"),
                          [](const auto& info) { return fs::path(info.param).stem().string(); });
 
 namespace {

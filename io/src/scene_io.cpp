@@ -7,6 +7,7 @@
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <array>
@@ -444,6 +445,16 @@ struct SceneParser {
     }
   }
 
+  // {"axis": [x, y, z], "degrees": a}: a turn by a about the axis, right-handed (active).
+  glm::dmat3 rotation(const json& v, const std::string& f) const {
+    r.onlyKeys(v, f, {"axis", "degrees"});
+    const glm::dvec3 axis(r.vec3(v.value("axis", json()), f + ".axis"));
+    if (!(glm::length(axis) > 0)) r.fail(f + ".axis", "must not be zero");
+    const double degrees = r.number(v.value("degrees", json()), f + ".degrees");
+    if (!(std::abs(degrees) <= 36000)) r.fail(f + ".degrees", "must be within -36000..36000");
+    return glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(degrees), glm::normalize(axis)));
+  }
+
   void background(const json& v) {
     const std::string b = r.string(v, "background");
     if (b == "black")
@@ -637,14 +648,18 @@ struct SceneParser {
     for (std::size_t i = 0; i < v.size(); ++i) {
       const json& e = v[i];
       const std::string f = "environment[" + std::to_string(i) + "]";
-      r.onlyKeys(e, f, {"map", "coeffs", "directional", "disc", "hemisphere", "intensity"});
+      r.onlyKeys(e, f,
+                 {"map", "coeffs", "directional", "disc", "hemisphere", "intensity", "rotation"});
       const double intensity =
           e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
+      const glm::dmat3 R =
+          e.contains("rotation") ? rotation(e["rotation"], f + ".rotation") : glm::dmat3(1.0);
       ShRgb term(order);
       try {
         discsFromCoeffs.clear();
         EnvironmentSource src = environmentSource(e, f);
         src.intensity = intensity;
+        src.rotation = R;
         term = project(src, order);
         s.environmentSources.push_back(std::move(src));
         for (const DiscLightFit& d : discsFromCoeffs) {
@@ -654,9 +669,11 @@ struct SceneParser {
           disc.halfAngle = d.halfAngle;
           disc.color = d.radiance;
           disc.intensity = intensity;
+          disc.rotation = R;
           term += project(disc, order);
           s.environmentSources.push_back(std::move(disc));
         }
+        if (e.contains("rotation")) term = rotate(term, R); // projected in the term's own frame
       } catch (const Error& ex) {
         if (std::string(ex.what()).rfind(r.label, 0) == 0) throw;
         r.fail(f, ex.what());

@@ -122,3 +122,41 @@ TEST(SceneFiles, ContentHashSeesTheMapPixelsNotOnlyTheirSh) {
   b.environmentSources[0].intensity = 2.0;
   EXPECT_NE(contentHash(a), contentHash(b));
 }
+
+// A term's "rotation" turns it: a hemisphere with +Y up turned 90 degrees about +Z is the
+// hemisphere with -X up (a different path: its SH is projected there directly), and the
+// sources are looked up in the term's own frame (environmentRadiance, the background's).
+TEST(SceneFiles, EnvironmentRotationTurnsTheTerm) {
+  const Scene turned = io::parseScene(
+      R"({"sh_order": 3, "environment": [{"hemisphere": {"up": [0, 1, 0], "sky": [1, 0.5, 0.2],
+           "ground": [0.1, 0.2, 0.3]}, "rotation": {"axis": [0, 0, 1], "degrees": 90}}]})",
+      "/tmp", "s.json");
+  const Scene direct = io::parseScene(
+      R"({"sh_order": 3, "environment": [{"hemisphere": {"up": [-1, 0, 0], "sky": [1, 0.5, 0.2],
+           "ground": [0.1, 0.2, 0.3]}}]})",
+      "/tmp", "s.json");
+  ASSERT_EQ(turned.environment.coeffs.size(), direct.environment.coeffs.size());
+  for (std::size_t i = 0; i < direct.environment.coeffs.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      PRTLIGHT_EXPECT_NEAR_BOUND(turned.environment.coeffs[i][c], direct.environment.coeffs[i][c],
+                                 1e-12, prtlight::test::bounds::kDoubleRounding)
+          << i;
+  for (const glm::dvec3 d :
+       {glm::dvec3(-1, 0.1, 0), glm::dvec3(1, 0.2, 0.3), glm::dvec3(0.1, 1, 0)})
+    EXPECT_EQ(environmentRadiance(turned, glm::normalize(d)),
+              environmentRadiance(direct, glm::normalize(d)));
+  EXPECT_NE(contentHash(turned), contentHash(direct)) << "the orientation is part of the scene";
+  for (const char* bad : {R"({"axis": [0, 0, 0], "degrees": 10})", R"({"axis": [0, 1, 0]})",
+                          R"({"axis": [0, 1, 0], "degrees": 10, "angle": 1})"}) {
+    try {
+      io::parseScene(
+          std::string(R"({"environment": [{"hemisphere": {"sky": [1, 1, 1]}, "rotation": )") + bad +
+              "}]}",
+          "/tmp", "s.json");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("environment[0].rotation"), std::string::npos)
+          << e.what();
+    }
+  }
+}

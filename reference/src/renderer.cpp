@@ -15,6 +15,7 @@
 
 #include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
 
 #include "core/internal/parallel_for.hpp"
 
@@ -319,6 +320,7 @@ struct Renderer::Impl {
   std::vector<const EnvironmentSource*> smooth, discs, directionals;
   ShRgb fallbackSh; // Scene::environment, when the scene has no sources
   std::unique_ptr<MapSampler> mapSampler;
+  glm::dmat3 mapRotation{1.0}; // the sampled map's orientation: world = mapRotation * its frame
   std::vector<Cone> discCones; // the discs at infinity: the same from every point
 
   ~Impl() {
@@ -334,9 +336,10 @@ struct Renderer::Impl {
   }
   bool full() const { return settings.mode == Mode::Full; }
 
-  glm::dvec3 smoothRadiance(const glm::dvec3& d) const {
+  glm::dvec3 smoothRadiance(const glm::dvec3& world) const {
     glm::dvec3 sum(0.0);
     for (const EnvironmentSource* s : smooth) {
+      const glm::dvec3 d = glm::transpose(s->rotation) * world; // in the source's own frame
       glm::dvec3 v(0.0);
       switch (s->kind) {
       case EnvironmentSource::Kind::LatLongMap:
@@ -356,7 +359,7 @@ struct Renderer::Impl {
       }
       sum += s->intensity * v;
     }
-    if (fallbackSh.order > 0) sum += shRadiance(fallbackSh, d);
+    if (fallbackSh.order > 0) sum += shRadiance(fallbackSh, world);
     return sum;
   }
 
@@ -476,10 +479,10 @@ struct Renderer::Impl {
       e += c.radiance * weight * (2.0 * kPi * (1.0 - c.cosHalfAngle));
     });
     for (const EnvironmentSource* s : directionals) {
-      const double weight = kernel(glm::dot(n, s->direction), top);
+      const glm::dvec3 toLight = s->rotation * s->direction;
+      const double weight = kernel(glm::dot(n, toLight), top);
       if (weight == 0.0) continue;
-      if (full() && blocked(origin, s->direction, std::numeric_limits<double>::infinity()))
-        continue;
+      if (full() && blocked(origin, toLight, std::numeric_limits<double>::infinity())) continue;
       e += s->intensity * s->color * weight;
     }
     const bool uniformSphere = top && settings.bandLimit > 0;
@@ -488,8 +491,8 @@ struct Renderer::Impl {
     };
     // The map's strategy, weighted by the balance heuristic against the other.
     if (mapSampler && !smooth.empty()) {
-      double pMap;
-      const glm::dvec3 w = mapSampler->sample(rng, pMap);
+      double pMap; // a rotation keeps solid angles: the density carries over unchanged
+      const glm::dvec3 w = mapRotation * mapSampler->sample(rng, pMap);
       const double weight = kernel(glm::dot(n, w), top);
       if (weight != 0.0 && pMap > 0 &&
           !(full() && blocked(origin, w, std::numeric_limits<double>::infinity())))
@@ -505,7 +508,8 @@ struct Renderer::Impl {
     }
     const double pStrategy = strategyPdf(w);
     if (pStrategy <= 0) return e;
-    const double pMap = mapSampler && !smooth.empty() ? mapSampler->pdf(w) : 0.0;
+    const double pMap =
+        mapSampler && !smooth.empty() ? mapSampler->pdf(glm::transpose(mapRotation) * w) : 0.0;
     const double weight = kernel(glm::dot(n, w), top);
     if (full()) {
       const Hit h = intersect(origin, w);
@@ -566,6 +570,7 @@ Renderer::Renderer(const Scene& scene, Settings settings) : impl_(std::make_uniq
       sampler = std::make_unique<CubeSampler>(*s->cube, s->intensity);
     if (sampler && sampler->usable()) {
       im.mapSampler = std::move(sampler);
+      im.mapRotation = s->rotation;
       break;
     }
   }

@@ -5,6 +5,7 @@
 #include <prtlight/lighting/haar.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
+#include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <cmath>
@@ -130,6 +131,7 @@ std::uint64_t contentHash(const Scene& scene) {
     f.value(e.halfAngle);
     f.value(e.sky);
     f.value(e.ground);
+    for (int c = 0; c < 3; ++c) f.value(e.rotation[c]);
     f.vec(e.coefficients.coeffs);
     if (e.latLong) {
       f.value(e.latLong->width);
@@ -176,12 +178,18 @@ void validateScene(const Scene& scene) {
       throw Error("spherical light radius must be finite and >= 0");
 }
 
-glm::dvec3 environmentRadiance(const Scene& scene, const glm::dvec3& d) {
+void rotateEnvironment(Scene& scene, const glm::dmat3& R) {
+  if (scene.environment.order > 0) scene.environment = rotate(scene.environment, R);
+  for (EnvironmentSource& s : scene.environmentSources) s.rotation = R * s.rotation;
+}
+
+glm::dvec3 environmentRadiance(const Scene& scene, const glm::dvec3& world) {
   using Kind = EnvironmentSource::Kind;
   if (scene.environmentSources.empty())
-    return scene.environment.order > 0 ? evalSh(scene.environment, d) : glm::dvec3(0.0);
+    return scene.environment.order > 0 ? evalSh(scene.environment, world) : glm::dvec3(0.0);
   glm::dvec3 sum(0.0);
   for (const EnvironmentSource& s : scene.environmentSources) {
+    const glm::dvec3 d = glm::transpose(s.rotation) * world; // in the term's own frame
     glm::dvec3 v(0.0);
     switch (s.kind) {
     case Kind::LatLongMap:

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
@@ -69,6 +70,10 @@ struct EnvironmentSource {
   glm::dvec3 color{1.0};                // Directional: intensity E_perp; Disc: radiance
   double halfAngle = 0.0;               // Disc
   glm::dvec3 sky{0.0}, ground{0.0};     // Hemisphere: radiance above and below the horizon
+  // The term's orientation in the world (scene files' "rotation"): light the term, as given above
+  // in its own frame, sends from direction d arrives from rotation * d. `Scene::environment` is
+  // already turned; samplers look the term up at transpose(rotation) * d.
+  glm::dmat3 rotation{1.0};
 };
 
 // What uncovered pixels show: black (the renderers' output, which the image tests compare) or the
@@ -106,6 +111,11 @@ ProbeSampleSource probeSampleFromLights(const Scene& scene, const glm::vec3& p, 
 // pixels, coefficient files, analytic terms, intensities) and the SH order. Not the camera, probe
 // samples or lighting volume.
 std::uint64_t contentHash(const Scene& scene);
+
+// Turns the whole environment by R (active: light from d then comes from R d): the SH
+// (`environment`) and every source's orientation, so the SH renderers, the bake, the reference and
+// the background all see the same turned sky.
+void rotateEnvironment(Scene& scene, const glm::dmat3& R);
 
 // Radiance of the distant environment seen along unit direction d: the sources at full resolution
 // (maps bilinear, coefficient files as SH, a disc's radiance inside its cap, hemispheres), or
