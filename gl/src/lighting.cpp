@@ -7,15 +7,13 @@
 
 #include <glad/gl.h>
 
+#include "gl/internal/gl_check.hpp"
+
 namespace prtlight::gl {
 
 namespace {
 
-void check(const char* step) {
-  const GLenum e = glGetError();
-  if (e != GL_NO_ERROR)
-    throw Error(std::string("GL error 0x") + std::to_string(e) + " after " + step);
-}
+using detail::check;
 
 // Blocks are plain std140 images (value-initialised, padding included), so bytes compare.
 template <class Block> bool sameBytes(const Block& a, const Block& b) {

@@ -11,17 +11,15 @@
 #include <cstring>
 
 #include <glad/gl.h>
+
+#include "gl/internal/gl_check.hpp"
 #include <glm/gtc/type_ptr.hpp>
 
 namespace prtlight::gl {
 
 namespace {
 
-void check(const char* step) {
-  const GLenum e = glGetError();
-  if (e != GL_NO_ERROR)
-    throw Error(std::string("GL error 0x") + std::to_string(e) + " after " + step);
-}
+using detail::check;
 
 // Frees GL objects of one frame on every path out.
 struct FrameObjects {

@@ -52,6 +52,20 @@ void expectWithinNoise(const reference::Renderer::Estimate& e, const glm::dvec3&
         << e.standardError[c] << ")";
 }
 
+// The small-sun tests' check: 8,192 unshadowed estimates at the origin agree with the quadrature
+// `truth` within their noise, and importance sampling keeps that noise small.
+void expectSunFound(const Scene& s, const glm::dvec3& n, double truth) {
+  reference::Settings settings;
+  settings.mode = reference::Mode::Unshadowed;
+  const auto e = reference::Renderer(s, settings).irradiance({0, 0, 0}, n, 8192);
+  expectWithinNoise(e, glm::dvec3(truth), 2e-3 * truth, "sun");
+  PRTLIGHT_EXPECT_LT(e.standardError.x, 0.005 * truth)
+      << "importance sampling should find the sun"; // measured 0.0022-0.0023
+  ::testing::Test::RecordProperty("relative_error", std::to_string(e.value.x / truth - 1));
+  ::testing::Test::RecordProperty("relative_standard_error",
+                                  std::to_string(e.standardError.x / truth));
+}
+
 } // namespace
 
 TEST(Reference, UniformSkyOnAPlaneIsPiL) {
@@ -165,14 +179,7 @@ TEST(Reference, SmallBrightSunInAMapMatchesBruteForceQuadrature) {
           const double omega = 2 * kPi / (w * sub) * (std::cos(theta0) - std::cos(theta1));
           truth += map->pixel(i, j)[0] * omega * std::max(0.0, glm::dot(n, d));
         }
-  reference::Settings settings;
-  settings.mode = reference::Mode::Unshadowed;
-  const auto e = reference::Renderer(s, settings).irradiance({0, 0, 0}, n, 8192);
-  expectWithinNoise(e, glm::dvec3(truth), 2e-3 * truth, "sun");
-  PRTLIGHT_EXPECT_LT(e.standardError.x, 0.005 * truth)
-      << "importance sampling should find the sun"; // measured 0.0022-0.0023
-  RecordProperty("relative_error", std::to_string(e.value.x / truth - 1));
-  RecordProperty("relative_standard_error", std::to_string(e.standardError.x / truth));
+  expectSunFound(s, n, truth);
 }
 
 TEST(Reference, SmallBrightSunInACubeMapMatchesBruteForceQuadrature) {
@@ -212,14 +219,7 @@ TEST(Reference, SmallBrightSunInACubeMapMatchesBruteForceQuadrature) {
             truth += cube.faces[f].pixel(i, j)[0] * omega *
                      std::max(0.0, glm::dot(n, d / std::sqrt(r2)));
           }
-  reference::Settings settings;
-  settings.mode = reference::Mode::Unshadowed;
-  const auto e = reference::Renderer(s, settings).irradiance({0, 0, 0}, n, 8192);
-  expectWithinNoise(e, glm::dvec3(truth), 2e-3 * truth, "sun");
-  PRTLIGHT_EXPECT_LT(e.standardError.x, 0.005 * truth)
-      << "importance sampling should find the sun"; // measured 0.0022-0.0023
-  RecordProperty("relative_error", std::to_string(e.value.x / truth - 1));
-  RecordProperty("relative_standard_error", std::to_string(e.standardError.x / truth));
+  expectSunFound(s, n, truth);
 }
 
 TEST(Reference, BandLimitedModeEqualsTheShClosedForm) {
