@@ -31,8 +31,9 @@ ShadingBlocks makeShadingBlocks(const Scene& scene) {
   }
   const int n = coeffCount(scene.shOrder);
   if (scene.environment.order > 0) {
-    const ShRgb e = convolveIrradiance(
-        withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder));
+    const ShRgb e = convolveIrradiance(applyWindow(
+        withOrder(toConvention(scene.environment, ShConvention::CondonShortley), scene.shOrder),
+        scene.environmentWindow, scene.environmentWindowCutoff));
     for (int i = 0; i < n; ++i) b.environment.set(i, glm::vec3(e.coeffs[i]));
   }
   for (std::size_t k = 0; k < scene.probeSamples.size(); ++k) {

@@ -10,6 +10,8 @@
 #include <prtlight/scene/scene.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -156,4 +158,27 @@ TEST(ShadingGroundTruth, ProbeGradientExtrapolationIsFirstOrder) {
           << "second-order error expected at h=" << h;
     errPrev = std::abs(ext - exact);
   }
+}
+
+// The scene's environment window is applied before the convolution: each block coefficient is
+// A_l h_l c_i, with the clamped-cosine A_l = pi, 2pi/3, pi/4 and Hanning's h_l = (1 + cos(pi l /
+// w)) / 2, both written out here; a scene file names the window the same way.
+TEST(ShadingBlocks, EnvironmentWindowIsAppliedBeforeTheConvolution) {
+  Scene scene;
+  scene.shOrder = 3;
+  scene.environment = ShRgb(3);
+  for (int i = 0; i < 9; ++i) scene.environment.coeffs[std::size_t(i)] = glm::dvec3(1.0 + 0.25 * i);
+  scene.environmentWindow = WindowKind::Hanning;
+  scene.environmentWindowCutoff = 2.5;
+  const ShadingBlocks b = makeShadingBlocks(scene);
+  const double pi = std::numbers::pi, lobe[3] = {pi, 2 * pi / 3, pi / 4};
+  for (int i = 0; i < 9; ++i) {
+    const int l = i == 0 ? 0 : i < 4 ? 1 : 2;
+    const double hanning = (1.0 + std::cos(pi * l / 2.5)) / 2.0;
+    PRTLIGHT_EXPECT_NEAR_BOUND(b.environment.irradiance[i].x, lobe[l] * hanning * (1.0 + 0.25 * i),
+                               1e-6 * (1.0 + 0.25 * i), prtlight::test::bounds::kFloatRounding)
+        << i;
+  }
+  scene.environmentWindow = WindowKind::None; // band 2 is untouched without a window
+  EXPECT_FLOAT_EQ(makeShadingBlocks(scene).environment.irradiance[8].x, float(pi / 4 * 3.0));
 }

@@ -6,6 +6,7 @@
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -455,6 +456,23 @@ struct SceneParser {
     return glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(degrees), glm::normalize(axis)));
   }
 
+  // "hanning" or {"kind": "hanning", "cutoff": 2.5}; kinds none|hanning|lanczos|auto.
+  void environmentWindow(const json& v) {
+    const json kind = v.is_object() ? v.value("kind", json()) : v;
+    if (v.is_object()) r.onlyKeys(v, "environment_window", {"kind", "cutoff"});
+    try {
+      s.environmentWindow = parseWindowKind(r.string(kind, "environment_window").c_str());
+    } catch (const Error& e) {
+      if (std::string(e.what()).rfind(r.label, 0) == 0) throw;
+      r.fail("environment_window", e.what());
+    }
+    if (v.is_object() && v.contains("cutoff")) {
+      const double c = r.number(v["cutoff"], "environment_window.cutoff");
+      if (!(c >= 0 && c <= 64)) r.fail("environment_window.cutoff", "must be within 0..64");
+      s.environmentWindowCutoff = c;
+    }
+  }
+
   void background(const json& v) {
     const std::string b = r.string(v, "background");
     if (b == "black")
@@ -741,10 +759,15 @@ struct SceneParser {
 
 using KeyParser = void (SceneParser::*)(const json&);
 const std::pair<const char*, KeyParser> kSceneKeys[] = {
-    {"sh_order", &SceneParser::shOrder},        {"camera", &SceneParser::camera},
-    {"background", &SceneParser::background},   {"materials", &SceneParser::materials},
-    {"meshes", &SceneParser::meshes},           {"spherical_lights", &SceneParser::sphericalLights},
-    {"environment", &SceneParser::environment}, {"probe_samples", &SceneParser::probeSamples},
+    {"sh_order", &SceneParser::shOrder},
+    {"camera", &SceneParser::camera},
+    {"background", &SceneParser::background},
+    {"materials", &SceneParser::materials},
+    {"meshes", &SceneParser::meshes},
+    {"spherical_lights", &SceneParser::sphericalLights},
+    {"environment", &SceneParser::environment},
+    {"environment_window", &SceneParser::environmentWindow},
+    {"probe_samples", &SceneParser::probeSamples},
     {"volume", &SceneParser::volume},
 };
 

@@ -160,3 +160,24 @@ TEST(SceneFiles, EnvironmentRotationTurnsTheTerm) {
     }
   }
 }
+
+TEST(SceneFiles, EnvironmentWindowIsNamedOrRefused) {
+  const Scene s = io::parseScene(
+      R"({"environment_window": {"kind": "lanczos", "cutoff": 2.5}, "environment": []})", "/tmp",
+      "s.json");
+  EXPECT_EQ(s.environmentWindow, WindowKind::Lanczos);
+  EXPECT_EQ(s.environmentWindowCutoff, 2.5);
+  EXPECT_EQ(
+      io::parseScene(R"({"environment_window": "hanning"})", "/tmp", "s.json").environmentWindow,
+      WindowKind::Hanning);
+  for (const char* bad : {R"({"environment_window": "gauss"})",
+                          R"({"environment_window": {"kind": "hanning", "cutoff": -1}})",
+                          R"({"environment_window": {"kind": "hanning", "width": 2}})"}) {
+    try {
+      io::parseScene(bad, "/tmp", "s.json");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("environment_window"), std::string::npos) << e.what();
+    }
+  }
+}

@@ -406,4 +406,11 @@ FlickerStats measureFlicker(const CubeMap& cube, const glm::dvec3& axis, int ste
   return stats;
 }
 
+ShRgb haarReprojectedSh(const CubeMap& cube, const glm::dmat3& R, std::size_t keep,
+                        double blurRadians, int order) {
+  HaarCube h = haarTransform(rotateCubeMap(cube, R, blurRadians));
+  keepLargest(h, keep, HaarRanking::AreaWeighted, HaarChannels::Luminance);
+  return projectCubeMap(haarReconstruct(h), order);
+}
+
 } // namespace prtlight

@@ -149,25 +149,19 @@ void loadMap(ViewerState& s) {
   s.mapCube = resampleToCube(img, 64);
 }
 
+// The environment's radiance SH for the current controls, from the library: SH rotation every
+// frame, or Haar re-projection of the turned cube map (on change only). The window is the
+// scene's, applied by makeShadingBlocks.
 ShRgb environmentSh(ViewerState& s) {
   loadMap(s);
-  ShRgb sh;
-  if (!s.haar || s.map == 0) { // the scene's own environment is SH only
-    sh = s.mapSh.order > 0 ? rotate(s.mapSh, yawMatrix(s.yawDeg))
-                           : s.mapSh; // SH rotation: exact and cheap, every frame
-  } else {
-    // Haar: rotate the cube map in image space, keep the K largest terms, project (on change only).
-    if (s.haarK != s.haarKeep || s.haarYaw != s.yawDeg || s.haarBlur != s.blur) {
-      HaarCube h = haarTransform(rotateCubeMap(s.mapCube, yawMatrix(s.yawDeg), s.blur));
-      keepLargest(h, std::size_t(s.haarKeep), HaarRanking::AreaWeighted, HaarChannels::Luminance);
-      s.haarSh = projectCubeMap(haarReconstruct(h), 5);
-      s.haarK = s.haarKeep, s.haarYaw = s.yawDeg, s.haarBlur = s.blur;
-    }
-    sh = s.haarSh;
+  if (!s.haar || s.map == 0) // the scene's own environment is SH only
+    return s.mapSh.order > 0 ? rotate(s.mapSh, yawMatrix(s.yawDeg)) : s.mapSh;
+  if (s.haarK != s.haarKeep || s.haarYaw != s.yawDeg || s.haarBlur != s.blur) {
+    s.haarSh =
+        haarReprojectedSh(s.mapCube, yawMatrix(s.yawDeg), std::size_t(s.haarKeep), s.blur, 5);
+    s.haarK = s.haarKeep, s.haarYaw = s.yawDeg, s.haarBlur = s.blur;
   }
-  if (sh.order == 0) return sh;
-  sh = withOrder(sh, s.order);
-  return applyWindow(sh, WindowKind(s.window), 0.0);
+  return s.haarSh;
 }
 
 ProbeSampleSource sampleFromVolume(const RadianceVolume& v, const glm::vec3& p, bool gradient,
@@ -196,6 +190,7 @@ Scene sceneFor(ViewerState& s) {
   scene.camera.target = s.target;
   scene.camera.position = s.target + s.orbitDistance * dir;
   scene.environment = environmentSh(s);
+  scene.environmentWindow = WindowKind(s.window);
   if (s.lookupMode > 0 && s.volume) {
     // Per-object samples from the volume: the 8 corners of all meshes' bounds.
     glm::vec3 lo(1e30f), hi(-1e30f);

@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include <prtlight/core/image.hpp>
+#include <prtlight/sh/coeffs.hpp>
 
 namespace prtlight {
 
@@ -68,6 +69,13 @@ struct HaarSelection {
 HaarSelection keepLargest(HaarCube& h, std::size_t k,
                           HaarRanking ranking = HaarRanking::AreaWeighted,
                           HaarChannels channels = HaarChannels::PerChannel);
+
+// The Haar path to a turned environment's radiance SH (the seed's alternative to SH rotation for
+// all-frequency light): the cube map turned by R in image space with a pre-blur, its K most
+// significant Haar terms kept (area-weighted, by luminance), reconstructed and projected to
+// `order`. Throws Error as the steps do (a power-of-two face size is needed).
+ShRgb haarReprojectedSh(const CubeMap& cube, const glm::dmat3& R, std::size_t keep,
+                        double blurRadians, int order);
 
 // Quantises every coefficient to a signed `bits`-bit integer with one scale per face and channel
 // (max |c| / (2^(bits-1) - 1)) and stores the dequantised value back. Returns the bytes the

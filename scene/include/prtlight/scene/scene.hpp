@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 
 #include <prtlight/core/image.hpp>
+#include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/sh/coeffs.hpp>
 #include <prtlight/volume/volume.hpp>
 
@@ -88,6 +89,11 @@ struct Scene {
   std::vector<Mesh> meshes;
   std::vector<SphericalLightSource> sphericalLights;
   ShRgb environment; // radiance SH of the distant environment; order 0 = none
+  // Deringing of `environment` before the SH renderers convolve it (makeShadingBlocks; scene
+  // files' "environment_window"): Hanning, Lanczos or auto (the widest non-negative Hanning) with
+  // a cutoff (0: the shading order). The bake and the reference see the unwindowed light.
+  WindowKind environmentWindow = WindowKind::None;
+  double environmentWindowCutoff = 0.0;
   // What `environment` was projected from (scene files fill it). Empty: `environment` is the
   // light itself, as for scenes built in code.
   std::vector<EnvironmentSource> environmentSources;
