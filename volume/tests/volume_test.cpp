@@ -61,6 +61,13 @@ TEST(VolumeLookup, LinearFieldsAreExactAndQueriesClamp) {
   PRTLIGHT_EXPECT_NEAR_BOUND(lookup(v, glm::dvec3(0.9, 0.1, 2.1)).coeffs[0].x,
                              field(g.probePosition(g.index(2, 0, 0)), 0), 1e-5,
                              prtlight::test::bounds::kFloatRounding);
+  // The same through the leak-aware path (a normal given), which weighs the probes itself.
+  const glm::dvec3 up(0, 1, 0);
+  LookupOptions withNormal;
+  withNormal.normal = &up;
+  PRTLIGHT_EXPECT_NEAR_BOUND(lookup(v, glm::dvec3(0.9, 0.1, 2.1), withNormal).coeffs[0].x,
+                             field(g.probePosition(g.index(2, 0, 0)), 0), 1e-5,
+                             prtlight::test::bounds::kFloatRounding);
   RadianceVolume noGrad(g, false);
   EXPECT_THROW(lookup(noGrad, glm::dvec3(0), LookupMode::Gradient), Error);
 }
