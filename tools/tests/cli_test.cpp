@@ -562,34 +562,43 @@ TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
   expectCleanFailure("export " + coeffs + " --format filament --convention condon-shortley");
 }
 
-// Uncovered pixels show the environment along the camera ray (--background or the scene's
-// "background"), and 8-bit outputs take the scene's camera.exposure unless --exposure is given.
-TEST(Cli, BackgroundAndExposureComeFromTheSceneOrTheFlags) {
-  const std::string scene = writeFile("background.json", R"({
+namespace {
+
+const char* kBackgroundScene = R"({
     "camera": {"position": [0, 0, 4], "target": [0, 0, 0], "fov_y_degrees": 40, "exposure": 1},
     "meshes": [{"sphere": {"center": [0, 0, 0], "radius": 0.5, "segments": 32}}],
     "environment": [{"hemisphere": {"up": [0, 1, 0], "sky": [0.6, 0.8, 1.0],
-                                    "ground": [0.3, 0.2, 0.1]}}]})");
-  for (const std::string backend : {"cpu", "osmesa", "reference"}) {
-    const std::string black =
-        (scratchDir() / (std::to_string(getpid()) + "-black-" + backend + ".exr")).string();
-    const std::string sky =
-        (scratchDir() / (std::to_string(getpid()) + "-sky-" + backend + ".exr")).string();
-    const std::string common =
-        "render " + scene + " --backend " + backend + " --size 32x32 --spp 4";
-    ASSERT_EQ(run(common + " -o " + black).code, 0) << backend;
-    const Result r = run(common + " --background environment -o " + sky);
-    ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
-    const prtlight::Image a = prtlight::io::loadImage(black), b = prtlight::io::loadImage(sky);
-    // Corners look past the sphere: above the horizon at the top, below it at the bottom.
-    const float skyColour[3] = {0.6f, 0.8f, 1.0f}, groundColour[3] = {0.3f, 0.2f, 0.1f};
-    for (int c = 0; c < 3; ++c) {
-      EXPECT_EQ(a.pixel(0, 0)[c], 0.0f) << backend;
-      EXPECT_FLOAT_EQ(b.pixel(0, 0)[c], skyColour[c]) << backend;
-      EXPECT_FLOAT_EQ(b.pixel(31, 31)[c], groundColour[c]) << backend;
-      EXPECT_EQ(a.pixel(16, 16)[c], b.pixel(16, 16)[c]) << backend << ": the sphere is kept";
-    }
+                                    "ground": [0.3, 0.2, 0.1]}}]})";
+
+// --background environment through one backend: the corners look past the sphere, above the
+// horizon at the top and below it at the bottom; the sphere's pixels stay as they were.
+void expectEnvironmentBackground(const std::string& scene, const std::string& backend) {
+  const std::string black =
+      (scratchDir() / (std::to_string(getpid()) + "-black-" + backend + ".exr")).string();
+  const std::string sky =
+      (scratchDir() / (std::to_string(getpid()) + "-sky-" + backend + ".exr")).string();
+  const std::string common = "render " + scene + " --backend " + backend + " --size 32x32 --spp 4";
+  ASSERT_EQ(run(common + " -o " + black).code, 0) << backend;
+  const Result r = run(common + " --background environment -o " + sky);
+  ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
+  const prtlight::Image a = prtlight::io::loadImage(black), b = prtlight::io::loadImage(sky);
+  const float skyColour[3] = {0.6f, 0.8f, 1.0f}, groundColour[3] = {0.3f, 0.2f, 0.1f};
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(a.pixel(0, 0)[c], 0.0f) << backend;
+    EXPECT_FLOAT_EQ(b.pixel(0, 0)[c], skyColour[c]) << backend;
+    EXPECT_FLOAT_EQ(b.pixel(31, 31)[c], groundColour[c]) << backend;
+    EXPECT_EQ(a.pixel(16, 16)[c], b.pixel(16, 16)[c]) << backend << ": the sphere is kept";
   }
+}
+
+} // namespace
+
+// Uncovered pixels show the environment along the camera ray (--background or the scene's
+// "background"), and 8-bit outputs take the scene's camera.exposure unless --exposure is given.
+TEST(Cli, BackgroundAndExposureComeFromTheSceneOrTheFlags) {
+  const std::string scene = writeFile("background.json", kBackgroundScene);
+  for (const std::string backend : {"cpu", "reference"})
+    expectEnvironmentBackground(scene, backend);
   // 8-bit: the scene's exposure (1 stop) equals --exposure 1 and differs from --exposure 0.
   auto png = [](const std::string& name) {
     return (scratchDir() / (std::to_string(getpid()) + "-" + name + ".png")).string();
@@ -605,4 +614,9 @@ TEST(Cli, BackgroundAndExposureComeFromTheSceneOrTheFlags) {
   expectCleanFailure(cpu + zero + " --background grey");
   const std::string bad = writeFile("bad_background.json", R"({"background": "grey"})");
   expectCleanFailure("render " + bad + " --backend cpu -o " + zero);
+}
+
+// The same background through OSMesa (named Gl*: the TSan pass leaves Mesa's threads out).
+TEST(Cli, GlBackendDrawsTheSameBackground) {
+  expectEnvironmentBackground(writeFile("background_gl.json", kBackgroundScene), "osmesa");
 }
