@@ -11,11 +11,10 @@
 #include <limits>
 #include <random>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/quadrature.hpp>
 #include <prtlight/testing/tolerance.hpp>
 
@@ -23,12 +22,7 @@ using namespace prtlight;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch(const std::string& name) {
-  // Per process: ctest runs test cases in parallel.
-  const fs::path dir = fs::temp_directory_path() / ("prtlight-tests-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+using prtlight::testing::scratch;
 
 // three.js SphericalHarmonics3.getBasisAt, written out from its published constants.
 double threeJsBasis(int i, const glm::dvec3& d) {
@@ -185,8 +179,7 @@ TEST(ImageIo, StreamedLatLongProjectionHasTheInMemoryBits) {
   std::fill(bad.rgb.begin(), bad.rgb.end(), 0.5f);
   bad.rgb[3 * (20 * 64 + 5) + 1] = std::numeric_limits<float>::quiet_NaN();
   bad.rgb[3 * (3 * 64 + 9)] = std::numeric_limits<float>::infinity();
-  const fs::path path =
-      fs::temp_directory_path() / ("prtlight-nan-" + std::to_string(getpid()) + ".exr");
+  const fs::path path = scratch("nan.exr");
   io::saveImage(path.string(), bad);
   try {
     io::projectLatLongFile(path.string(), 3, {}, 1);

@@ -7,6 +7,9 @@
 #include <numbers>
 #include <random>
 
+#include <stdexcept>
+#include <system_error>
+
 #include <glm/geometric.hpp>
 
 #include <prtlight/lighting/envmap.hpp>
@@ -15,10 +18,39 @@
 
 namespace prtlight::testing {
 
+namespace {
+// Made with mkdtemp, not from getpid() alone: CI runs the suite once per sanitizer, PIDs are
+// recycled between the runs, and an output left behind by an earlier run made a later test fail.
+class ScratchFolder {
+public:
+  ScratchFolder() {
+    const fs::path parent = fs::temp_directory_path() / "prtlight-tests";
+    fs::create_directories(parent);
+    std::string pattern = (parent / "run-XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr)
+      throw std::runtime_error("cannot create a scratch folder under " + parent.string());
+    path_ = pattern;
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const fs::path& path() const { return path_; }
+
+private:
+  fs::path path_;
+};
+} // namespace
+
+const fs::path& scratchFolder() {
+  static const ScratchFolder folder;
+  return folder.path();
+}
+
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("prtlight-test-" + std::to_string(getpid()));
-  fs::create_directories(d);
-  return d / name;
+  return scratchFolder() / name;
 }
 
 Mesh box(const glm::vec3& lo, const glm::vec3& hi, bool inward) {

@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <prtlight/testing/fixtures.hpp>
+
 namespace prtlight::cli_test {
 
 namespace fs = std::filesystem;
@@ -22,35 +24,8 @@ struct Result {
   std::string out, err;
 };
 
-// One fresh folder per test process, removed at exit: names built from getpid() alone collided
-// across CI's stages once PIDs were recycled, and a stale output made a test fail.
-class ScratchFolder {
-public:
-  ScratchFolder() {
-    const fs::path parent = fs::temp_directory_path() / "prtlight-cli-tests";
-    fs::create_directories(parent);
-    std::string pattern = (parent / "run-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) {
-      ADD_FAILURE() << "cannot create a scratch folder under " << parent;
-      pattern = parent.string();
-    }
-    path_ = pattern;
-  }
-  ~ScratchFolder() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  ScratchFolder(const ScratchFolder&) = delete;
-  ScratchFolder& operator=(const ScratchFolder&) = delete;
-  const fs::path& path() const { return path_; }
-
-private:
-  fs::path path_;
-};
-
 inline fs::path scratchDir() {
-  static const ScratchFolder folder;
-  return folder.path();
+  return prtlight::testing::scratchFolder();
 }
 
 inline std::string slurp(const fs::path& p) {

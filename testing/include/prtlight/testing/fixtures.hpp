@@ -16,7 +16,11 @@ namespace prtlight::testing {
 
 namespace fs = std::filesystem;
 
-// A file name in a per-process scratch folder under the system's temporary directory.
+// This process's own scratch folder under the system's temporary directory: fresh at the first
+// call, removed with everything in it at exit.
+const fs::path& scratchFolder();
+
+// A file name in scratchFolder().
 fs::path scratch(const std::string& name);
 
 // A box of six quads; normals point inwards when `inward` (a room), outwards otherwise (a solid).
