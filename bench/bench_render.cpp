@@ -10,6 +10,7 @@
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/lights.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <memory>
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 using namespace prtlight;
 
@@ -358,6 +360,83 @@ void BM_RelightHaar(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * std::int64_t(t.vertexCount));
 }
 BENCHMARK(BM_RelightHaar)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+// A transfer volume of random values (the product's cost does not depend on them), order 3 from
+// an order-3 sky.
+TransferVolume randomTransfer(glm::ivec3 dims, bool gradients) {
+  TransferVolume t;
+  t.grid.dims = dims;
+  t.grid.order = 3;
+  t.skyOrder = 3;
+  t.hasGradients = gradients;
+  const std::size_t probes = t.grid.probeCount(), rows = t.rowsPerProbe();
+  std::uint32_t state = 1;
+  auto next = [&] { return float((state = state * 1664525u + 1013904223u) >> 8) * 0x1.0p-24f; };
+  t.constant.resize(probes * rows);
+  for (float& f : t.constant) f = next();
+  t.transfer.resize(probes * rows * t.skyCoeffs());
+  for (float& f : t.transfer) f = next();
+  t.valid.assign(probes, 1);
+  return t;
+}
+
+// One frame's relight of a transfer volume (issue 18's figures): 384 probes (8 x 8 x 6) on one
+// core, 32^3 on both; with and without the gradients' rows.
+void BM_RelightTransferVolume(benchmark::State& state) {
+  const int side = int(state.range(0));
+  const bool gradients = state.range(1) != 0;
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    std::size_t(state.range(2)));
+  const TransferVolume t =
+      randomTransfer(side == 8 ? glm::ivec3(8, 8, 6) : glm::ivec3(side), gradients);
+  ShRgb sky(3);
+  for (std::size_t i = 0; i < sky.coeffs.size(); ++i)
+    sky.coeffs[i] = glm::dvec3(1.0 / double(i + 1));
+  RadianceVolume out;
+  relight(t, sky, out);
+  for (auto _ : state) {
+    relight(t, sky, out);
+    benchmark::DoNotOptimize(out.coeffs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(t.grid.probeCount()));
+}
+BENCHMARK(BM_RelightTransferVolume)
+    ->Args({8, 0, 1})
+    ->Args({8, 1, 1})
+    ->Args({32, 0, 1})
+    ->Args({32, 0, 2})
+    ->Args({32, 1, 2})
+    ->ArgNames({"side", "gradients", "threads"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
+// A transfer bake against a radiance bake of the same grid, in one run: the room with a skylight,
+// 4^3 probes at order 3, face 16, one bounce, analytic gradients; arg 0 radiance, 1 transfer
+// (sky order 3).
+void BM_TransferBakeCost(benchmark::State& state) {
+  Scene room = bunny();
+  room.meshes.push_back(makeSphere(glm::vec3(0), 3.0f, 32));
+  for (auto& i : room.meshes.back().normals) i = -i;
+  for (std::size_t i = 0; i < room.meshes.back().indices.size(); i += 3)
+    std::swap(room.meshes.back().indices[i + 1], room.meshes.back().indices[i + 2]);
+  room.environment = ShRgb(3);
+  room.environment.coeffs[0] = glm::dvec3(3.0);
+  bake::BakeSettings settings;
+  settings.grid.boundsMin = glm::dvec3(-1.5);
+  settings.grid.boundsMax = glm::dvec3(1.5);
+  settings.grid.dims = {4, 4, 4};
+  settings.faceSize = 16;
+  settings.bounces = 1;
+  settings.analyticGradients = true;
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(bake::bakeVolume(room, settings, 0, settings.grid.probeCount()));
+    else
+      benchmark::DoNotOptimize(bake::bakeTransferVolume(room, settings, 3));
+  }
+  state.SetItemsProcessed(state.iterations() * settings.grid.probeCount());
+}
+BENCHMARK(BM_TransferBakeCost)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 } // namespace
 

@@ -29,6 +29,9 @@ RayScene::RayScene(const Scene& s) : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw Error("Embree: cannot create a device");
   impl_->scene = rtcNewScene(impl_->device);
+  // Watertight: in Embree's default mode rays slip through the shared edges of a closed room
+  // (1.7 % of a bounce's sky rays inside a closed box; TransferVolume.WhiteFurnaceInAClosedRoom).
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   for (const Mesh& m : s.meshes) {
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
@@ -618,9 +621,11 @@ RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, s
   const std::size_t all = settings.grid.probeCount();
   const int passes = settings.bounces + 1;
   int pass = 0;
-  auto passProgress = [&](std::size_t done, std::size_t count) {
-    if (progress) progress(std::size_t(pass) * count + done, std::size_t(passes) * count);
-  };
+  std::function<void(std::size_t, std::size_t)> passProgress;
+  if (progress) // an empty one starts no reporter thread (each waited up to 200 ms to stop)
+    passProgress = [&](std::size_t done, std::size_t count) {
+      progress(std::size_t(pass) * count + done, std::size_t(passes) * count);
+    };
   BakeSettings plain = settings;
   plain.gradientsFromCaptures = plain.analyticGradients = false;
   plain.indirect = nullptr;
@@ -646,5 +651,56 @@ RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, s
 }
 
 } // namespace
+
+TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
+                                  const std::function<void(std::size_t, std::size_t)>& progress) {
+  checkOrder(skyOrder);
+  checkGrid(settings.grid);
+  checkBakeSettings(settings);
+  const std::size_t columns = std::size_t(skyOrder) * skyOrder + 1,
+                    all = settings.grid.probeCount();
+  std::size_t column = 0;
+  std::function<void(std::size_t, std::size_t)> columnProgress;
+  if (progress) // an empty one starts no reporter thread
+    columnProgress = [&](std::size_t done, std::size_t count) {
+      progress(column * count + done, columns * count);
+    };
+  // The sky's order stays skyOrder in every column (zero in the first): a bake draws its bounce
+  // rays' random numbers only when there is a sky, and every column must draw the same ones.
+  Scene withoutSky = scene;
+  withoutSky.environment = ShRgb(skyOrder, ShConvention::CondonShortley);
+  Scene basisSky = withoutSky;
+  for (SphericalLightSource& l : basisSky.sphericalLights) l.radiance = glm::vec3(0.0f);
+  for (Material& m : basisSky.materials) m.emission = glm::vec3(0.0f);
+
+  TransferVolume t;
+  t.grid = settings.grid;
+  t.skyOrder = skyOrder;
+  t.hasGradients = settings.analyticGradients || settings.gradientsFromCaptures;
+  const std::size_t rows = t.rowsPerProbe(), radianceRows = rows / (t.hasGradients ? 4 : 1);
+  t.constant.assign(all * rows, 0.0f);
+  t.transfer.assign(all * (columns - 1) * rows, 0.0f);
+  auto store = [&](const RadianceVolume& v, float* dst, std::size_t stride) {
+    for (std::size_t p = 0; p < all; ++p) {
+      float* row = dst + p * stride;
+      std::copy_n(v.coeffs.begin() + std::ptrdiff_t(p * radianceRows), radianceRows, row);
+      if (t.hasGradients)
+        std::copy_n(v.gradients.begin() + std::ptrdiff_t(p * 3 * radianceRows), 3 * radianceRows,
+                    row + radianceRows);
+    }
+  };
+  const RadianceVolume k = bakeAllPasses(withoutSky, settings, 0, all, columnProgress);
+  store(k, t.constant.data(), rows);
+  t.valid = k.valid;
+  t.depth = k.depth;
+  t.bake = bakeRecord(withoutSky, settings);
+  for (column = 1; column < columns; ++column) {
+    basisSky.environment.coeffs.assign(columns - 1, glm::dvec3(0.0));
+    basisSky.environment.coeffs[column - 1] = glm::dvec3(1.0);
+    const RadianceVolume response = bakeAllPasses(basisSky, settings, 0, all, columnProgress);
+    store(response, t.transfer.data() + (column - 1) * rows, (columns - 1) * rows);
+  }
+  return t;
+}
 
 } // namespace prtlight::bake

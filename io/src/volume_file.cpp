@@ -30,6 +30,10 @@ constexpr char kMagic[8] = {'P', 'R', 'T', 'L', 'V', 'O', 'L', '1'};
 constexpr std::uint32_t kVersion = 2;
 constexpr std::size_t kHeaderBytesV1 = 128, kHeaderBytes = 256;
 constexpr std::uint32_t kFlagGradients = 1, kFlagValidity = 2, kFlagDepth = 4;
+// Header::coeffType: 0, a radiance volume; 1, a transfer volume (transfer_volume.hpp), whose sky
+// order is in the bake record. Builds before transfer volumes refuse type 1 ("unsupported
+// layout"), so no older reader takes a transfer for radiance.
+constexpr std::uint32_t kRadiance = 0, kTransfer = 1;
 
 #pragma pack(push, 1)
 struct Header {
@@ -47,7 +51,8 @@ struct BakeHeader {
   std::uint32_t faceSize, raysPerTexel, bounces, lightSamples, bounceSkySamples, bounceLightSamples,
       gradients, gradientLimiter;
   std::uint64_t sceneHash;
-  unsigned char reserved[88];
+  std::uint32_t skyOrder; // transfer volumes; 0 in radiance volumes
+  unsigned char reserved[84];
 };
 #pragma pack(pop)
 static_assert(sizeof(Header) == kHeaderBytesV1);
@@ -60,10 +65,17 @@ std::uint64_t fnv1a(const unsigned char* data, std::size_t n,
 }
 
 // Order of the arrays: coefficients, gradients (flag 1), depth moments (flag 4, 12 floats per
-// probe), validity (padded to 8 bytes).
-std::size_t payloadBytes(std::uint64_t probes, std::size_t n, bool gradients, bool depth) {
+// probe), validity (padded to 8 bytes). A transfer volume has, in place of the first two, its
+// constant rows [probe][row] and transfer rows [probe][sky coeff][row] (TransferVolume's arrays).
+// Either way the leading floats number probes * rows * (1 + sky coefficients).
+std::size_t leadingFloats(std::uint64_t probes, std::size_t n, bool gradients,
+                          std::size_t skyCoeffs) {
+  return probes * n * (gradients ? 12 : 3) * (1 + skyCoeffs);
+}
+std::size_t payloadBytes(std::uint64_t probes, std::size_t n, bool gradients, bool depth,
+                         std::size_t skyCoeffs = 0) {
   const std::size_t validity = (probes + 7) / 8 * 8;
-  return probes * n * 3 * 4 + (gradients ? probes * n * 9 * 4 : 0) + (depth ? probes * 12 * 4 : 0) +
+  return leadingFloats(probes, n, gradients, skyCoeffs) * 4 + (depth ? probes * 12 * 4 : 0) +
          validity;
 }
 
@@ -101,7 +113,8 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   if (h.version != 1 && h.version != kVersion)
     throw Error("volume \"" + path + "\" has version " + std::to_string(h.version) +
                 "; this build reads 1 and 2");
-  if (h.headerBytes != (h.version == 1 ? kHeaderBytesV1 : kHeaderBytes) || h.coeffType != 0 ||
+  if (h.headerBytes != (h.version == 1 ? kHeaderBytesV1 : kHeaderBytes) ||
+      (h.coeffType != kRadiance && (h.coeffType != kTransfer || h.version < 2)) ||
       m.size < h.headerBytes + 8)
     throw Error("volume \"" + path + "\" has an unsupported layout");
   info.version = h.version;
@@ -119,6 +132,10 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
                  GradientSource(b.gradients),
                  b.gradientLimiter,
                  b.sceneHash};
+    info.skyOrder = h.coeffType == kTransfer ? int(b.skyOrder) : 0;
+    if (h.coeffType == kTransfer && (b.skyOrder < 1 || b.skyOrder > std::uint32_t(kMaxOrder)))
+      throw Error("volume \"" + path + "\" has a bad bake record (sky order " +
+                  std::to_string(b.skyOrder) + ")");
   }
   info.grid.dims = {h.dims[0], h.dims[1], h.dims[2]};
   info.grid.order = int(h.order);
@@ -140,8 +157,9 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   if (h.probeBegin > h.probeEnd || h.probeEnd > info.grid.probeCount() || h.shardCount == 0 ||
       h.shardIndex >= h.shardCount)
     throw Error("volume \"" + path + "\" has a bad probe range");
+  const std::size_t skyCoeffs = std::size_t(info.skyOrder) * info.skyOrder;
   const std::size_t expect = payloadBytes(h.probeEnd - h.probeBegin, std::size_t(h.order) * h.order,
-                                          info.hasGradients, info.hasDepth);
+                                          info.hasGradients, info.hasDepth, skyCoeffs);
   if (h.payloadBytes != expect)
     throw Error("volume \"" + path + "\" has a bad header: it records a payload of " +
                 std::to_string(h.payloadBytes) + " bytes where its grid needs " +
@@ -158,7 +176,7 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   // it here, not at every lookup.
   const std::size_t probes = h.probeEnd - h.probeBegin, n = std::size_t(h.order) * h.order;
   const std::size_t floats =
-      probes * n * (info.hasGradients ? 12 : 3) + (info.hasDepth ? probes * 12 : 0);
+      leadingFloats(probes, n, info.hasGradients, skyCoeffs) + (info.hasDepth ? probes * 12 : 0);
   for (std::size_t i = 0; i < floats; ++i) {
     float f;
     std::memcpy(&f, bytes + h.headerBytes + 4 * i, 4);
@@ -166,6 +184,43 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
       throw Error("volume \"" + path + "\" holds a non-finite value (float " + std::to_string(i) +
                   " of its payload)");
   }
+  return h;
+}
+
+void refuseTransfer(const std::string& path, const VolumeFileInfo& info) {
+  if (info.skyOrder > 0)
+    throw Error("\"" + path +
+                "\" is a transfer volume, not radiance: relight it under a sky first (prtlight "
+                "relight)");
+}
+
+// The bake record as stored.
+BakeHeader bakeHeaderOf(const BakeRecord& r, std::uint32_t skyOrder) {
+  BakeHeader b{};
+  b.faceSize = r.faceSize;
+  b.raysPerTexel = r.raysPerTexel;
+  b.bounces = r.bounces;
+  b.lightSamples = r.lightSamples;
+  b.bounceSkySamples = r.bounceSkySamples;
+  b.bounceLightSamples = r.bounceLightSamples;
+  b.gradients = std::uint32_t(r.gradients);
+  b.gradientLimiter = r.gradientLimiter;
+  b.sceneHash = r.sceneHash;
+  b.skyOrder = skyOrder;
+  return b;
+}
+
+Header headerOf(const VolumeGrid& grid) {
+  Header h{};
+  std::memcpy(h.magic, kMagic, 8);
+  h.version = kVersion;
+  h.headerBytes = kHeaderBytes;
+  for (int a = 0; a < 3; ++a) {
+    h.dims[a] = grid.dims[a];
+    h.boundsMin[a] = grid.boundsMin[a];
+    h.boundsMax[a] = grid.boundsMax[a];
+  }
+  h.order = std::uint32_t(grid.order);
   return h;
 }
 
@@ -190,16 +245,7 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
   };
   refuseNonFinite(v.coeffs, n * 3, "coefficients");
   if (grads) refuseNonFinite(v.gradients, n * 9, "gradients");
-  Header h{};
-  std::memcpy(h.magic, kMagic, 8);
-  h.version = kVersion;
-  h.headerBytes = kHeaderBytes;
-  for (int a = 0; a < 3; ++a) {
-    h.dims[a] = v.grid.dims[a];
-    h.boundsMin[a] = v.grid.boundsMin[a];
-    h.boundsMax[a] = v.grid.boundsMax[a];
-  }
-  h.order = std::uint32_t(v.grid.order);
+  Header h = headerOf(v.grid);
   const bool depth = !v.depth.empty();
   h.flags = (grads ? kFlagGradients : 0) | kFlagValidity | (depth ? kFlagDepth : 0);
   h.probeBegin = begin;
@@ -209,16 +255,7 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
   h.payloadBytes = payloadBytes(probes, n, grads, depth);
   std::vector<unsigned char> buf(kHeaderBytes + h.payloadBytes + 8, 0);
   std::memcpy(buf.data(), &h, sizeof h);
-  BakeHeader b{};
-  b.faceSize = v.bake.faceSize;
-  b.raysPerTexel = v.bake.raysPerTexel;
-  b.bounces = v.bake.bounces;
-  b.lightSamples = v.bake.lightSamples;
-  b.bounceSkySamples = v.bake.bounceSkySamples;
-  b.bounceLightSamples = v.bake.bounceLightSamples;
-  b.gradients = std::uint32_t(v.bake.gradients);
-  b.gradientLimiter = v.bake.gradientLimiter;
-  b.sceneHash = v.bake.sceneHash;
+  const BakeHeader b = bakeHeaderOf(v.bake, 0);
   std::memcpy(buf.data() + sizeof h, &b, sizeof b);
   unsigned char* p = buf.data() + kHeaderBytes;
   std::memcpy(p, v.coeffs.data() + begin * n * 3, probes * n * 3 * 4);
@@ -241,6 +278,7 @@ RadianceVolume readVolume(const std::string& path, VolumeFileInfo* infoOut) {
   Mapping m;
   VolumeFileInfo info;
   const Header h = openValidated(path, m, info);
+  refuseTransfer(path, info);
   RadianceVolume v(info.grid, info.hasGradients);
   v.bake = info.bake;
   std::fill(v.valid.begin(), v.valid.end(), 0);
@@ -277,6 +315,7 @@ void MappedVolume::open(const std::string& path) {
   Mapping m;
   VolumeFileInfo info;
   const Header h = openValidated(path, m, info);
+  refuseTransfer(path, info);
   if (h.probeBegin != 0 || h.probeEnd != info.grid.probeCount())
     throw Error("volume \"" + path + "\" is shard " + std::to_string(h.shardIndex) + "/" +
                 std::to_string(h.shardCount) + "; merge the shards before mapping it");
@@ -334,7 +373,10 @@ VolumeFileInfo inspectVolume(const std::string& path) {
 RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   if (paths.empty()) throw Error("merge needs at least one shard");
   std::vector<std::pair<VolumeFileInfo, std::string>> shards;
-  for (const auto& p : paths) shards.push_back({inspectVolume(p), p});
+  for (const auto& p : paths) {
+    shards.push_back({inspectVolume(p), p});
+    refuseTransfer(p, shards.back().first);
+  }
   const VolumeFileInfo& first = shards[0].first;
   for (const auto& [info, p] : shards)
     if (info.grid.dims != first.grid.dims || info.grid.order != first.grid.order ||
@@ -388,6 +430,72 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   // Limiting needs each probe's neighbours, so shards leave it to the merge.
   if (first.bake.gradientLimiter == 1) limitGradients(merged);
   return merged;
+}
+
+void writeTransferVolume(const std::string& path, const TransferVolume& t) {
+  try {
+    checkTransferVolume(t);
+  } catch (const Error& e) {
+    throw Error("cannot write \"" + path + "\": " + e.what() + "; nothing was written");
+  }
+  const std::size_t probes = t.grid.probeCount(), n = std::size_t(t.grid.order) * t.grid.order;
+  const bool depth = !t.depth.empty();
+  Header h = headerOf(t.grid);
+  h.coeffType = kTransfer;
+  h.flags = (t.hasGradients ? kFlagGradients : 0) | kFlagValidity | (depth ? kFlagDepth : 0);
+  h.probeBegin = 0;
+  h.probeEnd = probes;
+  h.shardIndex = 0;
+  h.shardCount = 1;
+  h.payloadBytes = payloadBytes(probes, n, t.hasGradients, depth, t.skyCoeffs());
+  std::vector<unsigned char> buf(kHeaderBytes + h.payloadBytes + 8, 0);
+  std::memcpy(buf.data(), &h, sizeof h);
+  const BakeHeader b = bakeHeaderOf(t.bake, std::uint32_t(t.skyOrder));
+  std::memcpy(buf.data() + sizeof h, &b, sizeof b);
+  unsigned char* p = buf.data() + kHeaderBytes;
+  std::memcpy(p, t.constant.data(), t.constant.size() * 4);
+  p += t.constant.size() * 4;
+  std::memcpy(p, t.transfer.data(), t.transfer.size() * 4);
+  p += t.transfer.size() * 4;
+  if (depth) {
+    std::memcpy(p, t.depth.data(), t.depth.size() * 4);
+    p += t.depth.size() * 4;
+  }
+  std::memcpy(p, t.valid.data(), probes);
+  const std::uint64_t sum = fnv1a(buf.data(), buf.size() - 8);
+  std::memcpy(buf.data() + buf.size() - 8, &sum, 8);
+  saveBytes(path, buf.data(), buf.size());
+}
+
+TransferVolume readTransferVolume(const std::string& path, VolumeFileInfo* infoOut) {
+  Mapping m;
+  VolumeFileInfo info;
+  const Header h = openValidated(path, m, info);
+  if (info.skyOrder == 0)
+    throw Error("\"" + path +
+                "\" is a radiance volume, not a transfer volume (bake one with "
+                "prtlight bake --transfer)");
+  TransferVolume t;
+  t.grid = info.grid;
+  t.skyOrder = info.skyOrder;
+  t.bake = info.bake;
+  t.hasGradients = info.hasGradients;
+  const std::size_t probes = t.grid.probeCount(), rows = t.rowsPerProbe();
+  const unsigned char* p = static_cast<const unsigned char*>(m.data) + h.headerBytes;
+  t.constant.resize(probes * rows);
+  std::memcpy(t.constant.data(), p, t.constant.size() * 4);
+  p += t.constant.size() * 4;
+  t.transfer.resize(probes * rows * t.skyCoeffs());
+  std::memcpy(t.transfer.data(), p, t.transfer.size() * 4);
+  p += t.transfer.size() * 4;
+  if (info.hasDepth) {
+    t.depth.resize(probes * 12);
+    std::memcpy(t.depth.data(), p, t.depth.size() * 4);
+    p += t.depth.size() * 4;
+  }
+  t.valid.assign(p, p + probes);
+  if (infoOut) *infoOut = info;
+  return t;
 }
 
 } // namespace prtlight::io

@@ -1,11 +1,13 @@
 #include <prtlight/core/error.hpp>
 #include <prtlight/io/volume_file.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <atomic>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <thread>
@@ -87,4 +89,70 @@ TEST(VolumeLookup, ConcurrentLookupsAreBitStable) {
   EXPECT_EQ(done.load(), total);
   EXPECT_EQ(mismatches.load(), 0u);
   fs::remove(path);
+}
+
+// Transfer volumes in the volume file format: bytes back as written, the checksum and the header
+// checked, and no reader takes a transfer volume for a radiance volume or the other way round.
+TEST(VolumeFile, TransferVolumesRoundTripAndAreNeverTakenForRadiance) {
+  TransferVolume t;
+  t.grid.dims = {3, 2, 2};
+  t.grid.order = 2;
+  t.skyOrder = 3;
+  t.hasGradients = true;
+  t.bake.faceSize = 8;
+  t.bake.sceneHash = 0x1234;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  t.constant.resize(t.grid.probeCount() * t.rowsPerProbe());
+  for (float& f : t.constant) f = u(rng);
+  t.transfer.resize(t.constant.size() * t.skyCoeffs());
+  for (float& f : t.transfer) f = u(rng);
+  t.depth.resize(t.grid.probeCount() * 12);
+  for (float& f : t.depth) f = u(rng) + 2.0f;
+  t.valid = {1, 0, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1};
+  const std::string path = scratch("transfer.vol").string();
+  io::writeTransferVolume(path, t);
+  io::VolumeFileInfo info;
+  const TransferVolume back = io::readTransferVolume(path, &info);
+  EXPECT_EQ(info.skyOrder, 3);
+  EXPECT_EQ(io::inspectVolume(path).skyOrder, 3);
+  EXPECT_EQ(back.constant, t.constant);
+  EXPECT_EQ(back.transfer, t.transfer);
+  EXPECT_EQ(back.depth, t.depth);
+  EXPECT_EQ(back.valid, t.valid);
+  EXPECT_EQ(back.bake, t.bake);
+  EXPECT_TRUE(back.hasGradients);
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([&] { io::readVolume(path); }).find("is a transfer volume"), std::string::npos);
+  EXPECT_NE(message([&] { io::MappedVolume m(path); }).find("relight"), std::string::npos);
+  EXPECT_NE(message([&] { io::mergeShards({path}); }).find("transfer volume"), std::string::npos);
+  const std::string radiance = scratch("radiance.vol").string();
+  io::writeVolume(radiance, noisyVolume({2, 2, 2}, 2));
+  EXPECT_NE(message([&] { io::readTransferVolume(radiance); }).find("is a radiance volume"),
+            std::string::npos);
+  // One flipped byte anywhere is caught.
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string corrupt = scratch("transfer-corrupt.vol").string();
+  for (std::size_t at : {std::size_t(300), bytes.size() / 2, bytes.size() - 20}) {
+    std::string c = bytes;
+    c[at] ^= 0x10;
+    std::ofstream(corrupt, std::ios::binary) << c;
+    EXPECT_THROW(io::readTransferVolume(corrupt), Error) << at;
+  }
+  // Nothing non-finite is written, and the file already there is kept.
+  TransferVolume bad = t;
+  bad.transfer[7] = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(io::writeTransferVolume(path, bad), Error);
+  EXPECT_EQ(io::readTransferVolume(path).transfer, t.transfer);
 }

@@ -589,6 +589,9 @@ Renderer::Renderer(const Scene& scene, Settings settings) : impl_(std::make_uniq
     im.device = rtcNewDevice(nullptr);
     if (!im.device) throw Error("reference: Embree could not create a device");
     im.rtc = rtcNewScene(im.device);
+    // Watertight: in Embree's default mode rays slip through the shared edges of a closed room
+    // (1.7 % of a bounce's sky rays inside a closed box, found by the bake's white furnace).
+    rtcSetSceneFlags(im.rtc, RTC_SCENE_FLAG_ROBUST);
     for (const Mesh& m : im.scene.meshes) {
       RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(

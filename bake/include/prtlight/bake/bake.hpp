@@ -15,6 +15,7 @@
 
 #include <prtlight/scene/scene.hpp>
 #include <prtlight/sh/coeffs.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
 
 namespace prtlight::bake {
@@ -114,5 +115,17 @@ BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings);
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t probeBegin,
                           std::size_t probeEnd,
                           const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+// The transfer volume (transfer_volume.hpp) of `scene` for skies of SH order `skyOrder`, with
+// every setting of bakeVolume honoured (bounces, samples, analytic or capture gradients). The
+// bake is linear in the sky and its random streams do not depend on it, so it is baked column by
+// column: k from the scene with its sky taken out, T's column j from the scene lit by y_j alone
+// (lights and emission off, the lights' spheres still in the way). scene.environment is ignored.
+// Cost: skyOrder^2 + 1 radiance bakes. Without analytic or capture gradients the volume has none;
+// gradientsFromNeighbours on the relit volume gives what a neighbours bake gives (it is linear).
+// The whole grid is baked. `progress(done, total)` as for bakeVolume.
+TransferVolume
+bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
+                   const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 } // namespace prtlight::bake

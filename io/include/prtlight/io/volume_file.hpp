@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
 
 namespace prtlight::io {
@@ -21,7 +22,8 @@ struct VolumeFileInfo {
   std::uint64_t probeBegin = 0, probeEnd = 0; // the range this file holds
   std::uint32_t shardIndex = 0, shardCount = 1;
   std::uint64_t fileBytes = 0;
-  BakeRecord bake; // version 2; zero in version 1 files
+  BakeRecord bake;  // version 2; zero in version 1 files
+  int skyOrder = 0; // a transfer volume's sky order; 0: a radiance volume
 };
 
 // Writes probes [probeBegin, probeEnd) of `volume` (all of them by default) as shard
@@ -61,6 +63,13 @@ private:
   VolumeView view_;
   VolumeFileInfo info_;
 };
+
+// Transfer volumes (transfer_volume.hpp) in the same format: header coefficient type 1, the sky
+// order in the bake record, the constant and transfer rows in place of coefficients and
+// gradients; one piece (no shards). readVolume, MappedVolume and mergeShards refuse them with a
+// message that says to relight first, and readTransferVolume refuses radiance volumes.
+void writeTransferVolume(const std::string& path, const TransferVolume& transfer);
+TransferVolume readTransferVolume(const std::string& path, VolumeFileInfo* info = nullptr);
 
 // Joins shard files that tile the grid's probes exactly (same grid, order and flags). When every
 // shard carries gradients (analytic bakes) they are kept; otherwise they are computed from

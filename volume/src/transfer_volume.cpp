@@ -1,0 +1,92 @@
+#include <prtlight/volume/transfer_volume.hpp>
+
+#include <prtlight/core/error.hpp>
+#include <prtlight/sh/sh.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/internal/parallel_for.hpp"
+
+namespace prtlight {
+
+void checkTransferVolume(const TransferVolume& t) {
+  checkGrid(t.grid);
+  if (t.skyOrder < 1 || t.skyOrder > kMaxOrder)
+    throw Error("transfer volume: sky order " + std::to_string(t.skyOrder) + " is not within 1.." +
+                std::to_string(kMaxOrder));
+  const std::size_t probes = t.grid.probeCount(), rows = t.rowsPerProbe();
+  if (t.constant.size() != probes * rows || t.transfer.size() != probes * t.skyCoeffs() * rows ||
+      t.valid.size() != probes || (!t.depth.empty() && t.depth.size() != probes * 12))
+    throw Error("transfer volume: its arrays do not match its grid");
+  auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float f) { return std::isfinite(f); });
+  };
+  if (!finite(t.constant) || !finite(t.transfer) || !finite(t.depth))
+    throw Error("transfer volume: it holds a non-finite value");
+}
+
+namespace {
+
+// Probes per task: enough work (~100 us at order 3) to hide the scheduler, few enough to share
+// a 384-probe grid between two threads.
+constexpr std::size_t kProbesPerTask = 32;
+
+} // namespace
+
+void relight(const TransferVolume& t, const ShRgb& skyIn, RadianceVolume& out) {
+  if (t.grid.probeCount() * t.rowsPerProbe() != t.constant.size() ||
+      t.transfer.size() != t.constant.size() * t.skyCoeffs())
+    throw Error("relight: the transfer volume's arrays do not match its grid");
+  if (skyIn.order < 0 || skyIn.coeffs.size() != std::size_t(skyIn.order) * skyIn.order)
+    throw Error("relight: malformed sky SH");
+  const ShRgb sky = withOrder(toConvention(skyIn, ShConvention::CondonShortley), t.skyOrder);
+  for (const glm::dvec3& c : sky.coeffs)
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
+      throw Error("relight: the sky SH holds a non-finite value");
+  const std::size_t probes = t.grid.probeCount(), rows = t.rowsPerProbe(), skyN = t.skyCoeffs();
+  const std::size_t radianceRows = std::size_t(t.grid.order) * t.grid.order * 3;
+  const bool sameShape = out.grid.dims == t.grid.dims && out.grid.order == t.grid.order &&
+                         out.coeffs.size() == probes * radianceRows &&
+                         out.gradients.size() == (t.hasGradients ? 3 * probes * radianceRows : 0);
+  if (!sameShape) out = RadianceVolume(t.grid, t.hasGradients);
+  out.grid = t.grid;
+  out.bake = t.bake;
+  out.valid = t.valid;
+  out.depth = t.depth;
+  // The sky per row: row r is channel r % 3, so sky coefficient j repeats (r, g, b) along the row
+  // and the product below is a plain multiply-add over contiguous floats (vectorised).
+  std::vector<float> skyRows(skyN * rows);
+  for (std::size_t j = 0; j < skyN; ++j)
+    for (std::size_t r = 0; r < rows; ++r) skyRows[j * rows + r] = float(sky.coeffs[j][int(r % 3)]);
+  const float* k = t.constant.data();
+  const float* T = t.transfer.data();
+  float* coeffs = out.coeffs.data();
+  float* gradients = t.hasGradients ? out.gradients.data() : nullptr;
+  const std::size_t tasks = (probes + kProbesPerTask - 1) / kProbesPerTask;
+  detail::parallelFor(std::size_t(0), tasks, [&](std::size_t task) {
+    const std::size_t end = std::min(probes, (task + 1) * kProbesPerTask);
+    for (std::size_t p = task * kProbesPerTask; p < end; ++p) {
+      // Rows [0, radianceRows) go to the probe's coefficients, the rest to its gradients.
+      auto rowsInto = [&](float* dst, std::size_t first, std::size_t count) {
+        const float* kp = k + p * rows + first;
+        for (std::size_t r = 0; r < count; ++r) dst[r] = kp[r];
+        for (std::size_t j = 0; j < skyN; ++j) {
+          const float* Tj = T + (p * skyN + j) * rows + first;
+          const float* sj = skyRows.data() + j * rows + first;
+          for (std::size_t r = 0; r < count; ++r) dst[r] += Tj[r] * sj[r];
+        }
+      };
+      rowsInto(coeffs + p * radianceRows, 0, radianceRows);
+      if (gradients) rowsInto(gradients + p * 3 * radianceRows, radianceRows, 3 * radianceRows);
+    }
+  });
+}
+
+RadianceVolume relight(const TransferVolume& t, const ShRgb& sky) {
+  RadianceVolume out(t.grid, t.hasGradients);
+  relight(t, sky, out);
+  return out;
+}
+
+} // namespace prtlight
