@@ -3,7 +3,7 @@
 # no images, GL or Embree) that the small `prtlight` launcher opens after it has installed its
 # error handling (launcher.cpp and command_table.hpp say why).
 set(cli_light_commands commands/light.cpp commands/rotate.cpp commands/eval.cpp commands/export.cpp
-                       commands/merge.cpp commands/probe.cpp commands/info.cpp)
+                       commands/merge.cpp commands/probe.cpp commands/info.cpp commands/relight.cpp)
 add_library(prtlight_cli_impl MODULE cli_main.cpp cli_util.cpp cli_images.cpp ${cli_light_commands}
   commands/project.cpp commands/irradiance_map.cpp commands/haar.cpp commands/bake.cpp
   commands/render.cpp)

@@ -33,7 +33,7 @@ constexpr Entry kImplemented[] = {
     {"light", prtlight::cli::addLight},     {"rotate", prtlight::cli::addRotate},
     {"eval", prtlight::cli::addEval},       {"export", prtlight::cli::addExport},
     {"merge", prtlight::cli::addMerge},     {"probe", prtlight::cli::addProbe},
-    {"info", prtlight::cli::addInfo},
+    {"info", prtlight::cli::addInfo},       {"relight", prtlight::cli::addRelight},
 #ifndef PRTLIGHT_CLI_LIGHT
     {"project", prtlight::cli::addProject}, {"irradiance-map", prtlight::cli::addIrradianceMap},
     {"haar", prtlight::cli::addHaar},       {"bake", prtlight::cli::addBake},

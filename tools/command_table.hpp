@@ -23,6 +23,7 @@ inline constexpr CommandInfo kCommands[] = {
     {"export", "convert coefficients to another convention or format", false},
     {"haar", "Haar wavelet approximation of an environment map on cube faces", true},
     {"bake", "bake the scene's radiance volume by ray casting (Embree)", true},
+    {"relight", "a transfer volume's radiance volume under a sky, without a re-bake", false},
     {"merge", "join shard files into one volume", false},
     {"probe", "look a volume up at a point", false},
     {"info", "describe a volume file", false},

@@ -225,6 +225,8 @@ ShRgb visibleLight(const RayScene& rays, const Scene& scene, int index, const gl
                    int order, int samples, double& visibleFraction) {
   const SphericalLightSource& l = scene.sphericalLights[std::size_t(index)];
   visibleFraction = 1.0;
+  // A dark light (a transfer bake's sky columns) adds nothing: no shadow rays for it.
+  if (l.radiance == glm::vec3(0.0f)) return ShRgb(order);
   ShRgb cap = sphereLight(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
   const CapSampler cs(p, l);
   if (cs.inside) return cap;
@@ -279,6 +281,7 @@ glm::dvec3 shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, co
     const CapSampler cs(x, l);
     if (cs.inside) continue; // a surface inside a light is not one we light
     const double u0 = rng.uniform(), u1 = rng.uniform();
+    if (l.radiance == glm::vec3(0.0f)) continue; // drawn all the same: the streams stay aligned
     double acc = 0.0;
     for (int i = 0; i < side; ++i)
       for (int j = 0; j < side; ++j) {

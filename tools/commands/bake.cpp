@@ -34,6 +34,7 @@ struct Options {
   std::string limiter = "mc";
   std::string shard;
   std::string gradients = "auto";
+  int transferSkyOrder = 0;
 };
 
 // Checkpointed bakes: the probe range is cut into `pieces` equal runs, each written atomically as
@@ -113,17 +114,18 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
 // When most probes came out invalid (inside geometry), the usual cause is a mesh facing the wrong
 // way: a room's walls facing out. Rays from a sample of the invalid probes name the mesh they hit
 // from behind most often.
-void warnWhenMostProbesAreInvalid(const Scene& scene, const RadianceVolume& v, std::size_t begin,
+void warnWhenMostProbesAreInvalid(const Scene& scene, const VolumeGrid& grid,
+                                  const std::vector<std::uint8_t>& valid, std::size_t begin,
                                   std::size_t end) {
   std::vector<std::size_t> invalid;
   for (std::size_t p = begin; p < end; ++p)
-    if (!v.valid[p]) invalid.push_back(p);
+    if (!valid[p]) invalid.push_back(p);
   if (end <= begin || 2 * invalid.size() <= end - begin || scene.meshes.empty()) return;
   const bake::RayScene rays(scene);
   std::vector<std::size_t> hits(scene.meshes.size(), 0);
   const std::size_t stride = std::max<std::size_t>(1, invalid.size() / 64);
   for (std::size_t k = 0; k < invalid.size(); k += stride) {
-    const glm::vec3 p(v.grid.probePosition(invalid[k]));
+    const glm::vec3 p(grid.probePosition(invalid[k]));
     for (int i = 0; i < 256; ++i) { // a spherical Fibonacci set of directions
       const double z = 1.0 - (i + 0.5) / 128.0, r = std::sqrt(std::max(0.0, 1.0 - z * z));
       const double phi = 2.399963229728653 * i;
@@ -190,6 +192,12 @@ Subcommand addBake(CLI::App& app) {
                    "bake in N pieces, each saved as OUT.partK-of-N; a rerun resumes from them")
       ->default_str("1")
       ->check(CLI::Range(1, 100000));
+  bakeCmd
+      ->add_option(
+          "--transfer", o.transferSkyOrder,
+          "M: bake a transfer volume for skies of SH order M instead (relight it under any "
+          "sky with prtlight relight; the scene's own sky is ignored)")
+      ->check(CLI::Range(1, 8));
   addOut(bakeCmd, o.out, true);
   return {bakeCmd, [stored] {
             Options& a = *stored;
@@ -242,6 +250,18 @@ Subcommand addBake(CLI::App& app) {
                            all ? 100.0 * double(done) / double(all) : 100.0, eta);
               if (done == all) std::fprintf(stderr, "\n");
             };
+            if (a.transferSkyOrder > 0) {
+              if (!a.shard.empty() || a.checkpoints > 1)
+                throw Error("--transfer bakes the whole grid in one piece: drop --shard and "
+                            "--checkpoints");
+              if (a.out == "-") throw Error("--transfer needs a file for -o");
+              const io::OutputLock lock(a.out);
+              const TransferVolume t =
+                  bake::bakeTransferVolume(scene, settings, a.transferSkyOrder, progress);
+              io::writeTransferVolume(a.out, t);
+              warnWhenMostProbesAreInvalid(scene, t.grid, t.valid, 0, total);
+              return;
+            }
             if (a.checkpoints > 1 && a.out == "-")
               throw Error("--checkpoints needs a file for -o (the pieces are written beside it)");
             const io::OutputLock lock(a.out); // one bake (or merge) per output at a time
@@ -260,7 +280,7 @@ Subcommand addBake(CLI::App& app) {
               v.bake.gradientLimiter = 1; // merge applies it: limiting needs every neighbour
             io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
             removeCheckpoints(a.out, a.checkpoints);
-            warnWhenMostProbesAreInvalid(scene, v, begin, end);
+            warnWhenMostProbesAreInvalid(scene, v.grid, v.valid, begin, end);
           }};
 }
 

@@ -26,9 +26,10 @@ Subcommand addExport(CLI::App& app); // export: convert coefficients to another 
 Subcommand
 addHaar(CLI::App& app); // haar: Haar wavelet approximation of an environment map on cube faces
 Subcommand addBake(CLI::App& app); // bake: bake the scene's radiance volume by ray casting (Embree)
-Subcommand addMerge(CLI::App& app);  // merge: join shard files into one volume
-Subcommand addProbe(CLI::App& app);  // probe: look a volume up at a point
-Subcommand addInfo(CLI::App& app);   // info: describe a volume file
-Subcommand addRender(CLI::App& app); // render: render a scene file offscreen (docs/scene.md)
+Subcommand addRelight(CLI::App& app); // relight: a transfer volume under a sky, without a re-bake
+Subcommand addMerge(CLI::App& app);   // merge: join shard files into one volume
+Subcommand addProbe(CLI::App& app);   // probe: look a volume up at a point
+Subcommand addInfo(CLI::App& app);    // info: describe a volume file
+Subcommand addRender(CLI::App& app);  // render: render a scene file offscreen (docs/scene.md)
 
 } // namespace prtlight::cli

@@ -43,6 +43,8 @@ Subcommand addInfo(CLI::App& app) {
                                 {"depth_moments", i.hasDepth},
                                 {"bytes", i.fileBytes},
                                 {"checksum", "ok"}};
+            j["kind"] = i.skyOrder > 0 ? "transfer" : "radiance";
+            if (i.skyOrder > 0) j["sky_order"] = i.skyOrder;
             const BakeRecord& b = i.bake;
             if (b.faceSize > 0) {
               static const char* kGradients[] = {"none", "neighbours", "analytic", "captures"};

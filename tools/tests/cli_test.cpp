@@ -1,6 +1,7 @@
 // The CLI contract of issue #2, run as a user would: one JSON object on stdout, or one line on
 // stderr and a non-zero exit.
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/io/volume_file.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -619,4 +620,60 @@ TEST(Cli, BackgroundAndExposureComeFromTheSceneOrTheFlags) {
 // The same background through OSMesa (named Gl*: the TSan pass leaves Mesa's threads out).
 TEST(Cli, GlBackendDrawsTheSameBackground) {
   expectEnvironmentBackground(writeFile("background_gl.json", kBackgroundScene), "osmesa");
+}
+
+// Relighting from the CLI: a transfer bake relit under the scene's own sky gives the volume that
+// `bake` gives, turned skies included; transfer and radiance volumes are never confused.
+TEST(Cli, TransferBakeRelitEqualsARebake) {
+  const std::string sky = (scratchDir() / "relight-sky.json").string();
+  ASSERT_EQ(run("light directional --dir 0.4,1,0.3 --order 3 --color 3,2.5,2 -o " + sky).code, 0);
+  auto scene = [&](double degrees) {
+    return writeFile("relight-scene-" + std::to_string(int(degrees)) + ".json",
+                     R"({
+    "materials": [{"name": "clay", "albedo": [0.7, 0.5, 0.3]}],
+    "meshes": [{"sphere": {"center": [0, -1.2, 0], "radius": 0.8, "segments": 24},
+                "material": "clay"}],
+    "spherical_lights": [{"position": [0.5, 1, 0], "radius": 0.2, "radiance": [5, 5, 5]}],
+    "environment": [{"coeffs": ")" +
+                         sky + R"(", "rotation": {"axis": [0, 1, 0], "degrees": )" +
+                         std::to_string(degrees) + R"(}}],
+    "volume": {"min": [-1, -0.2, -1], "max": [1, 1, 1], "dims": [3, 2, 3], "order": 2}})");
+  };
+  const std::string settings = " --face 8 --bounces 1 --gradients analytic";
+  const std::string transfer = (scratchDir() / "relight-transfer.vol").string();
+  const Result baked = run("bake " + scene(0) + settings + " --transfer 3 -o " + transfer);
+  ASSERT_EQ(baked.code, 0) << baked.err;
+  const Result info = run("info " + transfer);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(json::parse(info.out)["kind"], "transfer");
+  EXPECT_EQ(json::parse(info.out)["sky_order"], 3);
+  for (double degrees : {0.0, 90.0}) {
+    const std::string rebaked = (scratchDir() / "relight-rebaked.vol").string(),
+                      relit = (scratchDir() / "relight-relit.vol").string();
+    ASSERT_EQ(run("bake " + scene(degrees) + settings + " -o " + rebaked).code, 0);
+    const Result r = run("relight " + transfer + " --sky " + sky + " --turn " +
+                         std::to_string(degrees) + " -o " + relit);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const prtlight::RadianceVolume a = prtlight::io::readVolume(relit),
+                                   b = prtlight::io::readVolume(rebaked);
+    ASSERT_EQ(a.coeffs.size(), b.coeffs.size());
+    ASSERT_EQ(a.gradients.size(), b.gradients.size());
+    double diff = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < a.coeffs.size(); ++i) {
+      diff = std::max(diff, std::abs(double(a.coeffs[i]) - b.coeffs[i]));
+      scale = std::max(scale, std::abs(double(b.coeffs[i])));
+    }
+    for (std::size_t i = 0; i < a.gradients.size(); ++i)
+      diff = std::max(diff, std::abs(double(a.gradients[i]) - b.gradients[i]));
+    PRTLIGHT_EXPECT_LE_BOUND(diff / scale, 1e-5, "issue 18's figure") << degrees << " degrees";
+    EXPECT_EQ(a.valid, b.valid);
+  }
+  expectCleanFailure("probe " + transfer + " --at 0,0,0");
+  expectCleanFailure("relight " + (scratchDir() / "relight-rebaked.vol").string() + " --sky " +
+                     sky + " -o /tmp/x.vol");
+  expectCleanFailure("relight " + transfer + " --sky " + sky + " --turn nan -o /tmp/x.vol");
+  expectCleanFailure("relight " + transfer + " --sky " + sky + " --axis 0,0,0 -o /tmp/x.vol");
+  expectCleanFailure("relight " + transfer + " -o /tmp/x.vol");
+  expectCleanFailure("bake " + scene(0) + " --transfer 3 --shard 0/2 -o /tmp/x.vol");
+  expectCleanFailure("bake " + scene(0) + " --transfer 0 -o /tmp/x.vol");
 }
