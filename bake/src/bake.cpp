@@ -248,20 +248,53 @@ ShRgb visibleLight(const RayScene& rays, const Scene& scene, int index, const gl
   return cap;
 }
 
+// What one bake sums, column by column. A radiance bake has one column: the scene as it is. A
+// transfer bake (bakeTransferVolume) has 1 + M^2: the scene without its sky (lights, emission),
+// then each sky basis function y_j alone in every channel. All columns share the rays and random
+// numbers of one bake, so a transfer bake costs little more than a radiance bake, and its columns
+// combine into what a bake under any order-M sky gives.
+constexpr int kMaxColumns = 1 + 8 * 8; // sky orders up to 8
+using ColumnRadiance = std::array<glm::dvec3, kMaxColumns>;
+
+struct Columns {
+  ShRgb sky;             // column 0's sky, Condon-Shortley; order 0: none
+  int skyBasisOrder = 0; // M > 0: columns 1..M^2 are lit by y_j alone, lights and emission off
+  int count() const { return 1 + skyBasisOrder * skyBasisOrder; }
+  bool anySky() const { return sky.order > 0 || skyBasisOrder > 0; }
+  int maxOrder() const { return std::max({1, sky.order, skyBasisOrder}); }
+  // L[c] += column c's sky radiance along d; y: scratch for maxOrder()^2 doubles.
+  void addSky(const glm::dvec3& d, double* y, glm::dvec3* L) const {
+    if (sky.order > 0) {
+      evalBasis(sky.order, d, y);
+      for (int k = 0; k < coeffCount(sky.order); ++k) L[0] += y[k] * sky.coeffs[k];
+    }
+    if (skyBasisOrder > 0) {
+      evalBasis(skyBasisOrder, d, y);
+      for (int j = 0; j < coeffCount(skyBasisOrder); ++j) L[1 + j] += glm::dvec3(y[j]);
+    }
+  }
+};
+
+void zero(glm::dvec3* v, int n) {
+  std::fill(v, v + n, glm::dvec3(0.0));
+}
+
 // Direct irradiance at surface point x (normal n, x already offset off the surface) with
-// visibility: stratified cosine rays to the environment SH (blocked by geometry and lights), and
-// stratified cap directions with a shadow ray each for every spherical light. Per-hit noise
-// averages out over a probe's many texels.
-glm::dvec3 shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, const ShRgb& env,
-                                    const glm::dvec3& x, const glm::dvec3& n,
-                                    const BakeSettings& settings, Rng& rng, double* y) {
-  glm::dvec3 e(0.0);
+// visibility, per column into E: stratified cosine rays to the sky (blocked by geometry and
+// lights), and stratified cap directions with a shadow ray each for every spherical light (column
+// 0). Per-hit noise averages out over a probe's many texels.
+void shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, const Columns& cols,
+                              const glm::dvec3& x, const glm::dvec3& n,
+                              const BakeSettings& settings, Rng& rng, double* y, glm::dvec3* E) {
+  const int columns = cols.count();
+  zero(E, columns);
   glm::dvec3 t, b;
   basisAround(n, t, b);
-  if (env.order > 0 && settings.bounceSkySamples > 0) {
+  if (cols.anySky() && settings.bounceSkySamples > 0) {
     const int side = std::max(1, int(std::lround(std::sqrt(double(settings.bounceSkySamples)))));
     const double u0 = rng.uniform(), u1 = rng.uniform();
-    glm::dvec3 sum(0.0);
+    ColumnRadiance sum;
+    zero(sum.data(), columns);
     for (int i = 0; i < side; ++i)
       for (int j = 0; j < side; ++j) {
         const double a = std::fmod((i + u0) / side, 1.0), c = std::fmod((j + u1) / side, 1.0);
@@ -270,10 +303,9 @@ glm::dvec3 shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, co
             r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - a)) * n;
         if (nearestLight(scene, x, d, std::numeric_limits<double>::infinity()) >= 0) continue;
         if (rays.occluded(glm::vec3(x), glm::vec3(d), kFar)) continue;
-        evalBasis(env.order, d, y);
-        for (int k = 0; k < coeffCount(env.order); ++k) sum += y[k] * env.coeffs[k];
+        cols.addSky(d, y, sum.data());
       }
-    e += kPi * sum / double(side * side); // cosine-weighted: E = pi <L>
+    for (int k = 0; k < columns; ++k) E[k] += kPi * sum[k] / double(side * side); // E = pi <L>
   }
   const int side = std::max(1, int(std::lround(std::sqrt(double(settings.bounceLightSamples)))));
   for (int li = 0; li < int(scene.sphericalLights.size()); ++li) {
@@ -289,22 +321,26 @@ glm::dvec3 shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, co
         const double c = glm::dot(d, n);
         if (c > 0.0 && reachesLight(rays, scene, x, d, li)) acc += c;
       }
-    e += glm::dvec3(l.radiance) * (cs.solidAngle * acc / double(side * side));
+    E[0] += glm::dvec3(l.radiance) * (cs.solidAngle * acc / double(side * side));
   }
-  return e;
 }
 
-// Radiance leaving a front-face hit towards the ray origin at 1 bounce and more: albedo/pi times
-// the shadowed direct irradiance there, plus the previous pass's surface light (`indirect`).
-glm::dvec3 bouncedRadiance(const RayScene& rays, const Scene& scene, const ShRgb& env,
-                           const BakeSettings& settings, const glm::dvec3& origin,
-                           const glm::dvec3& d, const RayScene::Hit& h, Rng& rng, double* y,
-                           const RadianceVolume* indirect = nullptr) {
+// Radiance leaving a front-face hit towards the ray origin at 1 bounce and more, added to L per
+// column: albedo/pi times the shadowed direct irradiance there, plus the previous pass's surface
+// light (`indirect`, one volume per column, or null).
+void addBouncedRadiance(const RayScene& rays, const Scene& scene, const Columns& cols,
+                        const BakeSettings& settings, const glm::dvec3& origin, const glm::dvec3& d,
+                        const RayScene::Hit& h, Rng& rng, double* y, const RadianceVolume* indirect,
+                        glm::dvec3* L) {
   const glm::dvec3 nn(h.normal);
   const glm::dvec3 x = origin + double(h.distance) * d + double(kRayEpsilon) * nn;
-  glm::dvec3 e = shadowedDirectIrradiance(rays, scene, env, x, nn, settings, rng, y);
-  if (indirect) e += evalIrradiance(lookup(*indirect, x), nn);
-  return glm::dvec3(scene.materials[h.material].albedo) * e / kPi;
+  ColumnRadiance e;
+  shadowedDirectIrradiance(rays, scene, cols, x, nn, settings, rng, y, e.data());
+  const glm::dvec3 albedo(scene.materials[h.material].albedo);
+  for (int c = 0; c < cols.count(); ++c) {
+    if (indirect) e[c] += evalIrradiance(lookup(indirect[c], x), nn);
+    L[c] += albedo * e[c] / kPi;
+  }
 }
 
 void checkBakeSettings(const BakeSettings& s) {
@@ -318,92 +354,31 @@ void checkBakeSettings(const BakeSettings& s) {
     throw Error("bake bounce samples must be within 0..4096 (sky) and 1..4096 (lights)");
 }
 
-} // namespace
-
-glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, const glm::dvec3& x,
-                                  const glm::dvec3& nIn, const BakeSettings& settings,
-                                  int hemisphereSamples, int lightSamples) {
-  checkBakeSettings(settings);
-  const glm::dvec3 n = glm::normalize(nIn);
-  glm::dvec3 t, b;
-  basisAround(n, t, b);
-  const glm::dvec3 origin = x + double(kRayEpsilon) * n;
-  const ShRgb env = scene.environment.order > 0
-                        ? toConvention(scene.environment, ShConvention::CondonShortley)
-                        : ShRgb();
-  std::vector<double> y(coeffCount(std::max(1, env.order)));
-  Rng rng{seedOf(x, 0x5EED)};
-  // Everything but the spherical lights: cosine-weighted stratified hemisphere rays (E = pi <L>);
-  // rays that reach a light's sphere count zero here (the light hides what lies behind it), the
-  // light samples below cover them.
-  const int side = std::max(1, int(std::lround(std::sqrt(double(hemisphereSamples)))));
-  glm::dvec3 sum(0.0);
-  for (int i = 0; i < side; ++i)
-    for (int j = 0; j < side; ++j) {
-      const double u1 = (i + 0.5) / side, u2 = (j + 0.5) / side;
-      const double r = std::sqrt(u1), phi = 2.0 * kPi * u2;
-      const glm::dvec3 d =
-          r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n;
-      const RayScene::Hit h = rays.intersect(glm::vec3(origin), glm::vec3(d), kFar);
-      if (nearestLight(scene, origin, d, h.hit ? double(h.distance) : kFar) >= 0) continue;
-      if (!h.hit) {
-        if (env.order > 0) {
-          evalBasis(env.order, d, y.data());
-          for (int k = 0; k < coeffCount(env.order); ++k) sum += y[k] * env.coeffs[k];
-        }
-      } else if (!h.backFace) {
-        sum += glm::dvec3(scene.materials[h.material].emission);
-        if (settings.bounces > 0)
-          sum += bouncedRadiance(rays, scene, env, settings, origin, d, h, rng, y.data());
-      }
-    }
-  glm::dvec3 e = kPi * sum / double(side * side);
-  // Spherical lights: stratified directions in each light's cone, each with its own shadow ray,
-  // so partial occlusion and the horizon are exact in the limit.
-  const int ls = std::max(1, int(std::lround(std::sqrt(double(lightSamples)))));
-  for (int li = 0; li < int(scene.sphericalLights.size()); ++li) {
-    const SphericalLightSource& l = scene.sphericalLights[std::size_t(li)];
-    const CapSampler cs(origin, l);
-    if (cs.inside) continue; // inside a light: not a surface we shade
-    double acc = 0.0;
-    for (int i = 0; i < ls; ++i)
-      for (int j = 0; j < ls; ++j) {
-        const glm::dvec3 d = cs.direction(i, j, ls, 0.5, 0.5);
-        const double c = glm::dot(d, n);
-        if (c > 0 && reachesLight(rays, scene, origin, d, li)) acc += c;
-      }
-    e += glm::dvec3(l.radiance) * (cs.solidAngle * acc / double(ls * ls));
-  }
-  return e;
-}
-
-ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm::dvec3& p,
-                             int order, const BakeSettings& settings) {
-  checkOrder(order);
-  checkBakeSettings(settings);
-  if (settings.bounces < 0 || settings.bounces > 1) throw Error("bake supports 0 or 1 bounces");
+// The probe at p, per column (bake.hpp's incidentRadiance for each).
+std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scene,
+                                         const Columns& cols, const glm::dvec3& p, int order,
+                                         const BakeSettings& settings,
+                                         const RadianceVolume* indirect) {
   static thread_local std::pair<int, int> cachedKey{-1, -1};
   static thread_local TexelTable texels;
   if (cachedKey != std::pair<int, int>{settings.faceSize, order}) {
     texels = makeTexels(settings.faceSize, order);
     cachedKey = {settings.faceSize, order};
   }
-  const int n = coeffCount(order);
-  ProbeResult out;
-  out.radiance = ShRgb(order);
+  const int n = coeffCount(order), columns = cols.count();
+  std::vector<ProbeResult> out(static_cast<std::size_t>(columns));
+  for (ProbeResult& r : out) r.radiance = ShRgb(order);
   std::vector<double> lightVisibility(scene.sphericalLights.size(), 0.0);
   for (int li = 0; li < int(scene.sphericalLights.size()); ++li)
-    out.radiance += visibleLight(rays, scene, li, p, order, settings.lightSamples,
-                                 lightVisibility[std::size_t(li)]);
-  const ShRgb env = scene.environment.order > 0
-                        ? toConvention(scene.environment, ShConvention::CondonShortley)
-                        : ShRgb();
-  std::vector<double> y(coeffCount(std::max({1, env.order, order})));
+    out[0].radiance += visibleLight(rays, scene, li, p, order, settings.lightSamples,
+                                    lightVisibility[std::size_t(li)]);
+  std::vector<double> y(coeffCount(std::max(cols.maxOrder(), order)));
   Rng rng{seedOf(p, 0xB0B)};
-  std::vector<double> acc(3 * n, 0.0);
+  std::vector<double> acc(std::size_t(columns) * 3 * n, 0.0); // [column][coeff][rgb]
   const bool analytic = settings.analyticGradients;
   if (analytic && order > 5) throw Error("analytic gradients are available for orders 1..5");
-  std::vector<glm::dvec3> gradAcc(analytic ? 3 * n : 0, glm::dvec3(0.0)); // [coeff][rgb] vectors
+  // [column][coeff][rgb] vectors
+  std::vector<glm::dvec3> gradAcc(analytic ? std::size_t(columns) * 3 * n : 0, glm::dvec3(0.0));
   double yd[25];
   glm::dvec3 yg[25];
   std::size_t backFaces = 0;
@@ -427,6 +402,7 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
     const int r = int(std::lround(std::sqrt(double(std::max(1, raysPerTexel)))));
     return r * r == raysPerTexel ? r : 0;
   }();
+  ColumnRadiance L;
   for (std::size_t t = 0; t < count; ++t)
     for (int sub = 0; sub < std::max(1, raysPerTexel); ++sub) {
       glm::vec3 d;
@@ -461,54 +437,62 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
       }
       // A light in front hides the sky or surface behind it; its own light is in the cap term.
       if (nearestLight(scene, p, glm::dvec3(d), h.hit ? double(h.distance) : kFar) >= 0) continue;
-      glm::dvec3 L(0.0);
+      zero(L.data(), columns);
       if (!h.hit) {
-        if (env.order > 0) {
-          evalBasis(env.order, glm::dvec3(d), y.data());
-          for (int k = 0; k < coeffCount(env.order); ++k) L += y[k] * env.coeffs[k];
-        }
+        cols.addSky(glm::dvec3(d), y.data(), L.data());
       } else {
         if (settings.surfaceEmission)
-          L = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces
+          L[0] = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces
         if (settings.bounces > 0)
-          L += bouncedRadiance(rays, scene, env, settings, p, glm::dvec3(d), h, rng, y.data(),
-                               settings.indirect);
+          addBouncedRadiance(rays, scene, cols, settings, p, glm::dvec3(d), h, rng, y.data(),
+                             indirect, L.data());
       }
-      if (L == glm::dvec3(0.0)) continue;
-      if (analytic && h.hit) {
-        // -grad_p [y_i(w) c / r^2] L dA with dA = Omega r^2 / c, c = -n.w > 0 (see bake.hpp):
-        //   = -(L Omega / r) grad y_i + (L Omega y_i / (c r)) (n + 3 c w)
-        const glm::dvec3 w(d), nn(h.normal);
-        const double r = h.distance, c = std::max(1e-6, -glm::dot(nn, w));
-        evalBasisGradient(order, w, yd, yg);
-        const glm::dvec3 radial = (nn + 3.0 * c * w) / (c * r);
-        for (int k = 0; k < n; ++k) {
-          const glm::dvec3 gk = omega * (-yg[k] / r + yd[k] * radial); // per unit radiance
-          for (int ch = 0; ch < 3; ++ch) gradAcc[3 * k + ch] += L[ch] * gk;
+      for (int c = 0; c < columns; ++c) {
+        const glm::dvec3 Lc = L[std::size_t(c)];
+        if (Lc == glm::dvec3(0.0)) continue;
+        if (analytic && h.hit) {
+          // -grad_p [y_i(w) c / r^2] L dA with dA = Omega r^2 / c, c = -n.w > 0 (see bake.hpp):
+          //   = -(L Omega / r) grad y_i + (L Omega y_i / (c r)) (n + 3 c w)
+          const glm::dvec3 w(d), nn(h.normal);
+          const double r = h.distance, cw = std::max(1e-6, -glm::dot(nn, w));
+          evalBasisGradient(order, w, yd, yg);
+          const glm::dvec3 radial = (nn + 3.0 * cw * w) / (cw * r);
+          glm::dvec3* g = gradAcc.data() + std::size_t(c) * 3 * n;
+          for (int k = 0; k < n; ++k) {
+            const glm::dvec3 gk = omega * (-yg[k] / r + yd[k] * radial); // per unit radiance
+            for (int ch = 0; ch < 3; ++ch) g[3 * k + ch] += Lc[ch] * gk;
+          }
+        }
+        double* a = acc.data() + std::size_t(c) * 3 * n;
+        if (wb) {
+          for (int k = 0; k < n; ++k)
+            for (int ch = 0; ch < 3; ++ch) a[3 * k + ch] += Lc[ch] * wb[k];
+        } else {
+          for (int k = 0; k < n; ++k)
+            for (int ch = 0; ch < 3; ++ch) a[3 * k + ch] += Lc[ch] * yRay[k] * omega;
         }
       }
-      if (wb) {
-        for (int k = 0; k < n; ++k)
-          for (int c = 0; c < 3; ++c) acc[3 * k + c] += L[c] * wb[k];
-      } else {
-        for (int k = 0; k < n; ++k)
-          for (int c = 0; c < 3; ++c) acc[3 * k + c] += L[c] * yRay[k] * omega;
-      }
     }
-  for (int k = 0; k < n; ++k)
-    out.radiance.coeffs[k] += glm::dvec3(acc[3 * k], acc[3 * k + 1], acc[3 * k + 2]);
-  out.backFaceFraction = double(backFaces) / double(rayCount);
-  const double raysPerFace = double(rayCount / 6);
-  for (int f = 0; f < 6; ++f) {
-    out.depth[2 * f] = float(depthSum[f] / raysPerFace);
-    out.depth[2 * f + 1] = float(depthSum2[f] / raysPerFace);
+  for (int c = 0; c < columns; ++c) {
+    ProbeResult& r = out[std::size_t(c)];
+    const double* a = acc.data() + std::size_t(c) * 3 * n;
+    for (int k = 0; k < n; ++k)
+      r.radiance.coeffs[k] += glm::dvec3(a[3 * k], a[3 * k + 1], a[3 * k + 2]);
+    r.backFaceFraction = double(backFaces) / double(rayCount);
+    const double raysPerFace = double(rayCount / 6);
+    for (int f = 0; f < 6; ++f) {
+      r.depth[2 * f] = float(depthSum[f] / raysPerFace);
+      r.depth[2 * f + 1] = float(depthSum2[f] / raysPerFace);
+    }
+    if (analytic) {
+      const glm::dvec3* g = gradAcc.data() + std::size_t(c) * 3 * n;
+      for (int ax = 0; ax < 3; ++ax) r.gradient[ax] = ShRgb(order);
+      for (int k = 0; k < n; ++k)
+        for (int ax = 0; ax < 3; ++ax)
+          r.gradient[ax].coeffs[k] = glm::dvec3(g[3 * k][ax], g[3 * k + 1][ax], g[3 * k + 2][ax]);
+    }
   }
   if (analytic) {
-    for (int a = 0; a < 3; ++a) out.gradient[a] = ShRgb(order);
-    for (int k = 0; k < n; ++k)
-      for (int a = 0; a < 3; ++a)
-        out.gradient[a].coeffs[k] =
-            glm::dvec3(gradAcc[3 * k][a], gradAcc[3 * k + 1][a], gradAcc[3 * k + 2][a]);
     // A partly hidden light's gradient: the closed form scaled by its visible fraction (the
     // shadow boundary's own motion is ignored, as for surfaces).
     for (std::size_t li = 0; li < scene.sphericalLights.size(); ++li) {
@@ -518,20 +502,100 @@ ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm
           sphereLightGradient(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
       for (int a = 0; a < 3; ++a) {
         g[a] *= lightVisibility[li];
-        out.gradient[a] += g[a];
+        out[0].gradient[a] += g[a];
       }
     }
   }
   return out;
 }
 
+Columns radianceColumns(const Scene& scene) {
+  Columns c;
+  if (scene.environment.order > 0)
+    c.sky = toConvention(scene.environment, ShConvention::CondonShortley);
+  return c;
+}
+
+} // namespace
+
+glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, const glm::dvec3& x,
+                                  const glm::dvec3& nIn, const BakeSettings& settings,
+                                  int hemisphereSamples, int lightSamples) {
+  checkBakeSettings(settings);
+  const glm::dvec3 n = glm::normalize(nIn);
+  glm::dvec3 t, b;
+  basisAround(n, t, b);
+  const glm::dvec3 origin = x + double(kRayEpsilon) * n;
+  const ShRgb env = scene.environment.order > 0
+                        ? toConvention(scene.environment, ShConvention::CondonShortley)
+                        : ShRgb();
+  const Columns cols = radianceColumns(scene);
+  std::vector<double> y(coeffCount(std::max(1, env.order)));
+  Rng rng{seedOf(x, 0x5EED)};
+  // Everything but the spherical lights: cosine-weighted stratified hemisphere rays (E = pi <L>);
+  // rays that reach a light's sphere count zero here (the light hides what lies behind it), the
+  // light samples below cover them.
+  const int side = std::max(1, int(std::lround(std::sqrt(double(hemisphereSamples)))));
+  glm::dvec3 sum(0.0);
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j) {
+      const double u1 = (i + 0.5) / side, u2 = (j + 0.5) / side;
+      const double r = std::sqrt(u1), phi = 2.0 * kPi * u2;
+      const glm::dvec3 d =
+          r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n;
+      const RayScene::Hit h = rays.intersect(glm::vec3(origin), glm::vec3(d), kFar);
+      if (nearestLight(scene, origin, d, h.hit ? double(h.distance) : kFar) >= 0) continue;
+      if (!h.hit) {
+        if (env.order > 0) {
+          evalBasis(env.order, d, y.data());
+          for (int k = 0; k < coeffCount(env.order); ++k) sum += y[k] * env.coeffs[k];
+        }
+      } else if (!h.backFace) {
+        sum += glm::dvec3(scene.materials[h.material].emission);
+        if (settings.bounces > 0)
+          addBouncedRadiance(rays, scene, cols, settings, origin, d, h, rng, y.data(), nullptr,
+                             &sum);
+      }
+    }
+  glm::dvec3 e = kPi * sum / double(side * side);
+  // Spherical lights: stratified directions in each light's cone, each with its own shadow ray,
+  // so partial occlusion and the horizon are exact in the limit.
+  const int ls = std::max(1, int(std::lround(std::sqrt(double(lightSamples)))));
+  for (int li = 0; li < int(scene.sphericalLights.size()); ++li) {
+    const SphericalLightSource& l = scene.sphericalLights[std::size_t(li)];
+    const CapSampler cs(origin, l);
+    if (cs.inside) continue; // inside a light: not a surface we shade
+    double acc = 0.0;
+    for (int i = 0; i < ls; ++i)
+      for (int j = 0; j < ls; ++j) {
+        const glm::dvec3 d = cs.direction(i, j, ls, 0.5, 0.5);
+        const double c = glm::dot(d, n);
+        if (c > 0 && reachesLight(rays, scene, origin, d, li)) acc += c;
+      }
+    e += glm::dvec3(l.radiance) * (cs.solidAngle * acc / double(ls * ls));
+  }
+  return e;
+}
+
+ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm::dvec3& p,
+                             int order, const BakeSettings& settings) {
+  checkOrder(order);
+  checkBakeSettings(settings);
+  if (settings.bounces < 0 || settings.bounces > 1) throw Error("bake supports 0 or 1 bounces");
+  return std::move(
+      incidentColumns(rays, scene, radianceColumns(scene), p, order, settings, settings.indirect)
+          .front());
+}
+
 namespace {
 
-RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::size_t begin,
-                        std::size_t end,
-                        const std::function<void(std::size_t, std::size_t)>& progress) {
-  RadianceVolume v(settings.grid, true);
-  v.depth.assign(settings.grid.probeCount() * 12, 0.0f);
+// One pass over probes [begin, end): a volume per column.
+std::vector<RadianceVolume>
+bakePass(const Scene& scene, const Columns& cols, const BakeSettings& settings,
+         const RadianceVolume* indirect, std::size_t begin, std::size_t end,
+         const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::vector<RadianceVolume> v(std::size_t(cols.count()), RadianceVolume(settings.grid, true));
+  v[0].depth.assign(settings.grid.probeCount() * 12, 0.0f);
   end = std::min(end, settings.grid.probeCount());
   if (begin > end) throw Error("bad probe range");
   const RayScene rays(scene);
@@ -545,27 +609,34 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
       }
     });
+  const int order = settings.grid.order;
   try {
     detail::parallelFor(begin, end, [&](std::size_t p) {
-      const ProbeResult r = incidentRadiance(rays, scene, settings.grid.probePosition(p),
-                                             settings.grid.order, settings);
-      v.setProbe(p, r.radiance);
-      v.valid[p] = r.backFaceFraction > settings.invalidBackFaceFraction ? 0 : 1;
-      std::copy(r.depth.begin(), r.depth.end(), v.depth.begin() + std::ptrdiff_t(p * 12));
-      if (settings.analyticGradients)
-        for (int axis = 0; axis < 3; ++axis) v.setGradient(p, axis, r.gradient[axis]);
+      const glm::dvec3 pos = settings.grid.probePosition(p);
+      const std::vector<ProbeResult> r =
+          incidentColumns(rays, scene, cols, pos, order, settings, indirect);
+      for (std::size_t c = 0; c < v.size(); ++c) {
+        v[c].setProbe(p, r[c].radiance);
+        if (settings.analyticGradients)
+          for (int axis = 0; axis < 3; ++axis) v[c].setGradient(p, axis, r[c].gradient[axis]);
+      }
+      v[0].valid[p] = r[0].backFaceFraction > settings.invalidBackFaceFraction ? 0 : 1;
+      std::copy(r[0].depth.begin(), r[0].depth.end(), v[0].depth.begin() + std::ptrdiff_t(p * 12));
       if (settings.gradientsFromCaptures) {
-        const glm::dvec3 pos = settings.grid.probePosition(p);
         for (int axis = 0; axis < 3; ++axis) {
           glm::dvec3 h(0.0);
           h[axis] = settings.captureStep;
-          ShRgb d = incidentRadiance(rays, scene, pos + h, settings.grid.order, settings).radiance;
-          ShRgb minus =
-              incidentRadiance(rays, scene, pos - h, settings.grid.order, settings).radiance;
-          minus *= -1.0;
-          d += minus;
-          d *= 1.0 / (2.0 * settings.captureStep);
-          v.setGradient(p, axis, d);
+          const std::vector<ProbeResult> plus =
+              incidentColumns(rays, scene, cols, pos + h, order, settings, indirect);
+          const std::vector<ProbeResult> minus =
+              incidentColumns(rays, scene, cols, pos - h, order, settings, indirect);
+          for (std::size_t c = 0; c < v.size(); ++c) {
+            ShRgb d = plus[c].radiance, m = minus[c].radiance;
+            m *= -1.0;
+            d += m;
+            d *= 1.0 / (2.0 * settings.captureStep);
+            v[c].setGradient(p, axis, d);
+          }
         }
       }
       ++done;
@@ -578,19 +649,69 @@ RadianceVolume bakePass(const Scene& scene, const BakeSettings& settings, std::s
   finished = true;
   if (reporter.joinable()) reporter.join();
   if (progress) progress(end - begin, end - begin);
+  for (std::size_t c = 1; c < v.size(); ++c) {
+    v[c].valid = v[0].valid;
+    v[c].depth = v[0].depth;
+  }
   return v;
 }
 
-RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, std::size_t begin,
-                             std::size_t end,
-                             const std::function<void(std::size_t, std::size_t)>& progress);
+// Every pass of a bake with `settings.bounces`, per column.
+std::vector<RadianceVolume>
+bakeAllPasses(const Scene& scene, const Columns& cols, const BakeSettings& settings,
+              std::size_t begin, std::size_t end,
+              const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (settings.bounces < 0 || settings.bounces > 16) throw Error("bake supports 0 to 16 bounces");
+  checkBakeSettings(settings);
+  if (settings.bounces <= 1)
+    return bakePass(scene, cols, settings, settings.indirect, begin, end, progress);
+  // Multi-bounce: emitters and sky alone (pass 0), then passes 1..N, each lighting surfaces with
+  // the previous pass's surface part. Every pass covers the whole grid: hit points anywhere in the
+  // box look it up, whatever probe range this call returns.
+  const std::size_t all = settings.grid.probeCount();
+  const int passes = settings.bounces + 1;
+  int pass = 0;
+  std::function<void(std::size_t, std::size_t)> passProgress;
+  if (progress) // an empty one starts no reporter thread (each waited up to 200 ms to stop)
+    passProgress = [&](std::size_t done, std::size_t count) {
+      progress(std::size_t(pass) * count + done, std::size_t(passes) * count);
+    };
+  BakeSettings plain = settings;
+  plain.gradientsFromCaptures = plain.analyticGradients = false;
+  plain.indirect = nullptr;
+  BakeSettings skyAndLights = plain;
+  skyAndLights.bounces = 0;
+  skyAndLights.surfaceEmission = false; // emissive surfaces belong to the surface part
+  const std::vector<RadianceVolume> direct =
+      bakePass(scene, cols, skyAndLights, nullptr, 0, all, passProgress);
+  std::vector<RadianceVolume> surfaces(direct.size(), RadianceVolume(settings.grid, false)),
+      previous;
+  for (pass = 1; pass < passes; ++pass) {
+    const bool last = pass == passes - 1;
+    BakeSettings s = last ? settings : plain;
+    s.bounces = 1;
+    s.indirect = nullptr;
+    const RadianceVolume* indirect = pass > 1 ? surfaces.data() : nullptr;
+    previous = last ? bakePass(scene, cols, s, indirect, begin, end, passProgress)
+                    : bakePass(scene, cols, s, indirect, 0, all, passProgress);
+    if (last) break;
+    for (std::size_t c = 0; c < surfaces.size(); ++c) {
+      for (std::size_t i = 0; i < surfaces[c].coeffs.size(); ++i)
+        surfaces[c].coeffs[i] = previous[c].coeffs[i] - direct[c].coeffs[i];
+      surfaces[c].valid = previous[0].valid;
+      surfaces[c].depth = previous[0].depth; // hit-point lookups leak-aware too
+    }
+  }
+  return previous;
+}
 
 } // namespace
 
 RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std::size_t begin,
                           std::size_t end,
                           const std::function<void(std::size_t, std::size_t)>& progress) {
-  RadianceVolume v = bakeAllPasses(scene, settings, begin, end, progress);
+  RadianceVolume v = std::move(
+      bakeAllPasses(scene, radianceColumns(scene), settings, begin, end, progress).front());
   v.bake = bakeRecord(scene, settings);
   return v;
 }
@@ -610,99 +731,42 @@ BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings) {
   return r;
 }
 
-namespace {
-
-RadianceVolume bakeAllPasses(const Scene& scene, const BakeSettings& settings, std::size_t begin,
-                             std::size_t end,
-                             const std::function<void(std::size_t, std::size_t)>& progress) {
-  if (settings.bounces < 0 || settings.bounces > 16) throw Error("bake supports 0 to 16 bounces");
-  checkBakeSettings(settings);
-  if (settings.bounces <= 1) return bakePass(scene, settings, begin, end, progress);
-  // Multi-bounce: emitters and sky alone (pass 0), then passes 1..N, each lighting surfaces with
-  // the previous pass's surface part. Every pass covers the whole grid: hit points anywhere in the
-  // box look it up, whatever probe range this call returns.
-  const std::size_t all = settings.grid.probeCount();
-  const int passes = settings.bounces + 1;
-  int pass = 0;
-  std::function<void(std::size_t, std::size_t)> passProgress;
-  if (progress) // an empty one starts no reporter thread (each waited up to 200 ms to stop)
-    passProgress = [&](std::size_t done, std::size_t count) {
-      progress(std::size_t(pass) * count + done, std::size_t(passes) * count);
-    };
-  BakeSettings plain = settings;
-  plain.gradientsFromCaptures = plain.analyticGradients = false;
-  plain.indirect = nullptr;
-  BakeSettings skyAndLights = plain;
-  skyAndLights.bounces = 0;
-  skyAndLights.surfaceEmission = false; // emissive surfaces belong to the surface part
-  const RadianceVolume direct = bakePass(scene, skyAndLights, 0, all, passProgress);
-  RadianceVolume surfaces(settings.grid, false), previous;
-  for (pass = 1; pass < passes; ++pass) {
-    const bool last = pass == passes - 1;
-    BakeSettings s = last ? settings : plain;
-    s.bounces = 1;
-    s.indirect = pass > 1 ? &surfaces : nullptr;
-    previous = last ? bakePass(scene, s, begin, end, passProgress)
-                    : bakePass(scene, s, 0, all, passProgress);
-    if (last) break;
-    for (std::size_t i = 0; i < surfaces.coeffs.size(); ++i)
-      surfaces.coeffs[i] = previous.coeffs[i] - direct.coeffs[i];
-    surfaces.valid = previous.valid;
-    surfaces.depth = previous.depth; // hit-point lookups leak-aware too
-  }
-  return previous;
-}
-
-} // namespace
-
 TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
                                   const std::function<void(std::size_t, std::size_t)>& progress) {
   checkOrder(skyOrder);
+  if (skyOrder > 8) throw Error("transfer bakes take sky orders 1..8");
   checkGrid(settings.grid);
   checkBakeSettings(settings);
-  const std::size_t columns = std::size_t(skyOrder) * skyOrder + 1,
-                    all = settings.grid.probeCount();
-  std::size_t column = 0;
-  std::function<void(std::size_t, std::size_t)> columnProgress;
-  if (progress) // an empty one starts no reporter thread
-    columnProgress = [&](std::size_t done, std::size_t count) {
-      progress(column * count + done, columns * count);
-    };
-  // The sky's order stays skyOrder in every column (zero in the first): a bake draws its bounce
-  // rays' random numbers only when there is a sky, and every column must draw the same ones.
+  // Column 0 is the scene without its sky; the record names that scene, since the sky is the
+  // relight's input.
   Scene withoutSky = scene;
-  withoutSky.environment = ShRgb(skyOrder, ShConvention::CondonShortley);
-  Scene basisSky = withoutSky;
-  for (SphericalLightSource& l : basisSky.sphericalLights) l.radiance = glm::vec3(0.0f);
-  for (Material& m : basisSky.materials) m.emission = glm::vec3(0.0f);
-
+  withoutSky.environment = ShRgb();
+  Columns cols;
+  cols.skyBasisOrder = skyOrder;
+  const std::size_t all = settings.grid.probeCount();
+  const std::vector<RadianceVolume> v = bakeAllPasses(withoutSky, cols, settings, 0, all, progress);
   TransferVolume t;
   t.grid = settings.grid;
   t.skyOrder = skyOrder;
   t.hasGradients = settings.analyticGradients || settings.gradientsFromCaptures;
-  const std::size_t rows = t.rowsPerProbe(), radianceRows = rows / (t.hasGradients ? 4 : 1);
+  const std::size_t rows = t.rowsPerProbe(), radianceRows = rows / (t.hasGradients ? 4 : 1),
+                    skyN = t.skyCoeffs();
   t.constant.assign(all * rows, 0.0f);
-  t.transfer.assign(all * (columns - 1) * rows, 0.0f);
-  auto store = [&](const RadianceVolume& v, float* dst, std::size_t stride) {
+  t.transfer.assign(all * skyN * rows, 0.0f);
+  auto store = [&](const RadianceVolume& column, float* dst, std::size_t stride) {
     for (std::size_t p = 0; p < all; ++p) {
       float* row = dst + p * stride;
-      std::copy_n(v.coeffs.begin() + std::ptrdiff_t(p * radianceRows), radianceRows, row);
+      std::copy_n(column.coeffs.begin() + std::ptrdiff_t(p * radianceRows), radianceRows, row);
       if (t.hasGradients)
-        std::copy_n(v.gradients.begin() + std::ptrdiff_t(p * 3 * radianceRows), 3 * radianceRows,
-                    row + radianceRows);
+        std::copy_n(column.gradients.begin() + std::ptrdiff_t(p * 3 * radianceRows),
+                    3 * radianceRows, row + radianceRows);
     }
   };
-  const RadianceVolume k = bakeAllPasses(withoutSky, settings, 0, all, columnProgress);
-  store(k, t.constant.data(), rows);
-  t.valid = k.valid;
-  t.depth = k.depth;
+  store(v[0], t.constant.data(), rows);
+  for (std::size_t j = 0; j < skyN; ++j) store(v[1 + j], t.transfer.data() + j * rows, skyN * rows);
+  t.valid = v[0].valid;
+  t.depth = v[0].depth;
   t.bake = bakeRecord(withoutSky, settings);
-  for (column = 1; column < columns; ++column) {
-    basisSky.environment.coeffs.assign(columns - 1, glm::dvec3(0.0));
-    basisSky.environment.coeffs[column - 1] = glm::dvec3(1.0);
-    const RadianceVolume response = bakeAllPasses(basisSky, settings, 0, all, columnProgress);
-    store(response, t.transfer.data() + (column - 1) * rows, (columns - 1) * rows);
-  }
   return t;
 }
 
