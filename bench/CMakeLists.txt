@@ -5,7 +5,7 @@ target_link_libraries(prtlight_bench PRIVATE prtlight::runtime benchmark::benchm
 if(TARGET prtlight_gl AND TARGET prtlight_bake)
   add_executable(prtlight_bench_render bench_render.cpp)
   target_link_libraries(prtlight_bench_render PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
-                                                      prtlight::bake prtlight_internal benchmark::benchmark TBB::tbb)
+                                                      prtlight::bake prtlight_internal prtlight_glad benchmark::benchmark TBB::tbb)
   target_compile_definitions(prtlight_bench_render PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
   add_executable(prtlight_relight_images relight_images.cpp)
   target_link_libraries(prtlight_relight_images PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::bake prtlight::testing)

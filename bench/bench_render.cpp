@@ -5,6 +5,7 @@
 #include <prtlight/bake/transfer.hpp>
 #include <prtlight/core/error.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
+#include <prtlight/gl/lighting.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/io/scene_io.hpp>
@@ -19,6 +20,7 @@
 #include <memory>
 
 #include <benchmark/benchmark.h>
+#include <glad/gl.h>
 #include <tbb/global_control.h>
 
 using namespace prtlight;
@@ -409,6 +411,32 @@ BENCHMARK(BM_RelightTransferVolume)
     ->ArgNames({"side", "gradients", "threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+
+// The same relight on the GPU (gl::Lighting::relight, a compute shader writing the volume's 3D
+// texture, gradients included as the texture always holds them), 32^3 probes, shading order 3,
+// until glFinish returns; the context is OSMesa (llvmpipe) or EGL (arg 1: a GPU when one is
+// there, else skipped).
+void BM_RelightTransferVolumeGl(benchmark::State& state) {
+  gl::Context* ctx = context(state.range(0) ? gl::Backend::EglGpu : gl::Backend::OSMesa);
+  if (!ctx) {
+    state.SkipWithError("no such context here");
+    return;
+  }
+  auto t = std::make_shared<TransferVolume>(randomTransfer(glm::ivec3(32), true));
+  gl::Lighting lighting(*ctx);
+  lighting.updateTransfer(t, 3);
+  ShRgb sky(3);
+  for (std::size_t i = 0; i < sky.coeffs.size(); ++i)
+    sky.coeffs[i] = glm::dvec3(1.0 / double(i + 1));
+  lighting.relight(sky);
+  glFinish();
+  for (auto _ : state) {
+    lighting.relight(sky);
+    glFinish();
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(t->grid.probeCount()));
+}
+BENCHMARK(BM_RelightTransferVolumeGl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A transfer bake against a radiance bake of the same grid, in one run: the room with a skylight,
 // 4^3 probes at order 3, face 16, one bounce, analytic gradients; arg 0 radiance, 1 transfer

@@ -1,16 +1,23 @@
 // The host path: Renderer::draw into a framebuffer the test owns (as a host application's window
 // or FBO), gl::Lighting's uploads of only what changed, and its binding points in a program.
 // GL calls here go through glad, as the library's do.
+#include <prtlight/core/error.hpp>
 #include <prtlight/gl/context.hpp>
 #include <prtlight/gl/lighting.hpp>
 #include <prtlight/gl/program.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/gpu/shading_blocks.hpp>
+#include <prtlight/gpu/volume_texture.hpp>
 #include <prtlight/io/scene_io.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <glad/gl.h>
@@ -142,4 +149,82 @@ TEST(GlHostPath, BindPointsTheProgramsBlocksAtTheChosenBindings) {
   }
   EXPECT_TRUE(sameBytes(boundBlock<SphericalLightsBlock>(5), makeShadingBlocks(scene).lights));
   glDeleteProgram(program);
+}
+
+// GPU relighting: the compute shader's texture is what the CPU relight, packed, gives; with baked
+// gradients and with neighbour ones, under two skies in a row.
+TEST(GlHostPath, TransferRelightOnTheGpuIsTheCpuRelightPacked) {
+  for (bool gradients : {true, false}) {
+    auto t = std::make_shared<TransferVolume>();
+    t->grid.dims = {5, 4, 3};
+    t->grid.order = 3;
+    t->grid.boundsMin = {-1, 0, 2};
+    t->grid.boundsMax = {1, 1.5, 3};
+    t->skyOrder = 3;
+    t->hasGradients = gradients;
+    std::uint32_t state = 7;
+    auto next = [&] {
+      return float((state = state * 1664525u + 1013904223u) >> 8) * 0x1.0p-24f - 0.5f;
+    };
+    t->constant.resize(t->grid.probeCount() * t->rowsPerProbe());
+    for (float& f : t->constant) f = next();
+    t->transfer.resize(t->constant.size() * t->skyCoeffs());
+    for (float& f : t->transfer) f = next();
+    t->valid.assign(t->grid.probeCount(), 1);
+    t->valid[7] = t->valid[30] = 0; // filled from neighbours, as packVolumeTexture does
+    gl::Lighting lighting(context());
+    // With baked gradients, the columns spread over 4 storage buffers of 3 columns (3 parts'
+    // bytes) and one of 1, as a large volume's would under the GL's block limit.
+    const std::size_t columnBytes = t->grid.probeCount() * 27 * 4 * sizeof(float);
+    if (gradients)
+      setenv("PRTLIGHT_FAULT_STORAGE_BLOCK_BYTES", std::to_string(3 * columnBytes).c_str(), 1);
+    const gl::Lighting::Upload up = lighting.updateTransfer(t, 3);
+    unsetenv("PRTLIGHT_FAULT_STORAGE_BLOCK_BYTES");
+    EXPECT_TRUE(up.volume);
+    EXPECT_EQ(up.bytes, 10 * columnBytes);
+    EXPECT_EQ(lighting.updateTransfer(t, 3).bytes, 0u);
+    for (int k = 0; k < 2; ++k) {
+      ShRgb sky(3);
+      for (std::size_t i = 0; i < sky.coeffs.size(); ++i)
+        sky.coeffs[i] = glm::dvec3(1.0 + k, 0.5, -0.25 * k) / double(i + 1);
+      lighting.relight(sky);
+      RadianceVolume relit = relight(*t, sky);
+      if (!gradients) {
+        relit.gradients.assign(relit.coeffs.size() * 3, 0.0f);
+        gradientsFromNeighbours(relit);
+      }
+      const VolumeTexture expected = packVolumeTexture(relit, 3);
+      std::vector<float> got(expected.texels.size());
+      glGetTextureImage(lighting.volumeTextureId(), 0, GL_RGBA, GL_FLOAT,
+                        GLsizei(got.size() * sizeof(float)), got.data());
+      double diff = 0.0, scale = 0.0;
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        diff = std::max(diff, std::abs(double(got[i]) - expected.texels[i]));
+        scale = std::max(scale, std::abs(double(expected.texels[i])));
+      }
+      EXPECT_LE(diff, 1e-5 * scale) << "gradients " << gradients << ", sky " << k;
+      EXPECT_GT(scale, 0.1);
+    }
+    // A scene without a volume of its own leaves the relit texture alone.
+    Scene plain = io::loadScene((kSceneDir / "probe.json").string());
+    plain.lightingVolume.reset();
+    EXPECT_FALSE(lighting.update(plain).volume);
+    EXPECT_TRUE(lighting.hasVolume() && lighting.hasTransfer());
+    ShRgb bad(3);
+    bad.coeffs[2].x = std::nan("");
+    EXPECT_THROW(lighting.relight(bad), Error);
+  }
+  gl::Lighting none(context());
+  EXPECT_THROW(none.relight(ShRgb(3)), Error);
+  // Columns that do not fit in 8 blocks are refused, and nothing is uploaded.
+  auto big = std::make_shared<TransferVolume>();
+  big->grid.dims = {2, 2, 2};
+  big->skyOrder = 3;
+  big->constant.assign(8 * big->rowsPerProbe(), 0.0f);
+  big->transfer.assign(big->constant.size() * 9, 0.0f);
+  big->valid.assign(8, 1);
+  setenv("PRTLIGHT_FAULT_STORAGE_BLOCK_BYTES", "1024", 1);
+  EXPECT_THROW(none.updateTransfer(big, 3), Error);
+  unsetenv("PRTLIGHT_FAULT_STORAGE_BLOCK_BYTES");
+  EXPECT_FALSE(none.hasVolume() || none.hasTransfer());
 }

@@ -83,6 +83,26 @@ void relight(const TransferVolume& t, const ShRgb& skyIn, RadianceVolume& out) {
   });
 }
 
+RadianceVolume transferColumn(const TransferVolume& t, std::size_t column) {
+  checkTransferVolume(t);
+  if (column > t.skyCoeffs()) throw Error("transfer volume: no column " + std::to_string(column));
+  RadianceVolume v(t.grid, t.hasGradients);
+  const std::size_t probes = t.grid.probeCount(), rows = t.rowsPerProbe(), skyN = t.skyCoeffs();
+  const std::size_t radianceRows = std::size_t(t.grid.order) * t.grid.order * 3;
+  for (std::size_t p = 0; p < probes; ++p) {
+    const float* row = column == 0 ? t.constant.data() + p * rows
+                                   : t.transfer.data() + (p * skyN + column - 1) * rows;
+    std::copy_n(row, radianceRows, v.coeffs.begin() + std::ptrdiff_t(p * radianceRows));
+    if (t.hasGradients)
+      std::copy_n(row + radianceRows, 3 * radianceRows,
+                  v.gradients.begin() + std::ptrdiff_t(p * 3 * radianceRows));
+  }
+  v.valid = t.valid;
+  v.depth = t.depth;
+  v.bake = t.bake;
+  return v;
+}
+
 RadianceVolume relight(const TransferVolume& t, const ShRgb& sky) {
   RadianceVolume out(t.grid, t.hasGradients);
   relight(t, sky, out);

@@ -12,11 +12,14 @@
 //   lighting.bind(hostProgram);                // before the host's draw calls
 #include <cstddef>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include <prtlight/gl/context.hpp>
 #include <prtlight/gpu/shading_blocks.hpp>
 #include <prtlight/gpu/volume_texture.hpp>
 #include <prtlight/scene/scene.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 
 namespace prtlight::gl {
 
@@ -50,6 +53,18 @@ public:
   // The volume looked up per pixel (null: none). The same pointer and order upload nothing.
   Upload updateVolume(std::shared_ptr<const RadianceVolume> volume, int shOrder);
 
+  // Relighting on the GPU (docs/relighting.md). updateTransfer packs each of the transfer's
+  // 1 + M^2 columns as the volume texture is packed (packVolumeTexture is linear in the probes;
+  // columns without gradients get neighbour ones), uploads them once to a shader storage buffer
+  // and gives the volume texture to this transfer (null: no transfer, no volume). relight(sky)
+  // then writes texel = K + sum_j T_j sky_j into that texture with a compute shader
+  // (volume_relight_comp.glsl), and bind() uses it as any volume. Terms of `sky` past the
+  // transfer's order are dropped. The gradient limiter is not applied (it is not linear). Throws
+  // Error when the packed columns exceed 8 of the GL's storage blocks, uploading nothing then.
+  Upload updateTransfer(std::shared_ptr<const TransferVolume> transfer, int shOrder);
+  void relight(const ShRgb& sky);
+  bool hasTransfer() const { return !transferBuffers_.empty(); }
+
   // Binds the buffers at this object's points and the volume texture at its unit, points the
   // program's blocks (SphericalLights, EnvironmentSh, ProbeSamples) and uVolume there, and sets
   // the program's volume uniforms (uVolumeMin, uVolumeMax, uVolumeInvSpacing, uVolumeDims) when
@@ -59,6 +74,8 @@ public:
   void bindBuffers() const;
 
   bool hasVolume() const { return volumeTexture_ != 0; }
+  // The volume's RGBA32F 3D texture (0: none), laid out as VolumeTexture, for a host's own reads.
+  unsigned volumeTextureId() const { return volumeTexture_; }
   const Bindings& bindings() const { return bindings_; }
 
 private:
@@ -71,6 +88,13 @@ private:
   VolumeTexture volume_;
   std::shared_ptr<const RadianceVolume> volumeSource_;
   int volumeOrder_ = 0;
+  void replaceVolumeTexture(const VolumeTexture* packed); // null: none
+  void dropTransfer();
+  std::vector<unsigned> transferBuffers_; // the packed columns, in parts under the block limit
+  unsigned relightProgram_ = 0;
+  int transferSkyOrder_ = 0;
+  std::pair<int, int> relightProgramKey_{0, 0}; // sky order, parts
+  std::shared_ptr<const TransferVolume> transferSource_;
 };
 
 } // namespace prtlight::gl

@@ -47,4 +47,10 @@ void checkTransferVolume(const TransferVolume& transfer);
 void relight(const TransferVolume& transfer, const ShRgb& sky, RadianceVolume& out);
 RadianceVolume relight(const TransferVolume& transfer, const ShRgb& sky);
 
+// Column 0 (k: lights and emission) or column j + 1 (the response to sky basis function y_j) of
+// a transfer volume as a radiance volume, with its gradients when the transfer has them, and the
+// transfer's validity and depth. Anything linear in the probes (neighbour gradients, the volume
+// texture's packing) can be applied per column and summed with the sky's weights.
+RadianceVolume transferColumn(const TransferVolume& transfer, std::size_t column);
+
 } // namespace prtlight
