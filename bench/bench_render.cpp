@@ -2,6 +2,7 @@
 // in one run. Scenes come from tests/scenes (PRTLIGHT_BENCH_SCENES).
 #include "gl/internal/renderer_internals.hpp"
 #include <prtlight/bake/bake.hpp>
+#include <prtlight/bake/moving_lights.hpp>
 #include <prtlight/bake/transfer.hpp>
 #include <prtlight/core/error.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
@@ -437,6 +438,32 @@ void BM_RelightTransferVolumeGl(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * std::int64_t(t->grid.probeCount()));
 }
 BENCHMARK(BM_RelightTransferVolumeGl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Moving lights (issue 18): one refresh of every probe of an 8^3 grid in the room + bunny of
+// BM_BakeRate, for 1 and 4 spherical lights, 64 shadow rays per probe and light, gradients, and
+// the sky each light hides (order 3); items are probe-light pairs. Both cores.
+void BM_MovingLightUpdate(benchmark::State& state) {
+  Scene s = bunny();
+  s.meshes.push_back(makeSphere(glm::vec3(0), 3.0f, 32));
+  for (auto& i : s.meshes.back().normals) i = -i;
+  for (std::size_t i = 0; i < s.meshes.back().indices.size(); i += 3)
+    std::swap(s.meshes.back().indices[i + 1], s.meshes.back().indices[i + 2]);
+  VolumeGrid grid;
+  grid.boundsMin = glm::dvec3(-1.5);
+  grid.boundsMax = glm::dvec3(1.5);
+  grid.dims = {8, 8, 8};
+  grid.order = 3;
+  bake::MovingLightProbes moving(s, grid, 64, true, 3);
+  std::vector<SphericalLightSource> lights;
+  for (int k = 0; k < int(state.range(0)); ++k)
+    lights.push_back(
+        {glm::vec3(1.2f * std::cos(1.5f * float(k)), 1.0f, 1.2f * std::sin(1.5f * float(k))), 0.1f,
+         glm::vec3(20.0f)});
+  moving.setLights(lights);
+  for (auto _ : state) moving.updateAll();
+  state.SetItemsProcessed(state.iterations() * std::int64_t(grid.probeCount()) * state.range(0));
+}
+BENCHMARK(BM_MovingLightUpdate)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A transfer bake against a radiance bake of the same grid, in one run: the room with a skylight,
 // 4^3 probes at order 3, face 16, one bounce, analytic gradients; arg 0 radiance, 1 transfer

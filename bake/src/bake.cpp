@@ -218,36 +218,6 @@ bool reachesLight(const RayScene& rays, const Scene& scene, const glm::dvec3& o,
   return !rays.occluded(glm::vec3(o), glm::vec3(d), float(t * (1.0 - 1e-6)));
 }
 
-// Light `index`'s incident radiance SH at probe p with exact visibility to within the quadrature:
-// the analytic cap (sphereLight) minus the share, y(w) L Omega/N, of every stratified cap
-// direction w whose shadow ray is blocked. Unblocked lights stay exact; hidden ones vanish.
-ShRgb visibleLight(const RayScene& rays, const Scene& scene, int index, const glm::dvec3& p,
-                   int order, int samples, double& visibleFraction) {
-  const SphericalLightSource& l = scene.sphericalLights[std::size_t(index)];
-  visibleFraction = 1.0;
-  // A dark light (a transfer bake's sky columns) adds nothing: no shadow rays for it.
-  if (l.radiance == glm::vec3(0.0f)) return ShRgb(order);
-  ShRgb cap = sphereLight(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
-  const CapSampler cs(p, l);
-  if (cs.inside) return cap;
-  std::vector<double> y(coeffCount(order));
-  ShRgb blocked(order);
-  int hidden = 0;
-  const int n = samples;
-  for (int i = 0; i < n; ++i) {
-    const glm::dvec3 d = cs.fibonacci(i, n);
-    if (reachesLight(rays, scene, p, d, index)) continue;
-    ++hidden;
-    evalBasis(order, d, y.data());
-    for (int k = 0; k < coeffCount(order); ++k) blocked.coeffs[k] += y[k] * glm::dvec3(l.radiance);
-  }
-  visibleFraction = 1.0 - double(hidden) / n;
-  if (hidden == n) return ShRgb(order);
-  blocked *= -cs.solidAngle / n;
-  cap += blocked;
-  return cap;
-}
-
 // What one bake sums, column by column. A radiance bake has one column: the scene as it is. A
 // transfer bake (bakeTransferVolume) has 1 + M^2: the scene without its sky (lights, emission),
 // then each sky basis function y_j alone in every channel. All columns share the rays and random
@@ -370,8 +340,8 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
   for (ProbeResult& r : out) r.radiance = ShRgb(order);
   std::vector<double> lightVisibility(scene.sphericalLights.size(), 0.0);
   for (int li = 0; li < int(scene.sphericalLights.size()); ++li)
-    out[0].radiance += visibleLight(rays, scene, li, p, order, settings.lightSamples,
-                                    lightVisibility[std::size_t(li)]);
+    out[0].radiance += visibleSphereLight(rays, scene, li, p, order, settings.lightSamples,
+                                          lightVisibility[std::size_t(li)]);
   std::vector<double> y(coeffCount(std::max(cols.maxOrder(), order)));
   Rng rng{seedOf(p, 0xB0B)};
   std::vector<double> acc(std::size_t(columns) * 3 * n, 0.0); // [column][coeff][rgb]
@@ -517,6 +487,41 @@ Columns radianceColumns(const Scene& scene) {
 }
 
 } // namespace
+
+// Light `index`'s incident radiance SH at probe p with exact visibility to within the quadrature:
+// the analytic cap (sphereLight) minus the share, y(w) L Omega/N, of every stratified cap
+// direction w whose shadow ray is blocked. Unblocked lights stay exact; hidden ones vanish.
+ShRgb visibleSphereLight(const RayScene& rays, const Scene& scene, int index, const glm::dvec3& p,
+                         int order, int samples, double& visibleFraction, CapSamples* unblocked) {
+  const SphericalLightSource& l = scene.sphericalLights[std::size_t(index)];
+  visibleFraction = 1.0;
+  if (unblocked) *unblocked = {};
+  // A dark light (a transfer bake's sky columns) adds nothing: no shadow rays for it.
+  if (l.radiance == glm::vec3(0.0f) && !unblocked) return ShRgb(order);
+  ShRgb cap = sphereLight(order, glm::dvec3(l.position), l.radius, p, glm::dvec3(l.radiance));
+  const CapSampler cs(p, l);
+  if (cs.inside) return cap;
+  std::vector<double> y(coeffCount(order));
+  ShRgb blocked(order);
+  int hidden = 0;
+  const int n = samples;
+  if (unblocked) unblocked->weight = cs.solidAngle / n;
+  for (int i = 0; i < n; ++i) {
+    const glm::dvec3 d = cs.fibonacci(i, n);
+    if (reachesLight(rays, scene, p, d, index)) {
+      if (unblocked) unblocked->directions.push_back(d);
+      continue;
+    }
+    ++hidden;
+    evalBasis(order, d, y.data());
+    for (int k = 0; k < coeffCount(order); ++k) blocked.coeffs[k] += y[k] * glm::dvec3(l.radiance);
+  }
+  visibleFraction = 1.0 - double(hidden) / n;
+  if (hidden == n) return ShRgb(order);
+  blocked *= -cs.solidAngle / n;
+  cap += blocked;
+  return cap;
+}
 
 glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, const glm::dvec3& x,
                                   const glm::dvec3& nIn, const BakeSettings& settings,

@@ -1,6 +1,7 @@
 // Transfer volumes (relighting a fixed scene) against re-bakes under the same sky, and furnaces
 // with closed forms.
 #include <prtlight/bake/bake.hpp>
+#include <prtlight/bake/moving_lights.hpp>
 #include <prtlight/core/error.hpp>
 #include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -260,4 +261,100 @@ TEST(TransferVolume, BadInputIsRefused) {
   t.transfer.pop_back();
   EXPECT_THROW(checkTransferVolume(t), Error);
   EXPECT_THROW(relight(t, ShRgb(2)), Error);
+}
+
+// Moving lights: the sky relit from a transfer volume of the room without its light, plus the
+// light's probes refreshed where it has moved, is the bake of the room with the light there (at
+// 0 bounces: a moving light's bounces are not in the probes). Without a sky the two share their
+// light quadrature and agree to float rounding. With one, the light hides the sky behind it: the
+// moving path takes that share out along its cap samples, the bake along its jittered texel
+// rays, and they differ by the bake's quadrature of the light's silhouette (docs/relighting.md).
+// Probes take a move in round-robin: after one call of budget 10, exactly 10 of 27 have it.
+TEST(TransferVolume, MovingALightEqualsRebakingWithTheLightMoved) {
+  Scene room = roomWithSkylight();
+  const SphericalLightSource light = room.sphericalLights.front();
+  Scene fixed = room;
+  fixed.sphericalLights.clear();
+  bake::BakeSettings settings = roomSettings(0);
+  settings.lightSamples = 64;
+  settings.faceSize = 16;
+  settings.raysPerTexel = 4;
+  const TransferVolume transfer = bake::bakeTransferVolume(fixed, settings, 3);
+  bake::MovingLightProbes moving(fixed, settings.grid, settings.lightSamples, true, 3),
+      ignoresHiddenSky(fixed, settings.grid, settings.lightSamples, true, 0);
+  double worstWithSky = 0.0, worstIgnoring = 0.0;
+  for (const glm::vec3 where : {glm::vec3(0.5f, 1.2f, 0.4f), glm::vec3(-0.3f, 0.4f, -0.9f)}) {
+    SphericalLightSource moved = light;
+    moved.position = where; // the second is just past the block, partly hidden from some probes
+    for (auto* m : {&moving, &ignoresHiddenSky}) {
+      m->setLights({moved});
+      m->updateAll();
+    }
+    for (const ShRgb& sky : {ShRgb(3), testSky(11)}) {
+      RadianceVolume relit = relight(transfer, sky), plain = relit;
+      moving.addTo(relit, sky);
+      ignoresHiddenSky.addTo(plain, sky);
+      Scene rebakeScene = room;
+      rebakeScene.environment = sky;
+      rebakeScene.sphericalLights = {moved};
+      const RadianceVolume rebaked =
+          bake::bakeVolume(rebakeScene, settings, 0, settings.grid.probeCount());
+      const double err = relativeDifference(relit, rebaked);
+      if (sky.coeffs[0] == glm::dvec3(0.0)) {
+        PRTLIGHT_EXPECT_LE_BOUND(err, 1e-5, prtlight::test::bounds::kFloatRounding);
+      } else {
+        worstWithSky = std::max(worstWithSky, err);
+        worstIgnoring = std::max(worstIgnoring, relativeDifference(plain, rebaked));
+      }
+    }
+  }
+  std::printf("moved light under a sky: %.3g (%.3g without the hidden-sky term)\n", worstWithSky,
+              worstIgnoring);
+  PRTLIGHT_EXPECT_LT(worstWithSky, 6e-4);
+  EXPECT_GT(worstIgnoring, 3.0 * worstWithSky);
+  // Latency: a move reaches 10 probes per call.
+  const ShRgb sky = testSky(11);
+  RadianceVolume before = relight(transfer, sky);
+  moving.addTo(before, sky);
+  SphericalLightSource far = light;
+  far.position = {0.7f, 1.7f, -0.7f};
+  moving.setLights({far});
+  EXPECT_EQ(moving.update(10), 10u);
+  RadianceVolume after = relight(transfer, sky);
+  moving.addTo(after, sky);
+  const std::size_t n3 = 27;
+  int changed = 0;
+  for (std::size_t p = 0; p < settings.grid.probeCount(); ++p)
+    changed += !std::equal(before.coeffs.begin() + std::ptrdiff_t(p * n3),
+                           before.coeffs.begin() + std::ptrdiff_t((p + 1) * n3),
+                           after.coeffs.begin() + std::ptrdiff_t(p * n3));
+  EXPECT_EQ(changed, 10);
+  EXPECT_THROW(
+      moving.setLights({SphericalLightSource{glm::vec3(std::nanf("")), 0.1f, glm::vec3(1)}}),
+      Error);
+  EXPECT_THROW(bake::MovingLightProbes(fixed, settings.grid, 0), Error);
+  RadianceVolume other(VolumeGrid{}, true);
+  EXPECT_THROW(moving.addTo(other, sky), Error);
+}
+
+// The visibility error stated in docs/relighting.md: a partly hidden light's SH at the default 64
+// shadow rays per probe and light against 16,384, at the probes where the block hides part of it.
+TEST(TransferVolume, MovingLightVisibilityErrorAtTheDefaultSamples) {
+  Scene fixed = roomWithSkylight();
+  fixed.sphericalLights.clear();
+  const bake::BakeSettings settings = roomSettings(0);
+  SphericalLightSource light{glm::vec3(-0.25f, 0.35f, 0.1f), 0.15f, glm::vec3(40.0f)};
+  bake::MovingLightProbes coarse(fixed, settings.grid, 64, false),
+      fine(fixed, settings.grid, 16384, false);
+  coarse.setLights({light});
+  fine.setLights({light});
+  coarse.updateAll();
+  fine.updateAll();
+  RadianceVolume a(settings.grid, false), b(settings.grid, false);
+  coarse.addTo(a);
+  fine.addTo(b);
+  const double err = relativeDifference(a, b);
+  std::printf("visibility error at 64 samples: %.3g of the largest coefficient\n", err);
+  PRTLIGHT_EXPECT_LT(err, 3e-3);
+  EXPECT_GT(err, 0.0); // some probe sees the light partly hidden
 }

@@ -94,6 +94,20 @@ struct ProbeResult {
   double backFaceFraction = 0.0;
 };
 
+// Spherical light `index`'s incident radiance SH at p with its visibility: the exact cap
+// (sphereLight) minus y(w) L Omega/N for each of N cap directions (a spherical Fibonacci lattice)
+// whose shadow ray meets the scene's geometry or another light. `visibleFraction` gets the
+// unblocked share, and `unblocked` (if given) the unblocked directions, each standing for
+// `weight` = the cap's solid angle / N. What the bake uses for every light; moving lights
+// (moving_lights.hpp) too.
+struct CapSamples {
+  std::vector<glm::dvec3> directions;
+  double weight = 0.0;
+};
+ShRgb visibleSphereLight(const RayScene& rays, const Scene& scene, int index, const glm::dvec3& p,
+                         int order, int samples, double& visibleFraction,
+                         CapSamples* unblocked = nullptr);
+
 // The probe at p. Deterministic.
 ProbeResult incidentRadiance(const RayScene& rays, const Scene& scene, const glm::dvec3& p,
                              int order, const BakeSettings& settings);
