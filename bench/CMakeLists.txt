@@ -36,6 +36,12 @@ if(TARGET prtlight_bake)
   target_link_libraries(prtlight_room_volume_report PRIVATE prtlight::runtime prtlight::bake
                                                             prtlight::cpu_ref prtlight::reference
                                                             prtlight::testing prtlight_internal)
+  # Not a benchmark: the time-of-day table and strip of docs/relighting.md (relit vs re-bake vs
+  # the reference renderer, 24 steps).
+  add_executable(prtlight_time_of_day_report time_of_day_report.cpp)
+  target_link_libraries(prtlight_time_of_day_report PRIVATE prtlight::runtime prtlight::bake
+                                                            prtlight::cpu_ref prtlight::reference
+                                                            prtlight::io prtlight::testing)
   # Not a benchmark: the gradient-safety table of docs/volume.md against the reference renderer.
   add_executable(prtlight_volume_lookup_report volume_lookup_report.cpp)
   target_link_libraries(prtlight_volume_lookup_report PRIVATE prtlight::runtime prtlight::bake
