@@ -5,12 +5,15 @@
 //                   [--hide-ui] [--offscreen] [--exposure EV] [--no-light-spheres]
 // Controls: orbit camera (drag with the left button, wheel to zoom), spherical lights (move, add,
 // remove), environment map and its live rotation (SH rotation, or Haar re-projection of the
-// rotated cube map), probe lookup (none, trilinear, gradient) from the scene's volume, SH order and
+// rotated cube map) and the time of day, probe lookup (none, trilinear, gradient) from the scene's
+// volume (baked as transfer and relit every frame, so the probes follow the sky and the lights),
+// SH order and
 // window, a probe view (small spheres shaded with each probe's SH, and the volume's bounds), and
 // the frame time. --offscreen renders --frames frames (default 1) through the default embedded
 // backend (no window), prints their mean time, and writes the last as --screenshot, with the probe
 // view painted in under --probe-view; without a display the viewer says so and exits 1.
 #include <prtlight/bake/bake.hpp>
+#include <prtlight/bake/moving_lights.hpp>
 #include <prtlight/core/error.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
@@ -21,6 +24,7 @@
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <algorithm>
@@ -28,6 +32,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -115,6 +120,11 @@ Options parseArgs(int argc, char** argv) {
 struct ViewerState {
   Scene base;
   std::optional<RadianceVolume> volume;
+  // A scene's own volume is baked as transfer (without the spherical lights, which move): every
+  // frame it is relit under the turned sky and the moving lights' probes are added, so the probes
+  // follow the sky and the lights (docs/relighting.md). A --volume file is used as it is.
+  std::optional<TransferVolume> transfer;
+  std::unique_ptr<bake::MovingLightProbes> movingLights;
   int map = 0, order = 3, window = 0, lookupMode = 0, haarKeep = 300;
   float yawDeg = 0.0f, blur = 0.0f, exposure = 0.0f;
   bool haar = false, probeView = false, lightSpheres = true;
@@ -182,6 +192,19 @@ ProbeSampleSource sampleFromVolume(const RadianceVolume& v, const glm::vec3& p, 
   return s;
 }
 
+// Probes refreshed per frame for moved lights: a move reaches all of the default scene's 216
+// probes in 4 frames, at about 1 ms a frame for its two lights.
+constexpr std::size_t kMovingLightProbesPerFrame = 64;
+
+void relightVolume(ViewerState& s, const ShRgb& sky) {
+  if (!s.transfer) return;
+  s.movingLights->setLights(s.base.sphericalLights);
+  s.movingLights->update(kMovingLightProbesPerFrame);
+  relight(*s.transfer, sky, *s.volume);
+  s.movingLights->addTo(*s.volume, sky);
+  gradientsFromNeighbours(*s.volume);
+}
+
 Scene sceneFor(ViewerState& s) {
   Scene scene = s.base;
   scene.shOrder = s.order;
@@ -191,6 +214,7 @@ Scene sceneFor(ViewerState& s) {
   scene.camera.position = s.target + s.orbitDistance * dir;
   scene.environment = environmentSh(s);
   scene.environmentWindow = WindowKind(s.window);
+  relightVolume(s, scene.environment);
   if (s.lookupMode > 0 && s.volume) {
     // Per-object samples from the volume: the 8 corners of all meshes' bounds.
     glm::vec3 lo(1e30f), hi(-1e30f);
@@ -243,6 +267,9 @@ Image fromRgba8(const std::vector<unsigned char>& px, int w, int h, bool bottomU
   return img;
 }
 
+// The maps' SH order (loadMap): the probes see all of the sky the viewer lights with.
+constexpr int kTransferSkyOrder = 5;
+
 void initState(ViewerState& s, const Options& o) {
   s.base = io::loadScene(o.scene);
   s.probeView = o.probeView;
@@ -264,10 +291,16 @@ void initState(ViewerState& s, const Options& o) {
     bake::BakeSettings settings;
     settings.grid = *s.base.volume;
     settings.faceSize = 16;
-    std::fprintf(stderr, "prtlight_viewer: baking the scene's %zu probes...\n",
+    std::fprintf(stderr, "prtlight_viewer: baking the scene's %zu probes as transfer...\n",
                  settings.grid.probeCount());
-    s.volume = bake::bakeVolume(s.base, settings, 0, settings.grid.probeCount());
-    gradientsFromNeighbours(*s.volume);
+    Scene fixed = s.base;
+    fixed.sphericalLights.clear();
+    s.transfer = bake::bakeTransferVolume(fixed, settings, kTransferSkyOrder);
+    s.movingLights = std::make_unique<bake::MovingLightProbes>(fixed, settings.grid, 64, true,
+                                                               kTransferSkyOrder);
+    s.movingLights->setLights(s.base.sphericalLights);
+    s.movingLights->updateAll();
+    s.volume = RadianceVolume(settings.grid, true);
   }
 }
 
@@ -383,7 +416,13 @@ void controls(ViewerState& s, double frameMs) {
   ImGui::PushItemWidth(150);
   ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
   ImGui::Combo("environment", &s.map, kMaps, IM_ARRAYSIZE(kMaps));
-  ImGui::SliderFloat("rotate (deg)", &s.yawDeg, -180.0f, 180.0f);
+  ImGui::SliderFloat(s.transfer ? "sky turn (deg)" : "rotate (deg)", &s.yawDeg, -180.0f, 180.0f);
+  if (s.transfer) {
+    float hours = 12.0f + s.yawDeg / 15.0f; // the sky turns 15 degrees an hour
+    if (ImGui::SliderFloat("time of day (h)", &hours, 0.0f, 24.0f))
+      s.yawDeg = (hours - 12.0f) * 15.0f;
+    ImGui::TextDisabled("probes relit every frame");
+  }
   ImGui::Checkbox("Haar re-projection", &s.haar);
   if (s.haar) {
     ImGui::SliderInt("Haar terms kept", &s.haarKeep, 10, 3000);
