@@ -24,25 +24,14 @@
 
 #include "core/internal/least_squares.hpp"
 
+#include "reference_score.hpp"
+
 using namespace prtlight;
 
 namespace {
 
-struct Score {
-  double ratio, rms;
-};
-
-Score score(const Image& got, const reference::Result& truth) {
-  double sg = 0, st = 0, sq = 0, sqt = 0, noise = 0;
-  for (std::size_t i = 0; i < got.rgb.size(); ++i) {
-    sg += got.rgb[i];
-    st += truth.image.rgb[i];
-    sq += std::pow(got.rgb[i] - truth.image.rgb[i], 2);
-    sqt += std::pow(truth.image.rgb[i], 2);
-    noise += std::pow(truth.standardError.rgb[i], 2);
-  }
-  return {sg / st, std::sqrt(std::max(0.0, sq - noise) / sqt)};
-}
+using bench::Score;
+using bench::score;
 
 Image throughVolume(const Scene& s, RadianceVolume v, int size) {
   Scene lit = s;

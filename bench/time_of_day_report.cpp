@@ -25,27 +25,14 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reference_score.hpp"
+
 using namespace prtlight;
 
 namespace {
 
-// Relative RMS over the image, the reference's own noise (and `gotNoise`'s, for a Monte Carlo
-// image) taken out in quadrature, and the mean ratio.
-struct Score {
-  double ratio, rms;
-};
-Score score(const Image& got, const reference::Result& truth, const Image* gotNoise = nullptr) {
-  double sg = 0, st = 0, sq = 0, sqt = 0, noise = 0;
-  for (std::size_t i = 0; i < got.rgb.size(); ++i) {
-    sg += got.rgb[i];
-    st += truth.image.rgb[i];
-    sq += std::pow(got.rgb[i] - truth.image.rgb[i], 2);
-    sqt += std::pow(truth.image.rgb[i], 2);
-    noise +=
-        std::pow(truth.standardError.rgb[i], 2) + (gotNoise ? std::pow(gotNoise->rgb[i], 2) : 0.0);
-  }
-  return {sg / st, std::sqrt(std::max(0.0, sq - noise) / sqt)};
-}
+using bench::Score;
+using bench::score;
 
 double relativeDifference(const RadianceVolume& a, const RadianceVolume& b) {
   double diff = 0, scale = 0;
