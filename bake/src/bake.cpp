@@ -78,6 +78,9 @@ RayScene::Hit RayScene::intersect(const glm::vec3& o, const glm::vec3& d, float 
   h.normal = h.backFace ? -n : n;
   h.material = impl_->materialOfGeometry[rh.hit.geomID];
   h.mesh = int(rh.hit.geomID);
+  h.triangle = int(rh.hit.primID);
+  h.u = rh.hit.u;
+  h.v = rh.hit.v;
   return h;
 }
 

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <glm/geometric.hpp>
 
@@ -47,6 +48,13 @@ VertexTransfer computeTransfer(const RayScene& rays, const std::vector<glm::vec3
   if (s.shOrder < 0 || s.shOrder > 32) throw Error("transfer: SH order must be within 0..32");
   if (s.faceSize < 1 || s.faceSize > 256 || (s.haar && !powerOfTwo(s.faceSize)))
     throw Error("transfer: face size must be 1..256 (a power of two for Haar)");
+  if (s.bounces < 0 || s.bounces > 8) throw Error("transfer: bounces must be within 0..8");
+  if (s.bounces > 0 &&
+      (!s.triangles || s.triangles->size() % 3 != 0 || !(s.albedo >= 0.0f) || !(s.albedo < 1.0f)))
+    throw Error("transfer: interreflections need the mesh's triangles and an albedo in [0, 1)");
+  if (s.bounces > 0)
+    for (std::uint32_t i : *s.triangles)
+      if (i >= positions.size()) throw Error("transfer: a triangle index is out of range");
   VertexTransfer t;
   t.shOrder = s.shOrder;
   t.faceSize = s.faceSize;
@@ -86,6 +94,33 @@ VertexTransfer computeTransfer(const RayScene& rays, const std::vector<glm::vec3
       for (std::size_t k = 0; k < texels; ++k) t.haar[k * nv + v] = haar[k];
     }
   });
+  // Interreflection passes: each adds one more reflection off the mesh, from the last total.
+  const std::vector<float> direct = s.bounces > 0 ? t.sh : std::vector<float>();
+  for (int b = 0; b < s.bounces && nc > 0; ++b) {
+    const std::vector<float> previous = t.sh;
+    const std::vector<std::uint32_t>& tri = *s.triangles;
+    const float scale = s.albedo / float(std::numbers::pi);
+    detail::parallelFor(std::size_t(0), nv, [&](std::size_t v) {
+      const glm::vec3 n = glm::normalize(normals[v]);
+      const glm::vec3 origin = positions[v] + kOffset * n;
+      std::vector<double> acc(nc, 0.0);
+      for (std::size_t k = 0; k < texels; ++k) {
+        const float c = glm::dot(n, cube.dirs[k]);
+        if (c <= 0.0f) continue;
+        const RayScene::Hit h = rays.intersect(origin, cube.dirs[k], 1e30f);
+        if (!h.hit || h.backFace || h.mesh != s.meshIndex) continue;
+        const std::size_t i0 = tri[3 * std::size_t(h.triangle)],
+                          i1 = tri[3 * std::size_t(h.triangle) + 1],
+                          i2 = tri[3 * std::size_t(h.triangle) + 2];
+        const double w = double(c) * cube.solidAngle[k] * scale, w0 = w * (1.0 - h.u - h.v),
+                     w1 = w * h.u, w2 = w * h.v;
+        for (std::size_t i = 0; i < nc; ++i)
+          acc[i] +=
+              w0 * previous[i * nv + i0] + w1 * previous[i * nv + i1] + w2 * previous[i * nv + i2];
+      }
+      for (std::size_t i = 0; i < nc; ++i) t.sh[i * nv + v] = float(direct[i * nv + v] + acc[i]);
+    });
+  }
   return t;
 }
 

@@ -5,6 +5,7 @@
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/haar.hpp>
+#include <prtlight/reference/renderer.hpp>
 #include <prtlight/sh/sh.hpp>
 
 #include <cmath>
@@ -113,4 +114,92 @@ TEST(Transfer, RelightingErrorFallsWithTermsOnARealMap) {
   bake::TransferSettings bad = s;
   bad.faceSize = 24;
   EXPECT_THROW(bake::computeTransfer(rays, pos, nrm, bad), Error);
+}
+
+namespace {
+
+// A grid of n x n quads from `origin` along eu and ev, facing cross(eu, ev), into m.
+void addGrid(Mesh& m, const glm::vec3& origin, const glm::vec3& eu, const glm::vec3& ev, int n) {
+  const glm::vec3 normal = glm::normalize(glm::cross(eu, ev));
+  const auto base = std::uint32_t(m.positions.size());
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      m.positions.push_back(origin + (float(i) / n) * eu + (float(j) / n) * ev);
+      m.normals.push_back(normal);
+    }
+  auto at = [&](int i, int j) { return base + std::uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j),
+                                         at(i + 1, j + 1), at(i, j + 1)});
+}
+
+} // namespace
+
+// Interreflected transfer against the reference renderer: the inside corner of a box (a floor and
+// two walls of albedo 0.8) under a constant sky. The reference's irradiance at a floor point,
+// with the light arriving after up to 2 reflections (Monte Carlo of the light itself, its own ray
+// casting), against 2 interreflection passes, at points 1/12, 1/6 and 1/2 from the walls and out
+// in the open. The bounce's gain (with minus without) converges to the reference's at first
+// order in the mesh spacing: the transfer is interpolated linearly over each triangle, and light
+// near a corner is not linear. So the gain is checked at two meshes, 12 and 24 quads a side.
+TEST(Transfer, InterreflectionsMatchTheReferenceInACorner) {
+  const float rho = 0.8f;
+  const double L = 1.0;
+  ShRgb sky(1);
+  sky.coeffs[0] = glm::dvec3(L * std::sqrt(4.0 * std::numbers::pi));
+  const glm::dvec3 points[] = {{1.0 / 12, 0, 1.0 / 12},
+                               {1.0 / 6, 0, 1.0 / 6},
+                               {1.0 / 2, 0, 1.0 / 12},
+                               {10.0 / 12, 0, 11.0 / 12}};
+  std::vector<double> worstGainError;
+  for (int grid : {12, 24}) {
+    Scene scene;
+    scene.materials = {Material{"corner", glm::vec3(rho)}};
+    Mesh corner;
+    addGrid(corner, {0, 0, 0}, {0, 0, 1}, {1, 0, 0}, grid); // floor, facing +y
+    addGrid(corner, {0, 0, 0}, {0, 1, 0}, {0, 0, 1}, grid); // wall x = 0, facing +x
+    addGrid(corner, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, grid); // wall z = 0, facing +z
+    scene.meshes.push_back(corner);
+    scene.environment = sky;
+    const bake::RayScene rays(scene);
+    bake::TransferSettings ts;
+    ts.shOrder = 3;
+    ts.faceSize = 32;
+    ts.haar = false;
+    ts.albedo = rho;
+    ts.triangles = &scene.meshes[0].indices;
+    std::vector<glm::vec3> e[2];
+    for (int b : {0, 1}) {
+      ts.bounces = 2 * b;
+      e[b] = bake::relightSh(
+          bake::computeTransfer(rays, scene.meshes[0].positions, scene.meshes[0].normals, ts), sky);
+    }
+    reference::Settings rs;
+    rs.mode = reference::Mode::Full;
+    double worst = 0.0;
+    for (const glm::dvec3& q : points) {
+      // The floor's vertex at q: its first grid^2 + ... vertices, row z, column x.
+      const std::size_t v = std::size_t(std::lround(q.x * grid)) * std::size_t(grid + 1) +
+                            std::size_t(std::lround(q.z * grid));
+      ASSERT_LT(glm::length(glm::dvec3(scene.meshes[0].positions[v]) - q), 1e-6);
+      double ref[2];
+      for (int b : {0, 1}) {
+        rs.bounces = 2 * b + 1;
+        ref[b] = reference::Renderer(scene, rs)
+                     .irradiance(q, glm::dvec3(0, 1, 0), 40000, std::uint64_t(v + 1))
+                     .value.x;
+      }
+      const double gain = e[1][v].x - e[0][v].x, refGain = ref[1] - ref[0];
+      EXPECT_GT(refGain, 0.1 * ref[0]) << "the bounce matters here";
+      worst = std::max(worst, std::abs(gain - refGain) / refGain);
+      std::printf("grid %d at (%.3f, %.3f): E %.4f (reference %.4f), gain %.4f (%.4f)\n", grid, q.x,
+                  q.z, e[1][v].x, ref[1], gain, refGain);
+    }
+    worstGainError.push_back(worst);
+  }
+  std::printf("worst bounce-gain error: %.3g at 12 quads a side, %.3g at 24\n", worstGainError[0],
+              worstGainError[1]);
+  PRTLIGHT_EXPECT_LT(worstGainError[1], 0.6 * worstGainError[0]); // first order: about 0.5
+  PRTLIGHT_EXPECT_LT(worstGainError[1], 0.2);
 }

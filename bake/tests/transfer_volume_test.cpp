@@ -310,7 +310,7 @@ TEST(TransferVolume, MovingALightEqualsRebakingWithTheLightMoved) {
   }
   std::printf("moved light under a sky: %.3g (%.3g without the hidden-sky term)\n", worstWithSky,
               worstIgnoring);
-  PRTLIGHT_EXPECT_LT(worstWithSky, 6e-4);
+  PRTLIGHT_EXPECT_LT(worstWithSky, 5.5e-4);
   EXPECT_GT(worstIgnoring, 3.0 * worstWithSky);
   // Latency: a move reaches 10 probes per call.
   const ShRgb sky = testSky(11);

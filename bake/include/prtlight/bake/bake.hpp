@@ -75,7 +75,9 @@ public:
     float distance = 0.0f;
     glm::vec3 normal{0.0f}; // unit geometric normal, facing the ray origin's side of the front face
     int material = 0;
-    int mesh = 0; // index into Scene::meshes
+    int mesh = 0;       // index into Scene::meshes
+    int triangle = 0;   // index into that mesh's triangles (indices / 3)
+    float u = 0, v = 0; // barycentrics: the hit is (1 - u - v) p0 + u p1 + v p2
   };
   Hit intersect(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;
   bool occluded(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;

@@ -23,6 +23,17 @@ struct TransferSettings {
   int shOrder = 10;  // 1..32; 0: no SH transfer
   int faceSize = 32; // virtual cube per vertex; a power of two for Haar
   bool haar = true;  // keep the Haar transfer (6 F^2 floats per vertex)
+  // Interreflections (Sloan et al. 2002, "interreflected transfer"), SH only: light that reaches
+  // the vertex after up to `bounces` reflections off the transfer mesh itself, of grey albedo
+  // `albedo`. A texel ray that meets the mesh's front at x' sees its exit radiance
+  // albedo/pi integral L T_x', so the pass adds cos Omega albedo/pi times T_x' (interpolated over
+  // the hit triangle) to T_x: T_b = T_0 + K T_(b-1), the Neumann series to b terms. Needs
+  // `triangles` (the mesh's indices into positions) and `meshIndex` (the mesh in the RayScene);
+  // rays that meet other meshes see them black. 0..8.
+  int bounces = 0;
+  float albedo = 0.0f;
+  const std::vector<std::uint32_t>* triangles = nullptr;
+  int meshIndex = 0;
 };
 
 struct VertexTransfer {
@@ -33,8 +44,8 @@ struct VertexTransfer {
   std::vector<float> haar; // [6 F^2][vertex]: per face, the Haar coefficients of T Omega
 };
 
-// Throws Error for sizes out of range or positions and normals of different counts. Multithreaded,
-// deterministic.
+// Throws Error for sizes out of range, positions and normals of different counts, or bounces
+// without triangles (or an albedo outside [0, 1)). Multithreaded, deterministic.
 VertexTransfer computeTransfer(const RayScene& rays, const std::vector<glm::vec3>& positions,
                                const std::vector<glm::vec3>& normals,
                                const TransferSettings& settings);
