@@ -42,6 +42,13 @@ if(TARGET prtlight_bake)
   target_link_libraries(prtlight_time_of_day_report PRIVATE prtlight::runtime prtlight::bake
                                                             prtlight::cpu_ref prtlight::reference
                                                             prtlight::io prtlight::testing)
+  # Not a benchmark: the self-shadowed seed figure of docs/relighting.md (probe samples of the
+  # relit volume through the bunny's interreflected transfer, against the reference).
+  add_executable(prtlight_self_shadow_report self_shadow_report.cpp)
+  target_link_libraries(prtlight_self_shadow_report PRIVATE prtlight::runtime prtlight::bake
+                                                            prtlight::cpu_ref prtlight::reference
+                                                            prtlight::io prtlight::testing prtlight_internal)
+  target_compile_definitions(prtlight_self_shadow_report PRIVATE PRTLIGHT_BENCH_SCENES="${PROJECT_SOURCE_DIR}/tests/scenes")
   # Not a benchmark: the gradient-safety table of docs/volume.md against the reference renderer.
   add_executable(prtlight_volume_lookup_report volume_lookup_report.cpp)
   target_link_libraries(prtlight_volume_lookup_report PRIVATE prtlight::runtime prtlight::bake
