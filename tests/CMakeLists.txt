@@ -10,6 +10,8 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DGENERATOR=${CMAKE_GENERATOR}
                  -DHOST_APP_DIR=${PROJECT_SOURCE_DIR}/samples/host_app -DXVFB_RUN=${PRTLIGHT_XVFB_RUN}
+                 -DTUTORIAL=${PROJECT_SOURCE_DIR}/docs/host-app.md
+                 -DTUTORIAL_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer/tutorial
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 endif()
 
