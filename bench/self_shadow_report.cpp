@@ -3,8 +3,8 @@
 // transfer volume and extrapolated per vertex with their gradients (Annen04), through the bunny's
 // own interreflected SH transfer vectors (Sloan et al. 2002), so it shadows and lights itself.
 // One sample at the bunny's centre, the same with its gradient, eight at its bounding-box corners
-// blended trilinearly, eight with gradients, and, for contrast, eight with gradients without the
-// transfer (unshadowed irradiance); each against the reference renderer in full mode with the
+// blended trilinearly, eight with (half) gradients, and, for contrast, eight with gradients without
+// the transfer (unshadowed irradiance); each against the reference renderer in full mode with the
 // bunny in the scene (3 reflections, 2,048 estimates per pixel at cpu_ref's G-buffer points).
 // Prints CSV (image, relative RMS, noise removed); writes OUT/self_shadow.png.
 // Usage: prtlight_self_shadow_report [OUT] > docs/data/self_shadow.csv (a few minutes).
@@ -47,15 +47,16 @@ Sample sampleAt(const RadianceVolume& v, const glm::dvec3& q) {
   return s;
 }
 
-// Radiance SH at x from a sample, extrapolated along its gradient or not, times weight, into out.
-void addExtrapolated(const Sample& s, const glm::dvec3& x, bool gradient, double weight,
+// Radiance SH at x from a sample, extrapolated along `gradientWeight` times its gradient, times
+// weight, into out.
+void addExtrapolated(const Sample& s, const glm::dvec3& x, double gradientWeight, double weight,
                      std::array<glm::dvec3, 9>& out) {
   const glm::dvec3 d = x - s.at;
   for (int i = 0; i < 9; ++i)
     for (int c = 0; c < 3; ++c) {
       double l = s.sh[std::size_t(3 * i + c)];
-      if (gradient)
-        for (int a = 0; a < 3; ++a) l += s.gradient[std::size_t((a * 9 + i) * 3 + c)] * d[a];
+      for (int a = 0; a < 3; ++a)
+        l += gradientWeight * s.gradient[std::size_t((a * 9 + i) * 3 + c)] * d[a];
       out[std::size_t(i)][c] += weight * l;
     }
 }
@@ -126,13 +127,15 @@ int main(int argc, char** argv) {
       const glm::dvec3 x(bunny.positions[v]);
       std::array<glm::dvec3, 9> l{};
       if (mode == One || mode == OneGradient) {
-        addExtrapolated(one, x, mode == OneGradient, 1.0, l);
+        addExtrapolated(one, x, mode == OneGradient ? 1.0 : 0.0, 1.0, l); // a Taylor step
       } else {
         const glm::dvec3 t = (x - glm::dvec3(lo)) / (glm::dvec3(hi) - glm::dvec3(lo));
         for (int c = 0; c < 8; ++c) {
           const double w =
               (c & 1 ? t.x : 1 - t.x) * (c & 2 ? t.y : 1 - t.y) * (c & 4 ? t.z : 1 - t.z);
-          addExtrapolated(corners[std::size_t(c)], x, mode != Eight, w, l);
+          // A blend of extrapolations: half the gradient (volume.hpp, kGradientBlendWeight).
+          addExtrapolated(corners[std::size_t(c)], x, mode != Eight ? kGradientBlendWeight : 0.0, w,
+                          l);
         }
       }
       glm::dvec3 e(0.0);
@@ -171,8 +174,8 @@ int main(int argc, char** argv) {
     for (int x = 0; x < size; ++x) {
       const std::size_t i = std::size_t(y) * size + x;
       if (gb.material[i] < 0) continue;
-      const auto e = truthRenderer.irradiance(glm::dvec3(gb.position[i]),
-                                              glm::normalize(glm::dvec3(gb.normal[i])), 2048, i + 1);
+      const auto e = truthRenderer.irradiance(
+          glm::dvec3(gb.position[i]), glm::normalize(glm::dvec3(gb.normal[i])), 2048, i + 1);
       for (int c = 0; c < 3; ++c) {
         truth.rgb[3 * i + c] = float(rho / std::numbers::pi * e.value[c]);
         noise.rgb[3 * i + c] = float(rho / std::numbers::pi * e.standardError[c]);
@@ -183,7 +186,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < gb.material.size(); ++i)
     if (gb.material[i] >= 0) lum.push_back(truth.rgb[3 * i + 1]);
   std::nth_element(lum.begin(), lum.begin() + lum.size() / 2, lum.end());
-  const float exposure = 0.6f / std::max(1e-6f, lum[lum.size() / 2]); // the median at 0.6
+  const float exposure = 0.25f / std::max(1e-6f, lum[lum.size() / 2]); // the median at 0.25
 
   const char* names[] = {"one_sample", "one_sample_gradient", "eight_samples",
                          "eight_samples_gradients", "eight_gradients_unshadowed"};

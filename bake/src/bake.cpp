@@ -741,6 +741,12 @@ BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings) {
 
 TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
                                   const std::function<void(std::size_t, std::size_t)>& progress) {
+  return bakeTransferVolume(scene, settings, skyOrder, 0, settings.grid.probeCount(), progress);
+}
+
+TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
+                                  std::size_t begin, std::size_t end,
+                                  const std::function<void(std::size_t, std::size_t)>& progress) {
   checkOrder(skyOrder);
   if (skyOrder > 8) throw Error("transfer bakes take sky orders 1..8");
   checkGrid(settings.grid);
@@ -752,7 +758,10 @@ TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settin
   Columns cols;
   cols.skyBasisOrder = skyOrder;
   const std::size_t all = settings.grid.probeCount();
-  const std::vector<RadianceVolume> v = bakeAllPasses(withoutSky, cols, settings, 0, all, progress);
+  end = std::min(end, all);
+  if (begin > end) throw Error("bad probe range");
+  const std::vector<RadianceVolume> v =
+      bakeAllPasses(withoutSky, cols, settings, begin, end, progress);
   TransferVolume t;
   t.grid = settings.grid;
   t.skyOrder = skyOrder;

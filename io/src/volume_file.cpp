@@ -432,36 +432,40 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   return merged;
 }
 
-void writeTransferVolume(const std::string& path, const TransferVolume& t) {
+void writeTransferVolume(const std::string& path, const TransferVolume& t, std::uint64_t begin,
+                         std::uint64_t end, std::uint32_t shardIndex, std::uint32_t shardCount) {
   try {
     checkTransferVolume(t);
   } catch (const Error& e) {
     throw Error("cannot write \"" + path + "\": " + e.what() + "; nothing was written");
   }
-  const std::size_t probes = t.grid.probeCount(), n = std::size_t(t.grid.order) * t.grid.order;
+  const std::size_t all = t.grid.probeCount(), n = std::size_t(t.grid.order) * t.grid.order;
+  end = std::min<std::uint64_t>(end, all);
+  if (begin > end || shardCount == 0 || shardIndex >= shardCount)
+    throw Error("bad probe range for a volume file");
+  const std::size_t probes = end - begin, rows = t.rowsPerProbe(), skyN = t.skyCoeffs();
   const bool depth = !t.depth.empty();
   Header h = headerOf(t.grid);
   h.coeffType = kTransfer;
   h.flags = (t.hasGradients ? kFlagGradients : 0) | kFlagValidity | (depth ? kFlagDepth : 0);
-  h.probeBegin = 0;
-  h.probeEnd = probes;
-  h.shardIndex = 0;
-  h.shardCount = 1;
-  h.payloadBytes = payloadBytes(probes, n, t.hasGradients, depth, t.skyCoeffs());
+  h.probeBegin = begin;
+  h.probeEnd = end;
+  h.shardIndex = shardIndex;
+  h.shardCount = shardCount;
+  h.payloadBytes = payloadBytes(probes, n, t.hasGradients, depth, skyN);
   std::vector<unsigned char> buf(kHeaderBytes + h.payloadBytes + 8, 0);
   std::memcpy(buf.data(), &h, sizeof h);
   const BakeHeader b = bakeHeaderOf(t.bake, std::uint32_t(t.skyOrder));
   std::memcpy(buf.data() + sizeof h, &b, sizeof b);
   unsigned char* p = buf.data() + kHeaderBytes;
-  std::memcpy(p, t.constant.data(), t.constant.size() * 4);
-  p += t.constant.size() * 4;
-  std::memcpy(p, t.transfer.data(), t.transfer.size() * 4);
-  p += t.transfer.size() * 4;
-  if (depth) {
-    std::memcpy(p, t.depth.data(), t.depth.size() * 4);
-    p += t.depth.size() * 4;
-  }
-  std::memcpy(p, t.valid.data(), probes);
+  auto put = [&](const float* from, std::size_t floats) {
+    std::memcpy(p, from, floats * 4);
+    p += floats * 4;
+  };
+  put(t.constant.data() + begin * rows, probes * rows);
+  put(t.transfer.data() + begin * skyN * rows, probes * skyN * rows);
+  if (depth) put(t.depth.data() + begin * 12, probes * 12);
+  std::memcpy(p, t.valid.data() + begin, probes);
   const std::uint64_t sum = fnv1a(buf.data(), buf.size() - 8);
   std::memcpy(buf.data() + buf.size() - 8, &sum, 8);
   saveBytes(path, buf.data(), buf.size());
@@ -480,22 +484,68 @@ TransferVolume readTransferVolume(const std::string& path, VolumeFileInfo* infoO
   t.skyOrder = info.skyOrder;
   t.bake = info.bake;
   t.hasGradients = info.hasGradients;
-  const std::size_t probes = t.grid.probeCount(), rows = t.rowsPerProbe();
+  const std::size_t all = t.grid.probeCount(), rows = t.rowsPerProbe(), skyN = t.skyCoeffs();
+  const std::size_t begin = h.probeBegin, probes = h.probeEnd - h.probeBegin;
   const unsigned char* p = static_cast<const unsigned char*>(m.data) + h.headerBytes;
-  t.constant.resize(probes * rows);
-  std::memcpy(t.constant.data(), p, t.constant.size() * 4);
-  p += t.constant.size() * 4;
-  t.transfer.resize(probes * rows * t.skyCoeffs());
-  std::memcpy(t.transfer.data(), p, t.transfer.size() * 4);
-  p += t.transfer.size() * 4;
+  auto get = [&](float* to, std::size_t floats) {
+    std::memcpy(to, p, floats * 4);
+    p += floats * 4;
+  };
+  t.constant.assign(all * rows, 0.0f);
+  get(t.constant.data() + begin * rows, probes * rows);
+  t.transfer.assign(all * skyN * rows, 0.0f);
+  get(t.transfer.data() + begin * skyN * rows, probes * skyN * rows);
   if (info.hasDepth) {
-    t.depth.resize(probes * 12);
-    std::memcpy(t.depth.data(), p, t.depth.size() * 4);
-    p += t.depth.size() * 4;
+    t.depth.assign(all * 12, 0.0f);
+    get(t.depth.data() + begin * 12, probes * 12);
   }
-  t.valid.assign(p, p + probes);
+  t.valid.assign(all, 0);
+  std::memcpy(t.valid.data() + begin, p, probes);
   if (infoOut) *infoOut = info;
   return t;
+}
+
+TransferVolume mergeTransferShards(const std::vector<std::string>& paths) {
+  if (paths.empty()) throw Error("merge needs at least one shard");
+  std::vector<std::pair<VolumeFileInfo, std::string>> shards;
+  for (const auto& p : paths) shards.push_back({inspectVolume(p), p});
+  const VolumeFileInfo& first = shards[0].first;
+  for (const auto& [info, p] : shards) {
+    if (info.skyOrder == 0)
+      throw Error("shard \"" + p + "\" is a radiance volume; the others are transfer volumes");
+    if (info.grid.dims != first.grid.dims || info.grid.order != first.grid.order ||
+        info.grid.boundsMin != first.grid.boundsMin ||
+        info.grid.boundsMax != first.grid.boundsMax || info.skyOrder != first.skyOrder ||
+        info.hasGradients != first.hasGradients || info.hasDepth != first.hasDepth)
+      throw Error("shard \"" + p + "\" belongs to a different volume than \"" + shards[0].second +
+                  "\"");
+    if (!(info.bake == first.bake))
+      throw Error("shard \"" + p +
+                  "\" was baked from another scene or with other settings than \"" +
+                  shards[0].second + "\" (its bake record differs)");
+  }
+  std::sort(shards.begin(), shards.end(),
+            [](const auto& a, const auto& b) { return a.first.probeBegin < b.first.probeBegin; });
+  std::uint64_t next = 0;
+  for (const auto& [info, p] : shards) {
+    if (info.probeBegin != next)
+      throw Error(info.probeBegin < next ? "shard \"" + p + "\" overlaps another"
+                                         : "shards leave probes " + std::to_string(next) + ".." +
+                                               std::to_string(info.probeBegin) + " missing");
+    next = info.probeEnd;
+  }
+  if (next != first.grid.probeCount())
+    throw Error("shards leave probes " + std::to_string(next) + " and up missing");
+  TransferVolume merged;
+  for (const auto& [info, p] : shards) {
+    const TransferVolume part = readTransferVolume(p);
+    if (merged.constant.empty()) {
+      merged = part; // its own range, and the grid, record and sizes of all
+      continue;
+    }
+    copyProbes(part, info.probeBegin, info.probeEnd, merged);
+  }
+  return merged;
 }
 
 } // namespace prtlight::io

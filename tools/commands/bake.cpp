@@ -111,6 +111,61 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
   return v;
 }
 
+// The same for transfer bakes (docs/relighting.md): pieces are transfer-volume shard files.
+TransferVolume
+bakeTransferWithCheckpoints(const Scene& scene, const bake::BakeSettings& settings, int skyOrder,
+                            std::size_t begin, std::size_t end, const std::string& out, int pieces,
+                            const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (pieces <= 1) return bake::bakeTransferVolume(scene, settings, skyOrder, begin, end, progress);
+  Scene withoutSky = scene;
+  withoutSky.environment = ShRgb();
+  const BakeRecord expected = bake::bakeRecord(withoutSky, settings);
+  const char* killAfter = std::getenv("PRTLIGHT_FAULT_KILL_AFTER_PIECES");
+  int written = 0, reused = 0;
+  std::size_t done = 0;
+  const std::size_t total = end - begin;
+  TransferVolume v;
+  for (int k = 0; k < pieces; ++k) {
+    const std::size_t b = begin + total * k / pieces, e = begin + total * (k + 1) / pieces;
+    const std::string path = checkpointPath(out, k, pieces);
+    TransferVolume piece;
+    bool have = false;
+    if (std::filesystem::exists(path)) {
+      try {
+        io::VolumeFileInfo info;
+        piece = io::readTransferVolume(path, &info);
+        const auto& g = info.grid;
+        have = info.probeBegin == b && info.probeEnd == e && g.dims == settings.grid.dims &&
+               g.order == settings.grid.order && g.boundsMin == settings.grid.boundsMin &&
+               g.boundsMax == settings.grid.boundsMax && info.bake == expected &&
+               info.skyOrder == skyOrder;
+      } catch (const Error&) {
+        have = false; // corrupt, foreign or a radiance piece: baked again below
+      }
+      if (!have) std::cerr << "prtlight: re-baking checkpoint " << path << " (unusable)\n";
+    }
+    if (have) {
+      ++reused;
+    } else {
+      piece = bake::bakeTransferVolume(scene, settings, skyOrder, b, e,
+                                       [&](std::size_t d, std::size_t) {
+                                         if (progress) progress(done + d, total);
+                                       });
+      io::writeTransferVolume(path, piece, b, e, std::uint32_t(k), std::uint32_t(pieces));
+      ++written;
+      if (killAfter && written >= std::atoi(killAfter)) std::raise(SIGKILL);
+    }
+    if (v.constant.empty()) v = piece; // the shape (and this piece's probes)
+    copyProbes(piece, b, e, v);
+    done += e - b;
+    if (progress) progress(done, total);
+  }
+  if (reused > 0)
+    std::cerr << "prtlight: resumed: " << reused << " of " << pieces
+              << " checkpoints were already baked\n";
+  return v;
+}
+
 // When most probes came out invalid (inside geometry), the usual cause is a mesh facing the wrong
 // way: a room's walls facing out. Rays from a sample of the invalid probes name the mesh they hit
 // from behind most often.
@@ -251,15 +306,13 @@ Subcommand addBake(CLI::App& app) {
               if (done == all) std::fprintf(stderr, "\n");
             };
             if (a.transferSkyOrder > 0) {
-              if (!a.shard.empty() || a.checkpoints > 1)
-                throw Error("--transfer bakes the whole grid in one piece: drop --shard and "
-                            "--checkpoints");
               if (a.out == "-") throw Error("--transfer needs a file for -o");
               const io::OutputLock lock(a.out);
-              const TransferVolume t =
-                  bake::bakeTransferVolume(scene, settings, a.transferSkyOrder, progress);
-              io::writeTransferVolume(a.out, t);
-              warnWhenMostProbesAreInvalid(scene, t.grid, t.valid, 0, total);
+              const TransferVolume t = bakeTransferWithCheckpoints(
+                  scene, settings, a.transferSkyOrder, begin, end, a.out, a.checkpoints, progress);
+              io::writeTransferVolume(a.out, t, begin, end, shardIndex, shardCount);
+              removeCheckpoints(a.out, a.checkpoints);
+              warnWhenMostProbesAreInvalid(scene, t.grid, t.valid, begin, end);
               return;
             }
             if (a.checkpoints > 1 && a.out == "-")

@@ -26,7 +26,11 @@ Subcommand addMerge(CLI::App& app) {
   return {mergeCmd, [stored] {
             Options& a = *stored;
             const io::OutputLock lock(a.out);
-            io::writeVolume(a.out, io::mergeShards(a.inputs));
+            // Transfer shards (bake --transfer --shard) merge into a transfer volume.
+            if (io::inspectVolume(a.inputs.front()).skyOrder > 0)
+              io::writeTransferVolume(a.out, io::mergeTransferShards(a.inputs));
+            else
+              io::writeVolume(a.out, io::mergeShards(a.inputs));
           }};
 }
 

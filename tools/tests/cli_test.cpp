@@ -674,6 +674,37 @@ TEST(Cli, TransferBakeRelitEqualsARebake) {
   expectCleanFailure("relight " + transfer + " --sky " + sky + " --turn nan -o /tmp/x.vol");
   expectCleanFailure("relight " + transfer + " --sky " + sky + " --axis 0,0,0 -o /tmp/x.vol");
   expectCleanFailure("relight " + transfer + " -o /tmp/x.vol");
-  expectCleanFailure("bake " + scene(0) + " --transfer 3 --shard 0/2 -o /tmp/x.vol");
   expectCleanFailure("bake " + scene(0) + " --transfer 0 -o /tmp/x.vol");
+  // Shards merge into the one-piece bake's bytes, and an interrupted checkpointed bake resumes to
+  // them too; radiance and transfer shards do not mix.
+  std::string shards;
+  for (int k = 0; k < 2; ++k) {
+    const std::string shard = (scratchDir() / ("transfer-shard" + std::to_string(k))).string();
+    ASSERT_EQ(run("bake " + scene(0) + settings + " --transfer 3 --shard " + std::to_string(k) +
+                  "/2 -o " + shard)
+                  .code,
+              0);
+    shards += " " + shard;
+  }
+  const std::string merged = (scratchDir() / "transfer-merged.vol").string();
+  const Result m = run("merge" + shards + " -o " + merged);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_TRUE(slurp(merged) == slurp(transfer)) << "merged transfer shards differ";
+  const std::string radianceShard = (scratchDir() / "radiance-shard").string();
+  ASSERT_EQ(run("bake " + scene(0) + settings + " --shard 1/2 -o " + radianceShard).code, 0);
+  expectCleanFailure("merge" + shards.substr(0, shards.find(' ', 1)) + " " + radianceShard +
+                     " -o /tmp/x.vol");
+  const std::string resumed = (scratchDir() / "transfer-resumed.vol").string();
+  const Result killed =
+      run("bake " + scene(0) + settings + " --transfer 3 --checkpoints 4 -o " + resumed,
+          "PRTLIGHT_FAULT_KILL_AFTER_PIECES=2");
+  EXPECT_NE(killed.code, 0);
+  EXPECT_FALSE(fs::exists(resumed));
+  const Result again =
+      run("bake " + scene(0) + settings + " --transfer 3 --checkpoints 4 -o " + resumed);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("2 of 4 checkpoints were already baked"), std::string::npos)
+      << again.err;
+  EXPECT_TRUE(slurp(resumed) == slurp(transfer)) << "resumed transfer bake differs";
+  EXPECT_FALSE(fs::exists(resumed + ".part0-of-4"));
 }

@@ -83,6 +83,26 @@ void relight(const TransferVolume& t, const ShRgb& skyIn, RadianceVolume& out) {
   });
 }
 
+void copyProbes(const TransferVolume& from, std::size_t begin, std::size_t end,
+                TransferVolume& to) {
+  if (from.grid.dims != to.grid.dims || from.grid.order != to.grid.order ||
+      from.skyOrder != to.skyOrder || from.hasGradients != to.hasGradients ||
+      from.constant.size() != to.constant.size() || from.transfer.size() != to.transfer.size() ||
+      from.valid.size() != to.valid.size() || from.depth.size() != to.depth.size() || begin > end ||
+      end > from.grid.probeCount())
+    throw Error("transfer volume: probes copied between volumes of different shapes");
+  const std::size_t rows = from.rowsPerProbe(), skyN = from.skyCoeffs();
+  auto copy = [&](const auto& a, auto& b, std::size_t perProbe) {
+    std::copy(a.begin() + std::ptrdiff_t(begin * perProbe),
+              a.begin() + std::ptrdiff_t(end * perProbe),
+              b.begin() + std::ptrdiff_t(begin * perProbe));
+  };
+  copy(from.constant, to.constant, rows);
+  copy(from.transfer, to.transfer, skyN * rows);
+  copy(from.valid, to.valid, 1);
+  if (!from.depth.empty()) copy(from.depth, to.depth, 12);
+}
+
 RadianceVolume transferColumn(const TransferVolume& t, std::size_t column) {
   checkTransferVolume(t);
   if (column > t.skyCoeffs()) throw Error("transfer volume: no column " + std::to_string(column));

@@ -139,9 +139,14 @@ RadianceVolume bakeVolume(const Scene& scene, const BakeSettings& settings, std:
 // (lights and emission off, the lights' spheres still in the way). scene.environment is ignored.
 // Cost: skyOrder^2 + 1 radiance bakes. Without analytic or capture gradients the volume has none;
 // gradientsFromNeighbours on the relit volume gives what a neighbours bake gives (it is linear).
-// The whole grid is baked. `progress(done, total)` as for bakeVolume.
+// `progress(done, total)` as for bakeVolume. The whole grid, or probes [probeBegin, probeEnd)
+// (the others stay zero and invalid; a shard or a checkpoint piece).
 TransferVolume
 bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
+                   const std::function<void(std::size_t, std::size_t)>& progress = {});
+TransferVolume
+bakeTransferVolume(const Scene& scene, const BakeSettings& settings, int skyOrder,
+                   std::size_t probeBegin, std::size_t probeEnd,
                    const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 } // namespace prtlight::bake

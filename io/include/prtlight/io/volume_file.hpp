@@ -66,10 +66,17 @@ private:
 
 // Transfer volumes (transfer_volume.hpp) in the same format: header coefficient type 1, the sky
 // order in the bake record, the constant and transfer rows in place of coefficients and
-// gradients; one piece (no shards). readVolume, MappedVolume and mergeShards refuse them with a
-// message that says to relight first, and readTransferVolume refuses radiance volumes.
-void writeTransferVolume(const std::string& path, const TransferVolume& transfer);
+// gradients, probes [probeBegin, probeEnd) as shard shardIndex/shardCount (reading leaves the
+// others zero and invalid). readVolume, MappedVolume and mergeShards refuse them with a message
+// that says to relight first, and readTransferVolume refuses radiance volumes.
+// mergeTransferShards joins transfer shards as mergeShards does radiance ones (same grid, sky
+// order and bake record, exact tiling); their gradients are per probe, so nothing is recomputed
+// and the merged volume is the one-piece bake.
+void writeTransferVolume(const std::string& path, const TransferVolume& transfer,
+                         std::uint64_t probeBegin = 0, std::uint64_t probeEnd = UINT64_MAX,
+                         std::uint32_t shardIndex = 0, std::uint32_t shardCount = 1);
 TransferVolume readTransferVolume(const std::string& path, VolumeFileInfo* info = nullptr);
+TransferVolume mergeTransferShards(const std::vector<std::string>& paths);
 
 // Joins shard files that tile the grid's probes exactly (same grid, order and flags). When every
 // shard carries gradients (analytic bakes) they are kept; otherwise they are computed from

@@ -47,6 +47,10 @@ void checkTransferVolume(const TransferVolume& transfer);
 void relight(const TransferVolume& transfer, const ShRgb& sky, RadianceVolume& out);
 RadianceVolume relight(const TransferVolume& transfer, const ShRgb& sky);
 
+// Copies probes [begin, end) of `from` into `to`, a transfer volume of the same shape (shards,
+// checkpoint pieces). Throws Error for another shape or range.
+void copyProbes(const TransferVolume& from, std::size_t begin, std::size_t end, TransferVolume& to);
+
 // Column 0 (k: lights and emission) or column j + 1 (the response to sky basis function y_j) of
 // a transfer volume as a radiance volume, with its gradients when the transfer has them, and the
 // transfer's validity and depth. Anything linear in the probes (neighbour gradients, the volume
