@@ -34,5 +34,11 @@ gnuplot docs/plots/relight_vs_k.gp
 ./build/bench/prtlight_volume_report > docs/data/volume_lookup_error.csv
 gnuplot docs/plots/volume_lookup_error.gp
 gnuplot docs/plots/demo_errors.gp
+# Relighting (docs/relighting.md): the time-of-day table, strip and plot, the self-shadowed figure.
+./build/bench/prtlight_time_of_day_report build/docs-time-of-day > docs/data/time_of_day.csv
+cp build/docs-time-of-day/time_of_day.png docs/images/
+gnuplot docs/plots/time_of_day.gp
+./build/bench/prtlight_self_shadow_report build/docs-self-shadow > docs/data/self_shadow.csv
+cp build/docs-self-shadow/self_shadow.png docs/images/
 bash scripts/architecture-graph.sh
-echo "wrote docs/images/{demo_figure,hero,viewer,haar_vs_sh,demo_errors,relight_figure,relight_vs_k,volume_lookup_error}.png" >&2
+echo "wrote docs/images/{demo_figure,hero,viewer,haar_vs_sh,demo_errors,relight_figure,relight_vs_k,volume_lookup_error,time_of_day,time_of_day_error,self_shadow}.png" >&2
