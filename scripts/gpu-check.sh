@@ -58,8 +58,10 @@ PRTLIGHT_TEST_GL=$backend "$build/gl/prtlight_gl_tests" \
   echo
 } >> "$summary"
 
-# 3. Timings: frames with and without the volume, the covered pixels, the capture bake.
-PRTLIGHT_GL=$backend "$build/bench/prtlight_bench_render" --benchmark_filter='BM_GpuCheck' \
+# 3. Timings: frames with and without the volume, the covered pixels, the capture bake, and the
+# relight of a 32^3 transfer volume by compute shader on the EGL GPU device (docs/relighting.md).
+PRTLIGHT_GL=$backend "$build/bench/prtlight_bench_render" \
+  --benchmark_filter='BM_GpuCheck|BM_RelightTransferVolumeGl/1' \
   --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
   --benchmark_out="$out/bench.json" --benchmark_out_format=json > "$out/bench.log" 2>&1 ||
   status=1
@@ -84,6 +86,8 @@ if base and vol and covered:
     print(f"| GLSL lookup, per covered pixel ({covered:.0f} pixels) | {(vol - base) * 1e6 / covered:.2f} ns |")
 bake = rows.get("BM_GpuCheckBake/real_time_median")
 if bake: print(f"| cube capture + projection bake, order 3, 6x32^2 | {bake['items_per_second']:.0f} probes/s |")
+relight = rows.get("BM_RelightTransferVolumeGl/1/real_time_median")
+if relight: print(f"| relight of 32^3 transfer probes (compute shader, order 3, gradients) | {relight['real_time']:.3f} ms |")
 PY
 echo >> "$summary"
 echo "Total time: $(($(date +%s) - start)) s." >> "$summary"
