@@ -45,16 +45,36 @@ std::string checkpointPath(const std::string& out, int k, int pieces) {
   return out + ".part" + std::to_string(k) + "-of-" + std::to_string(pieces);
 }
 
-RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings& settings,
-                                   std::size_t begin, std::size_t end, const std::string& out,
-                                   int pieces,
-                                   const std::function<void(std::size_t, std::size_t)>& progress) {
-  if (pieces <= 1) return bake::bakeVolume(scene, settings, begin, end, progress);
-  RadianceVolume v(settings.grid, settings.analyticGradients);
-  // A piece of another scene, or baked with other settings, is never reused.
-  const BakeRecord expected = bake::bakeRecord(scene, settings);
-  v.bake = expected;
-  const std::size_t n = v.coeffsPerProbe() * 3, total = end - begin;
+using Progress = std::function<void(std::size_t, std::size_t)>;
+
+// Whether a checkpoint file read back covers probes [b, e) of this grid, baked with this record.
+bool pieceMatches(const io::VolumeFileInfo& info, std::size_t b, std::size_t e,
+                  const VolumeGrid& grid, const BakeRecord& expected) {
+  const auto& g = info.grid;
+  return info.probeBegin == b && info.probeEnd == e && g.dims == grid.dims &&
+         g.order == grid.order && g.boundsMin == grid.boundsMin && g.boundsMax == grid.boundsMax &&
+         info.bake == expected;
+}
+
+// What the checkpoint loop does with one kind of volume (radiance or transfer).
+template <class Volume> struct PieceKind {
+  // Reads a piece file; true when it is usable for [b, e). May throw (corrupt: baked again).
+  std::function<bool(const std::string& path, std::size_t b, std::size_t e, Volume& piece)> read;
+  std::function<Volume(std::size_t b, std::size_t e, const Progress& progress)> bake;
+  std::function<void(const std::string& path, const Volume& piece, std::size_t b, std::size_t e,
+                     int k)>
+      write;
+  // Takes the piece's probes into the result.
+  std::function<void(const std::string& path, const Volume& piece, std::size_t b, std::size_t e)>
+      keep;
+};
+
+// The probe range cut into `pieces` runs, each reused from its file when valid, else baked and
+// written; a piece of another scene, or baked with other settings, is never reused.
+template <class Volume>
+void bakePieces(const std::string& out, int pieces, std::size_t begin, std::size_t end,
+                const Progress& progress, const PieceKind<Volume>& kind) {
+  const std::size_t total = end - begin;
   // Fault injection for the resume test: die by SIGKILL after writing this many pieces.
   const char* killAfter = std::getenv("PRTLIGHT_FAULT_KILL_AFTER_PIECES");
   int written = 0, reused = 0;
@@ -62,16 +82,11 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
   for (int k = 0; k < pieces; ++k) {
     const std::size_t b = begin + total * k / pieces, e = begin + total * (k + 1) / pieces;
     const std::string path = checkpointPath(out, k, pieces);
-    RadianceVolume piece;
+    Volume piece;
     bool have = false;
     if (std::filesystem::exists(path)) {
       try {
-        io::VolumeFileInfo info;
-        piece = io::readVolume(path, &info);
-        const auto& g = info.grid;
-        have = info.probeBegin == b && info.probeEnd == e && g.dims == settings.grid.dims &&
-               g.order == settings.grid.order && g.boundsMin == settings.grid.boundsMin &&
-               g.boundsMax == settings.grid.boundsMax && info.bake == expected;
+        have = kind.read(path, b, e, piece);
       } catch (const Error&) {
         have = false; // corrupt or foreign: baked again below
       }
@@ -80,14 +95,47 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
     if (have) {
       ++reused;
     } else {
-      piece = bake::bakeVolume(scene, settings, b, e, [&](std::size_t d, std::size_t) {
+      piece = kind.bake(b, e, [&](std::size_t d, std::size_t) {
         if (progress) progress(done + d, total);
       });
-      if (!settings.analyticGradients) piece.gradients.clear();
-      io::writeVolume(path, piece, b, e, std::uint32_t(k), std::uint32_t(pieces));
+      kind.write(path, piece, b, e, k);
       ++written;
       if (killAfter && written >= std::atoi(killAfter)) std::raise(SIGKILL);
     }
+    kind.keep(path, piece, b, e);
+    done += e - b;
+    if (progress) progress(done, total);
+  }
+  if (reused > 0)
+    std::cerr << "prtlight: resumed: " << reused << " of " << pieces
+              << " checkpoints were already baked\n";
+}
+
+RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings& settings,
+                                   std::size_t begin, std::size_t end, const std::string& out,
+                                   int pieces, const Progress& progress) {
+  if (pieces <= 1) return bake::bakeVolume(scene, settings, begin, end, progress);
+  RadianceVolume v(settings.grid, settings.analyticGradients);
+  const BakeRecord expected = bake::bakeRecord(scene, settings);
+  v.bake = expected;
+  const std::size_t n = v.coeffsPerProbe() * 3;
+  PieceKind<RadianceVolume> kind;
+  kind.read = [&](const std::string& path, std::size_t b, std::size_t e, RadianceVolume& piece) {
+    io::VolumeFileInfo info;
+    piece = io::readVolume(path, &info);
+    return pieceMatches(info, b, e, settings.grid, expected);
+  };
+  kind.bake = [&](std::size_t b, std::size_t e, const Progress& p) {
+    RadianceVolume piece = bake::bakeVolume(scene, settings, b, e, p);
+    if (!settings.analyticGradients) piece.gradients.clear();
+    return piece;
+  };
+  kind.write = [&](const std::string& path, const RadianceVolume& piece, std::size_t b,
+                   std::size_t e, int k) {
+    io::writeVolume(path, piece, b, e, std::uint32_t(k), std::uint32_t(pieces));
+  };
+  kind.keep = [&](const std::string& path, const RadianceVolume& piece, std::size_t b,
+                  std::size_t e) {
     std::copy(piece.coeffs.begin() + b * n, piece.coeffs.begin() + e * n, v.coeffs.begin() + b * n);
     std::copy(piece.valid.begin() + b, piece.valid.begin() + e, v.valid.begin() + b);
     if (!piece.depth.empty()) {
@@ -96,73 +144,44 @@ RadianceVolume bakeWithCheckpoints(const Scene& scene, const bake::BakeSettings&
                 v.depth.begin() + b * 12);
     }
     if (settings.analyticGradients) {
-      if (piece.gradients.empty()) { // a checkpoint from a bake without them: bake it again
+      if (piece.gradients.empty()) // a checkpoint from a bake without them: bake it again
         throw Error("checkpoint " + path + " has no gradients; delete it to re-bake");
-      }
       std::copy(piece.gradients.begin() + b * 3 * n, piece.gradients.begin() + e * 3 * n,
                 v.gradients.begin() + b * 3 * n);
     }
-    done += e - b;
-    if (progress) progress(done, total);
-  }
-  if (reused > 0)
-    std::cerr << "prtlight: resumed: " << reused << " of " << pieces
-              << " checkpoints were already baked\n";
+  };
+  bakePieces(out, pieces, begin, end, progress, kind);
   return v;
 }
 
 // The same for transfer bakes (docs/relighting.md): pieces are transfer-volume shard files.
-TransferVolume
-bakeTransferWithCheckpoints(const Scene& scene, const bake::BakeSettings& settings, int skyOrder,
-                            std::size_t begin, std::size_t end, const std::string& out, int pieces,
-                            const std::function<void(std::size_t, std::size_t)>& progress) {
+TransferVolume bakeTransferWithCheckpoints(const Scene& scene, const bake::BakeSettings& settings,
+                                           int skyOrder, std::size_t begin, std::size_t end,
+                                           const std::string& out, int pieces,
+                                           const Progress& progress) {
   if (pieces <= 1) return bake::bakeTransferVolume(scene, settings, skyOrder, begin, end, progress);
   Scene withoutSky = scene;
   withoutSky.environment = ShRgb();
   const BakeRecord expected = bake::bakeRecord(withoutSky, settings);
-  const char* killAfter = std::getenv("PRTLIGHT_FAULT_KILL_AFTER_PIECES");
-  int written = 0, reused = 0;
-  std::size_t done = 0;
-  const std::size_t total = end - begin;
   TransferVolume v;
-  for (int k = 0; k < pieces; ++k) {
-    const std::size_t b = begin + total * k / pieces, e = begin + total * (k + 1) / pieces;
-    const std::string path = checkpointPath(out, k, pieces);
-    TransferVolume piece;
-    bool have = false;
-    if (std::filesystem::exists(path)) {
-      try {
-        io::VolumeFileInfo info;
-        piece = io::readTransferVolume(path, &info);
-        const auto& g = info.grid;
-        have = info.probeBegin == b && info.probeEnd == e && g.dims == settings.grid.dims &&
-               g.order == settings.grid.order && g.boundsMin == settings.grid.boundsMin &&
-               g.boundsMax == settings.grid.boundsMax && info.bake == expected &&
-               info.skyOrder == skyOrder;
-      } catch (const Error&) {
-        have = false; // corrupt, foreign or a radiance piece: baked again below
-      }
-      if (!have) std::cerr << "prtlight: re-baking checkpoint " << path << " (unusable)\n";
-    }
-    if (have) {
-      ++reused;
-    } else {
-      piece = bake::bakeTransferVolume(scene, settings, skyOrder, b, e,
-                                       [&](std::size_t d, std::size_t) {
-                                         if (progress) progress(done + d, total);
-                                       });
-      io::writeTransferVolume(path, piece, b, e, std::uint32_t(k), std::uint32_t(pieces));
-      ++written;
-      if (killAfter && written >= std::atoi(killAfter)) std::raise(SIGKILL);
-    }
+  PieceKind<TransferVolume> kind;
+  kind.read = [&](const std::string& path, std::size_t b, std::size_t e, TransferVolume& piece) {
+    io::VolumeFileInfo info;
+    piece = io::readTransferVolume(path, &info); // a radiance piece throws: baked again
+    return pieceMatches(info, b, e, settings.grid, expected) && info.skyOrder == skyOrder;
+  };
+  kind.bake = [&](std::size_t b, std::size_t e, const Progress& p) {
+    return bake::bakeTransferVolume(scene, settings, skyOrder, b, e, p);
+  };
+  kind.write = [&](const std::string& path, const TransferVolume& piece, std::size_t b,
+                   std::size_t e, int k) {
+    io::writeTransferVolume(path, piece, b, e, std::uint32_t(k), std::uint32_t(pieces));
+  };
+  kind.keep = [&](const std::string&, const TransferVolume& piece, std::size_t b, std::size_t e) {
     if (v.constant.empty()) v = piece; // the shape (and this piece's probes)
     copyProbes(piece, b, e, v);
-    done += e - b;
-    if (progress) progress(done, total);
-  }
-  if (reused > 0)
-    std::cerr << "prtlight: resumed: " << reused << " of " << pieces
-              << " checkpoints were already baked\n";
+  };
+  bakePieces(out, pieces, begin, end, progress, kind);
   return v;
 }
 
