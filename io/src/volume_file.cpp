@@ -370,19 +370,34 @@ VolumeFileInfo inspectVolume(const std::string& path) {
   return info;
 }
 
-RadianceVolume mergeShards(const std::vector<std::string>& paths) {
+namespace {
+
+// The shards' headers sorted by probe range, after checking that they are pieces of one volume of
+// this kind (same grid; for transfer volumes the same sky order and flags; the same bake record)
+// that tile its probes exactly.
+std::vector<std::pair<VolumeFileInfo, std::string>>
+tiledShards(const std::vector<std::string>& paths, bool transfer) {
   if (paths.empty()) throw Error("merge needs at least one shard");
   std::vector<std::pair<VolumeFileInfo, std::string>> shards;
   for (const auto& p : paths) {
     shards.push_back({inspectVolume(p), p});
-    refuseTransfer(p, shards.back().first);
+    if (!transfer)
+      refuseTransfer(p, shards.back().first);
+    else if (shards.back().first.skyOrder == 0)
+      throw Error("shard \"" + p + "\" is a radiance volume; the others are transfer volumes");
   }
   const VolumeFileInfo& first = shards[0].first;
-  for (const auto& [info, p] : shards)
-    if (info.grid.dims != first.grid.dims || info.grid.order != first.grid.order ||
-        info.grid.boundsMin != first.grid.boundsMin || info.grid.boundsMax != first.grid.boundsMax)
+  for (const auto& [info, p] : shards) {
+    const bool sameGrid =
+        info.grid.dims == first.grid.dims && info.grid.order == first.grid.order &&
+        info.grid.boundsMin == first.grid.boundsMin && info.grid.boundsMax == first.grid.boundsMax;
+    const bool sameLayout =
+        !transfer || (info.skyOrder == first.skyOrder && info.hasGradients == first.hasGradients &&
+                      info.hasDepth == first.hasDepth);
+    if (!sameGrid || !sameLayout)
       throw Error("shard \"" + p + "\" belongs to a different volume than \"" + shards[0].second +
                   "\"");
+  }
   for (const auto& [info, p] : shards)
     if (!(info.bake == first.bake))
       throw Error("shard \"" + p +
@@ -400,6 +415,14 @@ RadianceVolume mergeShards(const std::vector<std::string>& paths) {
   }
   if (next != first.grid.probeCount())
     throw Error("shards leave probes " + std::to_string(next) + " and up missing");
+  return shards;
+}
+
+} // namespace
+
+RadianceVolume mergeShards(const std::vector<std::string>& paths) {
+  const auto shards = tiledShards(paths, false);
+  const VolumeFileInfo& first = shards[0].first;
   RadianceVolume merged(first.grid, true);
   merged.bake = first.bake;
   bool allGradients = true, allDepth = true;
@@ -506,36 +529,7 @@ TransferVolume readTransferVolume(const std::string& path, VolumeFileInfo* infoO
 }
 
 TransferVolume mergeTransferShards(const std::vector<std::string>& paths) {
-  if (paths.empty()) throw Error("merge needs at least one shard");
-  std::vector<std::pair<VolumeFileInfo, std::string>> shards;
-  for (const auto& p : paths) shards.push_back({inspectVolume(p), p});
-  const VolumeFileInfo& first = shards[0].first;
-  for (const auto& [info, p] : shards) {
-    if (info.skyOrder == 0)
-      throw Error("shard \"" + p + "\" is a radiance volume; the others are transfer volumes");
-    if (info.grid.dims != first.grid.dims || info.grid.order != first.grid.order ||
-        info.grid.boundsMin != first.grid.boundsMin ||
-        info.grid.boundsMax != first.grid.boundsMax || info.skyOrder != first.skyOrder ||
-        info.hasGradients != first.hasGradients || info.hasDepth != first.hasDepth)
-      throw Error("shard \"" + p + "\" belongs to a different volume than \"" + shards[0].second +
-                  "\"");
-    if (!(info.bake == first.bake))
-      throw Error("shard \"" + p +
-                  "\" was baked from another scene or with other settings than \"" +
-                  shards[0].second + "\" (its bake record differs)");
-  }
-  std::sort(shards.begin(), shards.end(),
-            [](const auto& a, const auto& b) { return a.first.probeBegin < b.first.probeBegin; });
-  std::uint64_t next = 0;
-  for (const auto& [info, p] : shards) {
-    if (info.probeBegin != next)
-      throw Error(info.probeBegin < next ? "shard \"" + p + "\" overlaps another"
-                                         : "shards leave probes " + std::to_string(next) + ".." +
-                                               std::to_string(info.probeBegin) + " missing");
-    next = info.probeEnd;
-  }
-  if (next != first.grid.probeCount())
-    throw Error("shards leave probes " + std::to_string(next) + " and up missing");
+  const auto shards = tiledShards(paths, true);
   TransferVolume merged;
   for (const auto& [info, p] : shards) {
     const TransferVolume part = readTransferVolume(p);
