@@ -125,6 +125,10 @@ struct ViewerState {
   // follow the sky and the lights (docs/relighting.md). A --volume file is used as it is.
   std::optional<TransferVolume> transfer;
   std::unique_ptr<bake::MovingLightProbes> movingLights;
+  // What the relit volume was made from, so a frame in which nothing moved relights nothing.
+  ShRgb relitSky;
+  std::vector<SphericalLightSource> relitLights;
+  std::size_t probesToRefresh = 0; // moving-light probes not yet refreshed since the last move
   int map = 0, order = 3, window = 0, lookupMode = 0, haarKeep = 300;
   float yawDeg = 0.0f, blur = 0.0f, exposure = 0.0f;
   bool haar = false, probeView = false, lightSpheres = true;
@@ -196,10 +200,26 @@ ProbeSampleSource sampleFromVolume(const RadianceVolume& v, const glm::vec3& p, 
 // probes in 4 frames, at about 1 ms a frame for its two lights.
 constexpr std::size_t kMovingLightProbesPerFrame = 64;
 
+bool sameLights(const std::vector<SphericalLightSource>& a,
+                const std::vector<SphericalLightSource>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const auto& x, const auto& y) {
+    return x.position == y.position && x.radius == y.radius && x.radiance == y.radiance;
+  });
+}
+
 void relightVolume(ViewerState& s, const ShRgb& sky) {
   if (!s.transfer) return;
-  s.movingLights->setLights(s.base.sphericalLights);
-  s.movingLights->update(kMovingLightProbesPerFrame);
+  if (!sameLights(s.base.sphericalLights, s.relitLights)) {
+    s.movingLights->setLights(s.base.sphericalLights);
+    s.relitLights = s.base.sphericalLights;
+    s.probesToRefresh = s.transfer->grid.probeCount();
+  }
+  const bool skyMoved = sky.order != s.relitSky.order || sky.coeffs != s.relitSky.coeffs;
+  if (!skyMoved && s.probesToRefresh == 0) return;
+  if (s.probesToRefresh > 0)
+    s.probesToRefresh -=
+        s.movingLights->update(std::min(s.probesToRefresh, kMovingLightProbesPerFrame));
+  s.relitSky = sky;
   relight(*s.transfer, sky, *s.volume);
   s.movingLights->addTo(*s.volume, sky);
   gradientsFromNeighbours(*s.volume);
@@ -300,6 +320,7 @@ void initState(ViewerState& s, const Options& o) {
                                                                kTransferSkyOrder);
     s.movingLights->setLights(s.base.sphericalLights);
     s.movingLights->updateAll();
+    s.relitLights = s.base.sphericalLights;
     s.volume = RadianceVolume(settings.grid, true);
   }
 }
