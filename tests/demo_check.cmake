@@ -21,7 +21,7 @@ if(NOT err_one_sample_gradient LESS err_one_sample OR NOT err_eight_samples_grad
   message(FATAL_ERROR "gradients did not help: one ${err_one_sample} -> ${err_one_sample_gradient}, "
                       "eight ${err_eight_samples} -> ${err_eight_samples_gradient}")
 endif()
-# The volume looked up per pixel: 6.8 % against the reference with the shadowed transport (the
+# The volume looked up per pixel: 6.7 % against the reference with the shadowed transport (the
 # order-3 floor is 6.1 %), 36 % with the old unshadowed bake; fail well before that.
 string(JSON err_volume GET "${report}" images volume_per_pixel relative_rms)
 string(JSON err_floor GET "${report}" error_floor_order3)

@@ -253,8 +253,9 @@ Subcommand addBake(CLI::App& app) {
       ->default_str("auto");
   bakeCmd
       ->add_option("--gradient-limiter", o.limiter,
-                   "mc: slope-limit the gradients (monotonized central, docs/volume.md), so that "
-                   "extrapolation never leaves the neighbours' range; none: as computed")
+                   "mc: slope-limit the gradients (monotonized central, extremum-aware; "
+                   "docs/volume.md), so that extrapolation never overshoots a shadow edge; none: "
+                   "as computed")
       ->default_str("mc");
   bakeCmd
       ->add_option("--bounces", o.bounces,

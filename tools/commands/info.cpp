@@ -59,7 +59,8 @@ Subcommand addInfo(CLI::App& app) {
                            {"bounce_sky_samples", b.bounceSkySamples},
                            {"bounce_light_samples", b.bounceLightSamples},
                            {"gradients", kGradients[std::uint32_t(b.gradients) & 3]},
-                           {"gradient_limiter", b.gradientLimiter ? "monotonized central" : "none"},
+                           {"gradient_limiter",
+                            b.gradientLimiter ? "monotonized central, extremum-aware" : "none"},
                            {"scene_hash", hash}};
             }
             emitJson(j, "");

@@ -393,6 +393,11 @@ void gradientsFromNeighbours(RadianceVolume& v) {
       }
 }
 
+// Measured on the gradient-safety scenes and the demo (docs/volume.md): 0.25-0.7 keep every
+// scene at or under trilinear; 0.9 lets the room at 9^3 reach 1.18x; at 0.1 the demo keeps
+// little of its gain (15.4 % against 8.1 % per pixel).
+constexpr double kSmoothCellTolerance = 0.5;
+
 void limitGradients(RadianceVolume& v) {
   if (v.gradients.empty()) throw Error("this volume stores no gradients");
   const VolumeGrid& g = v.grid;
@@ -422,8 +427,35 @@ void limitGradients(RadianceVolume& v) {
           for (std::size_t e = 0; e < n; ++e) {
             double out = v.gradients[(p * 3 + a) * n + e];
             const double here = v.coeffs[p * n + e];
-            if (has[0]) out = minmod(out, 2.0 * (here - v.coeffs[side[0] * n + e]) / s[a]);
-            if (has[1]) out = minmod(out, 2.0 * (v.coeffs[side[1] * n + e] - here) / s[a]);
+            const double below = has[0] ? (here - v.coeffs[side[0] * n + e]) / s[a] : 0.0;
+            const double above = has[1] ? (v.coeffs[side[1] * n + e] - here) / s[a] : 0.0;
+            // Smooth across both cells: the secant slope to each neighbour agrees with the mean
+            // of the two end slopes (the trapezoid rule, exact up to h^2 f'''/12), and the
+            // gradients are left as they are. Only a cell where they disagree by more than
+            // kSmoothCellTolerance of their size holds something the probes do not resolve (a
+            // shadow edge, an occluder between them), and only then is the gradient limited.
+            bool smooth = true;
+            for (int d = 0; d < 2; ++d) {
+              if (!has[d]) continue;
+              const double secant = d == 0 ? below : above;
+              const double there = v.gradients[(side[d] * 3 + a) * n + e];
+              const double mismatch = std::abs(secant - 0.5 * (out + there));
+              const double size = std::abs(secant) + 0.5 * (std::abs(out) + std::abs(there));
+              if (mismatch > kSmoothCellTolerance * size) smooth = false;
+            }
+            if (smooth) {
+              // unchanged
+            } else if (has[0] && has[1] && below * above < 0.0) {
+              // An extremum along the axis: the three-point parabola's slope, the central
+              // difference, says which way the peak lies between the probes. Minmod against the
+              // one-sided differences would zero every such gradient, as if each extremum were a
+              // shadow edge; this keeps the peak's side and bounds the overshoot by half the
+              // neighbours' difference.
+              out = minmod(out, below + above);
+            } else {
+              if (has[0]) out = minmod(out, 2.0 * below);
+              if (has[1]) out = minmod(out, 2.0 * above);
+            }
             limited[(p * 3 + a) * n + e] = float(out);
           }
         }

@@ -167,3 +167,71 @@ TEST(VolumeCompare, MaxRelativeDifferenceIsTheWorstEntryOverTheLargestCoefficien
                    double(a.gradients[11] - c.gradients[11]) / largest);
   EXPECT_THROW(maxRelativeDifference(a, noisyVolume({3, 2, 3}, 2)), Error);
 }
+
+namespace {
+
+// Five probes along x at 0..4 (order 1, grey), values and x-gradients given.
+RadianceVolume line(const std::vector<double>& values, const std::vector<double>& slopes) {
+  VolumeGrid g;
+  g.boundsMin = {0, 0, 0};
+  g.boundsMax = {4, 1, 1};
+  g.dims = {5, 1, 1};
+  g.order = 1;
+  RadianceVolume v(g, true);
+  for (std::size_t p = 0; p < 5; ++p) {
+    ShRgb c(1), d(1);
+    c.coeffs[0] = glm::dvec3(values[p]);
+    d.coeffs[0] = glm::dvec3(slopes[p]);
+    v.setProbe(p, c);
+    v.setGradient(p, 0, d);
+  }
+  return v;
+}
+
+double slopeAt(const RadianceVolume& v, std::size_t probe) {
+  return v.gradients[probe * 9];
+}
+
+} // namespace
+
+// The limiter's rule (volume.hpp), on values worked by hand: across a step the gradient goes to
+// zero, at a one-probe band too, and a smooth peak's exact slopes all pass.
+TEST(VolumeGradients, TheLimiterStopsStepsAndKeepsPeaks) {
+  // A shadow edge between probes 2 and 3 with a steep penumbra slope at both: no overshoot, so a
+  // gradient lookup stays within [0, 1] along the line.
+  RadianceVolume step = line({0, 0, 0, 1, 1}, {0, 0, 3, 3, 0});
+  limitGradients(step);
+  EXPECT_EQ(slopeAt(step, 2), 0.0);
+  EXPECT_EQ(slopeAt(step, 3), 0.0);
+  for (double x = 0; x <= 4; x += 0.125) {
+    const double l = lookup(step, {x, 0.5, 0.5}, LookupMode::Gradient).coeffs[0].x;
+    EXPECT_GE(l, 0.0);
+    EXPECT_LE(l, 1.0);
+  }
+  // A lit band one probe wide: the central difference is zero, so is the gradient.
+  RadianceVolume band = line({0, 0, 1, 0, 0}, {0, 0, 2, 0, 0});
+  limitGradients(band);
+  EXPECT_EQ(slopeAt(band, 2), 0.0);
+
+  // A smooth peak at x = 2.3, f = 1 - (x - 2.3)^2 / 4, with exact slopes: every cell passes the
+  // trapezoid test (the secants 0.4 and -0.1 are the means of the end slopes), so every slope
+  // stays and between probes 2 and 3 the gradient lookup is exact where trilinear is 0.0625 low.
+  // A slope at probe 2 that the cell above contradicts (-1: the mean of the end slopes, -0.675,
+  // against a secant of -0.1) is limited, by the extremum rule to minmod(-1, 0.4 - 0.1) = 0.
+  auto f = [](double x) { return 1.0 - (x - 2.3) * (x - 2.3) / 4.0; };
+  auto df = [](double x) { return -(x - 2.3) / 2.0; };
+  std::vector<double> values, slopes;
+  for (int i = 0; i < 5; ++i) values.push_back(f(i)), slopes.push_back(df(i));
+  RadianceVolume peak = line(values, slopes);
+  limitGradients(peak);
+  EXPECT_NEAR(slopeAt(peak, 2), 0.15, 1e-6);
+  const glm::dvec3 q{2.5, 0.5, 0.5};
+  const double tri = std::abs(lookup(peak, q, LookupMode::Trilinear).coeffs[0].x - f(2.5));
+  const double grad = std::abs(lookup(peak, q, LookupMode::Gradient).coeffs[0].x - f(2.5));
+  PRTLIGHT_EXPECT_LT(grad, 0.01 * tri);
+  EXPECT_NEAR(slopeAt(peak, 3), -0.35, 1e-6);
+  slopes[2] = -1.0;
+  RadianceVolume wrongSide = line(values, slopes);
+  limitGradients(wrongSide);
+  EXPECT_EQ(slopeAt(wrongSide, 2), 0.0);
+}
