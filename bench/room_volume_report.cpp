@@ -24,14 +24,12 @@
 
 #include "core/internal/least_squares.hpp"
 
-#include "reference_score.hpp"
-
 using namespace prtlight;
 
 namespace {
 
-using bench::Score;
-using bench::score;
+using reference::Score;
+using reference::score;
 
 Image throughVolume(const Scene& s, RadianceVolume v, int size) {
   Scene lit = s;
@@ -109,6 +107,6 @@ int main() {
       {"ideal_grid_neighbours_limited", &ideal}};
   for (const auto& [name, v] : volumes) {
     const Score sc = score(throughVolume(s, *v, size), truth);
-    std::printf("%s,%.4f,%.4f\n", name, sc.ratio, sc.rms);
+    std::printf("%s,%.4f,%.4f\n", name, sc.brightnessRatio, sc.relativeRms);
   }
 }

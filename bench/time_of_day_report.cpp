@@ -25,14 +25,12 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "reference_score.hpp"
-
 using namespace prtlight;
 
 namespace {
 
-using bench::Score;
-using bench::score;
+using reference::Score;
+using reference::score;
 
 } // namespace
 
@@ -85,7 +83,7 @@ int main(int argc, char** argv) {
     if (step % 6 == 0) {
       rs.bandLimit = 3;
       const reference::Result perfect = reference::render(lit, size, size, rs);
-      floorRms = score(perfect.image, truth, &perfect.standardError).rms;
+      floorRms = score(perfect.image, truth, &perfect.standardError).relativeRms;
       if (exposure == 0.0f) exposure = float(0.4 / std::max(1e-6, truth.meanRadiance));
       Image pair(2 * size + 2, size);
       std::fill(pair.rgb.begin(), pair.rgb.end(), 1.0f);
@@ -98,7 +96,7 @@ int main(int argc, char** argv) {
       strip.push_back(pair);
     }
     std::printf("%d,%.1f,%.3g,%.4f,%.4f,%.4f\n", step, degrees,
-                maxRelativeDifference(relit, rebaked), s.ratio, s.rms, floorRms);
+                maxRelativeDifference(relit, rebaked), s.brightnessRatio, s.relativeRms, floorRms);
     std::fflush(stdout);
   }
   const int w = strip.front().width, h = strip.front().height;

@@ -693,4 +693,21 @@ Result render(const Scene& scene, int width, int height, const Settings& setting
   return Renderer(scene, settings).render(width, height);
 }
 
+Score score(const Image& got, const Result& truth, const Image* gotNoise) {
+  const std::size_t n = truth.image.rgb.size();
+  if (got.rgb.size() != n || truth.standardError.rgb.size() != n ||
+      (gotNoise && gotNoise->rgb.size() != n))
+    throw Error("an image scored against the reference must have the reference's size");
+  double sumGot = 0, sumTruth = 0, squared = 0, squaredTruth = 0, noise = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = truth.image.rgb[i], d = got.rgb[i] - t, e = truth.standardError.rgb[i];
+    sumGot += got.rgb[i];
+    sumTruth += t;
+    squared += d * d;
+    squaredTruth += t * t;
+    noise += e * e + (gotNoise ? double(gotNoise->rgb[i]) * gotNoise->rgb[i] : 0.0);
+  }
+  return {sumGot / sumTruth, std::sqrt(std::max(0.0, squared - noise) / squaredTruth)};
+}
+
 } // namespace prtlight::reference

@@ -266,3 +266,26 @@ TEST(Reference, DeterministicPerSeedAndRejectsBadSettings) {
   settings.bandLimit = 40;
   EXPECT_THROW(reference::Renderer(s, settings), Error);
 }
+
+// The score on images worked by hand: a 2 x 1 truth (1, 3 in every channel) with standard error
+// 0.1, against got = 1.1 x truth: brightness ratio 1.1; squared difference 3 x (0.01 + 0.09) =
+// 0.3, noise 6 x 0.01 = 0.06, truth 3 x (1 + 9) = 30, so RMS sqrt(0.24 / 30). Noise larger than the
+// difference floors at 0; a size mismatch is an error.
+TEST(Reference, ScoreTakesTheNoiseOutInQuadrature) {
+  reference::Result truth;
+  truth.image = Image(2, 1);
+  truth.standardError = Image(2, 1);
+  Image got(2, 1);
+  for (int c = 0; c < 3; ++c) {
+    truth.image.rgb[c] = 1.0f, truth.image.rgb[3 + c] = 3.0f;
+    truth.standardError.rgb[c] = truth.standardError.rgb[3 + c] = 0.1f;
+    got.rgb[c] = 1.1f, got.rgb[3 + c] = 3.3f;
+  }
+  const reference::Score s = reference::score(got, truth);
+  EXPECT_NEAR(s.brightnessRatio, 1.1, 1e-6);
+  EXPECT_NEAR(s.relativeRms, std::sqrt(0.24 / 30.0), 1e-6);
+  Image loud(2, 1);
+  std::fill(loud.rgb.begin(), loud.rgb.end(), 1.0f);
+  EXPECT_EQ(reference::score(got, truth, &loud).relativeRms, 0.0);
+  EXPECT_THROW(reference::score(Image(1, 1), truth), Error);
+}

@@ -1,10 +1,11 @@
 // The README's main job (scripts/main-job.sh): the seed's "Varying Lighting" figure on the
 // Stanford bunny. A room with a skylight open to a blender-data HDR sky, the bunny on the floor and
 // two small spherical lights beside it. The radiance volume of the room is baked (Embree, one
-// bounce, gradients from extra captures), then the bunny is drawn by the GL renderer (default
+// bounce, analytic gradients), then the bunny is drawn by the GL renderer (default
 // backend: EGL or OSMesa) lit only by probe samples looked up in the volume: one sample at the
 // bunny's centre, then eight at its bounding-box corners, each without and with gradients
-// (Annen04). The ground truth is cpu_ref's G-buffer shaded per pixel by dense ray casting. Writes
+// (Annen04). The ground truth is the reference renderer (prtlight::reference) at cpu_ref's
+// G-buffer positions and normals. Writes
 // out/*.png, out/*.exr and out/demo.json and out/demo_errors.csv, and prints timings and each
 // image's error against the ground truth. `prtlight_demo OUT [SKY] --time-of-day` runs the time of
 // day instead (time_of_day.hpp).
@@ -76,12 +77,12 @@ int main(int argc, char** argv) {
     settings.grid = demoGrid();
     settings.faceSize = 32;
     settings.bounces = 1;
-    // Central differences of extra captures at p +- 0.02: 7 bakes per probe, and here the most
-    // accurate gradients (per-pixel lookups 6.8 % against the reference, against 19 % for
-    // analytic, 17.8 % for neighbour differences and 20.4 % without gradients; docs/volume.md).
-    // Not slope-limited: on this smooth sky the limiter takes their gain away (19.0 %).
-    settings.gradientsFromCaptures = true;
-    settings.captureStep = 0.02;
+    // Analytic gradients (Annen04) from the same rays: per-pixel lookups 6.7 % against the
+    // reference, against 6.8 % for central differences of extra captures (7 bakes a probe, 6.7x
+    // the bake time), 17.8 % for neighbour differences and 20.4 % without gradients
+    // (docs/volume.md). Not slope-limited: on this smooth sky the limiter keeps most but not all
+    // of their gain (8.1 %).
+    settings.analyticGradients = true;
     const bool terminal = isatty(2);
     int lastDecile = -1;
     t = Clock::now();
@@ -153,14 +154,8 @@ int main(int argc, char** argv) {
     report["error_floor_order3"] = errorFloor;
     report["seconds_ground_truth"] = seconds(t);
 
-    // Exposure from the ground truth: its 99th-percentile luminance maps to 0.9.
-    std::vector<float> lum;
-    for (std::size_t i = 0; i < gb.material.size(); ++i)
-      if (gb.material[i] >= 0)
-        lum.push_back(0.2126f * truth.rgb[3 * i] + 0.7152f * truth.rgb[3 * i + 1] +
-                      0.0722f * truth.rgb[3 * i + 2]);
-    std::nth_element(lum.begin(), lum.begin() + lum.size() * 99 / 100, lum.end());
-    const float exposure = 0.9f / std::max(1e-6f, lum[lum.size() * 99 / 100]);
+    // Exposure from the ground truth on the bunny's pixels.
+    const float exposure = exposureFor(truth, &gb.material);
 
     std::string log;
     auto context = gl::createContext(gl::Backend::Auto, &log);

@@ -132,15 +132,26 @@ std::string percent(double fraction) {
   return text;
 }
 
-Image strip(const std::vector<Image>& panels) {
-  const int gap = 4, w = panels[0].width, h = panels[0].height;
-  Image out(int(panels.size()) * (w + gap) - gap, h);
+Image strip(const std::vector<Image>& panels, bool vertical) {
+  const int gap = 4, w = panels[0].width, h = panels[0].height, n = int(panels.size());
+  Image out(vertical ? w : n * (w + gap) - gap, vertical ? n * (h + gap) - gap : h);
   std::fill(out.rgb.begin(), out.rgb.end(), 1.0f);
-  for (std::size_t k = 0; k < panels.size(); ++k)
+  for (int k = 0; k < n; ++k)
     for (int y = 0; y < h; ++y)
       std::copy(panels[k].pixel(0, y), panels[k].pixel(0, y) + 3 * w,
-                out.pixel(int(k) * (w + gap), y));
+                vertical ? out.pixel(0, k * (h + gap) + y) : out.pixel(k * (w + gap), y));
   return out;
+}
+
+float exposureFor(const Image& img, const std::vector<int>* material) {
+  std::vector<float> lum;
+  for (std::size_t i = 0; i < img.rgb.size() / 3; ++i)
+    if (!material || (*material)[i] >= 0)
+      lum.push_back(0.2126f * img.rgb[3 * i] + 0.7152f * img.rgb[3 * i + 1] +
+                    0.0722f * img.rgb[3 * i + 2]);
+  if (lum.empty()) return 1.0f;
+  std::nth_element(lum.begin(), lum.begin() + lum.size() * 99 / 100, lum.end());
+  return 0.9f / std::max(1e-6f, lum[lum.size() * 99 / 100]);
 }
 
 Scene demoScene(const std::string& skyPath) {

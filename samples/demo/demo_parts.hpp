@@ -38,8 +38,11 @@ Scene demoView(const Scene& scene);
 double relativeRms(const Image& a, const Image& truth, const std::vector<int>& material);
 Image scaled(const Image& img, float k);
 std::string percent(double fraction);
-// Panels side by side with a 4-pixel gap, for docs/.
-Image strip(const std::vector<Image>& panels);
+// Panels of one size side by side (or stacked, `vertical`) with a 4-pixel gap, for docs/.
+Image strip(const std::vector<Image>& panels, bool vertical = false);
+// The exposure that maps the 99th-percentile luminance of `img` (over the pixels whose `material`
+// is >= 0, when given) to 0.9.
+float exposureFor(const Image& img, const std::vector<int>* material = nullptr);
 // A probe sample looked up in the volume at p, with its gradient or a zero one.
 ProbeSampleSource sampleAt(const RadianceVolume& v, const glm::vec3& p, bool withGradient);
 

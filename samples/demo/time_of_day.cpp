@@ -60,43 +60,6 @@ void addScaled(RadianceVolume& a, const RadianceVolume& b, float s) {
   for (std::size_t i = 0; i < a.gradients.size(); ++i) a.gradients[i] += s * b.gradients[i];
 }
 
-// Rows stacked with a 4-pixel gap.
-Image stackRows(const std::vector<Image>& rows) {
-  const int gap = 4, w = rows[0].width, h = rows[0].height;
-  Image out(w, int(rows.size()) * (h + gap) - gap);
-  std::fill(out.rgb.begin(), out.rgb.end(), 1.0f);
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    for (int y = 0; y < h; ++y)
-      std::copy(rows[k].pixel(0, y), rows[k].pixel(0, y) + 3 * w,
-                out.pixel(0, int(k) * (h + gap) + y));
-  return out;
-}
-
-// Relative RMS of `got` against the reference's image, with the reference's Monte Carlo noise
-// (and `gotNoise`'s, when `got` is Monte Carlo too) taken out in quadrature.
-struct Score {
-  double rms;
-};
-Score score(const Image& got, const reference::Result& truth, const Image* gotNoise = nullptr) {
-  double sq = 0, sqt = 0, noise = 0;
-  for (std::size_t i = 0; i < got.rgb.size(); ++i) {
-    sq += std::pow(got.rgb[i] - truth.image.rgb[i], 2);
-    sqt += std::pow(truth.image.rgb[i], 2);
-    noise +=
-        std::pow(truth.standardError.rgb[i], 2) + (gotNoise ? std::pow(gotNoise->rgb[i], 2) : 0.0);
-  }
-  return {std::sqrt(std::max(0.0, sq - noise) / sqt)};
-}
-
-// Its 99th-percentile luminance maps to 0.9.
-float exposureFor(const Image& img) {
-  std::vector<float> lum;
-  for (std::size_t i = 0; i < img.rgb.size(); i += 3)
-    lum.push_back(0.2126f * img.rgb[i] + 0.7152f * img.rgb[i + 1] + 0.0722f * img.rgb[i + 2]);
-  std::nth_element(lum.begin(), lum.begin() + lum.size() * 99 / 100, lum.end());
-  return 0.9f / std::max(1e-6f, lum[lum.size() * 99 / 100]);
-}
-
 } // namespace
 
 int runTimeOfDay(const std::filesystem::path& out, const std::string& skyPath) {
@@ -106,7 +69,6 @@ int runTimeOfDay(const std::filesystem::path& out, const std::string& skyPath) {
   // the floor, which 0.5 m probes cannot hold, would be what the errors measure, not the sky.
   Scene fixed = scene;
   fixed.meshes = {room(32)};
-  fixed.meshes[0].material = 1;
   fixed.sphericalLights.clear();
 
   // The sun as a light: a disc split off the map, and the residual map's SH. The transfer's sky
@@ -264,13 +226,14 @@ int runTimeOfDay(const std::filesystem::path& out, const std::string& skyPath) {
     const reference::Result truth = referenceRoom(lit);
     const Image extracted = drawRoom(relitSun), folded = drawRoom(relitFolded);
     const Image surfaced = drawSurfaces(relitSurfaces(residualT, sunBounceT, R * sun.direction));
-    const double errExtracted = score(extracted, truth).rms, errFolded = score(folded, truth).rms,
-                 errSurfaces = score(surfaced, truth).rms;
+    const double errExtracted = reference::score(extracted, truth).relativeRms,
+                 errFolded = reference::score(folded, truth).relativeRms,
+                 errSurfaces = reference::score(surfaced, truth).relativeRms;
     double floorError = std::nan("");
     if (step % 4 == 0) {
       truthSettings.bandLimit = 3; // a perfect order-3 probe at every point
       const reference::Result perfect = referenceRoom(lit);
-      floorError = score(perfect.image, truth, &perfect.standardError).rms;
+      floorError = reference::score(perfect.image, truth, &perfect.standardError).relativeRms;
       if (exposure == 0.0f) exposure = exposureFor(truth.image);
       std::vector<Image> panels = {scaled(extracted, exposure), scaled(folded, exposure),
                                    scaled(surfaced, exposure), scaled(truth.image, exposure)};
@@ -292,7 +255,7 @@ int runTimeOfDay(const std::filesystem::path& out, const std::string& skyPath) {
     csv << "\n";
   }
   io::saveText((out / "time_of_day.csv").string(), csv.str());
-  io::saveImage((out / "time_of_day.png").string(), stackRows(rows));
+  io::saveImage((out / "time_of_day.png").string(), strip(rows, true));
   std::printf("transfer bakes %.1f s (%zu probes), surface transfer %.1f s (%zu vertices), total "
               "%.1f s; wrote %s/time_of_day.*\n",
               bakeSeconds, settings.grid.probeCount(), surfaceSeconds, roomMesh.positions.size(),

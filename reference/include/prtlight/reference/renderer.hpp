@@ -79,6 +79,16 @@ private:
 // Renderer(scene, settings).render(width, height).
 Result render(const Scene& scene, int width, int height, const Settings& settings);
 
+// How the reports and the demo score an image against the reference: the mean-brightness ratio
+// sum(got) / sum(truth), and the relative RMS with the reference's own Monte Carlo noise (and
+// `gotNoise`'s, when `got` is Monte Carlo too) taken out in quadrature:
+// sqrt(max(0, sum (got - truth)^2 - sum noise^2) / sum truth^2). Throws Error for images of
+// another size than the reference's.
+struct Score {
+  double brightnessRatio = 0, relativeRms = 0;
+};
+Score score(const Image& got, const Result& truth, const Image* gotNoise = nullptr);
+
 // The clamped cosine's SH kernel truncated to bands l < order, as a function of cos(angle):
 // sum_l A_l (2l+1)/(4 pi) P_l(x), with A_l in closed form (Ramamoorthi & Hanrahan 2001).
 double bandLimitedCosine(int order, double x);
