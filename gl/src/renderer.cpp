@@ -310,6 +310,25 @@ void Renderer::setScene(const Scene& scene) {
   hasScene_ = true;
 }
 
+void Renderer::setLighting(const Scene& scene) {
+  if (!hasScene_) throw Error("Renderer::setLighting needs setScene first");
+  if (scene.meshes.size() != meshes_.size())
+    throw Error("Renderer::setLighting keeps the meshes of setScene: " +
+                std::to_string(meshes_.size()) + " uploaded, the scene has " +
+                std::to_string(scene.meshes.size()) + " (call setScene when geometry changes)");
+  for (std::size_t i = 0; i < meshes_.size(); ++i)
+    if (scene.meshes[i].material != meshes_[i].material ||
+        int(scene.meshes[i].indices.size()) != meshes_[i].indexCount)
+      throw Error("Renderer::setLighting: mesh " + std::to_string(i) +
+                  " is not the one setScene uploaded (call setScene when geometry changes)");
+  validateLighting(scene);
+  makeShadingBlocks(scene);
+  context_.makeCurrent();
+  lighting_->updateVolume(scene.lightingVolume, scene.shOrder);
+  scene_ = scene;
+  scene_.meshes.clear();
+}
+
 Image Renderer::render(const Scene& scene, int width, int height) {
   setScene(scene);
   return renderFrame(width, height);

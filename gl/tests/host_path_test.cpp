@@ -95,6 +95,33 @@ TEST(GlHostPath, DrawIntoTheHostsFramebufferIsWhatRenderFrameReadsBack) {
   EXPECT_THROW(renderer.draw({host.fbo, 0, h}), Error);
 }
 
+// A frame loop whose geometry stays: setLighting moves the lights, turns the camera and changes
+// materials without re-uploading meshes, and the frame is the one a fresh setScene draws.
+TEST(GlHostPath, SetLightingKeepsTheMeshesAndDrawsWhatSetSceneDraws) {
+  const Scene scene = io::loadScene((kSceneDir / "probe.json").string());
+  ASSERT_FALSE(scene.sphericalLights.empty());
+  gl::Renderer renderer(context());
+  EXPECT_THROW(renderer.setLighting(scene), Error); // before setScene
+  renderer.setScene(scene);
+  Scene moved = scene;
+  moved.sphericalLights[0].position += glm::vec3(0.3f, -0.2f, 0.1f);
+  moved.sphericalLights[0].radiance *= 2.0f;
+  moved.camera.position += glm::vec3(0.2f, 0.0f, 0.0f);
+  moved.materials[0].albedo *= 0.5f;
+  renderer.setLighting(moved);
+  const Image kept = renderer.renderFrame(64, 48);
+  gl::Renderer fresh(context());
+  const Image reference = fresh.render(moved, 64, 48);
+  EXPECT_EQ(kept.rgb, reference.rgb);
+  EXPECT_NE(kept.rgb, renderer.render(scene, 64, 48).rgb); // the change is visible
+  Scene other = scene;
+  other.meshes.push_back(makeSphere({0, 0, 0}, 0.1f, 8));
+  EXPECT_THROW(renderer.setLighting(other), Error);
+  other = scene;
+  other.shOrder = 9;
+  EXPECT_THROW(renderer.setLighting(other), Error);
+}
+
 TEST(GlHostPath, LightingUploadsOnlyWhatChanged) {
   Scene scene = io::loadScene((kSceneDir / "probe.json").string());
   ASSERT_FALSE(scene.sphericalLights.empty());

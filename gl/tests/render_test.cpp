@@ -12,7 +12,9 @@
 #include <prtlight/io/image_io.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
+#include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
+#include <prtlight/testing/fixtures.hpp>
 #include <prtlight/testing/image_diff.hpp>
 #include <prtlight/testing/tolerance.hpp>
 #include <prtlight/volume/volume.hpp>
@@ -22,6 +24,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 #include <tuple>
 
 #include <GL/osmesa.h>
@@ -463,4 +466,35 @@ TEST(GlCapture, AgreesWithTheEmbreeBake) {
   for (int i = 0; i < 9; ++i)
     off += glm::dot(sky.coeffs[i] - cpu.coeffs[i], sky.coeffs[i] - cpu.coeffs[i]);
   EXPECT_GT(std::sqrt(off / den), 0.05);
+}
+
+// What the GL capture's unshadowed surfaces cost (GL has no shadow rays; bounce light with
+// visibility is the Embree bake's): the scene of BakeTransport.ShadowedBounceUnderARoof, a probe
+// under a black roof over a floor that runs out from under it, a constant sky. Under the roof the
+// floor sees little sky, but the capture lights it with all of it. Measured: the probe's downward
+// irradiance 5.8x the shadowed bake's (which is within 0.81 % of the reference); its upward one
+// 0.76x (the roof is black, so the difference is the order-3 truncation: a floor that is bright
+// below the probe rather than towards the horizon pulls the upward value down). docs/volume.md.
+TEST(GlCapture, SurfacesAreLitUnshadowed) {
+  Scene scene;
+  scene.shOrder = 3;
+  ShRgb sky(1);
+  sky.coeffs[0] = glm::dvec3(2.0 * std::sqrt(std::numbers::pi)); // radiance 1
+  scene.environment = sky;
+  scene.materials = {Material{"floor", glm::vec3(0.8f)}, Material{"black", glm::vec3(0.0f)}};
+  scene.meshes = {prtlight::testing::box({-6.0f, -0.05f, -6.0f}, {6.0f, 0.0f, 6.0f}, false),
+                  prtlight::testing::box({-6.0f, 1.0f, -6.0f}, {0.0f, 1.05f, 6.0f}, false)};
+  scene.meshes[1].material = 1;
+  const glm::dvec3 p(-1.5, 0.5, 0.0);
+  gl::Renderer renderer(osmesa());
+  const ShRgb gpu = gl::captureRadiance(renderer, scene, glm::vec3(p), 3, 32);
+  const bake::RayScene rays(scene);
+  bake::BakeSettings settings;
+  settings.bounces = 1;
+  const ShRgb shadowed = bake::incidentRadiance(rays, scene, p, 3, settings).radiance;
+  const double down = evalIrradiance(gpu, {0, -1, 0}).x / evalIrradiance(shadowed, {0, -1, 0}).x;
+  const double up = evalIrradiance(gpu, {0, 1, 0}).x / evalIrradiance(shadowed, {0, 1, 0}).x;
+  RecordProperty("downward_ratio_to_shadowed", std::to_string(down));
+  RecordProperty("upward_ratio_to_shadowed", std::to_string(up));
+  EXPECT_GT(down, 2.0);
 }

@@ -20,9 +20,8 @@
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 #include <prtlight/lighting/envmap.hpp>
-#include <prtlight/lighting/haar.hpp>
 #include <prtlight/lighting/irradiance.hpp>
-#include <prtlight/sh/rotation.hpp>
+#include <prtlight/scene/environment.hpp>
 #include <prtlight/sh/sh.hpp>
 #include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
@@ -134,13 +133,10 @@ struct ViewerState {
   bool haar = false, probeView = false, lightSpheres = true;
   float orbitYaw = 0.0f, orbitPitch = 0.1f, orbitDistance = 4.0f;
   glm::vec3 target{0.0f};
-  // Caches: the map's radiance SH (order 5) and cube faces, re-made when the map changes.
+  // The chosen map as the library's Environment (its SH, cube faces and Haar result cached),
+  // re-made when the map changes.
   int loadedMap = -1;
-  ShRgb mapSh;
-  CubeMap mapCube;
-  ShRgb haarSh;
-  float haarYaw = -1e9f, haarBlur = -1.0f;
-  int haarK = -1;
+  std::optional<Environment> environment;
 };
 
 glm::dmat3 yawMatrix(float degrees) {
@@ -148,34 +144,29 @@ glm::dmat3 yawMatrix(float degrees) {
       glm::rotate(glm::dmat4(1.0), glm::radians(double(degrees)), glm::dvec3(0, 1, 0)));
 }
 
-void loadMap(ViewerState& s) {
-  if (s.loadedMap == s.map) return;
-  s.loadedMap = s.map;
-  s.haarK = -1;
-  if (s.map == 0) {
-    s.mapSh = s.base.environment;
-    return;
+// The environment for the current controls, set up by the library (Environment): the map, its
+// turn, SH rotation or the Haar re-projection (recomputed on change only), and the window.
+void applyEnvironment(ViewerState& s, Scene& scene) {
+  if (s.loadedMap != s.map) {
+    s.loadedMap = s.map;
+    if (s.map == 0) {
+      s.environment = Environment::fromScene(s.base);
+    } else {
+      const std::string path =
+          std::string("/usr/share/blender/datafiles/studiolights/world/") + kMaps[s.map] + ".exr";
+      s.environment =
+          Environment::fromMap(std::make_shared<const Image>(io::loadImage(path)), 5, 64);
+    }
   }
-  const std::string path =
-      std::string("/usr/share/blender/datafiles/studiolights/world/") + kMaps[s.map] + ".exr";
-  const Image img = io::loadImage(path);
-  s.mapSh = projectLatLong(img, 5);
-  s.mapCube = resampleToCube(img, 64);
-}
-
-// The environment's radiance SH for the current controls, from the library: SH rotation every
-// frame, or Haar re-projection of the turned cube map (on change only). The window is the
-// scene's, applied by makeShadingBlocks.
-ShRgb environmentSh(ViewerState& s) {
-  loadMap(s);
-  if (!s.haar || s.map == 0) // the scene's own environment is SH only
-    return s.mapSh.order > 0 ? rotate(s.mapSh, yawMatrix(s.yawDeg)) : s.mapSh;
-  if (s.haarK != s.haarKeep || s.haarYaw != s.yawDeg || s.haarBlur != s.blur) {
-    s.haarSh =
-        haarReprojectedSh(s.mapCube, yawMatrix(s.yawDeg), std::size_t(s.haarKeep), s.blur, 5);
-    s.haarK = s.haarKeep, s.haarYaw = s.yawDeg, s.haarBlur = s.blur;
-  }
-  return s.haarSh;
+  Environment& env = *s.environment;
+  env.setRotation(yawMatrix(s.yawDeg));
+  // The scene's own environment is SH only: no map to re-project.
+  if (s.haar && env.hasMap())
+    env.setHaar(Environment::Haar{std::size_t(s.haarKeep), double(s.blur)});
+  else
+    env.setHaar(std::nullopt);
+  env.setWindow(WindowKind(s.window));
+  env.applyTo(scene);
 }
 
 ProbeSampleSource sampleFromVolume(const RadianceVolume& v, const glm::vec3& p, bool gradient,
@@ -232,8 +223,7 @@ Scene sceneFor(ViewerState& s) {
                       std::cos(s.orbitPitch) * std::cos(s.orbitYaw));
   scene.camera.target = s.target;
   scene.camera.position = s.target + s.orbitDistance * dir;
-  scene.environment = environmentSh(s);
-  scene.environmentWindow = WindowKind(s.window);
+  applyEnvironment(s, scene);
   relightVolume(s, scene.environment);
   if (s.lookupMode > 0 && s.volume) {
     // Per-object samples from the volume: the 8 corners of all meshes' bounds.
@@ -260,6 +250,15 @@ Scene withLightSpheres(const Scene& scene) {
     shown.meshes.push_back(makeSphere(l.position, l.radius, 24, int(shown.materials.size()) - 1));
   }
   return shown;
+}
+
+// What withLightSpheres adds as geometry: each light's position and radius (none when the
+// spheres are off; a leading count tells "off" from "no lights").
+std::vector<glm::vec4> sphereGeometry(const ViewerState& s, const Scene& scene) {
+  std::vector<glm::vec4> g{glm::vec4(s.lightSpheres ? float(scene.sphericalLights.size()) : -1.0f)};
+  if (s.lightSpheres)
+    for (const auto& l : scene.sphericalLights) g.emplace_back(l.position, l.radius);
+  return g;
 }
 
 std::vector<unsigned char> toSrgb8(const Image& img, float exposure) {
@@ -545,6 +544,7 @@ int main(int argc, char** argv) {
       double frameMs = 0.0, totalMs = 0.0;
       int framesDrawn = 0, framesTimed = 0;
       double lastX = 0, lastY = 0;
+      std::optional<std::vector<glm::vec4>> uploadedGeometry;
       for (int frame = 0; !glfwWindowShouldClose(window) && (o.frames == 0 || frame < o.frames);
            ++frame) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -566,7 +566,15 @@ int main(int argc, char** argv) {
         lastX = x, lastY = y;
         if (!o.hideUi) controls(s, frameMs);
         const Scene scene = sceneFor(s);
-        renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
+        // Meshes go to the GPU only when the geometry changed (the light spheres moved, resized,
+        // came or went); other frames update the lighting alone.
+        const std::vector<glm::vec4> geometry = sphereGeometry(s, scene);
+        if (!uploadedGeometry || geometry != *uploadedGeometry) {
+          renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
+          uploadedGeometry = geometry;
+        } else {
+          renderer.setLighting(s.lightSpheres ? withLightSpheres(scene) : scene);
+        }
         // Straight into the window: no readback, no re-upload; exposure and sRGB in the shader.
         renderer.draw({0, o.width, o.height, true, std::exp2(s.exposure)});
         if (s.probeView) drawProbeView(buildProbeOverlay(s, scene, o.width, o.height));

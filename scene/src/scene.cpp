@@ -144,7 +144,6 @@ std::uint64_t contentHash(const Scene& scene) {
 }
 
 void validateScene(const Scene& scene) {
-  if (scene.shOrder < 2 || scene.shOrder > 5) throw Error("scene sh_order must be 2..5");
   for (std::size_t k = 0; k < scene.meshes.size(); ++k) {
     const Mesh& m = scene.meshes[k];
     const std::string name = "mesh " + std::to_string(k);
@@ -162,9 +161,15 @@ void validateScene(const Scene& scene) {
     for (const auto& c : m.vertexRadiance)
       if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
         throw Error(name + " has a non-finite vertex radiance");
-    if (m.material < 0 || m.material >= int(scene.materials.size()))
-      throw Error(name + " names a missing material");
   }
+  validateLighting(scene);
+}
+
+void validateLighting(const Scene& scene) {
+  if (scene.shOrder < 2 || scene.shOrder > 5) throw Error("scene sh_order must be 2..5");
+  for (std::size_t k = 0; k < scene.meshes.size(); ++k)
+    if (scene.meshes[k].material < 0 || scene.meshes[k].material >= int(scene.materials.size()))
+      throw Error("mesh " + std::to_string(k) + " names a missing material");
   const Camera& c = scene.camera;
   if (!(c.fovYDegrees > 0.0f && c.fovYDegrees < 180.0f))
     throw Error("camera.fov_y_degrees must be in (0, 180)");

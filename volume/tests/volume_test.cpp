@@ -228,7 +228,9 @@ TEST(VolumeGradients, TheLimiterStopsStepsAndKeepsPeaks) {
   const glm::dvec3 q{2.5, 0.5, 0.5};
   const double tri = std::abs(lookup(peak, q, LookupMode::Trilinear).coeffs[0].x - f(2.5));
   const double grad = std::abs(lookup(peak, q, LookupMode::Gradient).coeffs[0].x - f(2.5));
-  PRTLIGHT_EXPECT_LT(grad, 0.01 * tri);
+  // The half-gradient blend is exact for a quadratic (volume.hpp): what is left is rounding.
+  PRTLIGHT_EXPECT_LT_BOUND(grad, 1e-6, prtlight::test::bounds::kFloatRounding);
+  EXPECT_GT(tri, 0.06);
   EXPECT_NEAR(slopeAt(peak, 3), -0.35, 1e-6);
   slopes[2] = -1.0;
   RadianceVolume wrongSide = line(values, slopes);

@@ -32,6 +32,11 @@ public:
 
   // Uploads the scene's meshes once; later frames reuse them.
   void setScene(const Scene& scene);
+  // Everything of setScene but the meshes, for a frame loop whose geometry stays: lights,
+  // environment, probe samples, volume, camera and materials. `scene.meshes` must be the meshes
+  // setScene uploaded, in count and materials (their vertices are not read again); throws Error
+  // otherwise, or before setScene.
+  void setLighting(const Scene& scene);
   // Draws the current scene: uniform blocks (lights, environment, probes) are rebuilt and uploaded
   // every frame, meshes are not. Linear RGB, first row on top.
   Image renderFrame(int width, int height);

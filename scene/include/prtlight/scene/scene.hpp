@@ -135,5 +135,8 @@ void drawBackground(const Scene& scene, Image& image, const std::vector<std::uin
 
 // Throws Error naming what is wrong (empty mesh, index out of range, NaN position, ...).
 void validateScene(const Scene& scene);
+// validateScene without the meshes' vertices and indices (their materials are checked): for a
+// frame whose geometry is already on the GPU (gl::Renderer::setLighting).
+void validateLighting(const Scene& scene);
 
 } // namespace prtlight
