@@ -1,7 +1,8 @@
 // The end-to-end room figure of docs/volume.md, as CSV on stdout: the room with a skylight
 // (testing::roomWithSkylight) lit only through a 5^3 volume looked up per pixel by cpu_ref,
 // against the reference renderer in full mode (3 reflections, 1024 spp), for the baked volume
-// (2 bounces; limited neighbour or analytic gradients) and for an ideal grid: the same probes
+// (2 bounces; limited neighbour or analytic gradients, unlimited analytic ones, none) and for an
+// ideal grid (limited neighbour gradients, none): the same probes
 // filled with the reference's own incident light, each probe's order-3 radiance SH fitted by
 // least squares to the reference's band-limited irradiance at 26 normals (so an order-3 probe
 // that is right where it stands), with limited neighbour gradients. Errors: mean-brightness ratio
@@ -56,6 +57,7 @@ int main() {
   limitGradients(neighbours);
   settings.analyticGradients = true;
   RadianceVolume analytic = bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+  const RadianceVolume analyticUnlimited = analytic;
   limitGradients(analytic);
 
   // The ideal grid: probe SH fitted to the reference's order-3 irradiance, E(n) = sum A_l L_lm
@@ -101,10 +103,16 @@ int main() {
   rs.samplesPerPixel = 1024;
   const reference::Result truth = reference::render(s, size, size, rs);
   std::printf("volume,mean_ratio,relative_rms_without_noise\n");
+  // Zero gradients make the gradient-aware lookup trilinear.
+  auto trilinear = [](RadianceVolume v) {
+    std::fill(v.gradients.begin(), v.gradients.end(), 0.0f);
+    return v;
+  };
+  const RadianceVolume bakedTrilinear = trilinear(neighbours), idealTrilinear = trilinear(ideal);
   const std::pair<const char*, const RadianceVolume*> volumes[] = {
-      {"baked_neighbours_limited", &neighbours},
-      {"baked_analytic_limited", &analytic},
-      {"ideal_grid_neighbours_limited", &ideal}};
+      {"baked_neighbours_limited", &neighbours},        {"baked_analytic_limited", &analytic},
+      {"baked_analytic_unlimited", &analyticUnlimited}, {"baked_trilinear", &bakedTrilinear},
+      {"ideal_grid_neighbours_limited", &ideal},        {"ideal_grid_trilinear", &idealTrilinear}};
   for (const auto& [name, v] : volumes) {
     const Score sc = score(throughVolume(s, *v, size), truth);
     std::printf("%s,%.4f,%.4f\n", name, sc.brightnessRatio, sc.relativeRms);

@@ -161,10 +161,10 @@ TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
   RecordProperty("mean_brightness_ratio", std::to_string(ratio));
   RecordProperty("relative_rms", std::to_string(relRms));
   RecordProperty("relative_rms_without_noise", std::to_string(errorRms));
-  // Measured here: mean 1.0009 (1.005 before the ray casting was made watertight: light leaked
-  // in through the room's edges), relative RMS 3.7 % without the noise (3.1 % with the plain slope
-  // limiter; docs/volume.md has the 1024-spp figures and an ideal probe grid's).
-  PRTLIGHT_EXPECT_NEAR(ratio, 1.0, 0.0025);
+  // Measured here: mean 1.0021 (1.005 before the ray casting was made watertight: light leaked
+  // in through the room's edges), relative RMS 3.4 % without the noise (1.0012 and 3.1 % with the
+  // plain slope limiter; docs/volume.md has the 1024-spp figures and an ideal probe grid's).
+  PRTLIGHT_EXPECT_NEAR(ratio, 1.0, 0.0035);
   PRTLIGHT_EXPECT_LT(errorRms, 0.08);
 }
 

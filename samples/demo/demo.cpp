@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     // reference, against 6.8 % for central differences of extra captures (7 bakes a probe, 6.7x
     // the bake time), 17.8 % for neighbour differences and 20.4 % without gradients
     // (docs/volume.md). Not slope-limited: on this smooth sky the limiter keeps most but not all
-    // of their gain (8.1 %).
+    // of their gain (9.3 %).
     settings.analyticGradients = true;
     const bool terminal = isatty(2);
     int lastDecile = -1;

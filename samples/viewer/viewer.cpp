@@ -58,6 +58,10 @@ struct Options {
   std::string scene = PRTLIGHT_VIEWER_DEFAULT_SCENE, volume, screenshot;
   int width = 1280, height = 720, frames = 0;
   bool offscreen = false, hideUi = false, probeView = false, lightSpheres = true;
+  // --present readback: the viewer's frame before the host path, kept as the baseline its frame
+  // time is measured against (docs/demo.md): meshes uploaded every frame, an offscreen RGBA32F
+  // frame read back, converted to sRGB8 on the CPU, uploaded again and blitted to the window.
+  bool readbackBaseline = false;
   int lookup = 0;
   std::optional<float> exposure; // default: the scene's camera.exposure, as prtlight render
 };
@@ -92,7 +96,12 @@ Options parseArgs(int argc, char** argv) {
       o.exposure = e;
     } else if (a == "--no-light-spheres")
       o.lightSpheres = false;
-    else if (a == "--hide-ui")
+    else if (a == "--present") {
+      const std::string v = value();
+      if (v != "direct" && v != "readback")
+        throw Error("--present must be direct or readback, got \"" + v + "\"");
+      o.readbackBaseline = v == "readback";
+    } else if (a == "--hide-ui")
       o.hideUi = true;
     else if (a == "--probe-view")
       o.probeView = true;
@@ -103,7 +112,8 @@ Options parseArgs(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::puts("prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] "
                 "[--screenshot OUT.png] [--hide-ui] [--offscreen] [--probe-view] "
-                "[--lookup none|trilinear|gradient] [--exposure EV] [--no-light-spheres]");
+                "[--lookup none|trilinear|gradient] [--exposure EV] [--no-light-spheres] "
+                "[--present direct|readback]");
       std::exit(0);
     } else if (!a.empty() && a[0] == '-')
       throw Error("unknown option " + a);
@@ -545,6 +555,14 @@ int main(int argc, char** argv) {
       int framesDrawn = 0, framesTimed = 0;
       double lastX = 0, lastY = 0;
       std::optional<std::vector<glm::vec4>> uploadedGeometry;
+      GLuint baselineTexture = 0, baselineFramebuffer = 0; // --present readback
+      if (o.readbackBaseline) {
+        glCreateTextures(GL_TEXTURE_2D, 1, &baselineTexture);
+        glTextureStorage2D(baselineTexture, 1, GL_RGBA8, o.width,
+                           o.height); // sRGB bytes as they are
+        glCreateFramebuffers(1, &baselineFramebuffer);
+        glNamedFramebufferTexture(baselineFramebuffer, GL_COLOR_ATTACHMENT0, baselineTexture, 0);
+      }
       for (int frame = 0; !glfwWindowShouldClose(window) && (o.frames == 0 || frame < o.frames);
            ++frame) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -569,14 +587,24 @@ int main(int argc, char** argv) {
         // Meshes go to the GPU only when the geometry changed (the light spheres moved, resized,
         // came or went); other frames update the lighting alone.
         const std::vector<glm::vec4> geometry = sphereGeometry(s, scene);
-        if (!uploadedGeometry || geometry != *uploadedGeometry) {
+        if (o.readbackBaseline) {
+          renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
+          const Image frameImage = renderer.renderFrame(o.width, o.height);
+          const std::vector<unsigned char> px = toSrgb8(frameImage, s.exposure);
+          glBindFramebuffer(GL_FRAMEBUFFER, 0);
+          glTextureSubImage2D(baselineTexture, 0, 0, 0, o.width, o.height, GL_RGBA,
+                              GL_UNSIGNED_BYTE, px.data());
+          // The image's first row is the top: flip it into GL's bottom-up window.
+          glBlitNamedFramebuffer(baselineFramebuffer, 0, 0, o.height, o.width, 0, 0, 0, o.width,
+                                 o.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        } else if (!uploadedGeometry || geometry != *uploadedGeometry) {
           renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
           uploadedGeometry = geometry;
         } else {
           renderer.setLighting(s.lightSpheres ? withLightSpheres(scene) : scene);
         }
         // Straight into the window: no readback, no re-upload; exposure and sRGB in the shader.
-        renderer.draw({0, o.width, o.height, true, std::exp2(s.exposure)});
+        if (!o.readbackBaseline) renderer.draw({0, o.width, o.height, true, std::exp2(s.exposure)});
         if (s.probeView) drawProbeView(buildProbeOverlay(s, scene, o.width, o.height));
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -598,6 +626,8 @@ int main(int argc, char** argv) {
       if (o.frames > 0 && framesTimed > 0)
         std::printf("prtlight_viewer: %d window frame(s) at %dx%d, %.2f ms each (%d timed)\n",
                     framesDrawn, o.width, o.height, totalMs / framesTimed, framesTimed);
+      glDeleteFramebuffers(1, &baselineFramebuffer);
+      glDeleteTextures(1, &baselineTexture);
       ImGui_ImplOpenGL3_Shutdown();
       ImGui_ImplGlfw_Shutdown();
       ImGui::DestroyContext();

@@ -393,10 +393,11 @@ void gradientsFromNeighbours(RadianceVolume& v) {
       }
 }
 
-// Measured on the gradient-safety scenes and the demo (docs/volume.md): 0.25-0.7 keep every
-// scene at or under trilinear; 0.9 lets the room at 9^3 reach 1.18x; at 0.1 the demo keeps
-// little of its gain (15.4 % against 8.1 % per pixel).
-constexpr double kSmoothCellTolerance = 0.5;
+// Measured on the gradient-safety scenes, the room drawn per pixel and the demo (docs/volume.md):
+// 0.25 keeps all three at or under trilinear; 0.5 lets the room per pixel reach 1.01x, 0.9 the
+// safety table's room at 9^3 1.18x; at 0.1 the demo keeps little of its gain (15.4 % against
+// 9.3 % per pixel).
+constexpr double kSmoothCellTolerance = 0.25;
 
 void limitGradients(RadianceVolume& v) {
   if (v.gradients.empty()) throw Error("this volume stores no gradients");

@@ -139,18 +139,19 @@ std::vector<PlaneGradient> planeGradient(int nu, int nv, double du, double dv,
 // Gradients by central differences between neighbouring grid probes (one-sided at the faces).
 void gradientsFromNeighbours(RadianceVolume& volume);
 
-// Slope limiting of the stored gradients, per coefficient, channel and axis, after the
-// monotonized central limiter (van Leer 1977), with minmod zero where its arguments' signs differ
-// and D-, D+ the one-sided differences to the valid neighbours over the spacing:
-//  - where the samples are monotone along the axis, g = minmod(g, 2 D-, 2 D+): a shadow edge's
-//    overshoot is stopped, and half a cell of extrapolation never leaves the neighbours' range;
-//  - at an extremum of the samples (D-, D+ of opposite signs), g = minmod(g, D- + D+): the slope
-//    keeps the side of the peak that the central difference gives, and overshoots the probe's
-//    value by at most half the neighbours' difference (a one-probe lit band gets none). Plain
-//    minmod zeroes every extremum, which on coarse grids took the gradients' whole gain.
-// In smooth regions the central difference (or the analytic gradient) passes unchanged. Applied at
-// bake time, it needs no change in any lookup path (CPU, GLSL, cpu_ref). docs/volume.md argues the
-// choice and measures the alternatives.
+// Slope limiting of the stored gradients, per coefficient, channel and axis, with D-, D+ the
+// secant slopes to the valid neighbours and minmod zero where its arguments' signs differ:
+//  - a probe whose cells are smooth keeps its gradient: on each side the secant agrees with the
+//    mean of the two end slopes (the trapezoid rule) to 0.25 of their size. A shadow edge or an
+//    occluder between two probes breaks that agreement;
+//  - otherwise, where the samples are monotone along the axis, g = minmod(g, 2 D-, 2 D+) (the
+//    monotonized central limiter, van Leer 1977): no overshoot across a shadow edge, half a cell
+//    of extrapolation never leaves the neighbours' range;
+//  - and at an extremum of the samples (D-, D+ of opposite signs), g = minmod(g, D- + D+): the
+//    slope keeps the side of the peak that the central difference gives and overshoots the
+//    probe's value by at most half the neighbours' difference (a one-probe lit band gets none).
+// Applied at bake time, it needs no change in any lookup path (CPU, GLSL, cpu_ref).
+// docs/volume.md argues the choice and measures the alternatives.
 void limitGradients(RadianceVolume& volume);
 
 // The largest difference of a coefficient or gradient between two volumes on one grid, over the
