@@ -444,16 +444,14 @@ void limitGradients(RadianceVolume& v) {
               const double size = std::abs(secant) + 0.5 * (std::abs(out) + std::abs(there));
               if (mismatch > kSmoothCellTolerance * size) smooth = false;
             }
-            if (smooth) {
-              // unchanged
-            } else if (has[0] && has[1] && below * above < 0.0) {
-              // An extremum along the axis: the three-point parabola's slope, the central
-              // difference, says which way the peak lies between the probes. Minmod against the
-              // one-sided differences would zero every such gradient, as if each extremum were a
-              // shadow edge; this keeps the peak's side and bounds the overshoot by half the
-              // neighbours' difference.
+            const bool extremum = has[0] && has[1] && below * above < 0.0;
+            if (!smooth && extremum) {
+              // The three-point parabola's slope, the central difference, says which way the
+              // peak lies between the probes. Minmod against the one-sided differences would
+              // zero every such gradient, as if each extremum were a shadow edge; this keeps the
+              // peak's side and bounds the overshoot by half the neighbours' difference.
               out = minmod(out, below + above);
-            } else {
+            } else if (!smooth) {
               if (has[0]) out = minmod(out, 2.0 * below);
               if (has[1]) out = minmod(out, 2.0 * above);
             }
