@@ -173,8 +173,8 @@ TEST(BakeTransport, RoomWithASkylightThroughTheVolume) {
 // relative error over the 6 axis normals, averaged; norm floored at 1 % of the mean for points
 // in full shadow). Unlimited neighbour differences overshoot across the edge and lose to
 // trilinear; the slope limiter must bring them back to trilinear or better. Measured here (32
-// points): trilinear 16.0 %, neighbours 34.1 %, limited 12.2 % (64 points in
-// bench/volume_lookup_report.cpp: 20.6, 32.6, 17.1 %).
+// points): trilinear 16.0 %, neighbours 34.1 %, limited 11.3 % (12.2 % with the plain limiter;
+// 64 points in bench/volume_lookup_report.cpp: 20.6, 32.6, 15.7 %).
 TEST(BakeTransport, SlopeLimitedGradientsAreSafeAcrossAShadowEdge) {
   Scene s;
   s.materials = {Material{"black", glm::vec3(0.0f)}};
