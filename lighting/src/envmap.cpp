@@ -241,6 +241,35 @@ template <class V, class Body>
   }
 }
 
+// forPixelGroups over two runs of pixels at once, a and b, with the same lane positions: calls
+// body(i, ra, ga, ba, rb, gb, bb). The folded kernels pair each pixel with its mirror image.
+template <class V, class Body>
+[[gnu::always_inline]] inline void forPixelGroupPairs(const float* a, const float* b,
+                                                      std::size_t pixels, bool zeroNonFinite,
+                                                      Body&& body) {
+  constexpr std::size_t kV = sizeof(V) / sizeof(float);
+  std::size_t i = 0;
+  for (; i + kV <= pixels; i += kV) {
+    V ra, ga, ba, rb, gb, bb;
+    splitRgb(loadV<V>(a + 3 * i), loadV<V>(a + 3 * i + kV), loadV<V>(a + 3 * i + 2 * kV),
+             zeroNonFinite, ra, ga, ba);
+    splitRgb(loadV<V>(b + 3 * i), loadV<V>(b + 3 * i + kV), loadV<V>(b + 3 * i + 2 * kV),
+             zeroNonFinite, rb, gb, bb);
+    body(i, ra, ga, ba, rb, gb, bb);
+  }
+  if (i < pixels) {
+    float tailA[3 * kV] = {}, tailB[3 * kV] = {};
+    std::memcpy(tailA, a + 3 * i, 3 * (pixels - i) * sizeof(float));
+    std::memcpy(tailB, b + 3 * i, 3 * (pixels - i) * sizeof(float));
+    V ra, ga, ba, rb, gb, bb;
+    splitRgb(loadV<V>(tailA), loadV<V>(tailA + kV), loadV<V>(tailA + 2 * kV), zeroNonFinite, ra, ga,
+             ba);
+    splitRgb(loadV<V>(tailB), loadV<V>(tailB + kV), loadV<V>(tailB + 2 * kV), zeroNonFinite, rb, gb,
+             bb);
+    body(i, ra, ga, ba, rb, gb, bb);
+  }
+}
+
 // Orders 1-8 in one pass over each row: the Fourier sums F_m, G_m of the three channels for all m
 // at once (each pixel and table entry loaded once, not once per m and channel), in vectors of V.
 template <int Order, class V>
@@ -256,20 +285,43 @@ template <int Order, class V>
     V fc[Order][3] = {}, fs[Order][3] = {};
     // Lambdas here are always_inline: one left out of line would be compiled for the default
     // target and take its vector arguments by another ABI than the AVX-512 caller passes them.
-    forPixelGroups<V>(px, w, zeroNonFinite, [&](std::size_t i, V r, V g, V b) PRTLIGHT_INLINE {
-      fc[0][0] += r;
-      fc[0][1] += g;
-      fc[0][2] += b;
-      for (int m = 1; m < Order; ++m) {
-        const V c = loadV<V>(cosTable + m * wp + i), s = loadV<V>(sinTable + m * wp + i);
-        fc[m][0] += r * c;
-        fc[m][1] += g * c;
-        fc[m][2] += b * c;
-        fs[m][0] += r * s;
-        fs[m][1] += g * s;
-        fs[m][2] += b * s;
-      }
-    });
+    if (w % 2 == 0) {
+      // Columns i and i + w/2 lie at phi and phi + pi, where cos and sin of m phi change by
+      // (-1)^m: each m needs only the sum (m even) or the difference (m odd) of the two pixels,
+      // half the products of the loop below.
+      forPixelGroupPairs<V>(
+          px, px + 3 * (w / 2), w / 2, zeroNonFinite,
+          [&](std::size_t i, V ra, V ga, V ba, V rb, V gb, V bb) PRTLIGHT_INLINE {
+            const V even[3] = {ra + rb, ga + gb, ba + bb}, odd[3] = {ra - rb, ga - gb, ba - bb};
+            fc[0][0] += even[0];
+            fc[0][1] += even[1];
+            fc[0][2] += even[2];
+            for (int m = 1; m < Order; ++m) {
+              const V c = loadV<V>(cosTable + m * wp + i), s = loadV<V>(sinTable + m * wp + i);
+              const V* p = (m & 1) ? odd : even;
+              fc[m][0] += p[0] * c;
+              fc[m][1] += p[1] * c;
+              fc[m][2] += p[2] * c;
+              fs[m][0] += p[0] * s;
+              fs[m][1] += p[1] * s;
+              fs[m][2] += p[2] * s;
+            }
+          });
+    } else
+      forPixelGroups<V>(px, w, zeroNonFinite, [&](std::size_t i, V r, V g, V b) PRTLIGHT_INLINE {
+        fc[0][0] += r;
+        fc[0][1] += g;
+        fc[0][2] += b;
+        for (int m = 1; m < Order; ++m) {
+          const V c = loadV<V>(cosTable + m * wp + i), s = loadV<V>(sinTable + m * wp + i);
+          fc[m][0] += r * c;
+          fc[m][1] += g * c;
+          fc[m][2] += b * c;
+          fs[m][0] += r * s;
+          fs[m][1] += g * s;
+          fs[m][2] += b * s;
+        }
+      });
     // In the local frame (pole = world +Y, phi' = -phi) the basis at (sin t, 0, cos t) gives
     // sqrt2 Q_l^m sin^m t for m > 0 and Q_l^0 for m = 0 (see evalBasis).
     for (int l = 0; l < Order; ++l) {
@@ -364,39 +416,93 @@ constexpr float kFaceMap[6][3][3] = {
     {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}}, // -Z: (-sc, -tc, -1)
 };
 
+// The world axis that a face's v (tc) maps to: rows j and size - 1 - j are mirror images in it.
+constexpr int mirroredAxis(int face) {
+  return kFaceMap[face][0][1] != 0 ? 0 : kFaceMap[face][1][1] != 0 ? 1 : 2;
+}
+
+// kMirrorOdd[axis][k]: whether Y_k changes sign when the direction is mirrored in the axis. With
+// Y_lm = P_l^|m|(z) times C_|m| (m > 0), S_|m| (m < 0) or 1, where C + iS = (x + iy)^|m|
+// (sh_bands.hpp): x -> -x turns x + iy into -(x - iy), so C_m gains (-1)^m and S_m (-1)^(m+1);
+// y -> -y conjugates it (S_m odd); z -> -z gives P_l^m (-1)^(l+m).
+constexpr int kMirrorTableSize = 64; // orders up to 8
+constexpr auto kMirrorOdd = [] {
+  std::array<std::array<bool, kMirrorTableSize>, 3> odd{};
+  for (int k = 0; k < kMirrorTableSize; ++k) {
+    int l = 0;
+    while ((l + 1) * (l + 1) <= k) ++l;
+    const int m = k - l * l - l, am = m < 0 ? -m : m;
+    odd[0][k] = (am + (m < 0 ? 1 : 0)) % 2 != 0;
+    odd[1][k] = m < 0;
+    odd[2][k] = (l + am) % 2 != 0;
+  }
+  return odd;
+}();
+
 // Fused kernel for orders 2-5: direction, unrolled basis and weighted radiance stay in registers;
 // 3 order^2 vector accumulators persist over the chunk's rows and are reduced once at the end.
 // Face is a template parameter so that the face matrix (entries 0 and +-1) folds away.
+// Rows [row0, row1) of the face's first half, each with its mirror row size - 1 - row: tc -> -tc
+// leaves u, w and the solid angle as they are and mirrors the direction in mirroredAxis(Face), so
+// the pair needs one direction and one basis evaluation, and each coefficient the sum or the
+// difference of the two pixels (kMirrorOdd): half the products. An odd size's middle row is its
+// own mirror and goes alone.
 template <int Order, int Face, class V>
 [[gnu::always_inline]] inline void cubeFaceRowsFused(const Image& faceImage, int row0, int row1,
                                                      bool zeroNonFinite, const CubeTables& t,
                                                      double* sums) {
   constexpr int nc = Order * Order;
+  static_assert(nc <= kMirrorTableSize);
+  constexpr auto& odd = kMirrorOdd[mirroredAxis(Face)];
   const std::size_t size = faceImage.width;
   const std::size_t sp = padded(size);
   constexpr const float(&M)[3][3] = kFaceMap[Face];
   V acc[3 * nc] = {};
   for (int row = row0; row < row1; ++row) {
-    const float* px = faceImage.pixel(0, row);
     const float* U = t.u.data() + row * sp;
     const float* Vt = t.v.data() + row * sp;
     const float* W = t.w.data() + row * sp;
     const float* SA = t.solidAngle.data() + row * sp;
-    forPixelGroups<V>(
-        px, size, zeroNonFinite, [&](std::size_t i, V red, V green, V blue) PRTLIGHT_INLINE {
-          const V u = loadV<V>(U + i), v = loadV<V>(Vt + i), w = loadV<V>(W + i),
-                  sa = loadV<V>(SA + i);
+    auto direction = [&](std::size_t i, V& x, V& y, V& z) PRTLIGHT_INLINE {
+      const V u = loadV<V>(U + i), v = loadV<V>(Vt + i), w = loadV<V>(W + i);
       // Each row of the face matrix has one entry, +-1.
 #define PRTLIGHT_FACE_ROW(a) (M[a][0] != 0 ? M[a][0] * u : M[a][1] != 0 ? M[a][1] * v : M[a][2] * w)
-          const V x = PRTLIGHT_FACE_ROW(0), y = PRTLIGHT_FACE_ROW(1), z = PRTLIGHT_FACE_ROW(2);
+      x = PRTLIGHT_FACE_ROW(0), y = PRTLIGHT_FACE_ROW(1), z = PRTLIGHT_FACE_ROW(2);
 #undef PRTLIGHT_FACE_ROW
-          const V lr = red * sa, lg = green * sa, lb = blue * sa;
-          detail::evalUnrolled<Order>(x, y, z, [&](int k, V yk) PRTLIGHT_INLINE {
-            acc[3 * k] += yk * lr;
-            acc[3 * k + 1] += yk * lg;
-            acc[3 * k + 2] += yk * lb;
-          });
-        });
+    };
+    const int mirror = int(size) - 1 - row;
+    if (mirror == row) {
+      forPixelGroups<V>(faceImage.pixel(0, row), size, zeroNonFinite,
+                        [&](std::size_t i, V red, V green, V blue) PRTLIGHT_INLINE {
+                          V x, y, z;
+                          direction(i, x, y, z);
+                          const V sa = loadV<V>(SA + i);
+                          const V lr = red * sa, lg = green * sa, lb = blue * sa;
+                          detail::evalUnrolled<Order>(x, y, z, [&](int k, V yk) PRTLIGHT_INLINE {
+                            acc[3 * k] += yk * lr;
+                            acc[3 * k + 1] += yk * lg;
+                            acc[3 * k + 2] += yk * lb;
+                          });
+                        });
+      continue;
+    }
+    forPixelGroupPairs<V>(faceImage.pixel(0, row), faceImage.pixel(0, mirror), size, zeroNonFinite,
+                          [&](std::size_t i, V ra, V ga, V ba, V rb, V gb, V bb) PRTLIGHT_INLINE {
+                            V x, y, z;
+                            direction(i, x, y, z);
+                            const V sa = loadV<V>(SA + i);
+                            // Each pixel weighted before the sum, as above: two large finite texels
+                            // cannot overflow to Inf.
+                            const V wr = rb * sa, wg = gb * sa, wb = bb * sa;
+                            const V even[3] = {ra * sa + wr, ga * sa + wg, ba * sa + wb};
+                            const V diff[3] = {ra * sa - wr, ga * sa - wg, ba * sa - wb};
+                            detail::evalUnrolled<Order>(x, y, z, [&](int k, V yk) PRTLIGHT_INLINE {
+                              const V* p = odd[k] ? diff : even;
+                              acc[3 * k] += yk * p[0];
+                              acc[3 * k + 1] += yk * p[1];
+                              acc[3 * k + 2] += yk * p[2];
+                            });
+                          });
   }
   for (int k = 0; k < 3 * nc; ++k) sums[k] += horizontalSum(acc[k]);
 }
@@ -637,14 +743,17 @@ ShRgb projectCubeMap(const CubeMap& cube, int order, const ProjectOptions& optio
   checkOrder(order);
   checkCubeMap(cube);
   const auto tables = cubeTables(cube.size);
-  const int rowsPerChunk = std::max(1, 4096 / cube.size);
-  const int chunksPerFace = (cube.size + rowsPerChunk - 1) / rowsPerChunk;
+  // The fused kernels take each row of a face's first half with its mirror row.
+  const bool fused = order >= 2 && order <= 5;
+  const int rows = fused ? (cube.size + 1) / 2 : cube.size;
+  const int rowsPerChunk = std::max(1, (fused ? 2048 : 4096) / cube.size);
+  const int chunksPerFace = (rows + rowsPerChunk - 1) / rowsPerChunk;
   std::vector<std::vector<double>> partial(6 * chunksPerFace,
                                            std::vector<double>(3 * coeffCount(order), 0.0));
   forChunks(6 * chunksPerFace, options.threads, [&](int c) {
     const int face = c / chunksPerFace, row0 = (c % chunksPerFace) * rowsPerChunk;
-    const int row1 = std::min(cube.size, row0 + rowsPerChunk);
-    if (order >= 2 && order <= 5)
+    const int row1 = std::min(rows, row0 + rowsPerChunk);
+    if (fused)
       cubeFaceRowsFusedDispatch(cube.faces[face], face, order, row0, row1, options.skipNonFinite,
                                 *tables, partial[c].data());
     else

@@ -15,6 +15,7 @@
 
 namespace prtlight {
 
+using detail::Float16;
 using detail::Float8;
 
 glm::dvec3 VolumeGrid::spacing() const {
@@ -162,37 +163,77 @@ blendGradientInto(float* __restrict out, const float* __restrict l, const float*
   return wsum;
 }
 
+// The blend of lookupPlain's 8 corners into acc (M floats per probe in vectors V). OverRead: a
+// row's last vector may be read whole, past its M floats (see lookupPlain).
+template <class V, std::size_t M, bool OverRead>
+[[gnu::always_inline]] inline void
+blendCorners(const VolumeView& v, const std::size_t idx[8], const float w[8], float inv,
+             bool gradient, const float d0[3], const float s[3], V* __restrict acc) {
+  constexpr std::size_t kV = sizeof(V) / sizeof(float);
+  constexpr std::size_t kFull = M / kV, kTail = M % kV, kVectors = kFull + (kTail ? 1 : 0);
+  // always_inline: out of line, a lambda is compiled for the default target, not the clone's,
+  // and would take its vector by another ABI.
+  auto load = [](const float* p, std::size_t vector) __attribute__((always_inline)) {
+    V r{};
+    if (vector < kFull || OverRead)
+      std::memcpy(&r, p + kV * vector, sizeof r);
+    else
+      for (std::size_t e = 0; e < kTail; ++e) r[e] = p[kV * vector + e];
+    return r;
+  };
+  V even[kVectors] = {}, odd[kVectors] = {}; // even and odd corners: two shorter chains
+#pragma GCC unroll 8
+  for (int c = 0; c < 8; ++c) {
+    const float wc = w[c] * inv;
+    const float* l = v.coeffs + idx[c] * M;
+    V* sum = (c & 1) ? odd : even;
+    if (!gradient) {
+#pragma GCC unroll 16
+      for (std::size_t k = 0; k < kVectors; ++k) sum[k] += wc * load(l, k);
+      continue;
+    }
+    const float h = float(kGradientBlendWeight) * wc;
+    const float dx = h * (d0[0] - ((c & 1) ? s[0] : 0.0f)),
+                dy = h * (d0[1] - ((c >> 1) & 1 ? s[1] : 0.0f)),
+                dz = h * (d0[2] - ((c >> 2) & 1 ? s[2] : 0.0f));
+    const float* gr = v.gradients + idx[c] * 3 * M;
+#pragma GCC unroll 16
+    for (std::size_t k = 0; k < kVectors; ++k)
+      sum[k] +=
+          wc * load(l, k) + dx * load(gr, k) + dy * load(gr + M, k) + dz * load(gr + 2 * M, k);
+  }
+#pragma GCC unroll 16
+  for (std::size_t k = 0; k < kVectors; ++k) acc[k] = even[k] + odd[k];
+}
+
 // The common real-time case (no normal, no depth moments) in float, for a compile-time number of
 // floats per probe M, so that the blend of the 8 corners stays in registers. Same weights as
 // neighbourWeights (trilinear, 0 for invalid probes, renormalised) and the same gradient blend.
-template <std::size_t M>
+template <class V, std::size_t M>
 [[gnu::always_inline]] inline void lookupPlain(const VolumeView& v, const glm::dvec3& qIn,
                                                bool gradient, float* __restrict out) {
   const VolumeGrid& g = v.grid;
-  const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
   const std::size_t axisStride[3] = {1, std::size_t(g.dims.x), std::size_t(g.dims.x) * g.dims.y};
   std::size_t base = 0, stride[3];
   float t[3], d0[3], s[3];
+  typedef double Double2 __attribute__((vector_size(16)));
   for (int a = 0; a < 3; ++a) {
-    stride[a] = 0, t[a] = 0.0f, s[a] = 0.0f;
-    int i0 = 0;
-    double spacing = 0.0;
-    if (g.dims[a] > 1) {
-      const double extent = g.boundsMax[a] - g.boundsMin[a];
-      spacing = extent / (g.dims[a] - 1);
-      // (q - min) / spacing with the division off the path from q (clamped as in cellCorners,
-      // NaN included, for a box of zero extent).
-      double f = (q[a] - g.boundsMin[a]) * ((g.dims[a] - 1) / extent);
-      if (!(f >= 0.0)) f = 0.0;
-      f = std::min(f, double(g.dims[a] - 1));
-      i0 = std::min(int(f), g.dims[a] - 2);
-      t[a] = float(std::clamp(f - i0, 0.0, 1.0));
-      stride[a] = axisStride[a];
-      s[a] = float(spacing);
-    }
+    const int cells = g.dims[a] - 1;
+    const double extent = g.boundsMax[a] - g.boundsMin[a];
+    // Cells per unit and the spacing in one two-lane division, off the path from q.
+    const Double2 ratios = Double2{double(cells), extent} / Double2{extent, double(cells)};
+    // (q - min) in cells, clamped to the box as in cellCorners (NaN included, for a box of zero
+    // extent); an axis with one probe stays at 0 with stride 0.
+    double f = cells > 0 ? (qIn[a] - g.boundsMin[a]) * ratios[0] : 0.0;
+    if (!(f >= 0.0)) f = 0.0;
+    f = std::min(f, double(std::max(cells, 0)));
+    const int i0 = std::min(int(f), std::max(cells - 1, 0));
+    t[a] = float(f - i0);
+    s[a] = cells > 0 ? float(ratios[1]) : 0.0f;
+    stride[a] = cells > 0 ? axisStride[a] : 0;
     base += std::size_t(i0) * axisStride[a];
     // q - p along the axis for the corner at i0 (the one at i0 + 1 is s[a] closer).
-    d0[a] = float(q[a] - (g.boundsMin[a] + i0 * spacing));
+    d0[a] = t[a] * s[a];
   }
   std::size_t idx[8];
   float w[8];
@@ -202,60 +243,64 @@ template <std::size_t M>
     idx[c] = base + di * stride[0] + dj * stride[1] + dk * stride[2];
     const bool valid = v.valid[idx[c]] != 0;
     allValid = allValid && valid;
-    w[c] = (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]) * float(valid);
+    const float trilinear =
+        (di ? t[0] : 1 - t[0]) * (dj ? t[1] : 1 - t[1]) * (dk ? t[2] : 1 - t[2]);
+    w[c] = valid ? trilinear : 0.0f;
   }
   // The trilinear weights sum to 1 (to rounding) when every corner is valid: the division is
   // needed only for renormalisation, the uncommon case. Pairwise sums keep the chain short.
   const float wsum =
       allValid ? 1.0f : ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
-  // Eight-float vectors (GCC's vector extension: AVX in the x86-64-v3 clone, SSE pairs in the
-  // default one) so that the blend does not depend on the auto-vectoriser; the tail of M is
-  // loaded into a zeroed vector.
-  constexpr std::size_t kFull = M / 8, kTail = M % 8, kVectors = kFull + (kTail ? 1 : 0);
-  // always_inline: out of line, a lambda is compiled for the default target, not the clone's,
-  // and would take its vector by another ABI.
-  auto load = [](const float* p, std::size_t vector) __attribute__((always_inline)) {
-    Float8 r{};
-    if (vector < kFull)
-      std::memcpy(&r, p + 8 * vector, 8 * sizeof(float));
-    else
-      for (std::size_t e = 0; e < kTail; ++e) r[e] = p[8 * vector + e];
-    return r;
-  };
-  Float8 acc[kVectors] = {}, accOdd[kVectors] = {}; // even and odd corners: two shorter chains
+  // Vectors of 8 floats (GCC's vector extension: AVX in the x86-64-v3 clone, SSE pairs in the
+  // default one) or 16 (AVX-512), so that the blend does not depend on the auto-vectoriser.
+  constexpr std::size_t kV = sizeof(V) / sizeof(float);
+  constexpr std::size_t kFull = M / kV, kTail = M % kV, kVectors = kFull + (kTail ? 1 : 0);
+  // A row's last vector reads past its M floats into the next row (coefficients: the next probe's;
+  // gradient rows: the next axis, or the next probe's x row), lanes that are never stored. Only
+  // the highest corner, idx[7], can be the volume's last probe; when it is, the tails are read
+  // into a zeroed vector instead, so that no read leaves the arrays. Two instantiations, not a
+  // branch per load: with one, the accumulators no longer stayed in registers.
+  V acc[kVectors] = {};
   if (wsum > 0.0f) {
     const float inv = allValid ? 1.0f : 1.0f / wsum;
-#pragma GCC unroll 8
-    for (int c = 0; c < 8; ++c) {
-      const float wc = w[c] * inv;
-      const float* l = v.coeffs + idx[c] * M;
-      Float8* sum = (c & 1) ? accOdd : acc;
-      if (!gradient) {
-#pragma GCC unroll 16
-        for (std::size_t k = 0; k < kVectors; ++k) sum[k] += wc * load(l, k);
-        continue;
-      }
-      const float h = float(kGradientBlendWeight) * wc;
-      const float dx = h * (d0[0] - ((c & 1) ? s[0] : 0.0f)),
-                  dy = h * (d0[1] - ((c >> 1) & 1 ? s[1] : 0.0f)),
-                  dz = h * (d0[2] - ((c >> 2) & 1 ? s[2] : 0.0f));
-      const float* gr = v.gradients + idx[c] * 3 * M;
-#pragma GCC unroll 16
-      for (std::size_t k = 0; k < kVectors; ++k)
-        sum[k] +=
-            wc * load(l, k) + dx * load(gr, k) + dy * load(gr + M, k) + dz * load(gr + 2 * M, k);
-    }
+    if (idx[7] + 1 < g.probeCount())
+      blendCorners<V, M, true>(v, idx, w, inv, gradient, d0, s, acc);
+    else
+      blendCorners<V, M, false>(v, idx, w, inv, gradient, d0, s, acc);
   }
-#pragma GCC unroll 16
-  for (std::size_t k = 0; k < kVectors; ++k) acc[k] += accOdd[k];
 #pragma GCC unroll 16
   for (std::size_t k = 0; k < kVectors; ++k) {
-    if (k < kFull)
-      std::memcpy(out + 8 * k, &acc[k], 8 * sizeof(float));
-    else
-      for (std::size_t e = 0; e < kTail; ++e) out[8 * k + e] = acc[k][e];
+    std::memcpy(out + kV * k, &acc[k], (k < kFull ? kV : kTail) * sizeof(float));
   }
 }
+
+// lookupPlain for the floats per probe of orders 1-5; false for other orders.
+template <class V>
+[[gnu::always_inline]] inline bool lookupPlainAnyOrder(const VolumeView& v, const glm::dvec3& q,
+                                                       bool gradient, float* out) {
+  switch (v.coeffsPerProbe() * 3) {
+  case 3:
+    return lookupPlain<V, 3>(v, q, gradient, out), true;
+  case 12:
+    return lookupPlain<V, 12>(v, q, gradient, out), true;
+  case 27:
+    return lookupPlain<V, 27>(v, q, gradient, out), true;
+  case 48:
+    return lookupPlain<V, 48>(v, q, gradient, out), true;
+  case 75:
+    return lookupPlain<V, 75>(v, q, gradient, out), true;
+  default:
+    return false;
+  }
+}
+
+// 16-float vectors: half the loads of the 8-float build (order 3: 2 per row, not 4). Reached only
+// when the CPU has AVX-512 (detail::kHasAvx512), like the projection kernels.
+PRTLIGHT_AVX512_BEGIN
+bool lookupPlainAvx512(const VolumeView& v, const glm::dvec3& q, bool gradient, float* out) {
+  return lookupPlainAnyOrder<Float16>(v, q, gradient, out);
+}
+PRTLIGHT_AVX512_END
 
 // No exceptions in here: they do not unwind through target_clones' dispatch (checks are in
 // lookup()).
@@ -264,23 +309,9 @@ void lookupImpl(const VolumeView& v, const glm::dvec3& qIn, LookupMode mode,
                 const glm::dvec3* normal, bool useDepth, float* out) {
   const VolumeGrid& g = v.grid;
   const std::size_t n = v.coeffsPerProbe();
-  if (!normal && !(useDepth && v.depth)) {
-    const bool gradient = mode == LookupMode::Gradient;
-    switch (n * 3) {
-    case 3:
-      return lookupPlain<3>(v, qIn, gradient, out);
-    case 12:
-      return lookupPlain<12>(v, qIn, gradient, out);
-    case 27:
-      return lookupPlain<27>(v, qIn, gradient, out);
-    case 48:
-      return lookupPlain<48>(v, qIn, gradient, out);
-    case 75:
-      return lookupPlain<75>(v, qIn, gradient, out);
-    default:
-      break;
-    }
-  }
+  if (!normal && !(useDepth && v.depth) &&
+      lookupPlainAnyOrder<Float8>(v, qIn, mode == LookupMode::Gradient, out))
+    return;
   const glm::dvec3 q = glm::clamp(qIn, g.boundsMin, g.boundsMax);
   std::fill(out, out + n * 3, 0.0f);
   double w[8];
@@ -317,6 +348,9 @@ void lookup(const VolumeView& v, const glm::dvec3& q, const LookupOptions& o, fl
       throw Error("lookup normal must be finite and non-zero");
     n = *o.normal / len;
   }
+  if (detail::kHasAvx512 && !o.normal && !(o.useDepth && v.depth) &&
+      lookupPlainAvx512(v, q, o.mode == LookupMode::Gradient, out))
+    return;
   lookupImpl(v, q, o.mode, o.normal ? &n : nullptr, o.useDepth, out);
 }
 

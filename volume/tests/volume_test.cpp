@@ -72,6 +72,48 @@ TEST(VolumeLookup, LinearFieldsAreExactAndQueriesClamp) {
   EXPECT_THROW(lookup(noGrad, glm::dvec3(0), LookupMode::Gradient), Error);
 }
 
+// Every order the vectorised lookups unroll (1-5: 3 to 75 floats per probe, full vectors and
+// tails) and one past them, on a grid with a one-probe axis: a field linear in position is exact
+// both ways, in every cell, the last included (whose highest corner is the last probe, read
+// without running past the arrays).
+TEST(VolumeLookup, LinearFieldsAreExactAtEveryOrder) {
+  for (int order = 1; order <= 6; ++order) {
+    VolumeGrid g;
+    g.boundsMin = {-2, 1, 0};
+    g.boundsMax = {2, 1, 1.5};
+    g.dims = {5, 1, 3};
+    g.order = order;
+    RadianceVolume v(g, true);
+    const int n = order * order;
+    auto field = [](const glm::dvec3& p, int i, int ch) {
+      return 0.1 * (i + 1) + ch - 0.3 * p.x * (ch + 1) + 0.7 * p.z * ((i % 3) - 1);
+    };
+    for (std::size_t p = 0; p < g.probeCount(); ++p) {
+      ShRgb c(order), dx(order), dy(order), dz(order);
+      for (int i = 0; i < n; ++i)
+        for (int ch = 0; ch < 3; ++ch) {
+          c.coeffs[i][ch] = field(g.probePosition(p), i, ch);
+          dx.coeffs[i][ch] = -0.3 * (ch + 1), dz.coeffs[i][ch] = 0.7 * ((i % 3) - 1);
+        }
+      v.setProbe(p, c);
+      v.setGradient(p, 0, dx), v.setGradient(p, 1, dy), v.setGradient(p, 2, dz);
+    }
+    std::mt19937_64 rng(order);
+    std::uniform_real_distribution<double> ux(-2, 2), uz(0, 1.5), ulast(0.5, 1.5);
+    std::vector<glm::dvec3> queries = {g.boundsMax, g.boundsMin, {2, 1, 1.2}, {1.7, 1, 1.5}};
+    for (int k = 0; k < 40; ++k) queries.push_back({ux(rng), 1, k % 2 ? uz(rng) : ulast(rng)});
+    for (const glm::dvec3& q : queries)
+      for (LookupMode mode : {LookupMode::Trilinear, LookupMode::Gradient}) {
+        const ShRgb r = lookup(v, q, mode);
+        for (int i = 0; i < n; ++i)
+          for (int ch = 0; ch < 3; ++ch)
+            PRTLIGHT_ASSERT_NEAR_BOUND(r.coeffs[i][ch], field(q, i, ch), 1e-5,
+                                       prtlight::test::bounds::kFloatRounding)
+                << "order " << order << " coefficient " << i << " channel " << ch;
+      }
+  }
+}
+
 TEST(VolumeLookup, HugeGridsAreRefusedBeforeAllocation) {
   VolumeGrid g;
   g.dims = {1000000, 1000000, 1000000};
