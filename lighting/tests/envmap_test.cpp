@@ -132,6 +132,28 @@ TEST(Projection, CubeMapRoundTripAndReference) {
   }
 }
 
+// The fused kernels fold mirror pixels together (cube rows j and size-1-j, lat-long columns pi
+// apart): odd sizes (a middle row alone, an odd width unfolded) and partial vectors at every
+// order they cover, against the per-texel reference.
+TEST(Projection, FoldedKernelsMatchTheReferenceAtOddSizes) {
+  const ShRgb known = knownCoefficients();
+  auto field = [&](const glm::dvec3& d) {
+    return evaluate(known, d) + glm::dvec3(d.x * d.y * d.z);
+  };
+  for (int size : {7, 18, 33}) {
+    const CubeMap cube = cubeMapFromFunction(size, field);
+    for (int order = 2; order <= 5; ++order)
+      expectNear(projectCubeMap(cube, order), projectCubeMapReference(cube, order),
+                 kFastVsReferenceTol);
+  }
+  for (int width : {150, 301, 64}) {
+    const Image map = latLongFromFunction(width, width / 2, field);
+    for (int order = 1; order <= 8; ++order)
+      expectNear(projectLatLong(map, order), projectLatLongReference(map, order),
+                 kFastVsReferenceTol);
+  }
+}
+
 TEST(Projection, LatLongAndCubeAgreeOnADiscLight) {
   // Independent check of both layouts' orientation: a soft lobe towards +Z+X.
   const glm::dvec3 axis = glm::normalize(glm::dvec3(1, 0.2, 1));
