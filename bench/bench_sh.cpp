@@ -203,6 +203,15 @@ void BM_ProjectCube(benchmark::State& state) {
 }
 BENCHMARK(BM_ProjectCube)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond);
 
+// Both cores (the default options: every thread oneTBB has), wall time.
+void BM_ProjectCubeAllThreads(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const CubeMap cube = cubeMapFromFunction(128, testRadiance);
+  for (auto _ : state) benchmark::DoNotOptimize(projectCubeMap(cube, order));
+  state.SetItemsProcessed(state.iterations() * 6 * 128 * 128);
+}
+BENCHMARK(BM_ProjectCubeAllThreads)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 void BM_ProjectCubeReference(benchmark::State& state) {
   const int order = int(state.range(0));
   const CubeMap cube = cubeMapFromFunction(128, testRadiance);
@@ -220,6 +229,18 @@ void BM_ProjectLatLong(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 512 * 256);
 }
 BENCHMARK(BM_ProjectLatLong)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond);
+
+void BM_ProjectLatLongAllThreads(benchmark::State& state) {
+  const int order = int(state.range(0));
+  const Image map = latLongFromFunction(512, 256, testRadiance);
+  for (auto _ : state) benchmark::DoNotOptimize(projectLatLong(map, order));
+  state.SetItemsProcessed(state.iterations() * 512 * 256);
+}
+BENCHMARK(BM_ProjectLatLongAllThreads)
+    ->Arg(3)
+    ->Arg(5)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void BM_ProjectLatLongReference(benchmark::State& state) {
   const int order = int(state.range(0));

@@ -746,7 +746,10 @@ ShRgb projectCubeMap(const CubeMap& cube, int order, const ProjectOptions& optio
   // The fused kernels take each row of a face's first half with its mirror row.
   const bool fused = order >= 2 && order <= 5;
   const int rows = fused ? (cube.size + 1) / 2 : cube.size;
-  const int rowsPerChunk = std::max(1, (fused ? 2048 : 4096) / cube.size);
+  // Chunks of 8192 texel pairs (a whole 128^2 face): each chunk reduces its 3 order^2
+  // accumulators once, and 6 faces still split evenly over 2 or 3 threads. Smaller chunks
+  // measured slower on one thread and on two (docs/benchmarks.md).
+  const int rowsPerChunk = std::max(1, (fused ? 8192 : 4096) / cube.size);
   const int chunksPerFace = (rows + rowsPerChunk - 1) / rowsPerChunk;
   std::vector<std::vector<double>> partial(6 * chunksPerFace,
                                            std::vector<double>(3 * coeffCount(order), 0.0));
