@@ -13,6 +13,10 @@
 
 #include <glm/geometric.hpp>
 
+// Lambdas that take vectors by value are always inlined: one left out of line would be compiled
+// for the default target and take its arguments by another ABI than an AVX-512 caller passes.
+#define PRTLIGHT_BASIS_INLINE __attribute__((always_inline))
+
 namespace prtlight {
 
 void checkOrder(int order) {
@@ -100,23 +104,24 @@ template <int Order> inline void evalUnrolledTo(const glm::vec3& d, float* out) 
 
 // Directions go through a small tile first: with a power-of-two count the order^2 output rows are
 // a multiple of 4 KiB apart, and writing them one element at a time thrashes the L1 sets.
-template <int Order>
+template <int Order, class V>
 [[gnu::always_inline]] inline void batchUnrolled(std::size_t n, const float* __restrict x,
                                                  const float* __restrict y,
                                                  const float* __restrict z, float* __restrict out) {
-  constexpr std::size_t kTile = 64;
-  alignas(32) float tile[Order * Order][kTile];
+  constexpr std::size_t kTile = 64, kV = sizeof(V) / sizeof(float);
+  alignas(64) float tile[Order * Order][kTile];
   std::size_t i0 = 0;
   for (; i0 + kTile <= n; i0 += kTile) {
-    // Eight directions at a time in GCC's vector type, so that the loop is vector code in every
-    // build (AVX in the x86-64-v3 clone or under -march, SSE pairs otherwise) whatever the
-    // auto-vectoriser's cost model decides.
-    for (std::size_t i = 0; i < kTile; i += 8) {
-      detail::Float8 xs, ys, zs;
+    // kV directions at a time in GCC's vector type, so that the loop is vector code in every
+    // build (AVX in the x86-64-v3 clone or under -march, SSE pairs otherwise; 16 lanes in the
+    // AVX-512 build) whatever the auto-vectoriser's cost model decides.
+    for (std::size_t i = 0; i < kTile; i += kV) {
+      V xs, ys, zs;
       std::memcpy(&xs, x + i0 + i, sizeof xs);
       std::memcpy(&ys, y + i0 + i, sizeof ys);
       std::memcpy(&zs, z + i0 + i, sizeof zs);
-      evalUnrolled<Order>(xs, ys, zs, [&tile, i](int k, detail::Float8 v) {
+      // always_inline: out of line, a lambda is compiled for the default target.
+      evalUnrolled<Order>(xs, ys, zs, [&tile, i](int k, V v) PRTLIGHT_BASIS_INLINE {
         std::memcpy(&tile[k][i], &v, sizeof v);
       });
     }
@@ -126,25 +131,46 @@ template <int Order>
     evalUnrolled<Order>(x[i], y[i], z[i], [out, i, n](int k, float v) { out[k * n + i] = v; });
 }
 
-PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
-void batchDispatch(int order, std::size_t n, const float* x, const float* y, const float* z,
-                   float* out) {
+template <class V>
+[[gnu::always_inline]] inline void batchAnyOrder(int order, std::size_t n, const float* x,
+                                                 const float* y, const float* z, float* out) {
   switch (order) {
   case 2:
-    batchUnrolled<2>(n, x, y, z, out);
-    return;
+    return batchUnrolled<2, V>(n, x, y, z, out);
   case 3:
-    batchUnrolled<3>(n, x, y, z, out);
-    return;
+    return batchUnrolled<3, V>(n, x, y, z, out);
   case 4:
-    batchUnrolled<4>(n, x, y, z, out);
-    return;
+    return batchUnrolled<4, V>(n, x, y, z, out);
   case 5:
-    batchUnrolled<5>(n, x, y, z, out);
-    return;
+    return batchUnrolled<5, V>(n, x, y, z, out);
   default:
-    break;
+    return;
   }
+}
+
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void batchPortable(int order, std::size_t n, const float* x, const float* y, const float* z,
+                   float* out) {
+  batchAnyOrder<detail::Float8>(order, n, x, y, z, out);
+}
+
+// 16-float vectors where the CPU has AVX-512, in the default build and in a -march=native one
+// alike. The 8-float loop compiled with AVX-512 enabled (the native build, or this region) ran
+// 1.5x slower at order 5 than the x86-64-v3 clone on an AVX-512 machine (docs/benchmarks.md);
+// this one runs the same in both builds.
+PRTLIGHT_AVX512_BEGIN
+void batchAvx512(int order, std::size_t n, const float* x, const float* y, const float* z,
+                 float* out) {
+  batchAnyOrder<detail::Float16>(order, n, x, y, z, out);
+}
+PRTLIGHT_AVX512_END
+
+void batchDispatch(int order, std::size_t n, const float* x, const float* y, const float* z,
+                   float* out) {
+  if (detail::kHasAvx512)
+    batchAvx512(order, n, x, y, z, out);
+  else
+    batchPortable(order, n, x, y, z, out);
 }
 
 } // namespace

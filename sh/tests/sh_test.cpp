@@ -114,20 +114,24 @@ TEST(ShBasis, UnrolledOrders2To5MatchGeneralPath) {
 
 TEST(ShBasis, BatchMatchesSingle) {
   std::mt19937_64 rng(5);
-  constexpr std::size_t n = 37; // not a multiple of any vector width
-  std::vector<float> x(n), y(n), z(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const glm::dvec3 d = test::randomUnit(rng);
-    x[i] = float(d.x), y[i] = float(d.y), z[i] = float(d.z);
-  }
-  for (int order : {1, 2, 3, 4, 5, 6, 9}) {
-    std::vector<float> out(coeffCount(order) * n), single(coeffCount(order));
-    evalBasisBatch(order, n, x.data(), y.data(), z.data(), out.data());
+  // Directions in 64-direction tiles of vectors, then one by one: a count below one tile, and
+  // two tiles and a remainder that is not a multiple of any vector width.
+  for (std::size_t n : {37, 2 * 64 + 21}) {
+    std::vector<float> x(n), y(n), z(n);
     for (std::size_t i = 0; i < n; ++i) {
-      evalBasis(order, glm::vec3(x[i], y[i], z[i]), single.data());
-      for (int k = 0; k < coeffCount(order); ++k)
-        PRTLIGHT_ASSERT_NEAR_BOUND(out[k * n + i], single[k], kUnrolledTol,
-                                   prtlight::test::bounds::kFloatRounding);
+      const glm::dvec3 d = test::randomUnit(rng);
+      x[i] = float(d.x), y[i] = float(d.y), z[i] = float(d.z);
+    }
+    for (int order : {1, 2, 3, 4, 5, 6, 9}) {
+      std::vector<float> out(coeffCount(order) * n), single(coeffCount(order));
+      evalBasisBatch(order, n, x.data(), y.data(), z.data(), out.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        evalBasis(order, glm::vec3(x[i], y[i], z[i]), single.data());
+        for (int k = 0; k < coeffCount(order); ++k)
+          PRTLIGHT_ASSERT_NEAR_BOUND(out[k * n + i], single[k], kUnrolledTol,
+                                     prtlight::test::bounds::kFloatRounding)
+              << "n " << n << " order " << order << " direction " << i << " coefficient " << k;
+      }
     }
   }
 }
