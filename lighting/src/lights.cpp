@@ -3,6 +3,7 @@
 #include <prtlight/core/error.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include "core/internal/simd_dispatch.hpp"
 #include "sh/internal/sh_bands.hpp"
 
 #include <algorithm>
@@ -117,16 +118,24 @@ template <int Order>
     p[l] = (float(2 * l - 1) / float(l)) * cosTau * p[l - 1] - (float(l - 1) / float(l)) * p[l - 2];
   glm::vec3 gc[Order];
   constexpr float twoPi = 2.0f * std::numbers::pi_v<float>;
+#pragma GCC unroll 8
   for (int l = 0; l < Order; ++l)
     gc[l] = (twoPi / float(2 * l + 1) * ((l == 0 ? 1.0f : p[l - 1]) - p[l + 1])) * color;
   float y[Order * Order];
   detail::evalUnrolled<Order>(axis.x, axis.y, axis.z, [&y](int k, float v) { y[k] = v; });
+  // Unrolled (the loop over k was not): every product and store at a constant offset, y in
+  // registers.
+#pragma GCC unroll 8
   for (int l = 0; l < Order; ++l)
+#pragma GCC unroll 16
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) out[k] = y[k] * gc[l];
 }
 
-void capLightFast(int order, float cosTau, const glm::vec3& axis, const glm::vec3& color,
-                  glm::vec3* out, const char* orderError) {
+// Cloned for x86-64-v3 (FMA). No exceptions in here (they do not unwind through target_clones'
+// dispatch): capLightFast checks the order.
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void capLightFastImpl(int order, float cosTau, const glm::vec3& axis, const glm::vec3& color,
+                      glm::vec3* out) {
   switch (order) {
   case 1:
     sphereLightOrder<1>(cosTau, axis, color, out);
@@ -144,8 +153,14 @@ void capLightFast(int order, float cosTau, const glm::vec3& axis, const glm::vec
     sphereLightOrder<5>(cosTau, axis, color, out);
     return;
   default:
-    throw Error(orderError);
+    return;
   }
+}
+
+void capLightFast(int order, float cosTau, const glm::vec3& axis, const glm::vec3& color,
+                  glm::vec3* out, const char* orderError) {
+  if (order < 1 || order > 5) throw Error(orderError);
+  capLightFastImpl(order, cosTau, axis, color, out);
 }
 
 } // namespace
