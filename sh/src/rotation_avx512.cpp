@@ -42,8 +42,9 @@ struct PermutedTerms {
 struct LaneTables {
   PermutedTerms x[kRegisters], xt[kRegisters];
   // Per register: lane of the (l, -m) partner; index of cos |m| angle in the [cLo | cHi] tables
-  // (4 |m| + angle, angle 0 = alpha, 1 = beta, 2 = gamma); sign bit of the sine term (flipped on
-  // the permuted data, where it adds no latency, rather than on the sines).
+  // (4 |m| + angle, angle 0 = alpha, 1 = beta, 2 = gamma); sign bit of the sine term (applied to
+  // the sines once per angle: on the permuted data it sat on the coefficients' chain three times;
+  // 1-4 % faster, alternating runs on an AMD EPYC).
   alignas(64) std::int32_t partner[kRegisters][16];
   alignas(64) std::int32_t trigIndex[3][kRegisters][16];
   alignas(64) std::int32_t sineFlip[kRegisters][16];
@@ -164,7 +165,8 @@ PRTLIGHT_AVX512 AngleTables angleTables(const EulerCosSin<float>& e, int bands) 
   return t;
 }
 
-// The z-rotation factors of one register for one angle: v' = v cos + partner(v) sin.
+// The z-rotation factors of one register for one angle: v' = v cos + partner(v) sin, the sines
+// carrying the partner's sign flip (see LaneTables).
 struct ZFactors {
   __m512 cosines, sines;
 };
@@ -173,14 +175,13 @@ PRTLIGHT_AVX512 ZFactors zFactors(const AngleTables& t, int angle, int r) {
   const __m512i index = _mm512_load_si512(kLanes.trigIndex[angle][r]);
   ZFactors z;
   z.cosines = _mm512_permutex2var_ps(t.cLo, index, t.cHi);
-  z.sines = _mm512_permutex2var_ps(t.sLo, index, t.sHi);
+  z.sines = _mm512_xor_ps(_mm512_permutex2var_ps(t.sLo, index, t.sHi),
+                          _mm512_castsi512_ps(_mm512_load_si512(kLanes.sineFlip[r])));
   return z;
 }
 
 PRTLIGHT_AVX512 __m512 zRotate(__m512 v, const ZFactors& z, int r) {
-  const __m512 partner =
-      _mm512_xor_ps(_mm512_permutexvar_ps(_mm512_load_si512(kLanes.partner[r]), v),
-                    _mm512_castsi512_ps(_mm512_load_si512(kLanes.sineFlip[r])));
+  const __m512 partner = _mm512_permutexvar_ps(_mm512_load_si512(kLanes.partner[r]), v);
   return _mm512_fmadd_ps(partner, z.sines, _mm512_mul_ps(v, z.cosines));
 }
 

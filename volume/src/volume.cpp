@@ -255,15 +255,17 @@ template <class V, std::size_t M>
   // default one) or 16 (AVX-512), so that the blend does not depend on the auto-vectoriser.
   constexpr std::size_t kV = sizeof(V) / sizeof(float);
   constexpr std::size_t kFull = M / kV, kTail = M % kV, kVectors = kFull + (kTail ? 1 : 0);
-  // A row's last vector reads past its M floats into the next row (coefficients: the next probe's;
-  // gradient rows: the next axis, or the next probe's x row), lanes that are never stored. Only
-  // the highest corner, idx[7], can be the volume's last probe; when it is, the tails are read
-  // into a zeroed vector instead, so that no read leaves the arrays. Two instantiations, not a
-  // branch per load: with one, the accumulators no longer stayed in registers.
+  // A row's last vector reads kPast floats past its M into what follows (coefficients: the next
+  // probes' rows; gradient rows: the next axis, or the next probe's), lanes that are never
+  // stored. That stays inside the arrays when the probes after the highest corner, idx[7], hold
+  // at least kPast floats of coefficients (the gradient rows, 3 per probe, then have room too);
+  // otherwise the tails are read into a zeroed vector. Two instantiations, not a branch per load:
+  // with one, the accumulators no longer stayed in registers.
+  constexpr std::size_t kPast = kVectors * kV - M;
   V acc[kVectors] = {};
   if (wsum > 0.0f) {
     const float inv = allValid ? 1.0f : 1.0f / wsum;
-    if (idx[7] + 1 < g.probeCount())
+    if ((g.probeCount() - 1 - idx[7]) * M >= kPast)
       blendCorners<V, M, true>(v, idx, w, inv, gradient, d0, s, acc);
     else
       blendCorners<V, M, false>(v, idx, w, inv, gradient, d0, s, acc);
