@@ -4,19 +4,26 @@
 # error handling (launcher.cpp and command_table.hpp say why).
 set(cli_light_commands commands/light.cpp commands/rotate.cpp commands/eval.cpp commands/export.cpp
                        commands/merge.cpp commands/probe.cpp commands/info.cpp commands/relight.cpp)
-add_library(prtlight_cli_impl MODULE cli_main.cpp cli_util.cpp cli_images.cpp ${cli_light_commands}
+# The light commands are compiled once and linked into both libraries; only cli_main.cpp differs
+# between the two (its command table), so it alone is compiled twice.
+add_library(prtlight_cli_light_commands OBJECT cli_util.cpp ${cli_light_commands})
+target_link_libraries(prtlight_cli_light_commands PRIVATE prtlight::runtime prtlight::io
+                                                          CLI11::CLI11 nlohmann_json::nlohmann_json prtlight_warnings)
+add_library(prtlight_cli_impl MODULE cli_main.cpp cli_images.cpp
   commands/project.cpp commands/irradiance_map.cpp commands/haar.cpp commands/bake.cpp
   commands/render.cpp)
 set_target_properties(prtlight_cli_impl PROPERTIES OUTPUT_NAME prtlight_cli)
-target_link_libraries(prtlight_cli_impl PRIVATE prtlight::runtime prtlight::io prtlight::cpu_ref prtlight::bake prtlight::reference prtlight::gl
+target_link_libraries(prtlight_cli_impl PRIVATE prtlight_cli_light_commands prtlight::runtime prtlight::io prtlight::cpu_ref
+                                                prtlight::bake prtlight::reference prtlight::gl
                                                 CLI11::CLI11 nlohmann_json::nlohmann_json prtlight_warnings)
 # The light library: the same table, without the commands that need images, GL or Embree. Linked
 # --as-needed, so the codecs prtlight::io could bring are not loaded (test cli_light_library_is_light).
-add_library(prtlight_cli_light MODULE cli_main.cpp cli_util.cpp ${cli_light_commands})
+add_library(prtlight_cli_light MODULE cli_main.cpp)
 target_compile_definitions(prtlight_cli_light PRIVATE PRTLIGHT_CLI_LIGHT)
 target_link_options(prtlight_cli_light PRIVATE -Wl,--as-needed)
-target_link_libraries(prtlight_cli_light PRIVATE prtlight::runtime prtlight::io
+target_link_libraries(prtlight_cli_light PRIVATE prtlight_cli_light_commands prtlight::runtime prtlight::io
                                                  CLI11::CLI11 nlohmann_json::nlohmann_json prtlight_warnings)
+target_include_directories(prtlight_cli_light_commands PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(cli_library prtlight_cli_impl prtlight_cli_light)
   target_include_directories(${cli_library} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${cli_library} PRIVATE PRTLIGHT_VERSION="${PROJECT_VERSION}")
