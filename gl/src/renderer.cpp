@@ -173,7 +173,6 @@ void Renderer::renderCaptureFaces(const glm::vec3& p, int faceSize,
                                   const std::function<void(int, unsigned)>& perFace) {
   if (!hasScene_) throw Error("Renderer::captureCube needs setScene first");
   if (faceSize < 1 || faceSize > 4096) throw Error("capture face size must be within 1..4096");
-  const ShadingBlocks blocks = makeShadingBlocks(scene_);
   context_.makeCurrent();
   const GLuint prog = program(scene_.shOrder, false, lighting_->hasVolume());
   const int skyOrder = std::clamp(scene_.environment.order, 1, 5);
@@ -187,7 +186,7 @@ void Renderer::renderCaptureFaces(const glm::vec3& p, int faceSize,
     for (int c = 0; c < 3; ++c) skyData[4 * i + c] = float(skySh.coeffs[i][c]);
   FrameObjects f;
   makeTarget(f, faceSize, faceSize);
-  uploadBlocks(blocks);
+  uploadBlocks(blocks_);
   GLuint emptyVao = 0;
   glCreateVertexArrays(1, &emptyVao);
   f.vaos.push_back(emptyVao);
@@ -270,7 +269,7 @@ void Renderer::releaseMeshes() {
 
 void Renderer::setScene(const Scene& scene) {
   validateScene(scene);
-  makeShadingBlocks(scene); // fail now, not at the first frame
+  ShadingBlocks blocks = makeShadingBlocks(scene); // fail now, not at the first frame
   context_.makeCurrent();
   releaseMeshes();
   for (const Mesh& m : scene.meshes) {
@@ -307,10 +306,16 @@ void Renderer::setScene(const Scene& scene) {
   lighting_->updateVolume(scene.lightingVolume, scene.shOrder);
   scene_ = scene;
   scene_.meshes.clear(); // on the GPU now; lights, camera and materials stay
+  blocks_ = std::move(blocks);
   hasScene_ = true;
 }
 
 void Renderer::setLighting(const Scene& scene) {
+  Scene lighting = scene; // the meshes too: their count and materials are checked
+  setLighting(std::move(lighting));
+}
+
+void Renderer::setLighting(Scene&& scene) {
   if (!hasScene_) throw Error("Renderer::setLighting needs setScene first");
   if (scene.meshes.size() != meshes_.size())
     throw Error("Renderer::setLighting keeps the meshes of setScene: " +
@@ -322,11 +327,12 @@ void Renderer::setLighting(const Scene& scene) {
       throw Error("Renderer::setLighting: mesh " + std::to_string(i) +
                   " is not the one setScene uploaded (call setScene when geometry changes)");
   validateLighting(scene);
-  makeShadingBlocks(scene);
+  ShadingBlocks blocks = makeShadingBlocks(scene);
   context_.makeCurrent();
   lighting_->updateVolume(scene.lightingVolume, scene.shOrder);
-  scene_ = scene;
+  scene_ = std::move(scene);
   scene_.meshes.clear();
+  blocks_ = std::move(blocks);
 }
 
 Image Renderer::render(const Scene& scene, int width, int height) {
@@ -350,7 +356,7 @@ void Renderer::draw(const DrawTarget& target) {
   if (!hasScene_) throw Error("Renderer::draw needs setScene first");
   if (target.width <= 0 || target.height <= 0)
     throw Error("Renderer::draw needs the target's width and height");
-  lighting_->update(makeShadingBlocks(scene_)); // unchanged blocks are not sent again
+  lighting_->update(blocks_); // unchanged blocks are not sent again
   context_.makeCurrent();
   const GLuint prog = program(scene_.shOrder, false, lighting_->hasVolume());
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);

@@ -149,10 +149,8 @@ void capLightFastImpl(int order, float cosTau, const glm::vec3& axis, const glm:
   case 4:
     sphereLightOrder<4>(cosTau, axis, color, out);
     return;
-  case 5:
+  default: // 5: capLightFast has checked the order
     sphereLightOrder<5>(cosTau, axis, color, out);
-    return;
-  default:
     return;
   }
 }

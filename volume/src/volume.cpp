@@ -163,14 +163,23 @@ blendGradientInto(float* __restrict out, const float* __restrict l, const float*
   return wsum;
 }
 
+// A probe's row of M floats as vectors V: kFull whole ones, then a last one holding kTail floats
+// (when kTail > 0), which read whole reads kPast floats past the row.
+template <class V, std::size_t M> struct RowVectors {
+  static constexpr std::size_t kV = sizeof(V) / sizeof(float);
+  static constexpr std::size_t kFull = M / kV, kTail = M % kV, kVectors = kFull + (kTail ? 1 : 0);
+  static constexpr std::size_t kPast = kVectors * kV - M;
+};
+
 // The blend of lookupPlain's 8 corners into acc (M floats per probe in vectors V). OverRead: a
 // row's last vector may be read whole, past its M floats (see lookupPlain).
 template <class V, std::size_t M, bool OverRead>
 [[gnu::always_inline]] inline void
 blendCorners(const VolumeView& v, const std::size_t idx[8], const float w[8], float inv,
              bool gradient, const float d0[3], const float s[3], V* __restrict acc) {
-  constexpr std::size_t kV = sizeof(V) / sizeof(float);
-  constexpr std::size_t kFull = M / kV, kTail = M % kV, kVectors = kFull + (kTail ? 1 : 0);
+  using Row = RowVectors<V, M>;
+  constexpr std::size_t kV = Row::kV, kFull = Row::kFull, kTail = Row::kTail,
+                        kVectors = Row::kVectors;
   // always_inline: out of line, a lambda is compiled for the default target, not the clone's,
   // and would take its vector by another ABI.
   auto load = [](const float* p, std::size_t vector) __attribute__((always_inline)) {
@@ -253,19 +262,19 @@ template <class V, std::size_t M>
       allValid ? 1.0f : ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
   // Vectors of 8 floats (GCC's vector extension: AVX in the x86-64-v3 clone, SSE pairs in the
   // default one) or 16 (AVX-512), so that the blend does not depend on the auto-vectoriser.
-  constexpr std::size_t kV = sizeof(V) / sizeof(float);
-  constexpr std::size_t kFull = M / kV, kTail = M % kV, kVectors = kFull + (kTail ? 1 : 0);
+  using Row = RowVectors<V, M>;
+  constexpr std::size_t kV = Row::kV, kFull = Row::kFull, kTail = Row::kTail,
+                        kVectors = Row::kVectors;
   // A row's last vector reads kPast floats past its M into what follows (coefficients: the next
   // probes' rows; gradient rows: the next axis, or the next probe's), lanes that are never
   // stored. That stays inside the arrays when the probes after the highest corner, idx[7], hold
   // at least kPast floats of coefficients (the gradient rows, 3 per probe, then have room too);
   // otherwise the tails are read into a zeroed vector. Two instantiations, not a branch per load:
   // with one, the accumulators no longer stayed in registers.
-  constexpr std::size_t kPast = kVectors * kV - M;
   V acc[kVectors] = {};
   if (wsum > 0.0f) {
     const float inv = allValid ? 1.0f : 1.0f / wsum;
-    if ((g.probeCount() - 1 - idx[7]) * M >= kPast)
+    if ((g.probeCount() - 1 - idx[7]) * M >= Row::kPast)
       blendCorners<V, M, true>(v, idx, w, inv, gradient, d0, s, acc);
     else
       blendCorners<V, M, false>(v, idx, w, inv, gradient, d0, s, acc);

@@ -37,6 +37,8 @@ public:
   // setScene uploaded, in count and materials (their vertices are not read again); throws Error
   // otherwise, or before setScene.
   void setLighting(const Scene& scene);
+  // The same, taking the scene's lighting without copying its meshes (a frame loop's temporary).
+  void setLighting(Scene&& scene);
   // Draws the current scene: uniform blocks (lights, environment, probes) are rebuilt and uploaded
   // every frame, meshes are not. Linear RGB, first row on top.
   Image renderFrame(int width, int height);
@@ -112,6 +114,7 @@ private:
   };
   std::vector<GpuMesh> meshes_;
   Scene scene_;
+  ShadingBlocks blocks_; // made from scene_ by setScene/setLighting, used by every draw
   bool hasScene_ = false;
   TargetFormat format_ = TargetFormat::Rgba32F;
   std::vector<std::uint8_t> coverage_;
