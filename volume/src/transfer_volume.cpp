@@ -5,12 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <memory>
-
-#if defined(__SSE2__)
-#include <immintrin.h>
-#endif
 
 #include "core/internal/parallel_for.hpp"
 
@@ -37,28 +31,8 @@ namespace {
 // Probes per task: enough work (~100 us at order 3) to hide the scheduler, few enough to share
 // a 384-probe grid between two threads.
 constexpr std::size_t kProbesPerTask = 32;
-
-// Copies count floats from a task's staging block (in L1/L2) to the output with streaming stores:
-// relight writes each output float once and never reads it back, so letting the stores fetch
-// their lines first (read-for-ownership) would add 14 MB to the 127 MB a 32^3 relight with
-// gradients reads. Only the block's unaligned ends take plain stores.
-void streamOut(float* dst, const float* src, std::size_t count) {
-#if defined(__SSE2__)
-  std::size_t i = 0;
-  for (; i < count && (reinterpret_cast<std::uintptr_t>(dst + i) & 15) != 0; ++i) dst[i] = src[i];
-  for (; i + 4 <= count; i += 4) _mm_stream_ps(dst + i, _mm_loadu_ps(src + i));
-  for (; i < count; ++i) dst[i] = src[i];
-#else
-  std::copy_n(src, count, dst);
-#endif
-}
-
-// Streaming stores are weakly ordered: each task fences its own before the join publishes them.
-void streamFence() {
-#if defined(__SSE2__)
-  _mm_sfence();
-#endif
-}
+// A probe's rows up to order 8 with gradients (TransferVolume::rowsPerProbe) fit on the stack.
+constexpr std::size_t kStackRows = 8 * 8 * 12;
 
 } // namespace
 
@@ -94,35 +68,34 @@ void relight(const TransferVolume& t, const ShRgb& skyIn, RadianceVolume& out) {
   float* gradients = t.hasGradients ? out.gradients.data() : nullptr;
   const std::size_t tasks = (probes + kProbesPerTask - 1) / kProbesPerTask;
   detail::parallelFor(std::size_t(0), tasks, [&](std::size_t task) {
-    const std::size_t first = task * kProbesPerTask;
-    const std::size_t count = std::min(probes, first + kProbesPerTask) - first;
-    // The task's rows are summed in a staging block (at most 32 probes x 768 floats at order 8)
-    // and then streamed out whole; coefficient rows first, gradient rows after them.
-    const std::size_t gradientRows = gradients ? 3 * radianceRows : 0;
-    const std::unique_ptr<float[]> staging(new float[count * (radianceRows + gradientRows)]);
-    float* stagedCoeffs = staging.get();
-    float* stagedGradients = stagedCoeffs + count * radianceRows;
-    for (std::size_t i = 0; i < count; ++i) {
-      const std::size_t p = first + i;
-      // Rows [0, radianceRows) go to the probe's coefficients, the rest to its gradients.
-      auto rowsInto = [&](float* dst, std::size_t from, std::size_t n) {
-        const float* kp = k + p * rows + from;
-        for (std::size_t r = 0; r < n; ++r) dst[r] = kp[r];
-        for (std::size_t j = 0; j < skyN; ++j) {
-          const float* Tj = T + (p * skyN + j) * rows + from;
-          const float* sj = skyRows.data() + j * rows + from;
-          for (std::size_t r = 0; r < n; ++r) dst[r] += Tj[r] * sj[r];
-        }
-      };
-      rowsInto(stagedCoeffs + i * radianceRows, 0, radianceRows);
-      if (gradients) rowsInto(stagedGradients + i * gradientRows, radianceRows, gradientRows);
-    }
-    streamOut(coeffs + first * radianceRows, stagedCoeffs, count * radianceRows);
-    if (gradients)
-      streamOut(gradients + first * gradientRows, stagedGradients, count * gradientRows);
+    const std::size_t begin = task * kProbesPerTask;
+    const std::size_t end = std::min(probes, begin + kProbesPerTask);
     if (!t.depth.empty())
-      streamOut(out.depth.data() + first * 12, t.depth.data() + first * 12, count * 12);
-    streamFence();
+      std::copy(t.depth.begin() + std::ptrdiff_t(begin * 12),
+                t.depth.begin() + std::ptrdiff_t(end * 12),
+                out.depth.begin() + std::ptrdiff_t(begin * 12));
+    // All of a probe's rows in one pass over each of its transfer columns, into a local block
+    // that is then split into coefficients and gradients. Two passes (coefficient rows, then
+    // gradient rows) read each column in two pieces, which the hardware prefetcher followed
+    // badly: a 32^3 relight with gradients took 1.8x as long (BM_RelightTransferVolume, 2-vCPU
+    // AMD EPYC, both cores).
+    float stackBlock[kStackRows];
+    std::vector<float> heapBlock(gradients && rows > kStackRows ? rows : 0);
+    float* block = heapBlock.empty() ? stackBlock : heapBlock.data();
+    for (std::size_t p = begin; p < end; ++p) {
+      float* dst = gradients ? block : coeffs + p * radianceRows;
+      const float* kp = k + p * rows;
+      for (std::size_t r = 0; r < rows; ++r) dst[r] = kp[r];
+      for (std::size_t j = 0; j < skyN; ++j) {
+        const float* Tj = T + (p * skyN + j) * rows;
+        const float* sj = skyRows.data() + j * rows;
+        for (std::size_t r = 0; r < rows; ++r) dst[r] += Tj[r] * sj[r];
+      }
+      if (gradients) {
+        std::copy_n(block, radianceRows, coeffs + p * radianceRows);
+        std::copy_n(block + radianceRows, 3 * radianceRows, gradients + p * 3 * radianceRows);
+      }
+    }
   });
 }
 

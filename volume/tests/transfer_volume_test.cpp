@@ -68,7 +68,8 @@ ShRgb randomSky(int order, unsigned seed) {
 
 } // namespace
 
-// Grids whose probe counts are not whole tasks (60, 33, 1), with and without gradients and depth,
+// Grids whose probe counts are not whole tasks (60, 33, 2, 1), with and without gradients and depth
+// (order 9 with gradients: more rows than the task's stack block),
 // relit into fresh volumes and into one reused across shapes: every row, validity and depth.
 TEST(TransferRelight, EveryRowIsTheSumOverTheSkyAcrossShapesAndReuse) {
   RadianceVolume reused;
@@ -76,7 +77,8 @@ TEST(TransferRelight, EveryRowIsTheSumOverTheSkyAcrossShapesAndReuse) {
        {std::tuple{glm::ivec3(5, 4, 3), 3, true, true},
         std::tuple{glm::ivec3(3, 11, 1), 2, false, true},
         std::tuple{glm::ivec3(5, 4, 3), 3, false, false}, std::tuple{glm::ivec3(1), 4, true, false},
-        std::tuple{glm::ivec3(3, 11, 1), 5, true, true}}) {
+        std::tuple{glm::ivec3(3, 11, 1), 5, true, true},
+        std::tuple{glm::ivec3(2, 1, 1), 9, true, true}}) {
     const TransferVolume t =
         randomTransfer(dims, order, 3, gradients, depth, unsigned(order * 10 + dims.y));
     const ShRgb sky = randomSky(3, unsigned(dims.x));
