@@ -10,10 +10,6 @@
 #include <cmath>
 #include <numbers>
 
-#if defined(__SSE__)
-#include <immintrin.h>
-#endif
-
 #include <glm/geometric.hpp>
 
 namespace prtlight {
@@ -186,43 +182,11 @@ void sphereLightFast(int order, const glm::vec3& center, float radius, const glm
   capLightFast(order, cosTau, axis, c, out, "sphereLightFast supports orders 1..5");
 }
 
-namespace {
-
-// cos x for x in [0, pi] without libm's call and range reduction (issue 16: with them, the
-// order-3 disc light took 0.86x DirectXMath's time). cos x = -cos(pi - x) folds x into
-// [0, pi/2], where the Taylor series to x^12 is within 6.4e-9 (its next term, (pi/2)^14 / 14!);
-// pi - x is exact there (Sterbenz), float pi's own error (8.7e-8) is the larger one.
-inline float cosZeroToPi(float x) {
-  constexpr float kPiF = std::numbers::pi_v<float>;
-  const bool upper = x > 0.5f * kPiF;
-  const float y = upper ? kPiF - x : x, y2 = y * y;
-  const float c =
-      1.0f +
-      y2 * (-1.0f / 2 +
-            y2 * (1.0f / 24 +
-                  y2 * (-1.0f / 720 +
-                        y2 * (1.0f / 40320 + y2 * (-1.0f / 3628800 + y2 * (1.0f / 479001600))))));
-  return upper ? -c : c;
-}
-
-// 1 / sqrt(x): the hardware's 12-bit estimate and one Newton step (about 22 bits, well inside
-// the fast path's float tolerance), without the latency of a square root and a division.
-inline float reciprocalSqrtFast(float x) {
-#if defined(__SSE__)
-  const float y = _mm_cvtss_f32(_mm_rsqrt_ss(_mm_set_ss(x)));
-  return y * (1.5f - 0.5f * x * y * y);
-#else
-  return 1.0f / std::sqrt(x);
-#endif
-}
-
-} // namespace
-
 void discLightFast(int order, const glm::vec3& dir, float halfAngle, const glm::vec3& color,
                    glm::vec3* out) {
   const float tau = std::clamp(halfAngle, 0.0f, std::numbers::pi_v<float>);
-  const glm::vec3 axis = dir * reciprocalSqrtFast(glm::dot(dir, dir));
-  capLightFast(order, cosZeroToPi(tau), axis, color, out, "discLightFast supports orders 1..5");
+  const glm::vec3 axis = dir * (1.0f / std::sqrt(glm::dot(dir, dir)));
+  capLightFast(order, std::cos(tau), axis, color, out, "discLightFast supports orders 1..5");
 }
 
 ShRgb hemisphereLight(int order, const glm::dvec3& up, const glm::dvec3& sky,
