@@ -219,21 +219,6 @@ template <class V>
   }
 }
 
-// count pixels from px (kV, or a run's shorter last group, read through a zeroed copy so that
-// nothing past the run is read) as vectors of r, g and b.
-template <class V>
-[[gnu::always_inline]] inline void loadPixelGroup(const float* px, std::size_t count,
-                                                  bool zeroNonFinite, V& r, V& g, V& b) {
-  constexpr std::size_t kV = sizeof(V) / sizeof(float);
-  if (count >= kV) {
-    splitRgb(loadV<V>(px), loadV<V>(px + kV), loadV<V>(px + 2 * kV), zeroNonFinite, r, g, b);
-    return;
-  }
-  float tail[3 * kV] = {};
-  std::memcpy(tail, px, 3 * count * sizeof(float));
-  splitRgb(loadV<V>(tail), loadV<V>(tail + kV), loadV<V>(tail + 2 * kV), zeroNonFinite, r, g, b);
-}
-
 // Calls body(i, r, g, b) for every group of kV pixels of a row; a last partial group is read
 // through a zero-padded copy.
 template <class V, class Body>
@@ -241,15 +226,17 @@ template <class V, class Body>
                                                   bool zeroNonFinite, Body&& body) {
   constexpr std::size_t kV = sizeof(V) / sizeof(float);
   std::size_t i = 0;
-  // The whole groups, then the tail: a count known to be kV keeps the loop free of the branch.
   for (; i + kV <= pixels; i += kV) {
     V r, g, b;
-    loadPixelGroup<V>(px + 3 * i, kV, zeroNonFinite, r, g, b);
+    splitRgb(loadV<V>(px + 3 * i), loadV<V>(px + 3 * i + kV), loadV<V>(px + 3 * i + 2 * kV),
+             zeroNonFinite, r, g, b);
     body(i, r, g, b);
   }
   if (i < pixels) {
+    float tail[3 * kV] = {};
+    std::memcpy(tail, px + 3 * i, 3 * (pixels - i) * sizeof(float));
     V r, g, b;
-    loadPixelGroup<V>(px + 3 * i, pixels - i, zeroNonFinite, r, g, b);
+    splitRgb(loadV<V>(tail), loadV<V>(tail + kV), loadV<V>(tail + 2 * kV), zeroNonFinite, r, g, b);
     body(i, r, g, b);
   }
 }
@@ -264,14 +251,21 @@ template <class V, class Body>
   std::size_t i = 0;
   for (; i + kV <= pixels; i += kV) {
     V ra, ga, ba, rb, gb, bb;
-    loadPixelGroup<V>(a + 3 * i, kV, zeroNonFinite, ra, ga, ba);
-    loadPixelGroup<V>(b + 3 * i, kV, zeroNonFinite, rb, gb, bb);
+    splitRgb(loadV<V>(a + 3 * i), loadV<V>(a + 3 * i + kV), loadV<V>(a + 3 * i + 2 * kV),
+             zeroNonFinite, ra, ga, ba);
+    splitRgb(loadV<V>(b + 3 * i), loadV<V>(b + 3 * i + kV), loadV<V>(b + 3 * i + 2 * kV),
+             zeroNonFinite, rb, gb, bb);
     body(i, ra, ga, ba, rb, gb, bb);
   }
   if (i < pixels) {
+    float tailA[3 * kV] = {}, tailB[3 * kV] = {};
+    std::memcpy(tailA, a + 3 * i, 3 * (pixels - i) * sizeof(float));
+    std::memcpy(tailB, b + 3 * i, 3 * (pixels - i) * sizeof(float));
     V ra, ga, ba, rb, gb, bb;
-    loadPixelGroup<V>(a + 3 * i, pixels - i, zeroNonFinite, ra, ga, ba);
-    loadPixelGroup<V>(b + 3 * i, pixels - i, zeroNonFinite, rb, gb, bb);
+    splitRgb(loadV<V>(tailA), loadV<V>(tailA + kV), loadV<V>(tailA + 2 * kV), zeroNonFinite, ra, ga,
+             ba);
+    splitRgb(loadV<V>(tailB), loadV<V>(tailB + kV), loadV<V>(tailB + 2 * kV), zeroNonFinite, rb, gb,
+             bb);
     body(i, ra, ga, ba, rb, gb, bb);
   }
 }
