@@ -405,15 +405,28 @@ struct SceneParser {
   std::vector<DiscLightFit> discsFromCoeffs; // the lights of the last coefficient file read
 
   // FaceOrientation::Auto, once lights, camera and grid are known (docs/scene.md).
+  // A room holds its probe grid: most of the centres of the grid box's 3x3x3 blocks lie inside
+  // it. An object's grid surrounds it, and the box's centre alone may fall inside the object (the
+  // viewer's bunny did, and was turned inside out).
+  bool holdsProbeGrid(const Mesh& mesh) const {
+    if (!s.volume) return false;
+    int inside = 0;
+    for (int k = 0; k < 27; ++k) {
+      const glm::dvec3 f((k % 3 + 0.5) / 3.0, (k / 3 % 3 + 0.5) / 3.0, (k / 9 + 0.5) / 3.0);
+      inside +=
+          meshEncloses(mesh, s.volume->boundsMin + f * (s.volume->boundsMax - s.volume->boundsMin));
+    }
+    return inside > 13;
+  }
+
   void orientClosedMeshes() {
     std::vector<glm::dvec3> inside;
-    if (s.volume) inside.push_back(0.5 * (s.volume->boundsMin + s.volume->boundsMax));
     for (const auto& l : s.sphericalLights) inside.push_back(glm::dvec3(l.position));
     inside.push_back(glm::dvec3(s.camera.position));
     for (std::size_t i = 0; i < s.meshes.size(); ++i) {
       Mesh& mesh = s.meshes[i];
       if (orientations[i].faces != FaceOrientation::Auto || !isClosedMesh(mesh)) continue;
-      bool room = false;
+      bool room = holdsProbeGrid(mesh);
       for (const auto& q : inside) room = room || meshEncloses(mesh, q);
       const bool facesOut = signedVolume(mesh) > 0.0;
       if (room == facesOut) flipFaces(mesh, orientations[i].recomputeNormals);

@@ -65,6 +65,48 @@ TEST(SceneFiles, ObjWindingIsMadeOutward) {
   EXPECT_EQ(bunny.normals.size(), bunny.positions.size());
 }
 
+// "faces": "auto" on closed meshes: the bunny, which the probe grid surrounds, is an object and
+// faces out, although the grid box's centre lies inside it (the viewer's scene); a closed box that
+// holds the grid is a room and faces in. The camera is outside both, and there are no lights.
+TEST(SceneFiles, AutoFacesTellARoomFromAnObjectItsProbeGridSurrounds) {
+  const fs::path dir = fs::temp_directory_path() / "prtlight_auto_faces";
+  fs::create_directories(dir);
+  {
+    std::ofstream box(dir / "box.obj");
+    for (int k = 0; k < 8; ++k)
+      box << "v " << (k & 1 ? 3 : -3) << " " << (k & 2 ? 3 : -3) << " " << (k & 4 ? 3 : -3) << "\n";
+    box << "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\n"
+           "f 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  }
+  auto outwardFraction = [](const Scene& scene) {
+    const Mesh& m = scene.meshes.at(0);
+    glm::dvec3 centre(0.0);
+    for (const auto& p : m.positions) centre += glm::dvec3(p);
+    centre /= double(m.positions.size());
+    std::size_t outward = 0;
+    for (std::size_t v = 0; v < m.positions.size(); ++v)
+      outward += glm::dot(glm::dvec3(m.normals[v]), glm::dvec3(m.positions[v]) - centre) > 0.0;
+    return double(outward) / double(m.positions.size());
+  };
+  auto sceneWith = [&](const std::string& obj, const std::string& box) {
+    return io::parseScene(R"({"camera": {"position": [0, 0.4, 9], "target": [0, 0, 0]},
+      "meshes": [{"obj": ")" + obj +
+                              R"("}], "volume": )" + box + "}",
+                          dir.string(), "s.json");
+  };
+  const Scene bunny =
+      sceneWith("/usr/share/glmark2/models/bunny.obj",
+                R"({"min": [-1.6, -1.2, -1.6], "max": [1.6, 1.6, 1.6], "dims": [6, 6, 6]})");
+  ASSERT_TRUE(io::isClosedMesh(bunny.meshes[0]));
+  ASSERT_TRUE(io::meshEncloses(bunny.meshes[0], glm::dvec3(0.0, 0.2, 0.0))) << "the grid's centre";
+  EXPECT_GT(outwardFraction(bunny), 0.8) << "an object the grid surrounds faces out";
+  const Scene room =
+      sceneWith("box.obj", R"({"min": [-2, -2, -2], "max": [2, 2, 2], "dims": [3, 3, 3]})");
+  ASSERT_TRUE(io::isClosedMesh(room.meshes[0]));
+  EXPECT_EQ(outwardFraction(room), 0.0) << "a room that holds the grid faces in";
+  fs::remove_all(dir);
+}
+
 TEST(SceneFiles, MalformedGltfFoundByFuzzingIsAnError) {
   // Regression inputs from fuzz_gltf: a node naming a mesh that does not exist (was an uncaught
   // std::out_of_range), and a node that is its own child (unbounded recursion).
