@@ -39,4 +39,15 @@ grep -q "3 offscreen frame(s)" "$dir/frames" || { echo "--offscreen ignored --fr
 if oiiotool "$dir/off_plain.png" "$dir/off_probes.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
   echo "--offscreen ignored --probe-view (the images agree)"; exit 1
 fi
-echo "viewer screenshot: mean $mean/255, matches the offscreen render; lights drawn as spheres; --offscreen honours --frames and --probe-view"
+# --surface-transfer: the bunny lit by its relit per-vertex transfer; the window draws what the
+# offscreen path draws, and the self-shadowing shows against the unshadowed sky per pixel.
+"$viewer" "$scene" --offscreen --surface-transfer --no-light-spheres --size 320x240 \
+  --screenshot "$dir/off_surfaces.png" >/dev/null
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "$scene" --surface-transfer --frames 3 --size 320x240 \
+  --hide-ui --no-light-spheres --screenshot "$dir/window_surfaces.png"
+oiiotool "$dir/window_surfaces.png" "$dir/off_surfaces.png" --fail 0.0118 --failpercent 0.5 --hardfail 0.0314 --diff \
+  || { echo "window and offscreen differ with --surface-transfer"; exit 1; }
+if oiiotool "$dir/window_surfaces.png" "$dir/window.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
+  echo "--surface-transfer changed nothing (no self-shadowing seen)"; exit 1
+fi
+echo "viewer screenshot: mean $mean/255, matches the offscreen render; lights drawn as spheres; --offscreen honours --frames and --probe-view; --surface-transfer draws the same in the window and offscreen"

@@ -8,6 +8,7 @@
 #include <prtlight/sh/sh.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <glad/gl.h>
@@ -289,15 +290,10 @@ void Renderer::setScene(const Scene& scene) {
       glEnableVertexArrayAttrib(g.vao, a);
     }
     glVertexArrayElementBuffer(g.vao, g.buffers[2]);
-    if (!m.vertexRadiance.empty()) {
-      glNamedBufferData(g.buffers[3], GLsizeiptr(m.vertexRadiance.size() * sizeof(glm::vec3)),
-                        m.vertexRadiance.data(), GL_STATIC_DRAW);
-      glVertexArrayVertexBuffer(g.vao, 2, g.buffers[3], 0, sizeof(glm::vec3));
-      glVertexArrayAttribFormat(g.vao, 2, 3, GL_FLOAT, GL_FALSE, 0);
-      glVertexArrayAttribBinding(g.vao, 2, 2);
-      glEnableVertexArrayAttrib(g.vao, 2);
-    }
-    g.hasRadiance = !m.vertexRadiance.empty();
+    glVertexArrayAttribFormat(g.vao, 2, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(g.vao, 2, 2);
+    uploadVertexRadiance(g, m.vertexRadiance);
+    g.vertexCount = m.positions.size();
     g.indexCount = int(m.indices.size());
     g.material = m.material;
     meshes_.push_back(g);
@@ -333,6 +329,37 @@ void Renderer::setLighting(Scene&& scene) {
   scene_ = std::move(scene);
   scene_.meshes.clear();
   blocks_ = std::move(blocks);
+}
+
+void Renderer::uploadVertexRadiance(GpuMesh& g, const std::vector<glm::vec3>& radiance) {
+  if (radiance.empty()) {
+    glDisableVertexArrayAttrib(g.vao, 2); // the shader reads the constant drawMeshes sets
+  } else {
+    glNamedBufferData(g.buffers[3], GLsizeiptr(radiance.size() * sizeof(glm::vec3)),
+                      radiance.data(), GL_DYNAMIC_DRAW);
+    glVertexArrayVertexBuffer(g.vao, 2, g.buffers[3], 0, sizeof(glm::vec3));
+    glEnableVertexArrayAttrib(g.vao, 2);
+  }
+  g.hasRadiance = !radiance.empty();
+}
+
+void Renderer::setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>& radiance) {
+  if (!hasScene_) throw Error("Renderer::setVertexRadiance needs setScene first");
+  if (mesh >= meshes_.size())
+    throw Error("Renderer::setVertexRadiance: mesh " + std::to_string(mesh) + " of " +
+                std::to_string(meshes_.size()));
+  GpuMesh& g = meshes_[mesh];
+  if (!radiance.empty() && radiance.size() != g.vertexCount)
+    throw Error("Renderer::setVertexRadiance: mesh " + std::to_string(mesh) + " has " +
+                std::to_string(g.vertexCount) + " vertices, got " +
+                std::to_string(radiance.size()) + " radiance values");
+  for (const glm::vec3& c : radiance)
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
+      throw Error("Renderer::setVertexRadiance: mesh " + std::to_string(mesh) +
+                  " has a non-finite vertex radiance");
+  context_.makeCurrent();
+  uploadVertexRadiance(g, radiance);
+  check("uploading vertex radiance");
 }
 
 Image Renderer::render(const Scene& scene, int width, int height) {

@@ -122,6 +122,50 @@ TEST(GlHostPath, SetLightingKeepsTheMeshesAndDrawsWhatSetSceneDraws) {
   EXPECT_THROW(renderer.setLighting(other), Error);
 }
 
+// Relit per-vertex transfer, frame by frame: setVertexRadiance replaces one mesh's exit radiance
+// with one buffer write, and the frame is the one a fresh setScene of that radiance draws; empty
+// takes it away again. Bad calls throw and leave the renderer drawing what it drew.
+TEST(GlHostPath, SetVertexRadianceDrawsWhatSetSceneDrawsWithThatRadiance) {
+  const Scene scene = io::loadScene((kSceneDir / "probe.json").string());
+  ASSERT_FALSE(scene.meshes.empty());
+  const std::size_t n = scene.meshes[0].positions.size();
+  std::vector<glm::vec3> radiance(n);
+  for (std::size_t v = 0; v < n; ++v) // varies over the mesh, so a shifted or dropped value shows
+    radiance[v] = glm::vec3(0.2f + 0.6f * float(v % 7) / 6.0f, 0.1f * float(v % 3), 0.5f);
+  Scene lit = scene;
+  lit.meshes[0].vertexRadiance = radiance;
+  gl::Renderer fresh(context());
+  const Image withRadiance = fresh.render(lit, 64, 48);
+  const Image plain = fresh.render(scene, 64, 48);
+  ASSERT_NE(withRadiance.rgb, plain.rgb);
+
+  gl::Renderer renderer(context());
+  EXPECT_THROW(renderer.setVertexRadiance(0, radiance), Error); // before setScene
+  renderer.setScene(scene);
+  renderer.setVertexRadiance(0, radiance);
+  EXPECT_EQ(renderer.renderFrame(64, 48).rgb, withRadiance.rgb);
+  // A second write of other values replaces the first.
+  std::vector<glm::vec3> doubled = radiance;
+  for (auto& c : doubled) c *= 2.0f;
+  renderer.setVertexRadiance(0, doubled);
+  lit.meshes[0].vertexRadiance = doubled;
+  EXPECT_EQ(renderer.renderFrame(64, 48).rgb, fresh.render(lit, 64, 48).rgb);
+  renderer.setVertexRadiance(0, {});
+  EXPECT_EQ(renderer.renderFrame(64, 48).rgb, plain.rgb);
+  // From a mesh uploaded with radiance, back to none.
+  renderer.setScene(lit);
+  renderer.setVertexRadiance(0, {});
+  EXPECT_EQ(renderer.renderFrame(64, 48).rgb, plain.rgb);
+
+  renderer.setVertexRadiance(0, radiance);
+  EXPECT_THROW(renderer.setVertexRadiance(scene.meshes.size(), radiance), Error);
+  EXPECT_THROW(renderer.setVertexRadiance(0, std::vector<glm::vec3>(n - 1)), Error);
+  std::vector<glm::vec3> bad = radiance;
+  bad[n / 2].y = std::nanf("");
+  EXPECT_THROW(renderer.setVertexRadiance(0, bad), Error);
+  EXPECT_EQ(renderer.renderFrame(64, 48).rgb, withRadiance.rgb); // the failed calls changed nothing
+}
+
 TEST(GlHostPath, LightingUploadsOnlyWhatChanged) {
   Scene scene = io::loadScene((kSceneDir / "probe.json").string());
   ASSERT_FALSE(scene.sphericalLights.empty());

@@ -3,17 +3,20 @@
 // gl::useHostContext: no readback, exposure and sRGB in the shader).
 //   prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] [--screenshot OUT.png]
 //                   [--hide-ui] [--offscreen] [--exposure EV] [--no-light-spheres]
+//                   [--surface-transfer]
 // Controls: orbit camera (drag with the left button, wheel to zoom), spherical lights (move, add,
 // remove), environment map and its live rotation (SH rotation, or Haar re-projection of the
 // rotated cube map) and the time of day, probe lookup (none, trilinear, gradient) from the scene's
 // volume (baked as transfer and relit every frame, so the probes follow the sky and the lights),
-// SH order and
-// window, a probe view (small spheres shaded with each probe's SH, and the volume's bounds), and
-// the frame time. --offscreen renders --frames frames (default 1) through the default embedded
-// backend (no window), prints their mean time, and writes the last as --screenshot, with the probe
-// view painted in under --probe-view; without a display the viewer says so and exits 1.
+// the meshes' own surfaces relit from per-vertex transfer (self-shadowed, one interreflection;
+// --surface-transfer or its control), SH order and window, a probe view (small spheres shaded with
+// each probe's SH, and the volume's bounds), and the frame time. --offscreen renders --frames
+// frames (default 1) through the default embedded backend (no window), prints their mean time, and
+// writes the last as --screenshot, with the probe view painted in under --probe-view; without a
+// display the viewer says so and exits 1.
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/bake/moving_lights.hpp>
+#include <prtlight/bake/transfer.hpp>
 #include <prtlight/core/error.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
@@ -29,9 +32,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,7 +62,8 @@ const char* const kLookups[] = {"none (lights and sky direct)", "trilinear", "gr
 struct Options {
   std::string scene = PRTLIGHT_VIEWER_DEFAULT_SCENE, volume, screenshot;
   int width = 1280, height = 720, frames = 0;
-  bool offscreen = false, hideUi = false, probeView = false, lightSpheres = true;
+  bool offscreen = false, hideUi = false, probeView = false, lightSpheres = true,
+       surfaceTransfer = false;
   // --present readback: the viewer's frame before the host path, kept as the baseline its frame
   // time is measured against (docs/demo.md): meshes uploaded every frame, an offscreen RGBA32F
   // frame read back, converted to sRGB8 on the CPU, uploaded again and blitted to the window.
@@ -105,6 +111,8 @@ Options parseArgs(int argc, char** argv) {
       o.hideUi = true;
     else if (a == "--probe-view")
       o.probeView = true;
+    else if (a == "--surface-transfer")
+      o.surfaceTransfer = true;
     else if (a == "--lookup") {
       const std::string v = value();
       o.lookup = v == "none" ? 0 : v == "trilinear" ? 1 : v == "gradient" ? 2 : -1;
@@ -113,7 +121,7 @@ Options parseArgs(int argc, char** argv) {
       std::puts("prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] "
                 "[--screenshot OUT.png] [--hide-ui] [--offscreen] [--probe-view] "
                 "[--lookup none|trilinear|gradient] [--exposure EV] [--no-light-spheres] "
-                "[--present direct|readback]");
+                "[--present direct|readback] [--surface-transfer]");
       std::exit(0);
     } else if (!a.empty() && a[0] == '-')
       throw Error("unknown option " + a);
@@ -143,6 +151,14 @@ struct ViewerState {
   bool haar = false, probeView = false, lightSpheres = true;
   float orbitYaw = 0.0f, orbitPitch = 0.1f, orbitDistance = 4.0f;
   glm::vec3 target{0.0f};
+  // The meshes' own surfaces relit from per-vertex transfer (shadowed by all meshes, one
+  // interreflection off their own mesh) by the same turned sky as the probes, instead of the
+  // unshadowed sky per pixel: baked on first use, relit when the sky moves.
+  bool surfaceTransfer = false;
+  std::vector<bake::VertexTransfer> surfaces;          // per mesh of `base`
+  std::vector<std::vector<glm::vec3>> surfaceRadiance; // per mesh, under surfaceSky
+  ShRgb surfaceSky;
+  std::uint64_t surfaceRevision = 0; // counts the relights, so the window uploads only new ones
   // The chosen map as the library's Environment (its SH, cube faces and Haar result cached),
   // re-made when the map changes.
   int loadedMap = -1;
@@ -226,6 +242,56 @@ void relightVolume(ViewerState& s, const ShRgb& sky) {
   gradientsFromNeighbours(*s.volume);
 }
 
+// The maps' SH order (loadMap): the probes and surfaces see all of the sky the viewer lights with.
+constexpr int kTransferSkyOrder = 5;
+
+// Face size of the surfaces' per-vertex cubes: the bunny's 34,835 vertices bake in seconds.
+constexpr int kSurfaceFaceSize = 16;
+
+void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
+  Scene fixed = s.base;
+  fixed.sphericalLights.clear();
+  const bake::RayScene rays(fixed);
+  std::fprintf(stderr, "prtlight_viewer: baking the surfaces' per-vertex transfer...\n");
+  s.surfaces.clear();
+  for (std::size_t i = 0; i < fixed.meshes.size(); ++i) {
+    const Mesh& m = fixed.meshes[i];
+    const glm::vec3 albedo = fixed.materials[std::size_t(m.material)].albedo;
+    bake::TransferSettings ts;
+    ts.shOrder = skyOrder;
+    ts.faceSize = kSurfaceFaceSize;
+    ts.haar = false;
+    ts.bounces = 1;
+    // The interreflection's albedo is grey (TransferSettings): the material's mean.
+    ts.albedo = std::min((albedo.x + albedo.y + albedo.z) / 3.0f, 0.99f);
+    ts.triangles = &m.indices;
+    ts.meshIndex = int(i);
+    s.surfaces.push_back(bake::computeTransfer(rays, m.positions, m.normals, ts));
+  }
+}
+
+// Exit radiance albedo/pi * integral L T dw per vertex under `sky`; unchanged skies relight
+// nothing.
+void relightSurfaces(ViewerState& s, const ShRgb& sky) {
+  if (s.surfaces.empty()) bakeSurfaceTransfer(s, kTransferSkyOrder);
+  if (s.surfaceRevision > 0 && sky.order == s.surfaceSky.order && sky.coeffs == s.surfaceSky.coeffs)
+    return;
+  s.surfaceRadiance.resize(s.surfaces.size());
+  for (std::size_t i = 0; i < s.surfaces.size(); ++i) {
+    const glm::vec3 k =
+        s.base.materials[std::size_t(s.base.meshes[i].material)].albedo / float(std::numbers::pi);
+    s.surfaceRadiance[i] = bake::relightSh(s.surfaces[i], sky);
+    for (glm::vec3& c : s.surfaceRadiance[i]) c *= k;
+  }
+  s.surfaceSky = sky;
+  ++s.surfaceRevision;
+}
+
+// Which surface radiance the meshes carry: 0 without surface transfer, else its relight count.
+std::uint64_t surfaceKey(const ViewerState& s) {
+  return s.surfaceTransfer ? s.surfaceRevision : 0;
+}
+
 Scene sceneFor(ViewerState& s) {
   Scene scene = s.base;
   scene.shOrder = s.order;
@@ -235,7 +301,15 @@ Scene sceneFor(ViewerState& s) {
   scene.camera.position = s.target + s.orbitDistance * dir;
   applyEnvironment(s, scene);
   relightVolume(s, scene.environment);
-  if (s.lookupMode > 0 && s.volume) {
+  if (s.surfaceTransfer) {
+    // The sky reaches the surfaces through their transfer only, at the shading order and window
+    // the direct path uses (shading_blocks.cpp); the lights stay direct.
+    relightSurfaces(s, applyWindow(withOrder(scene.environment, scene.shOrder),
+                                   scene.environmentWindow, scene.environmentWindowCutoff));
+    for (std::size_t i = 0; i < s.surfaceRadiance.size(); ++i)
+      scene.meshes[i].vertexRadiance = s.surfaceRadiance[i];
+    scene.environment = ShRgb();
+  } else if (s.lookupMode > 0 && s.volume) {
     // Per-object samples from the volume: the 8 corners of all meshes' bounds.
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const auto& m : scene.meshes)
@@ -296,15 +370,13 @@ Image fromRgba8(const std::vector<unsigned char>& px, int w, int h, bool bottomU
   return img;
 }
 
-// The maps' SH order (loadMap): the probes see all of the sky the viewer lights with.
-constexpr int kTransferSkyOrder = 5;
-
 void initState(ViewerState& s, const Options& o) {
   s.base = io::loadScene(o.scene);
   s.probeView = o.probeView;
   s.lookupMode = o.lookup;
   s.exposure = o.exposure.value_or(s.base.camera.exposure);
   s.lightSpheres = o.lightSpheres;
+  s.surfaceTransfer = o.surfaceTransfer;
   s.order = s.base.shOrder;
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (const auto& m : s.base.meshes)
@@ -460,6 +532,8 @@ void controls(ViewerState& s, double frameMs) {
   }
   ImGui::SliderInt("SH order", &s.order, 2, 5);
   ImGui::Combo("window", &s.window, kWindows, IM_ARRAYSIZE(kWindows));
+  ImGui::Checkbox("surfaces: relit transfer", &s.surfaceTransfer);
+  if (s.surfaceTransfer) ImGui::TextDisabled("self-shadowed, one bounce; probe lookup unused");
   ImGui::Combo("probe lookup", &s.lookupMode, kLookups, IM_ARRAYSIZE(kLookups));
   if (!s.volume && s.lookupMode > 0)
     ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "no volume: pass --volume or a scene \"volume\"");
@@ -555,6 +629,7 @@ int main(int argc, char** argv) {
       int framesDrawn = 0, framesTimed = 0;
       double lastX = 0, lastY = 0;
       std::optional<std::vector<glm::vec4>> uploadedGeometry;
+      std::uint64_t uploadedSurfaces = 0;
       GLuint baselineTexture = 0, baselineFramebuffer = 0; // --present readback
       if (o.readbackBaseline) {
         glCreateTextures(GL_TEXTURE_2D, 1, &baselineTexture);
@@ -600,8 +675,14 @@ int main(int argc, char** argv) {
         } else if (!uploadedGeometry || geometry != *uploadedGeometry) {
           renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
           uploadedGeometry = geometry;
+          uploadedSurfaces = surfaceKey(s);
         } else {
           renderer.setLighting(s.lightSpheres ? withLightSpheres(scene) : scene);
+          if (uploadedSurfaces != surfaceKey(s)) { // relit, or switched on or off
+            for (std::size_t i = 0; i < s.base.meshes.size(); ++i)
+              renderer.setVertexRadiance(i, scene.meshes[i].vertexRadiance);
+            uploadedSurfaces = surfaceKey(s);
+          }
         }
         // Straight into the window: no readback, no re-upload; exposure and sRGB in the shader.
         if (!o.readbackBaseline) renderer.draw({0, o.width, o.height, true, std::exp2(s.exposure)});

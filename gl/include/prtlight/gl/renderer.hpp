@@ -39,6 +39,11 @@ public:
   void setLighting(const Scene& scene);
   // The same, taking the scene's lighting without copying its meshes (a frame loop's temporary).
   void setLighting(Scene&& scene);
+  // Replaces mesh `mesh`'s precomputed exit radiance (Mesh::vertexRadiance), one value per
+  // vertex, with one buffer write and no other upload: per-vertex transfer relit frame by frame.
+  // Empty removes it. Throws Error before setScene, for a mesh out of range, a count other than
+  // the mesh's vertex count, or a non-finite value; the renderer is then unchanged.
+  void setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>& radiance);
   // Draws the current scene: uniform blocks (lights, environment, probes) are rebuilt and uploaded
   // every frame, meshes are not. Linear RGB, first row on top.
   Image renderFrame(int width, int height);
@@ -110,8 +115,11 @@ private:
   struct GpuMesh {
     unsigned vao = 0, buffers[4] = {};
     int indexCount = 0, material = 0;
+    std::size_t vertexCount = 0;
     bool hasRadiance = false;
   };
+  // Mesh::vertexRadiance into the mesh's radiance buffer (attribute 2), or off when empty.
+  static void uploadVertexRadiance(GpuMesh& mesh, const std::vector<glm::vec3>& radiance);
   std::vector<GpuMesh> meshes_;
   Scene scene_;
   ShadingBlocks blocks_; // made from scene_ by setScene/setLighting, used by every draw
