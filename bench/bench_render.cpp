@@ -162,6 +162,29 @@ void BM_MakeBlocks(benchmark::State& state) {
 }
 BENCHMARK(BM_MakeBlocks)->Unit(benchmark::kMicrosecond);
 
+// gl::Lighting's CPU cost per frame for a host that calls update(scene) every frame (issue 17's
+// target: <= 2 us when nothing changed): /0 nothing changed (blocks built and compared, nothing
+// sent), /1 all 16 lights move every frame (the lights block sent).
+void BM_LightingUpdateOSMesa(benchmark::State& state) {
+  gl::Context* ctx = context(gl::Backend::OSMesa);
+  gl::Lighting lighting(*ctx);
+  Scene s = lightsScene(16);
+  s.environment = hemisphereLight(3, glm::dvec3(0, 1, 0), glm::dvec3(1), glm::dvec3(0.2));
+  lighting.update(s);
+  const bool move = state.range(0) == 1;
+  std::size_t bytes = 0;
+  float step = 0.01f;
+  for (auto _ : state) {
+    if (move) {
+      for (auto& l : s.sphericalLights) l.position.y += step;
+      step = -step;
+    }
+    bytes += lighting.update(s).bytes;
+  }
+  state.counters["bytes_per_frame"] = double(bytes) / double(state.iterations());
+}
+BENCHMARK(BM_LightingUpdateOSMesa)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 // --- radiance volumes ----------------------------------------------------------------------------
 
 void BM_VolumeLookup(benchmark::State& state) {

@@ -2,6 +2,7 @@
 
 #include <prtlight/core/error.hpp>
 
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
@@ -25,6 +26,20 @@ int loadGl(GLADloadfunc load, const char* what) {
                 std::to_string(GLAD_VERSION_MAJOR(version)) + "." +
                 std::to_string(GLAD_VERSION_MINOR(version)));
   return version;
+}
+
+// glad's entry-point table is process-wide, so each makeCurrent loaded it again (about 65 us of
+// GetProcAddress look-ups, the whole of Lighting::update's CPU cost when nothing changed). It is
+// now loaded only when another context loaded it last. Contexts are told apart by an id, not an
+// address, so a context made where a destroyed one lived loads its own.
+std::uint64_t nextContextId = 1;
+std::uint64_t loadedContextId = 0; // 0: none, or a load failed part-way
+
+void loadGlFor(std::uint64_t id, GLADloadfunc load, const char* what) {
+  if (loadedContextId == id) return;
+  loadedContextId = 0;
+  loadGl(load, what);
+  loadedContextId = id;
 }
 
 std::string glStrings() {
@@ -57,12 +72,13 @@ public:
     // OSMesa needs a colour buffer to be current; rendering itself goes to FBOs.
     if (!OSMesaMakeCurrent(context_, buffer_, GL_UNSIGNED_BYTE, 1, 1))
       throw Error("OSMesa: could not make the context current");
-    loadGl(reinterpret_cast<GLADloadfunc>(OSMesaGetProcAddress), "OSMesa");
+    loadGlFor(id_, reinterpret_cast<GLADloadfunc>(OSMesaGetProcAddress), "OSMesa");
   }
   std::string description() const override { return description_; }
   bool isHardware() const override { return false; }
 
 private:
+  const std::uint64_t id_ = nextContextId++;
   OSMesaContext context_ = nullptr;
   unsigned char buffer_[4] = {};
   std::string description_;
@@ -117,7 +133,7 @@ public:
   void makeCurrent() override {
     if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_))
       throw Error("EGL: could not make the context current");
-    loadGl(eglLoad, "EGL");
+    loadGlFor(id_, eglLoad, "EGL");
   }
   std::string description() const override { return description_; }
   bool isHardware() const override { return hardware_; }
@@ -152,6 +168,7 @@ private:
     context_ = ctx;
     return true;
   }
+  const std::uint64_t id_ = nextContextId++;
   EGLDisplay display_ = EGL_NO_DISPLAY;
   EGLContext context_ = EGL_NO_CONTEXT;
   bool hardware_ = false;
@@ -165,11 +182,14 @@ public:
     makeCurrent();
     description_ = "host (" + glStrings() + ")";
   }
-  void makeCurrent() override { loadGl(reinterpret_cast<GLADloadfunc>(fn_), "host context"); }
+  void makeCurrent() override {
+    loadGlFor(id_, reinterpret_cast<GLADloadfunc>(fn_), "host context");
+  }
   std::string description() const override { return description_; }
   bool isHardware() const override { return true; }
 
 private:
+  const std::uint64_t id_ = nextContextId++;
   ProcAddressFn fn_;
   std::string description_;
 };

@@ -64,11 +64,12 @@ Renderer::~Renderer() {
   for (auto& [order, p] : programs_) glDeleteProgram(p);
 }
 
-unsigned Renderer::program(int shOrder, bool gbuffer, bool volume) {
-  const int key = shOrder * 4 + (gbuffer ? 1 : 0) + (volume ? 2 : 0);
+unsigned Renderer::program(int shOrder, bool gbuffer, bool volume, bool probeSamples) {
+  const int key = shOrder * 8 + (gbuffer ? 1 : 0) + (volume ? 2 : 0) + (probeSamples ? 4 : 0);
   if (auto it = programs_.find(key); it != programs_.end()) return it->second;
   Defines defines = {{"PRT_SH_ORDER", std::to_string(shOrder)}};
   if (volume) defines.push_back({"PRT_VOLUME", "1"});
+  if (probeSamples) defines.push_back({"PRT_PROBE_SAMPLES", "1"});
   const unsigned p = gbuffer ? buildProgram("gbuffer_vert.glsl", "gbuffer_frag.glsl", defines)
                              : buildProgram("mesh_vert.glsl", "mesh_frag.glsl", defines);
   programs_[key] = p;
@@ -385,7 +386,10 @@ void Renderer::draw(const DrawTarget& target) {
     throw Error("Renderer::draw needs the target's width and height");
   lighting_->update(blocks_); // unchanged blocks are not sent again
   context_.makeCurrent();
-  const GLuint prog = program(scene_.shOrder, false, lighting_->hasVolume());
+  // Without probe samples the shader leaves their loop out: llvmpipe runs a branch's code with
+  // all lanes masked off, so an empty loop still cost 14 of the viewer's 39 ms a frame.
+  const GLuint prog =
+      program(scene_.shOrder, false, lighting_->hasVolume(), !scene_.probeSamples.empty());
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer);
   glViewport(0, 0, target.width, target.height);
   glDisable(GL_BLEND);

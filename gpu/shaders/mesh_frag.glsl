@@ -22,8 +22,10 @@ vec3 prtEncodeSrgb(vec3 c) {
 // Diffuse exit radiance albedo/pi * E; mirrors cpu_ref's shadePixel().
 void main() {
   vec3 n = normalize(vNormal);
-  vec3 e = prtShadeEnvironment(n) + prtShadeSphericalLights(vWorldPosition, n) +
-           prtShadeProbeSamples(vWorldPosition, n);
+  vec3 e = prtShadeEnvironment(n) + prtShadeSphericalLights(vWorldPosition, n);
+#ifdef PRT_PROBE_SAMPLES // defined when the scene has probe samples (Renderer::program)
+  e += prtShadeProbeSamples(vWorldPosition, n);
+#endif
 #ifdef PRT_VOLUME
   e += prtShadeVolume(vWorldPosition, n);
 #endif

@@ -98,7 +98,8 @@ private:
   friend class RendererInternals; // gl/internal: the layout tests' and benchmarks' access
   void uploadBlocks(const ShadingBlocks& blocks, bool force = true);
   std::vector<int> uniformOffsets(int shOrder, const std::vector<std::string>& names);
-  unsigned program(int shOrder, bool gbuffer = false, bool volume = false);
+  unsigned program(int shOrder, bool gbuffer = false, bool volume = false,
+                   bool probeSamples = true);
   unsigned skyProgram(int order);
   void bindVolume(unsigned prog);
   void setOutputTransform(unsigned prog, float srgbScale);
@@ -110,7 +111,8 @@ private:
   Image readBack(unsigned framebuffer, int width, int height);
   void releaseMeshes();
   Context& context_;
-  std::map<int, unsigned> programs_; // key: order * 4 + volume * 2 + gbuffer; sky: -order
+  // key: order * 8 + probeSamples * 4 + volume * 2 + gbuffer; sky: -order
+  std::map<int, unsigned> programs_;
   std::unique_ptr<Lighting> lighting_;
   struct GpuMesh {
     unsigned vao = 0, buffers[4] = {};
