@@ -7,7 +7,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 add_executable(prtlight_viewer viewer/viewer.cpp)
 target_link_libraries(prtlight_viewer PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::bake
-                                              prtlight_glad glfw PkgConfig::IMGUI ${CMAKE_DL_LIBS})
+                                              prtlight_glad glfw PkgConfig::IMGUI TBB::tbb ${CMAKE_DL_LIBS})
 target_include_directories(prtlight_viewer PRIVATE /usr/include/imgui)
 target_compile_definitions(prtlight_viewer PRIVATE
   PRTLIGHT_VIEWER_DEFAULT_SCENE="${CMAKE_CURRENT_SOURCE_DIR}/viewer/scene.json")

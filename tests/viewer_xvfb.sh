@@ -50,4 +50,24 @@ oiiotool "$dir/window_surfaces.png" "$dir/off_surfaces.png" --fail 0.0118 --fail
 if oiiotool "$dir/window_surfaces.png" "$dir/window.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
   echo "--surface-transfer changed nothing (no self-shadowing seen)"; exit 1
 fi
-echo "viewer screenshot: mean $mean/255, matches the offscreen render; lights drawn as spheres; --offscreen honours --frames and --probe-view; --surface-transfer draws the same in the window and offscreen"
+# --sun-as-light: sunset's sun split off and lit as a light far away. Unshadowed, the frame is the
+# map's own within the gate (the split keeps the light; a sun in the wrong direction fails it).
+# With --surface-transfer its shadow ray gives a sharp shadow where the sun was a soft SH lobe:
+# the frames differ, and their means agree to 2 % (a dropped sun would take its share away).
+"$viewer" "$scene" --offscreen --map sunset --no-light-spheres --size 320x240 --screenshot "$dir/sunset.png" >/dev/null
+"$viewer" "$scene" --offscreen --map sunset --sun-as-light --no-light-spheres --size 320x240 \
+  --screenshot "$dir/sunset_sun.png" >/dev/null
+oiiotool "$dir/sunset.png" "$dir/sunset_sun.png" --fail 0.0118 --failpercent 0.5 --hardfail 0.0314 --diff \
+  || { echo "--sun-as-light changed the unshadowed frame"; exit 1; }
+"$viewer" "$scene" --offscreen --map sunset --surface-transfer --no-light-spheres --size 320x240 \
+  --screenshot "$dir/sunset_surfaces.png" >/dev/null
+"$viewer" "$scene" --offscreen --map sunset --sun-as-light --surface-transfer --no-light-spheres \
+  --size 320x240 --screenshot "$dir/sunset_sun_surfaces.png" >/dev/null
+if oiiotool "$dir/sunset_surfaces.png" "$dir/sunset_sun_surfaces.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
+  echo "--sun-as-light --surface-transfer shows no sun shadow"; exit 1
+fi
+meanOf() { oiiotool "$1" --printstats | awk '/Stats Avg/ {print ($3 + $4 + $5) / 3}'; }
+soft=$(meanOf "$dir/sunset_surfaces.png") sharp=$(meanOf "$dir/sunset_sun_surfaces.png")
+awk -v a="$soft" -v b="$sharp" 'BEGIN { exit !(b > 0.98 * a && b < 1.02 * a) }' \
+  || { echo "the sun's surface light lost or gained energy (mean $sharp against $soft)"; exit 1; }
+echo "viewer screenshot: mean $mean/255, matches the offscreen render; lights drawn as spheres; --offscreen honours --frames and --probe-view; --surface-transfer draws the same in the window and offscreen; --sun-as-light keeps the light and casts its shadow"

@@ -3,13 +3,14 @@
 // gl::useHostContext: no readback, exposure and sRGB in the shader).
 //   prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] [--screenshot OUT.png]
 //                   [--hide-ui] [--offscreen] [--exposure EV] [--no-light-spheres]
-//                   [--surface-transfer]
+//                   [--surface-transfer] [--map NAME] [--sun-as-light]
 // Controls: orbit camera (drag with the left button, wheel to zoom), spherical lights (move, add,
 // remove), environment map and its live rotation (SH rotation, or Haar re-projection of the
 // rotated cube map) and the time of day, probe lookup (none, trilinear, gradient) from the scene's
 // volume (baked as transfer and relit every frame, so the probes follow the sky and the lights),
 // the meshes' own surfaces relit from per-vertex transfer (self-shadowed, one interreflection;
-// --surface-transfer or its control), SH order and window, a probe view (small spheres shaded with
+// --surface-transfer or its control), a map's sun split off as a light that turns with the sky
+// (--sun-as-light or its control), SH order and window, a probe view (small spheres shaded with
 // each probe's SH, and the volume's bounds), and the frame time. --offscreen renders --frames
 // frames (default 1) through the default embedded backend (no window), prints their mean time, and
 // writes the last as --screenshot, with the probe view painted in under --probe-view; without a
@@ -24,6 +25,7 @@
 #include <prtlight/io/volume_file.hpp>
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/lighting/sun.hpp>
 #include <prtlight/scene/environment.hpp>
 #include <prtlight/sh/sh.hpp>
 #include <prtlight/volume/transfer_volume.hpp>
@@ -49,6 +51,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <imgui.h>
+#include <tbb/parallel_for.h>
 
 using namespace prtlight;
 
@@ -63,7 +66,8 @@ struct Options {
   std::string scene = PRTLIGHT_VIEWER_DEFAULT_SCENE, volume, screenshot;
   int width = 1280, height = 720, frames = 0;
   bool offscreen = false, hideUi = false, probeView = false, lightSpheres = true,
-       surfaceTransfer = false;
+       surfaceTransfer = false, sunAsLight = false;
+  int map = 0; // kMaps index
   // --present readback: the viewer's frame before the host path, kept as the baseline its frame
   // time is measured against (docs/demo.md): meshes uploaded every frame, an offscreen RGBA32F
   // frame read back, converted to sRGB8 on the CPU, uploaded again and blitted to the window.
@@ -113,7 +117,18 @@ Options parseArgs(int argc, char** argv) {
       o.probeView = true;
     else if (a == "--surface-transfer")
       o.surfaceTransfer = true;
-    else if (a == "--lookup") {
+    else if (a == "--sun-as-light")
+      o.sunAsLight = true;
+    else if (a == "--map") {
+      const std::string v = value();
+      o.map = -1;
+      for (int k = 1; k < int(std::size(kMaps)); ++k)
+        if (v == kMaps[k]) o.map = k;
+      if (o.map < 0)
+        throw Error("--map must name a blender-data studio light (forest, city, courtyard, "
+                    "interior, night, studio, sunrise, sunset), got \"" +
+                    v + "\"");
+    } else if (a == "--lookup") {
       const std::string v = value();
       o.lookup = v == "none" ? 0 : v == "trilinear" ? 1 : v == "gradient" ? 2 : -1;
       if (o.lookup < 0) throw Error("--lookup must be none, trilinear or gradient");
@@ -121,7 +136,7 @@ Options parseArgs(int argc, char** argv) {
       std::puts("prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] "
                 "[--screenshot OUT.png] [--hide-ui] [--offscreen] [--probe-view] "
                 "[--lookup none|trilinear|gradient] [--exposure EV] [--no-light-spheres] "
-                "[--present direct|readback] [--surface-transfer]");
+                "[--present direct|readback] [--surface-transfer] [--map NAME] [--sun-as-light]");
       std::exit(0);
     } else if (!a.empty() && a[0] == '-')
       throw Error("unknown option " + a);
@@ -160,10 +175,20 @@ struct ViewerState {
   ShRgb surfaceSky;
   std::uint64_t surfaceRevision = 0; // counts the relights, so the window uploads only new ones
   // The chosen map as the library's Environment (its SH, cube faces and Haar result cached),
-  // re-made when the map changes.
+  // re-made when the map or the sun choice changes.
   int loadedMap = -1;
   std::optional<Environment> environment;
+  // "sun as a light": the map's sun split off (extractSun) and lit as a spherical light far
+  // away that turns with the sky, the environment made of the residual map. The probes get it
+  // with visibility (moving-light probes), the surfaces with one shadow ray a vertex.
+  bool sunAsLight = false;
+  std::optional<DiscLightFit> sun; // in the map's own frame
+  std::unique_ptr<bake::RayScene> surfaceRays;
+  glm::vec3 surfaceSun{0.0f}; // the sun (direction times solid angle) the surfaces were relit with
 };
+
+// The sun as a spherical light at this distance, its radius from sin tau = r / d.
+constexpr double kSunDistance = 1000.0;
 
 glm::dmat3 yawMatrix(float degrees) {
   return glm::dmat3(
@@ -173,15 +198,22 @@ glm::dmat3 yawMatrix(float degrees) {
 // The environment for the current controls, set up by the library (Environment): the map, its
 // turn, SH rotation or the Haar re-projection (recomputed on change only), and the window.
 void applyEnvironment(ViewerState& s, Scene& scene) {
-  if (s.loadedMap != s.map) {
-    s.loadedMap = s.map;
+  const int mapKey = 2 * s.map + (s.sunAsLight ? 1 : 0);
+  if (s.loadedMap != mapKey) {
+    s.loadedMap = mapKey;
+    s.sun.reset();
     if (s.map == 0) {
       s.environment = Environment::fromScene(s.base);
     } else {
       const std::string path =
           std::string("/usr/share/blender/datafiles/studiolights/world/") + kMaps[s.map] + ".exr";
-      s.environment =
-          Environment::fromMap(std::make_shared<const Image>(io::loadImage(path)), 5, 64);
+      auto map = std::make_shared<const Image>(io::loadImage(path));
+      if (s.sunAsLight) {
+        SunSplit split = extractSun(*map);
+        s.sun = split.sun;
+        map = std::make_shared<const Image>(std::move(split.residual));
+      }
+      s.environment = Environment::fromMap(std::move(map), 5, 64);
     }
   }
   Environment& env = *s.environment;
@@ -224,11 +256,12 @@ bool sameLights(const std::vector<SphericalLightSource>& a,
   });
 }
 
-void relightVolume(ViewerState& s, const ShRgb& sky) {
+void relightVolume(ViewerState& s, const ShRgb& sky,
+                   const std::vector<SphericalLightSource>& lights) {
   if (!s.transfer) return;
-  if (!sameLights(s.base.sphericalLights, s.relitLights)) {
-    s.movingLights->setLights(s.base.sphericalLights);
-    s.relitLights = s.base.sphericalLights;
+  if (!sameLights(lights, s.relitLights)) {
+    s.movingLights->setLights(lights);
+    s.relitLights = lights;
     s.probesToRefresh = s.transfer->grid.probeCount();
   }
   const bool skyMoved = sky.order != s.relitSky.order || sky.coeffs != s.relitSky.coeffs;
@@ -251,7 +284,8 @@ constexpr int kSurfaceFaceSize = 16;
 void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
   Scene fixed = s.base;
   fixed.sphericalLights.clear();
-  const bake::RayScene rays(fixed);
+  s.surfaceRays = std::make_unique<bake::RayScene>(fixed);
+  const bake::RayScene& rays = *s.surfaceRays;
   std::fprintf(stderr, "prtlight_viewer: baking the surfaces' per-vertex transfer...\n");
   s.surfaces.clear();
   for (std::size_t i = 0; i < fixed.meshes.size(); ++i) {
@@ -270,20 +304,33 @@ void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
   }
 }
 
-// Exit radiance albedo/pi * integral L T dw per vertex under `sky`; unchanged skies relight
-// nothing.
-void relightSurfaces(ViewerState& s, const ShRgb& sky) {
+// Exit radiance albedo/pi * (integral L T dw + the sun's cos * Omega * radiance where its shadow
+// ray escapes) per vertex; `sun` is the direction to the sun times its solid angle (zero: no
+// sun). An unchanged sky and sun relight nothing.
+void relightSurfaces(ViewerState& s, const ShRgb& sky, const glm::vec3& sunRadiance,
+                     const glm::vec3& sun) {
   if (s.surfaces.empty()) bakeSurfaceTransfer(s, kTransferSkyOrder);
-  if (s.surfaceRevision > 0 && sky.order == s.surfaceSky.order && sky.coeffs == s.surfaceSky.coeffs)
+  if (s.surfaceRevision > 0 && sky.order == s.surfaceSky.order &&
+      sky.coeffs == s.surfaceSky.coeffs && sun == s.surfaceSun)
     return;
+  const float solidAngle = glm::length(sun);
+  const glm::vec3 toSun = solidAngle > 0.0f ? sun / solidAngle : glm::vec3(0.0f);
   s.surfaceRadiance.resize(s.surfaces.size());
   for (std::size_t i = 0; i < s.surfaces.size(); ++i) {
-    const glm::vec3 k =
-        s.base.materials[std::size_t(s.base.meshes[i].material)].albedo / float(std::numbers::pi);
-    s.surfaceRadiance[i] = bake::relightSh(s.surfaces[i], sky);
-    for (glm::vec3& c : s.surfaceRadiance[i]) c *= k;
+    const Mesh& m = s.base.meshes[i];
+    const glm::vec3 k = s.base.materials[std::size_t(m.material)].albedo / float(std::numbers::pi);
+    std::vector<glm::vec3>& out = s.surfaceRadiance[i];
+    out = bake::relightSh(s.surfaces[i], sky);
+    tbb::parallel_for(std::size_t(0), out.size(), [&](std::size_t v) {
+      const float c = glm::dot(m.normals[v], toSun);
+      // The transfer's own ray offset (bake/src/transfer.cpp).
+      if (c > 0.0f && !s.surfaceRays->occluded(m.positions[v] + 1e-4f * m.normals[v], toSun, 1e30f))
+        out[v] += c * solidAngle * sunRadiance;
+      out[v] *= k;
+    });
   }
   s.surfaceSky = sky;
+  s.surfaceSun = sun;
   ++s.surfaceRevision;
 }
 
@@ -300,12 +347,24 @@ Scene sceneFor(ViewerState& s) {
   scene.camera.target = s.target;
   scene.camera.position = s.target + s.orbitDistance * dir;
   applyEnvironment(s, scene);
-  relightVolume(s, scene.environment);
+  glm::vec3 sunVector(0.0f); // world direction to the sun times its solid angle
+  if (s.sun) {
+    const glm::dvec3 d = s.environment->rotation() * s.sun->direction;
+    scene.sphericalLights.push_back({s.target + glm::vec3(kSunDistance * d),
+                                     float(kSunDistance * std::sin(s.sun->halfAngle)),
+                                     glm::vec3(s.sun->radiance), true});
+    sunVector = glm::vec3(d * s.sun->solidAngle);
+  }
+  relightVolume(s, scene.environment, scene.sphericalLights);
   if (s.surfaceTransfer) {
     // The sky reaches the surfaces through their transfer only, at the shading order and window
-    // the direct path uses (shading_blocks.cpp); the lights stay direct.
-    relightSurfaces(s, applyWindow(withOrder(scene.environment, scene.shOrder),
-                                   scene.environmentWindow, scene.environmentWindowCutoff));
+    // the direct path uses (shading_blocks.cpp); the sun by one shadow ray a vertex; the other
+    // lights stay direct.
+    relightSurfaces(s,
+                    applyWindow(withOrder(scene.environment, scene.shOrder),
+                                scene.environmentWindow, scene.environmentWindowCutoff),
+                    s.sun ? glm::vec3(s.sun->radiance) : glm::vec3(0.0f), sunVector);
+    if (s.sun) scene.sphericalLights.back().shadeDirect = false;
     for (std::size_t i = 0; i < s.surfaceRadiance.size(); ++i)
       scene.meshes[i].vertexRadiance = s.surfaceRadiance[i];
     scene.environment = ShRgb();
@@ -325,11 +384,13 @@ Scene sceneFor(ViewerState& s) {
   return scene;
 }
 
-// What the window shows: the scene, and each spherical light as an emissive sphere of its radius
-// and radiance (black albedo: it emits and reflects nothing).
-Scene withLightSpheres(const Scene& scene) {
+// What the window shows: the scene, and each of its first `count` spherical lights (the ones the
+// controls move; not the sun) as an emissive sphere of its radius and radiance (black albedo: it
+// emits and reflects nothing).
+Scene withLightSpheres(const Scene& scene, std::size_t count) {
   Scene shown = scene;
-  for (const auto& l : scene.sphericalLights) {
+  for (std::size_t i = 0; i < std::min(count, scene.sphericalLights.size()); ++i) {
+    const SphericalLightSource& l = scene.sphericalLights[i];
     shown.materials.push_back({"spherical light", glm::vec3(0.0f), l.radiance});
     shown.meshes.push_back(makeSphere(l.position, l.radius, 24, int(shown.materials.size()) - 1));
   }
@@ -338,11 +399,17 @@ Scene withLightSpheres(const Scene& scene) {
 
 // What withLightSpheres adds as geometry: each light's position and radius (none when the
 // spheres are off; a leading count tells "off" from "no lights").
-std::vector<glm::vec4> sphereGeometry(const ViewerState& s, const Scene& scene) {
-  std::vector<glm::vec4> g{glm::vec4(s.lightSpheres ? float(scene.sphericalLights.size()) : -1.0f)};
+std::vector<glm::vec4> sphereGeometry(const ViewerState& s) {
+  std::vector<glm::vec4> g{
+      glm::vec4(s.lightSpheres ? float(s.base.sphericalLights.size()) : -1.0f)};
   if (s.lightSpheres)
-    for (const auto& l : scene.sphericalLights) g.emplace_back(l.position, l.radius);
+    for (const auto& l : s.base.sphericalLights) g.emplace_back(l.position, l.radius);
   return g;
+}
+
+// The scene as drawn: with the light spheres when they are on.
+Scene shownScene(const ViewerState& s, const Scene& scene) {
+  return s.lightSpheres ? withLightSpheres(scene, s.base.sphericalLights.size()) : scene;
 }
 
 std::vector<unsigned char> toSrgb8(const Image& img, float exposure) {
@@ -377,6 +444,8 @@ void initState(ViewerState& s, const Options& o) {
   s.exposure = o.exposure.value_or(s.base.camera.exposure);
   s.lightSpheres = o.lightSpheres;
   s.surfaceTransfer = o.surfaceTransfer;
+  s.sunAsLight = o.sunAsLight;
+  s.map = o.map;
   s.order = s.base.shOrder;
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (const auto& m : s.base.meshes)
@@ -518,6 +587,7 @@ void controls(ViewerState& s, double frameMs) {
   ImGui::PushItemWidth(150);
   ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
   ImGui::Combo("environment", &s.map, kMaps, IM_ARRAYSIZE(kMaps));
+  if (s.map > 0) ImGui::Checkbox("sun as a light", &s.sunAsLight);
   ImGui::SliderFloat(s.transfer ? "sky turn (deg)" : "rotate (deg)", &s.yawDeg, -180.0f, 180.0f);
   if (s.transfer) {
     float hours = 12.0f + s.yawDeg / 15.0f; // the sky turns 15 degrees an hour
@@ -556,7 +626,7 @@ void controls(ViewerState& s, double frameMs) {
       ImGui::Separator();
       ImGui::PopID();
     }
-    if (s.base.sphericalLights.size() < std::size_t(kMaxSphericalLights) &&
+    if (s.base.sphericalLights.size() + (s.sun ? 1 : 0) < std::size_t(kMaxSphericalLights) &&
         ImGui::Button("add light"))
       s.base.sphericalLights.push_back(
           {s.target + glm::vec3(0, 1.5f, 1.0f), 0.15f, glm::vec3(8.0f), true});
@@ -576,7 +646,7 @@ int runOffscreen(ViewerState& s, const Options& o) {
   const int frames = std::max(1, o.frames);
   Image img;
   const auto start = std::chrono::steady_clock::now();
-  const Scene shown = s.lightSpheres ? withLightSpheres(scene) : scene;
+  const Scene shown = shownScene(s, scene);
   for (int f = 0; f < frames; ++f) img = renderer.render(shown, o.width, o.height);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -661,9 +731,9 @@ int main(int argc, char** argv) {
         const Scene scene = sceneFor(s);
         // Meshes go to the GPU only when the geometry changed (the light spheres moved, resized,
         // came or went); other frames update the lighting alone.
-        const std::vector<glm::vec4> geometry = sphereGeometry(s, scene);
+        const std::vector<glm::vec4> geometry = sphereGeometry(s);
         if (o.readbackBaseline) {
-          renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
+          renderer.setScene(shownScene(s, scene));
           const Image frameImage = renderer.renderFrame(o.width, o.height);
           const std::vector<unsigned char> px = toSrgb8(frameImage, s.exposure);
           glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -673,11 +743,11 @@ int main(int argc, char** argv) {
           glBlitNamedFramebuffer(baselineFramebuffer, 0, 0, o.height, o.width, 0, 0, 0, o.width,
                                  o.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
         } else if (!uploadedGeometry || geometry != *uploadedGeometry) {
-          renderer.setScene(s.lightSpheres ? withLightSpheres(scene) : scene);
+          renderer.setScene(shownScene(s, scene));
           uploadedGeometry = geometry;
           uploadedSurfaces = surfaceKey(s);
         } else {
-          renderer.setLighting(s.lightSpheres ? withLightSpheres(scene) : scene);
+          renderer.setLighting(shownScene(s, scene));
           if (uploadedSurfaces != surfaceKey(s)) { // relit, or switched on or off
             for (std::size_t i = 0; i < s.base.meshes.size(); ++i)
               renderer.setVertexRadiance(i, scene.meshes[i].vertexRadiance);
