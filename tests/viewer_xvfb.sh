@@ -39,11 +39,12 @@ grep -q "3 offscreen frame(s)" "$dir/frames" || { echo "--offscreen ignored --fr
 if oiiotool "$dir/off_plain.png" "$dir/off_probes.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
   echo "--offscreen ignored --probe-view (the images agree)"; exit 1
 fi
-# --surface-transfer: the bunny lit by its relit per-vertex transfer; the window draws what the
+# --surface-transfer (at face 8, a quarter of the default's rays): the bunny lit by its relit
+# per-vertex transfer; the window draws what the
 # offscreen path draws, and the self-shadowing shows against the unshadowed sky per pixel.
-"$viewer" "$scene" --offscreen --surface-transfer --no-light-spheres --size 320x240 \
+"$viewer" "$scene" --offscreen --surface-transfer --surface-face 8 --no-light-spheres --size 320x240 \
   --screenshot "$dir/off_surfaces.png" >/dev/null
-xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "$scene" --surface-transfer --frames 3 --size 320x240 \
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "$scene" --surface-transfer --surface-face 8 --frames 3 --size 320x240 \
   --hide-ui --no-light-spheres --screenshot "$dir/window_surfaces.png"
 oiiotool "$dir/window_surfaces.png" "$dir/off_surfaces.png" --fail 0.0118 --failpercent 0.5 --hardfail 0.0314 --diff \
   || { echo "window and offscreen differ with --surface-transfer"; exit 1; }
@@ -53,21 +54,22 @@ fi
 # --sun-as-light: sunset's sun split off and lit as a light far away. Unshadowed, the frame is the
 # map's own within the gate (the split keeps the light; a sun in the wrong direction fails it).
 # With --surface-transfer its shadow ray gives a sharp shadow where the sun was a soft SH lobe:
-# the frames differ, and their means agree to 2 % (a dropped sun would take its share away).
+# the frames differ, and their red means (sunset's sun is red: radiance 2694, 414, 0) agree to
+# 1.5 % (measured 0.2 %; dropping the sun's surface term takes 3.7 % away).
 "$viewer" "$scene" --offscreen --map sunset --no-light-spheres --size 320x240 --screenshot "$dir/sunset.png" >/dev/null
 "$viewer" "$scene" --offscreen --map sunset --sun-as-light --no-light-spheres --size 320x240 \
   --screenshot "$dir/sunset_sun.png" >/dev/null
 oiiotool "$dir/sunset.png" "$dir/sunset_sun.png" --fail 0.0118 --failpercent 0.5 --hardfail 0.0314 --diff \
   || { echo "--sun-as-light changed the unshadowed frame"; exit 1; }
-"$viewer" "$scene" --offscreen --map sunset --surface-transfer --no-light-spheres --size 320x240 \
+"$viewer" "$scene" --offscreen --map sunset --surface-transfer --surface-face 8 --no-light-spheres --size 320x240 \
   --screenshot "$dir/sunset_surfaces.png" >/dev/null
-"$viewer" "$scene" --offscreen --map sunset --sun-as-light --surface-transfer --no-light-spheres \
+"$viewer" "$scene" --offscreen --map sunset --sun-as-light --surface-transfer --surface-face 8 --no-light-spheres \
   --size 320x240 --screenshot "$dir/sunset_sun_surfaces.png" >/dev/null
 if oiiotool "$dir/sunset_surfaces.png" "$dir/sunset_sun_surfaces.png" --fail 0.0118 --failpercent 0.5 --diff >/dev/null 2>&1; then
   echo "--sun-as-light --surface-transfer shows no sun shadow"; exit 1
 fi
-meanOf() { oiiotool "$1" --printstats | awk '/Stats Avg/ {print ($3 + $4 + $5) / 3}'; }
-soft=$(meanOf "$dir/sunset_surfaces.png") sharp=$(meanOf "$dir/sunset_sun_surfaces.png")
-awk -v a="$soft" -v b="$sharp" 'BEGIN { exit !(b > 0.98 * a && b < 1.02 * a) }' \
-  || { echo "the sun's surface light lost or gained energy (mean $sharp against $soft)"; exit 1; }
+redMean() { oiiotool "$1" --printstats | awk '/Stats Avg/ {print $3}'; }
+soft=$(redMean "$dir/sunset_surfaces.png") sharp=$(redMean "$dir/sunset_sun_surfaces.png")
+awk -v a="$soft" -v b="$sharp" 'BEGIN { exit !(b > 0.985 * a && b < 1.015 * a) }' \
+  || { echo "the sun's surface light lost or gained energy (red mean $sharp against $soft)"; exit 1; }
 echo "viewer screenshot: mean $mean/255, matches the offscreen render; lights drawn as spheres; --offscreen honours --frames and --probe-view; --surface-transfer draws the same in the window and offscreen; --sun-as-light keeps the light and casts its shadow"

@@ -3,7 +3,7 @@
 // gl::useHostContext: no readback, exposure and sRGB in the shader).
 //   prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] [--screenshot OUT.png]
 //                   [--hide-ui] [--offscreen] [--exposure EV] [--no-light-spheres]
-//                   [--surface-transfer] [--map NAME] [--sun-as-light]
+//                   [--surface-transfer] [--surface-face N] [--map NAME] [--sun-as-light]
 // Controls: orbit camera (drag with the left button, wheel to zoom), spherical lights (move, add,
 // remove), environment map and its live rotation (SH rotation, or Haar re-projection of the
 // rotated cube map) and the time of day, probe lookup (none, trilinear, gradient) from the scene's
@@ -67,7 +67,8 @@ struct Options {
   int width = 1280, height = 720, frames = 0;
   bool offscreen = false, hideUi = false, probeView = false, lightSpheres = true,
        surfaceTransfer = false, sunAsLight = false;
-  int map = 0; // kMaps index
+  int map = 0;              // kMaps index
+  int surfaceFaceSize = 16; // --surface-face
   // --present readback: the viewer's frame before the host path, kept as the baseline its frame
   // time is measured against (docs/demo.md): meshes uploaded every frame, an offscreen RGBA32F
   // frame read back, converted to sRGB8 on the CPU, uploaded again and blitted to the window.
@@ -117,7 +118,12 @@ Options parseArgs(int argc, char** argv) {
       o.probeView = true;
     else if (a == "--surface-transfer")
       o.surfaceTransfer = true;
-    else if (a == "--sun-as-light")
+    else if (a == "--surface-face") {
+      const std::string v = value();
+      o.surfaceFaceSize = std::atoi(v.c_str());
+      if (o.surfaceFaceSize < 2 || o.surfaceFaceSize > 64 || std::to_string(o.surfaceFaceSize) != v)
+        throw Error("--surface-face must be an integer within 2..64, got \"" + v + "\"");
+    } else if (a == "--sun-as-light")
       o.sunAsLight = true;
     else if (a == "--map") {
       const std::string v = value();
@@ -136,7 +142,8 @@ Options parseArgs(int argc, char** argv) {
       std::puts("prtlight_viewer [SCENE.json] [--volume FILE] [--size WxH] [--frames N] "
                 "[--screenshot OUT.png] [--hide-ui] [--offscreen] [--probe-view] "
                 "[--lookup none|trilinear|gradient] [--exposure EV] [--no-light-spheres] "
-                "[--present direct|readback] [--surface-transfer] [--map NAME] [--sun-as-light]");
+                "[--present direct|readback] [--surface-transfer] [--surface-face N] [--map NAME] "
+                "[--sun-as-light]");
       std::exit(0);
     } else if (!a.empty() && a[0] == '-')
       throw Error("unknown option " + a);
@@ -170,6 +177,7 @@ struct ViewerState {
   // interreflection off their own mesh) by the same turned sky as the probes, instead of the
   // unshadowed sky per pixel: baked on first use, relit when the sky moves.
   bool surfaceTransfer = false;
+  int surfaceFaceSize = 16; // the per-vertex cubes: the bunny's 34,835 vertices bake in seconds
   std::vector<bake::VertexTransfer> surfaces;          // per mesh of `base`
   std::vector<std::vector<glm::vec3>> surfaceRadiance; // per mesh, under surfaceSky
   ShRgb surfaceSky;
@@ -278,9 +286,6 @@ void relightVolume(ViewerState& s, const ShRgb& sky,
 // The maps' SH order (loadMap): the probes and surfaces see all of the sky the viewer lights with.
 constexpr int kTransferSkyOrder = 5;
 
-// Face size of the surfaces' per-vertex cubes: the bunny's 34,835 vertices bake in seconds.
-constexpr int kSurfaceFaceSize = 16;
-
 void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
   Scene fixed = s.base;
   fixed.sphericalLights.clear();
@@ -293,7 +298,7 @@ void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
     const glm::vec3 albedo = fixed.materials[std::size_t(m.material)].albedo;
     bake::TransferSettings ts;
     ts.shOrder = skyOrder;
-    ts.faceSize = kSurfaceFaceSize;
+    ts.faceSize = s.surfaceFaceSize;
     ts.haar = false;
     ts.bounces = 1;
     // The interreflection's albedo is grey (TransferSettings): the material's mean.
@@ -444,6 +449,7 @@ void initState(ViewerState& s, const Options& o) {
   s.exposure = o.exposure.value_or(s.base.camera.exposure);
   s.lightSpheres = o.lightSpheres;
   s.surfaceTransfer = o.surfaceTransfer;
+  s.surfaceFaceSize = o.surfaceFaceSize;
   s.sunAsLight = o.sunAsLight;
   s.map = o.map;
   s.order = s.base.shOrder;
