@@ -404,7 +404,6 @@ struct SceneParser {
   std::vector<Orientation> orientations;     // per mesh
   std::vector<DiscLightFit> discsFromCoeffs; // the lights of the last coefficient file read
 
-  // FaceOrientation::Auto, once lights, camera and grid are known (docs/scene.md).
   // A room holds its probe grid: most of the centres of the grid box's 3x3x3 blocks lie inside
   // it. An object's grid surrounds it, and the box's centre alone may fall inside the object (the
   // viewer's bunny did, and was turned inside out).
@@ -419,6 +418,7 @@ struct SceneParser {
     return inside > 13;
   }
 
+  // FaceOrientation::Auto, once lights, camera and grid are known (docs/scene.md).
   void orientClosedMeshes() {
     std::vector<glm::dvec3> inside;
     for (const auto& l : s.sphericalLights) inside.push_back(glm::dvec3(l.position));
