@@ -11,7 +11,7 @@ typedef float Float16 __attribute__((vector_size(64))); // AVX-512 kernels only
 template <class T> struct ScalarOf { using type = T; };
 template <> struct ScalarOf<Float8> { using type = float; };
 template <class T> struct Zero {
-  static T value() { return T(0); }
+  static constexpr T value() { return T(0); }
 };
 template <> struct Zero<Float8> {
   static Float8 value() { return Float8{}; }
@@ -25,11 +25,13 @@ template <> struct Zero<Float16> {
 // polynomials serve the single-direction path (o writes out[k]) and the batched SoA path (o writes
 // out[k * n + i], contiguous in i, which the compiler vectorises). Constants with their closed
 // forms; CS phase: odd m negative.
-template <class T, class O> [[gnu::always_inline]] inline void band0(O&& o) {
+// constexpr for scalar T: the AVX-512 single-direction basis reads its tables off these at
+// compile time (sh.cpp).
+template <class T, class O> [[gnu::always_inline]] constexpr void band0(O&& o) {
   using S = typename ScalarOf<T>::type;
   o(0, Zero<T>::value() + S(0.28209479177387814)); // 1/(2 sqrt(pi))
 }
-template <class T, class O> [[gnu::always_inline]] inline void band1(T x, T y, T z, O&& o) {
+template <class T, class O> [[gnu::always_inline]] constexpr void band1(T x, T y, T z, O&& o) {
   using S = typename ScalarOf<T>::type;
   o(1, S(-0.4886025119029199) * y); // -sqrt(3/(4pi)) y
   o(2, S(0.4886025119029199) * z);
@@ -40,7 +42,7 @@ template <class T, class O> [[gnu::always_inline]] inline void band1(T x, T y, T
 // output is one product (about half the multiplies of the expanded polynomials in band2-band4).
 // Each constant is the band's normalisation with the Legendre polynomial's own factor folded in.
 template <int Order, class T, class O>
-[[gnu::always_inline]] inline void evalUnrolled(T x, T y, T z, O&& o) {
+[[gnu::always_inline]] constexpr void evalUnrolled(T x, T y, T z, O&& o) {
   using S = typename ScalarOf<T>::type;
   band0<T>(o);
   if constexpr (Order > 1) band1(x, y, z, o);
@@ -85,5 +87,9 @@ template <int Order, class T, class O>
     }
   }
 }
+
+// The portable single-direction path (orders 2-5) that evalBasis3 and evalBasis5 take without
+// AVX-512 (sh.cpp), for the tests to check on any machine.
+void evalBasisPortable(int order, float x, float y, float z, float* out);
 
 } // namespace prtlight::detail

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <immintrin.h>
 #include <numbers>
 #include <string>
 
@@ -182,16 +184,122 @@ void evalBasis(int order, const glm::vec3& dir, float* out) {
   evalBasisGeneral(order, dir, out);
 }
 
+namespace {
+
+// The single-direction basis of orders 3 and 5 in whole AVX-512 vectors (two stores, not 25
+// scalar ones), from the factored form of evalUnrolled: y_k = P_k(z) T_k(x, y), with T_k one of
+// 1, C_m, S_m (C_m + i S_m = (x + iy)^m; m = 0, m > 0 and m < 0) and P_k of degree <= 4 in z.
+// The P_k are read off evalUnrolled at compile time, so that its constants stay the only copy:
+// at (x, y) = (0.8, 0.6) no T_k vanishes, and P_k at z = 0, +-1, +-2 fixes its five coefficients
+// (even and odd parts: a0 = P(0); a2 + a4 = (P(1) + P(-1))/2 - a0, 4 a2 + 16 a4 likewise at 2).
+struct FactoredBasis {
+  // Lane of T_k in (x, y, C2, S2, C3, S3, C4, S4 | 1): 16 picks the constant of the second source.
+  alignas(64) std::int32_t trig[32] = {};
+  alignas(64) float poly[5][32] = {}; // P_k(z) = sum_j poly[j][k] z^j
+};
+constexpr int trigLane(int l, int m) {
+  if (m == 0) return 16;
+  const int a = m > 0 ? m : -m;
+  return a == 1 ? (m > 0 ? 0 : 1) : 2 * (a - 2) + 2 + (m > 0 ? 0 : 1);
+}
+constexpr FactoredBasis makeFactoredBasis() {
+  FactoredBasis f;
+  double c[5] = {1, 0.8, 0, 0, 0}, sn[5] = {0, 0.6, 0, 0, 0};
+  for (int m = 2; m < 5; ++m) {
+    c[m] = c[m - 1] * 0.8 - sn[m - 1] * 0.6;
+    sn[m] = c[m - 1] * 0.6 + sn[m - 1] * 0.8;
+  }
+  double at[5][25] = {};
+  constexpr double zs[5] = {0, 1, -1, 2, -2};
+  for (int j = 0; j < 5; ++j)
+    detail::evalUnrolled<5>(0.8, 0.6, zs[j], [&at, j](int k, double v) { at[j][k] = v; });
+  for (int l = 0; l < 5; ++l)
+    for (int m = -l; m <= l; ++m) {
+      const int k = l * (l + 1) + m, a = m > 0 ? m : -m;
+      const double t = m == 0 ? 1.0 : m > 0 ? c[a] : sn[a];
+      double p[5];
+      for (int j = 0; j < 5; ++j) p[j] = at[j][k] / t;
+      const double e1 = (p[1] + p[2]) / 2 - p[0], e2 = (p[3] + p[4]) / 2 - p[0];
+      const double o1 = (p[1] - p[2]) / 2, o2 = (p[3] - p[4]) / 2;
+      const double a4 = (e2 - 4 * e1) / 12, a3 = (o2 - 2 * o1) / 6;
+      const double coeff[5] = {p[0], o1 - a3, e1 - a4, a3, a4};
+      for (int j = 0; j < 5; ++j) f.poly[j][k] = float(coeff[j]);
+      f.trig[k] = trigLane(l, m);
+    }
+  return f;
+}
+constexpr FactoredBasis kFactoredBasis = makeFactoredBasis();
+
+} // namespace
+
+PRTLIGHT_AVX512_BEGIN
+namespace {
+
+template <int Order> void basisAvx512(const glm::vec3& d, float* out) {
+  static_assert(Order == 3 || Order == 5);
+  const __m128 v = _mm_maskz_loadu_ps(0x7, &d.x); // (x, y, z, 0)
+  // (x + iy)^m for m = 2, 3, 4 as (C, S) pairs: a complex product is one multiply and one
+  // fmaddsub of duplicated lanes.
+  auto times = [](__m128 a, __m128 b) __attribute__((always_inline)) {
+    return _mm_fmaddsub_ps(_mm_moveldup_ps(a), b,
+                           _mm_mul_ps(_mm_movehdup_ps(a), _mm_shuffle_ps(b, b, 0xB1)));
+  };
+  const __m128 z1 = v, z2 = times(z1, z1);
+  __m512 trig;
+  if constexpr (Order == 5) {
+    const __m128 z3 = times(z2, z1), z4 = times(z2, z2);
+    trig =
+        _mm512_insertf32x4(_mm512_castps128_ps512(_mm_movelh_ps(z1, z2)), _mm_movelh_ps(z3, z4), 1);
+  } else {
+    trig = _mm512_castps128_ps512(_mm_movelh_ps(z1, z2));
+  }
+  const __m512 zz = _mm512_set1_ps(_mm_cvtss_f32(_mm_movehl_ps(v, v)));
+  const __m512 one = _mm512_set1_ps(1.0f);
+  constexpr int kVectors = Order == 5 ? 2 : 1;
+  constexpr int kDegree = Order - 1;
+#pragma GCC unroll 2
+  for (int r = 0; r < kVectors; ++r) {
+    __m512 p = _mm512_load_ps(kFactoredBasis.poly[kDegree] + 16 * r);
+#pragma GCC unroll 4
+    for (int j = kDegree - 1; j >= 0; --j)
+      p = _mm512_fmadd_ps(p, zz, _mm512_load_ps(kFactoredBasis.poly[j] + 16 * r));
+    const __m512 t =
+        _mm512_permutex2var_ps(trig, _mm512_load_si512(kFactoredBasis.trig + 16 * r), one);
+    const int n = Order * Order - 16 * r;
+    _mm512_mask_storeu_ps(out + 16 * r, n >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << n) - 1),
+                          _mm512_mul_ps(p, t));
+  }
+}
+
+} // namespace
+PRTLIGHT_AVX512_END
+
+void detail::evalBasisPortable(int order, float x, float y, float z, float* out) {
+  const glm::vec3 d(x, y, z);
+  switch (order) {
+  case 2:
+    return evalUnrolledTo<2>(d, out);
+  case 3:
+    return evalUnrolledTo<3>(d, out);
+  case 4:
+    return evalUnrolledTo<4>(d, out);
+  default:
+    return evalUnrolledTo<5>(d, out);
+  }
+}
+
 void evalBasis2(const glm::vec3& d, float* out) {
   evalUnrolledTo<2>(d, out);
 }
 void evalBasis3(const glm::vec3& d, float* out) {
+  if (detail::kHasAvx512) return basisAvx512<3>(d, out);
   evalUnrolledTo<3>(d, out);
 }
 void evalBasis4(const glm::vec3& d, float* out) {
   evalUnrolledTo<4>(d, out);
 }
 void evalBasis5(const glm::vec3& d, float* out) {
+  if (detail::kHasAvx512) return basisAvx512<5>(d, out);
   evalUnrolledTo<5>(d, out);
 }
 

@@ -8,6 +8,8 @@
 #include <prtlight/testing/quadrature.hpp>
 #include <prtlight/testing/tolerance.hpp>
 
+#include "sh/internal/sh_bands.hpp"
+
 using namespace prtlight;
 using prtlight::test::referenceSh;
 
@@ -108,6 +110,12 @@ TEST(ShBasis, UnrolledOrders2To5MatchGeneralPath) {
       for (int i = 0; i < order * order; ++i)
         PRTLIGHT_ASSERT_NEAR_BOUND(out[i], ref[i], kUnrolledTol,
                                    prtlight::test::bounds::kFloatRounding);
+      // The portable path too (orders 3 and 5 take an AVX-512 kernel where the CPU has one).
+      detail::evalBasisPortable(order, float(d.x), float(d.y), float(d.z), out);
+      for (int i = 0; i < order * order; ++i)
+        PRTLIGHT_ASSERT_NEAR_BOUND(out[i], ref[i], kUnrolledTol,
+                                   prtlight::test::bounds::kFloatRounding)
+            << "portable " << order << ":" << i;
     }
   }
 }
