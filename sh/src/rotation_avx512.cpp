@@ -122,16 +122,6 @@ PRTLIGHT_AVX512 float reciprocalSqrt(float x) {
   return y * (1.5f - 0.5f * x * y * y);
 }
 
-// eulerCosSin (rotation_kernels.hpp) with reciprocal square roots.
-PRTLIGHT_AVX512 EulerCosSin<float> eulerCosSinFast(const glm::mat3& R) {
-  const float r02 = R[2][0], r12 = R[2][1], r22 = R[2][2];
-  const float sb2 = r02 * r02 + r12 * r12;
-  if (!(sb2 > 1e-10f)) return eulerCosSin(R); // beta near 0 or pi, or not finite
-  // (r22, sb) is unit for a rotation; unlike the portable path it is not renormalised.
-  const float inv = reciprocalSqrt(sb2);
-  return {r02 * inv, r12 * inv, r22, sb2 * inv, -R[0][2] * inv, R[1][2] * inv};
-}
-
 PRTLIGHT_AVX512 AngleTables angleTables(const EulerCosSin<float>& e, int bands) {
   // Powers of z = (cos, sin) for the three angles at once, by squaring: depth 3 up to z^7.
   auto mul = [](__m128 ac, __m128 as, __m128 bc, __m128 bs, __m128& c, __m128& s) {
@@ -165,6 +155,70 @@ PRTLIGHT_AVX512 AngleTables angleTables(const EulerCosSin<float>& e, int bands) 
   return t;
 }
 
+// The tables straight from R, with the normalisation off the critical path. Normalising the three
+// bases first (eulerCosSin with a reciprocal square root, then angleTables) had put the square
+// root, its Newton step and the powers in one chain: with inv = 1 in its place, order 5 took
+// 14.8 ns against 19.8 (BM_RotateFast, AMD EPYC), and with the whole tables precomputed 8.6 ns.
+// Here alpha's base (r02, r12) and gamma's (-r20, r21) have length sb = sin beta, so their m-th
+// powers are sb^m (cos, sin)(m angle), scaled by inv^m afterwards (inv = 1/sb, computed beside
+// the products). beta's base is held as a + i sb b with (a, b) = (cos beta, 1); its product rule
+// takes q = sb^2 into the b d term, so that its powers are (cos m beta, sin m beta / sb) and only
+// the sines are scaled, by sb. R is taken to be a rotation (r22^2 + sb^2 = 1), not renormalised as
+// on the portable path; near beta = 0 or pi it takes eulerCosSin's branch.
+PRTLIGHT_AVX512 AngleTables angleTablesFast(const glm::mat3& R, int bands) {
+  const float r02 = R[2][0], r12 = R[2][1], r22 = R[2][2];
+  const float sb2 = r02 * r02 + r12 * r12;
+  if (!(sb2 > 1e-10f))
+    return angleTables(eulerCosSin(R), bands); // beta near 0 or pi, or not finite
+  struct Power {
+    __m128 c, s, qs; // qs = q s
+  };
+  auto mul = [](const Power& a, const Power& b) {
+    return Power{_mm_fmsub_ps(a.c, b.c, _mm_mul_ps(a.qs, b.s)),
+                 _mm_fmadd_ps(a.c, b.s, _mm_mul_ps(a.s, b.c)),
+                 _mm_fmadd_ps(a.c, b.qs, _mm_mul_ps(a.qs, b.c))};
+  };
+  Power p[8];
+  p[0] = {_mm_set1_ps(1.0f), _mm_setzero_ps(), _mm_setzero_ps()};
+  p[1].c = _mm_setr_ps(r02, r22, -R[0][2], 0.0f);
+  p[1].s = _mm_setr_ps(r12, 1.0f, R[1][2], 0.0f);
+  p[1].qs = _mm_mul_ps(_mm_setr_ps(1.0f, sb2, 1.0f, 0.0f), p[1].s);
+  for (int m = 4; m < 8; ++m) p[m] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
+  p[2] = mul(p[1], p[1]);
+  p[3] = mul(p[2], p[1]);
+  if (bands > 4) p[4] = mul(p[2], p[2]);
+  if (bands > 5) {
+    p[5] = mul(p[4], p[1]);
+    p[6] = mul(p[4], p[2]);
+    p[7] = mul(p[4], p[3]);
+  }
+  auto pack = [&p](int m0, __m128 Power::*part) {
+    const __m256 lo = _mm256_insertf128_ps(_mm256_castps128_ps256(p[m0].*part), p[m0 + 1].*part, 1);
+    const __m256 hi =
+        _mm256_insertf128_ps(_mm256_castps128_ps256(p[m0 + 2].*part), p[m0 + 3].*part, 1);
+    return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1);
+  };
+  // Lane 4m + angle of [lo | hi] takes inv^m (bit 0 of m: lanes 4-7 and 12-15; bit 1: 8-15; hi
+  // adds inv^4); beta's lanes (4m + 1) take 1 for the cosines and sb for the sines.
+  const float inv = reciprocalSqrt(sb2);
+  // inv^2 by its own division, beside the reciprocal square root rather than after it.
+  const __m512 one = _mm512_set1_ps(1.0f), b1 = _mm512_set1_ps(inv),
+               b2 = _mm512_set1_ps(1.0f / sb2);
+  const __m512 wLo =
+      _mm512_mul_ps(_mm512_mask_mov_ps(one, 0xF0F0, b1), _mm512_mask_mov_ps(one, 0xFF00, b2));
+  const __m512 wHi = _mm512_mul_ps(wLo, _mm512_mul_ps(b2, b2));
+  const __m512 sb = _mm512_set1_ps(sb2 * inv);
+  constexpr __mmask16 kBeta = 0x2222;
+  AngleTables t;
+  t.cLo = _mm512_mul_ps(pack(0, &Power::c), _mm512_mask_mov_ps(wLo, kBeta, one));
+  t.sLo = _mm512_mul_ps(pack(0, &Power::s), _mm512_mask_mov_ps(wLo, kBeta, sb));
+  t.cHi = bands > 4 ? _mm512_mul_ps(pack(4, &Power::c), _mm512_mask_mov_ps(wHi, kBeta, one))
+                    : _mm512_setzero_ps();
+  t.sHi = bands > 4 ? _mm512_mul_ps(pack(4, &Power::s), _mm512_mask_mov_ps(wHi, kBeta, sb))
+                    : _mm512_setzero_ps();
+  return t;
+}
+
 // The z-rotation factors of one register for one angle: v' = v cos + partner(v) sin, the sines
 // carrying the partner's sign flip (see LaneTables).
 struct ZFactors {
@@ -188,11 +242,14 @@ PRTLIGHT_AVX512 __m512 zRotate(__m512 v, const ZFactors& z, int r) {
 // X v (or X^T v) for register R: one permute and one multiply-add per colour.
 template <int R, bool Transposed> PRTLIGHT_AVX512 __m512 xRotate(__m512 v) {
   constexpr const PermutedTerms& terms = Transposed ? kLanes.xt[R] : kLanes.x[R];
-  __m512 acc[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+  auto term = [&](int k) { return _mm512_permutexvar_ps(_mm512_load_si512(terms.index[k]), v); };
+  // Two chains, each started by a multiply (a multiply-add onto zero is a cycle longer).
+  static_assert(terms.count >= 2);
+  __m512 acc[2] = {_mm512_mul_ps(term(0), _mm512_load_ps(terms.factor[0])),
+                   _mm512_mul_ps(term(1), _mm512_load_ps(terms.factor[1]))};
 #pragma GCC unroll 8
-  for (int k = 0; k < terms.count; ++k)
-    acc[k & 1] = _mm512_fmadd_ps(_mm512_permutexvar_ps(_mm512_load_si512(terms.index[k]), v),
-                                 _mm512_load_ps(terms.factor[k]), acc[k & 1]);
+  for (int k = 2; k < terms.count; ++k)
+    acc[k & 1] = _mm512_fmadd_ps(term(k), _mm512_load_ps(terms.factor[k]), acc[k & 1]);
   return _mm512_add_ps(acc[0], acc[1]);
 }
 
@@ -207,7 +264,7 @@ template <int Order> struct Factors {
 };
 
 template <int Order> PRTLIGHT_AVX512 Factors<Order> factors(const glm::mat3& R) {
-  const AngleTables t = angleTables(eulerCosSinFast(R), Order);
+  const AngleTables t = angleTablesFast(R, Order);
   Factors<Order> f;
 #pragma GCC unroll 8
   for (int r = 0; r < Factors<Order>::kRegs; ++r) {

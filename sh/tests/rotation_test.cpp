@@ -191,14 +191,15 @@ TEST(ShRotation, MirrorXIsTheReflectionOfTheFunction) {
 
 // The reference shares nothing with the rotation code: a delta at w has coefficients y(w), so
 // rotating them must give y(R w), evaluated by the basis recurrence. Covers the compile-time
-// unrolled orders, the AVX-512 kernel (2-8, when the CPU has it), the general path (9-12), the
+// unrolled orders, the AVX-512 kernel (2-8, when the CPU has it; 2e-5 is just above its switch to
+// the near-singular branch, where inv^7 reaches 1e35), the general path (9-12), the
 // fused RGB entry point and rotations near the zyz singularity (beta near 0 and pi). The portable
 // float paths are called directly too, so that an AVX-512 machine checks them as well.
 TEST(ShRotation, EveryFastPathMovesTheBasisWithTheDirection) {
   std::mt19937_64 rng(11);
   std::vector<glm::dmat3> rotations;
   for (int k = 0; k < 12; ++k) rotations.push_back(randomRotation(rng));
-  for (double angle : {1e-3, 1e-4, 3e-6, 1e-8, std::numbers::pi - 1e-4, std::numbers::pi})
+  for (double angle : {1e-3, 1e-4, 2e-5, 3e-6, 1e-8, std::numbers::pi - 1e-4, std::numbers::pi})
     rotations.push_back(glm::dmat3(glm::rotate(glm::dmat4(1.0), angle, glm::dvec3(0.6, 0.8, 0))));
   for (const glm::dmat3& R : rotations)
     for (int order = 1; order <= 12; ++order) {
