@@ -7,4 +7,4 @@ prtlight_module(lighting
 prtlight_module_tests(lighting
   SOURCES tests/lights_test.cpp tests/envmap_test.cpp tests/irradiance_test.cpp tests/haar_test.cpp
   LIBS prtlight::lighting prtlight::io prtlight::testing)
-target_compile_options(prtlight_lighting PRIVATE -ffp-contract=fast) # as in sh/CMakeLists.txt
+target_compile_options(prtlight_lighting PRIVATE -ffp-contract=fast -fno-math-errno) # as in sh/CMakeLists.txt

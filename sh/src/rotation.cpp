@@ -272,7 +272,11 @@ template <class S, class V>
   // f_1(w) = k v.w with v = (-c_{1,1}, -c_{1,-1}, c_{1,0}) (band1() in sh_bands.hpp): rotating f
   // rotates v. glm is column-major: (R v)_i = sum_j R[j][i] v_j.
   const V v0 = -in[3], v1 = -in[1], v2 = in[2];
-  auto row = [&](int i) { return v0 * R[0][i] + v1 * R[1][i] + v2 * R[2][i]; };
+  // always_inline: a -march=native build left these lambdas as calls (rotate(ShRgb) order 3
+  // 1.15x slower than the default build).
+  auto row = [&](int i) __attribute__((always_inline)) {
+    return v0 * R[0][i] + v1 * R[1][i] + v2 * R[2][i];
+  };
   out[1] = -row(1);
   out[2] = row(2);
   out[3] = -row(0);
@@ -292,7 +296,7 @@ template <class S, class V>
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < 3; ++j) P[k][j] = Q[k][0] * R[0][j] + Q[k][1] * R[1][j] + Q[k][2] * R[2][j];
   // Q'_ij = sum_k R_ik P[k][j].
-  auto entry = [&](int i, int j) {
+  auto entry = [&](int i, int j) __attribute__((always_inline)) {
     return P[0][j] * R[0][i] + P[1][j] * R[1][i] + P[2][j] * R[2][i];
   };
   o[0] = entry(0, 1) * kInvA;
