@@ -4,10 +4,12 @@
 #include <prtlight/sh/sh.hpp>
 
 #include "core/internal/simd_dispatch.hpp"
+#include "lighting/internal/cap_lights.hpp"
 #include "sh/internal/sh_bands.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <immintrin.h>
 #include <numbers>
 
 #include <glm/geometric.hpp>
@@ -105,22 +107,47 @@ ShRgb sphereLight(int order, const glm::dvec3& center, double radius, const glm:
 
 namespace {
 
-// Unrolled per order so that every Legendre and normalisation constant folds at compile time.
+// The band factors 2pi int_{cos tau}^1 P_l without the cancellation that P_{l-1} - P_{l+1} has
+// for a small cap (a sun 4.65 mrad across has 1 - cos tau = 1.1e-5, against float's 6e-8 in
+// cos tau): 2pi (1 - x) for l = 0, and for l >= 1, from int_x^1 P_l = (1 - x^2) P_l'(x)/(l(l+1)),
+// sin^2 tau H_l(x) with H_l = 2pi P_l' / (l(l+1)), a polynomial without that trouble
+// (P_l'(1) = l(l+1)/2). kCapBand[l][k] is H_l's x^k coefficient, from Bonnet's recurrence.
+struct CapBandTable {
+  float h[5][4] = {};
+};
+constexpr CapBandTable makeCapBandTable() {
+  double p[6][6] = {}; // p[l][k]: x^k coefficient of P_l
+  p[0][0] = 1.0;
+  p[1][1] = 1.0;
+  for (int l = 2; l < 6; ++l)
+    for (int k = 0; k <= l; ++k)
+      p[l][k] = ((k > 0 ? (2 * l - 1) * p[l - 1][k - 1] : 0.0) - (l - 1) * p[l - 2][k]) / l;
+  CapBandTable t;
+  for (int l = 1; l < 5; ++l)
+    for (int k = 0; k < l; ++k)
+      t.h[l][k] = float(2.0 * std::numbers::pi * (k + 1) * p[l][k + 1] / (l * (l + 1)));
+  return t;
+}
+constexpr CapBandTable kCapBand = makeCapBandTable();
+
+// Unrolled per order so that every constant folds at compile time. x = cos tau, with 1 - cos tau
+// and sin^2 tau passed in because neither can be had from x without cancellation.
 template <int Order>
-[[gnu::always_inline]] inline void sphereLightOrder(float cosTau, const glm::vec3& axis,
-                                                    const glm::vec3& color, glm::vec3* out) {
-  // Legendre P_0..P_Order at cos tau, then z_l sqrt(4pi/(2l+1)) = 2pi (P_{l-1} - P_{l+1})/(2l+1)
-  // with P_{-1} := 1; the sqrt factors of z_l and of the zonal rotation cancel.
-  float p[Order + 1];
-  p[0] = 1.0f;
-  p[1] = cosTau;
-  for (int l = 2; l <= Order; ++l)
-    p[l] = (float(2 * l - 1) / float(l)) * cosTau * p[l - 1] - (float(l - 1) / float(l)) * p[l - 2];
-  glm::vec3 gc[Order];
+[[gnu::always_inline]] inline void sphereLightOrder(float x, float oneMinusCos, float sinSq,
+                                                    const glm::vec3& axis, const glm::vec3& color,
+                                                    glm::vec3* out) {
+  // z_l sqrt(4pi/(2l+1)) = 2pi int_{cos tau}^1 P_l: the sqrt factors of z_l and of the zonal
+  // rotation cancel. Horner in x, one independent chain per band.
   constexpr float twoPi = 2.0f * std::numbers::pi_v<float>;
+  glm::vec3 gc[Order];
+  gc[0] = (twoPi * oneMinusCos) * color;
 #pragma GCC unroll 8
-  for (int l = 0; l < Order; ++l)
-    gc[l] = (twoPi / float(2 * l + 1) * ((l == 0 ? 1.0f : p[l - 1]) - p[l + 1])) * color;
+  for (int l = 1; l < Order; ++l) {
+    float h = kCapBand.h[l][l - 1];
+#pragma GCC unroll 8
+    for (int k = l - 2; k >= 0; --k) h = h * x + kCapBand.h[l][k];
+    gc[l] = (sinSq * h) * color;
+  }
   float y[Order * Order];
   detail::evalUnrolled<Order>(axis.x, axis.y, axis.z, [&y](int k, float v) { y[k] = v; });
   // Unrolled (the loop over k was not): every product and store at a constant offset, y in
@@ -131,62 +158,182 @@ template <int Order>
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) out[k] = y[k] * gc[l];
 }
 
-// Cloned for x86-64-v3 (FMA). No exceptions in here (they do not unwind through target_clones'
-// dispatch): capLightFast checks the order.
-PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
-void capLightFastImpl(int order, float cosTau, const glm::vec3& axis, const glm::vec3& color,
-                      glm::vec3* out) {
+[[gnu::always_inline]] inline void capLightSwitch(int order, float cosTau, float oneMinusCos,
+                                                  float sinSq, const glm::vec3& axis,
+                                                  const glm::vec3& color, glm::vec3* out) {
   switch (order) {
   case 1:
-    sphereLightOrder<1>(cosTau, axis, color, out);
+    sphereLightOrder<1>(cosTau, oneMinusCos, sinSq, axis, color, out);
     return;
   case 2:
-    sphereLightOrder<2>(cosTau, axis, color, out);
+    sphereLightOrder<2>(cosTau, oneMinusCos, sinSq, axis, color, out);
     return;
   case 3:
-    sphereLightOrder<3>(cosTau, axis, color, out);
+    sphereLightOrder<3>(cosTau, oneMinusCos, sinSq, axis, color, out);
     return;
   case 4:
-    sphereLightOrder<4>(cosTau, axis, color, out);
+    sphereLightOrder<4>(cosTau, oneMinusCos, sinSq, axis, color, out);
     return;
-  default: // 5: capLightFast has checked the order
-    sphereLightOrder<5>(cosTau, axis, color, out);
+  default: // 5: the entry points have checked the order
+    sphereLightOrder<5>(cosTau, oneMinusCos, sinSq, axis, color, out);
     return;
   }
 }
 
-void capLightFast(int order, float cosTau, const glm::vec3& axis, const glm::vec3& color,
-                  glm::vec3* out, const char* orderError) {
-  if (order < 1 || order > 5) throw Error(orderError);
-  capLightFastImpl(order, cosTau, axis, color, out);
+// Cloned for x86-64-v3 (FMA). No exceptions in here (they do not unwind through target_clones'
+// dispatch): the entry points check the order.
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void capLightFastImpl(int order, float cosTau, float oneMinusCos, float sinSq,
+                      const glm::vec3& axis, const glm::vec3& color, glm::vec3* out) {
+  capLightSwitch(order, cosTau, oneMinusCos, sinSq, axis, color, out);
 }
 
 } // namespace
 
-void sphereLightFast(int order, const glm::vec3& center, float radius, const glm::vec3& at,
-                     const glm::vec3& color, glm::vec3* out) {
+void detail::sphereLightFastPortable(int order, const glm::vec3& center, float radius,
+                                     const glm::vec3& at, const glm::vec3& color, glm::vec3* out) {
   const glm::vec3 v = center - at;
   const float d2 = glm::dot(v, v);
   const float r2 = radius * radius;
-  float cosTau = -1.0f;
+  float cosTau = -1.0f, oneMinusCos = 2.0f, sinSq = 0.0f;
   glm::vec3 axis(0, 0, 1);
   glm::vec3 c = color;
   if (r2 == 0.0f) {
     c = glm::vec3(0.0f); // a point of zero radius emits nothing
   } else if (d2 >= r2) {
-    // cos tau = sqrt(1 - r^2/d^2) = sqrt(d^2 - r^2) / d: the two roots run in parallel.
+    // cos tau = sqrt(1 - r^2/d^2) = sqrt(d^2 - r^2) / d: the two roots run in parallel;
+    // sin^2 tau = r^2/d^2 exactly, and 1 - cos tau = sin^2 tau / (1 + cos tau).
     const float invD = 1.0f / std::sqrt(d2);
     cosTau = std::sqrt(d2 - r2) * invD;
+    sinSq = r2 * invD * invD;
+    oneMinusCos = sinSq / (1.0f + cosTau);
     axis = v * invD;
   }
-  capLightFast(order, cosTau, axis, c, out, "sphereLightFast supports orders 1..5");
+  capLightFastImpl(order, cosTau, oneMinusCos, sinSq, axis, c, out);
+}
+
+namespace {
+
+// Coefficient k of the order-3 basis at (x, y, z), in double at compile time.
+constexpr double basisAt(int k, double x, double y, double z) {
+  double out[9] = {};
+  detail::evalUnrolled<3>(x, y, z, [&out](int i, double v) { out[i] = v; });
+  return out[k];
+}
+
+// sin^2(tau/2) = (1 - cos tau)/2 for tau in [0, pi], as t Q(t) with t = tau^2: Q of degree 5 fitted
+// by Lawson's iteratively reweighted least squares to the smallest maximum error (5.9e-9 in exact
+// arithmetic, 2.9e-7 evaluated in float; leading terms 1/4 - t/48 + t^2/1440, Taylor's). No
+// range reduction and no call: the half-angle is already in [0, pi].
+[[gnu::always_inline]] inline float sinSquaredHalf(float tau) {
+  // Estrin's scheme: three levels instead of Horner's five dependent multiply-adds.
+  const float t = tau * tau, t2 = t * t, t4 = t2 * t2;
+  const float q01 = 2.499999625e-1f - 2.083325897e-2f * t;
+  const float q23 = 6.94395299e-4f - 1.238582163e-5f * t;
+  const float q45 = 1.354674064e-7f - 8.645298609e-10f * t;
+  return (q01 + t2 * q23 + t4 * q45) * t;
+}
+
+} // namespace
+
+PRTLIGHT_AVX512_BEGIN
+namespace {
+
+// Order 3 in one 16-lane pass, for a cap of half-angle tau (u = sin^2(tau/2)) about an axis d of
+// any non-zero length: l_lm = k_l y_lm(d/|d|) c, with
+//   k_0 = 2 pi (1 - x) = 4 pi u,  k_1 = pi (1 - x^2) = 4 pi u (1 - u),  k_2 = pi x (1 - x^2)
+//   = k_1 (1 - 2u)   (x = cos tau = 1 - 2u; sphereLightOrder's Legendre sums),
+// and y_lm(d/|d|) = y_lm(d) / |d|^l for the basis written homogeneous (y_20 = K (2z^2 - x^2 -
+// y^2)), so the direction is never normalised: band l takes the factor k_l s^l, s = 1/|d|. Lane k
+// holds y_k k_l s^l; the 27 interleaved outputs (3k + channel) are two permutes of it times two
+// permutes of the colour, one full and one 11-lane masked store.
+// noinline: a -march=native build inlined its calls with constant arguments (zero radius, inside)
+// into sphereLightFast, whose frame then took a 64-byte-aligned stack on every call.
+[[gnu::noinline]] void capLightOrder3Avx512(const glm::vec3& dir, float u, const glm::vec3& color,
+                                            glm::vec3* out) {
+  // The normalisations, read off evalUnrolled (sh_bands.hpp) at compile time: y_00, y_10 at +z,
+  // y_2-2 at x = y = 1, -y_20 at z = 0 and y_22 at +x.
+  constexpr float k0 = float(basisAt(0, 0, 0, 1)), k1 = float(basisAt(2, 0, 0, 1)),
+                  k2 = float(basisAt(4, 1, 1, 0)), k20 = float(-basisAt(6, 0, 0, 0)),
+                  k22 = float(basisAt(8, 1, 0, 0));
+  constexpr float fourPi = 4.0f * std::numbers::pi_v<float>;
+  const float d2 = glm::dot(dir, dir);
+  const float s = 1.0f / std::sqrt(d2);
+  const float b0 = fourPi * u, b1 = b0 * (1.0f - u) * s, b2 = b1 * (1.0f - 2.0f * u) * s;
+  const __m512 band =
+      _mm512_mask_mov_ps(_mm512_mask_mov_ps(_mm512_set1_ps(b0), 0x000E, _mm512_set1_ps(b1)), 0x01F0,
+                         _mm512_set1_ps(b2));
+  // v = (x, y, z, 1, ...): products of two of its lanes give 1, y, z, x, xy, yz, x^2, xz, x^2.
+  const __m512 v = _mm512_mask_loadu_ps(_mm512_set1_ps(1.0f), 0x0007, &dir.x);
+  const __m512 a =
+      _mm512_permutexvar_ps(_mm512_setr_epi32(3, 1, 2, 0, 0, 1, 0, 0, 0, 3, 3, 3, 3, 3, 3, 3), v);
+  const __m512 b =
+      _mm512_permutexvar_ps(_mm512_setr_epi32(3, 3, 3, 3, 1, 2, 0, 2, 0, 3, 3, 3, 3, 3, 3, 3), v);
+  const __m512 ka = _mm512_setr_ps(k0, -k1, k1, -k1, k2, -k2, -k20, -k2, k22, 0, 0, 0, 0, 0, 0, 0);
+  const __m512 ky = _mm512_setr_ps(0, 0, 0, 0, 0, 0, -k20, 0, -k22, 0, 0, 0, 0, 0, 0, 0);
+  const __m512 kz = _mm512_setr_ps(0, 0, 0, 0, 0, 0, 2.0f * k20, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512 basis =
+      _mm512_fmadd_ps(ka, _mm512_mul_ps(a, b),
+                      _mm512_fmadd_ps(ky, _mm512_set1_ps(dir.y * dir.y),
+                                      _mm512_mul_ps(kz, _mm512_set1_ps(dir.z * dir.z))));
+  const __m512 scaled = _mm512_mul_ps(basis, band);
+  const __m512 rgb = _mm512_maskz_loadu_ps(0x0007, &color.x);
+  // Output n = 3k + c takes lane k of `scaled` and lane c of `rgb`.
+  const __m512 lo =
+      _mm512_mul_ps(_mm512_permutexvar_ps(
+                        _mm512_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5), scaled),
+                    _mm512_permutexvar_ps(
+                        _mm512_setr_epi32(0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0), rgb));
+  const __m512 hi =
+      _mm512_mul_ps(_mm512_permutexvar_ps(
+                        _mm512_setr_epi32(5, 5, 6, 6, 6, 7, 7, 7, 8, 8, 8, 8, 8, 8, 8, 8), scaled),
+                    _mm512_permutexvar_ps(
+                        _mm512_setr_epi32(1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 0, 0, 0, 0), rgb));
+  float* o = &out[0].x;
+  _mm512_storeu_ps(o, lo);
+  _mm512_mask_storeu_ps(o + 16, 0x07FF, hi);
+}
+
+} // namespace
+PRTLIGHT_AVX512_END
+
+// Cloned, with the kernels inlined into each clone, for the polynomial's FMAs: in the default
+// build's x86-64 code they were separate multiplies and adds, and order 5 was 1.07x slower than
+// with cosf's FMA build. No exceptions in here (discLightFast checks the order).
+PRTLIGHT_TARGET_CLONES("arch=x86-64-v3", "default")
+void detail::discLightFastPortable(int order, const glm::vec3& dir, float halfAngle,
+                                   const glm::vec3& color, glm::vec3* out) {
+  const float tau = std::clamp(halfAngle, 0.0f, std::numbers::pi_v<float>);
+  const glm::vec3 axis = dir * (1.0f / std::sqrt(glm::dot(dir, dir)));
+  const float u = sinSquaredHalf(tau); // 1 - cos tau = 2u, sin^2 tau = 4u(1 - u)
+  capLightSwitch(order, 1.0f - 2.0f * u, 2.0f * u, 4.0f * u * (1.0f - u), axis, color, out);
 }
 
 void discLightFast(int order, const glm::vec3& dir, float halfAngle, const glm::vec3& color,
                    glm::vec3* out) {
-  const float tau = std::clamp(halfAngle, 0.0f, std::numbers::pi_v<float>);
-  const glm::vec3 axis = dir * (1.0f / std::sqrt(glm::dot(dir, dir)));
-  capLightFast(order, std::cos(tau), axis, color, out, "discLightFast supports orders 1..5");
+  if (order < 1 || order > 5) throw Error("discLightFast supports orders 1..5");
+  if (order == 3 && detail::kHasAvx512) {
+    const float tau = std::clamp(halfAngle, 0.0f, std::numbers::pi_v<float>);
+    return capLightOrder3Avx512(dir, sinSquaredHalf(tau), color, out);
+  }
+  detail::discLightFastPortable(order, dir, halfAngle, color, out);
+}
+
+void sphereLightFast(int order, const glm::vec3& center, float radius, const glm::vec3& at,
+                     const glm::vec3& color, glm::vec3* out) {
+  if (order < 1 || order > 5) throw Error("sphereLightFast supports orders 1..5");
+  if (order != 3 || !detail::kHasAvx512)
+    return detail::sphereLightFastPortable(order, center, radius, at, color, out);
+  const glm::vec3 v = center - at;
+  const float d2 = glm::dot(v, v), r2 = radius * radius;
+  if (r2 == 0.0f) // a point of zero radius emits nothing
+    return capLightOrder3Avx512(glm::vec3(0, 0, 1), 0.0f, color, out);
+  if (!(d2 >= r2)) // inside: the whole sphere, about any axis (only band 0 is non-zero)
+    return capLightOrder3Avx512(glm::vec3(0, 0, 1), 1.0f, color, out);
+  // u = (1 - cos tau)/2 with cos tau = sqrt(1 - r^2/d^2), written without the cancellation.
+  const float ratio = r2 / d2;
+  const float u = ratio / (2.0f * (1.0f + std::sqrt(1.0f - ratio)));
+  capLightOrder3Avx512(v, u, color, out);
 }
 
 ShRgb hemisphereLight(int order, const glm::dvec3& up, const glm::dvec3& sky,

@@ -10,6 +10,8 @@
 #include <prtlight/testing/quadrature.hpp>
 #include <prtlight/testing/tolerance.hpp>
 
+#include "lighting/internal/cap_lights.hpp"
+
 using namespace prtlight;
 
 namespace {
@@ -91,17 +93,25 @@ TEST(DiscLight, FastFloatPathMatchesTheSeedTableRotated) {
     const double tau = std::numbers::pi * (k + 0.5) / 40.0;
     const glm::dvec3 color(1.0, 2.0, 3.0);
     for (int order = 1; order <= 5; ++order) {
-      glm::vec3 out[25];
+      // The entry point (the AVX-512 order-3 kernel where the CPU has it) and the portable path.
+      glm::vec3 out[25], portable[25];
       discLightFast(order, glm::vec3(axis * 3.0), float(tau), glm::vec3(color), out); // not unit
+      detail::discLightFastPortable(order, glm::vec3(axis * 0.5), float(tau), glm::vec3(color),
+                                    portable);
       for (int l = 0; l < order; ++l)
         for (int m = -l; m <= l; ++m) {
           const double want = std::sqrt(4.0 * std::numbers::pi / (2 * l + 1)) * seedDisc(l, tau) *
                               test::referenceSh(l, m, axis);
-          for (int ch = 0; ch < 3; ++ch)
+          for (int ch = 0; ch < 3; ++ch) {
             PRTLIGHT_ASSERT_NEAR_BOUND(out[l * (l + 1) + m][ch], want * color[ch],
                                        kFastPathTol * color[ch],
                                        prtlight::test::bounds::kFloatRounding)
                 << "order " << order << " l " << l << " m " << m << " tau " << tau;
+            PRTLIGHT_ASSERT_NEAR_BOUND(portable[l * (l + 1) + m][ch], want * color[ch],
+                                       kFastPathTol * color[ch],
+                                       prtlight::test::bounds::kFloatRounding)
+                << "portable: order " << order << " l " << l << " m " << m << " tau " << tau;
+          }
         }
     }
   }
@@ -112,6 +122,62 @@ TEST(DiscLight, FastFloatPathMatchesTheSeedTableRotated) {
                              prtlight::test::bounds::kFloatRounding);
   for (int i = 1; i < 9; ++i)
     PRTLIGHT_EXPECT_NEAR_BOUND(out[i].x, 0.0, 1e-5, prtlight::test::bounds::kFloatRounding);
+}
+
+// Small caps keep their relative precision on every fast path: a sun 4.65 mrad across has
+// 1 - cos tau = 1.1e-5, which float cos tau carries to 0.5 % only. Reference: the defining
+// integral 2 pi int_{cos tau}^1 P_l by 3-point Gauss-Legendre (exact for degree 5) over
+// s = 1 - t in [0, 2 sin^2(tau/2)], P_l by its recurrence in double, times std::sph_legendre's y.
+double capBand(int l, double tau) {
+  const double span = 2.0 * std::sin(0.5 * tau) * std::sin(0.5 * tau);
+  const double nodes[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)},
+               weights[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double t = 1.0 - 0.5 * span * (nodes[k] + 1.0);
+    double p0 = 1.0, p1 = t;
+    double pl = l == 0 ? 1.0 : t;
+    for (int n = 2; n <= l; ++n) {
+      pl = ((2 * n - 1) * t * p1 - (n - 1) * p0) / n;
+      p0 = p1;
+      p1 = pl;
+    }
+    sum += weights[k] * pl;
+  }
+  return 2.0 * std::numbers::pi * 0.5 * span * sum;
+}
+
+TEST(CapLights, SmallCapsKeepTheirRelativePrecisionOnEveryFastPath) {
+  std::mt19937_64 rng(33);
+  for (double tau : {1e-3, 4.65e-3, 0.05}) {
+    const glm::dvec3 axis = test::randomUnit(rng);
+    const glm::vec3 color(1.0f, 2.0f, 3.0f);
+    const double d = 7.0, r = d * std::sin(tau);
+    const glm::vec3 at(0.25f, -0.5f, 1.0f);
+    const glm::vec3 center = at + glm::vec3(axis * d);
+    for (int order = 1; order <= 5; ++order) {
+      glm::vec3 out[4][25];
+      discLightFast(order, glm::vec3(axis), float(tau), color, out[0]);
+      detail::discLightFastPortable(order, glm::vec3(axis), float(tau), color, out[1]);
+      sphereLightFast(order, center, float(r), at, color, out[2]);
+      detail::sphereLightFastPortable(order, center, float(r), at, color, out[3]);
+      for (int l = 0; l < order; ++l) {
+        const double band = capBand(l, tau);
+        for (int m = -l; m <= l; ++m)
+          for (int path = 0; path < 4; ++path)
+            for (int ch = 0; ch < 3; ++ch) {
+              const double want = band * test::referenceSh(l, m, axis) * color[ch];
+              // 2e-4 of the band's own size: float rounding is about 1e-6 of it; the sphere's
+              // centre, rounded to float at distance 7, moves its axis by about 1e-7.
+              PRTLIGHT_ASSERT_NEAR_BOUND(out[path][l * (l + 1) + m][ch], want,
+                                         2e-4 * band * color[ch],
+                                         prtlight::test::bounds::kFloatRounding)
+                  << "path " << path << " order " << order << " l " << l << " m " << m << " tau "
+                  << tau;
+            }
+      }
+    }
+  }
 }
 
 TEST(DirectionalLight, IsTheBasisAtTheDirection) {
@@ -180,14 +246,41 @@ TEST(SphereLight, FastFloatPathMatches) {
     const double r = 0.2 + 0.01 * k; // crosses inside at large k
     for (int order = 1; order <= 5; ++order) {
       const ShRgb ref = sphereLight(order, c, r, p, glm::dvec3(1, 2, 3));
-      glm::vec3 out[25];
+      // The entry point (the AVX-512 order-3 kernel where the CPU has it) and the portable path.
+      glm::vec3 out[25], portable[25];
       sphereLightFast(order, glm::vec3(c), float(r), glm::vec3(p), glm::vec3(1, 2, 3), out);
+      detail::sphereLightFastPortable(order, glm::vec3(c), float(r), glm::vec3(p),
+                                      glm::vec3(1, 2, 3), portable);
       for (int i = 0; i < order * order; ++i)
-        for (int ch = 0; ch < 3; ++ch)
+        for (int ch = 0; ch < 3; ++ch) {
           PRTLIGHT_ASSERT_NEAR_BOUND(out[i][ch], ref.coeffs[i][ch], kFastPathTol * (ch + 1),
                                      prtlight::test::bounds::kFloatRounding)
               << order << ":" << i;
+          PRTLIGHT_ASSERT_NEAR_BOUND(portable[i][ch], ref.coeffs[i][ch], kFastPathTol * (ch + 1),
+                                     prtlight::test::bounds::kFloatRounding)
+              << "portable " << order << ":" << i;
+        }
     }
+  }
+  // Both paths at the edges: zero radius gives nothing; at the centre, the whole sphere (band 0
+  // only, finite, whatever the axis).
+  for (int order = 1; order <= 5; ++order) {
+    const glm::vec3 c(0.5f, -1.0f, 2.0f);
+    glm::vec3 out[4][25];
+    sphereLightFast(order, c, 0.0f, glm::vec3(1, 1, 1), glm::vec3(1, 2, 3), out[0]);
+    detail::sphereLightFastPortable(order, c, 0.0f, glm::vec3(1, 1, 1), glm::vec3(1, 2, 3), out[1]);
+    sphereLightFast(order, c, 0.3f, c, glm::vec3(1, 2, 3), out[2]);
+    detail::sphereLightFastPortable(order, c, 0.3f, c, glm::vec3(1, 2, 3), out[3]);
+    for (int i = 0; i < order * order; ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        EXPECT_EQ(out[0][i][ch], 0.0f) << order << ":" << i;
+        EXPECT_EQ(out[1][i][ch], 0.0f) << order << ":" << i;
+        const double whole = i == 0 ? 2.0 * std::sqrt(std::numbers::pi) * (ch + 1) : 0.0;
+        for (int path : {2, 3})
+          PRTLIGHT_EXPECT_NEAR_BOUND(out[path][i][ch], whole, kFastPathTol * (ch + 1),
+                                     prtlight::test::bounds::kFloatRounding)
+              << "path " << path << " order " << order << ":" << i;
+      }
   }
 }
 
