@@ -7,6 +7,7 @@
 #include <prtlight/sh/rotation.hpp>
 #include <prtlight/sh/sh.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -86,11 +87,15 @@ BENCHMARK(BM_BasisBatch)->Arg(3)->Arg(5);
 void BM_RotateFast(benchmark::State& state) {
   const int order = int(state.range(0));
   const auto rots = rotations(256);
-  std::vector<float> in(order * order, 0.5f), out(order * order);
+  // Input and output a cache line apart at least: with the two 36-byte vectors next to each other
+  // on the heap, the masked load of the input overlapped the previous call's masked store and
+  // waited for it (order 3: 21 ns against 12).
+  alignas(64) float in[64], out[64];
+  std::fill(in, in + 64, 0.5f);
   std::size_t i = 0;
   for (auto _ : state) {
-    rotateCoeffs(order, rots[i++ & 255], in.data(), out.data());
-    benchmark::DoNotOptimize(out.data());
+    rotateCoeffs(order, rots[i++ & 255], in, out);
+    benchmark::DoNotOptimize(out);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations());
