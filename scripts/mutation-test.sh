@@ -49,6 +49,8 @@ mutations=(
   "lighting/src/envmap.cpp|sums[3 * shIndex(l, -m) + ch] -= bl * fs[3 * m + ch];|sums[3 * shIndex(l, -m) + ch] += bl * fs[3 * m + ch];|fused lat-long kernel (portable): sine sums of the wrong sign"
   "volume/src/volume.cpp|      const float h = float(kGradientBlendWeight) * wc;|      const float h = 0.9f * float(kGradientBlendWeight) * wc;|volume lookup fast path: gradient step x 0.9"
   "bake/src/bake.cpp|  blocked *= -cs.solidAngle / n;|  blocked *= -0.9 * cs.solidAngle / n;|bake: a partly hidden light's blocked part x 0.9"
+  "gpu/src/shading.cpp|oneMinusCos = sinSq / (1.0f + cosTau);|oneMinusCos = 1.0f - cosTau;|CPU twin: spherical light band 0 from 1 - cos tau (small caps cancel)"
+  "gpu/shaders/spherical_light.glsl|oneMinusCos = sinSq / (1.0 + cosTau);|oneMinusCos = 1.0 - cosTau;|GLSL: spherical light band 0 from 1 - cos tau (small caps cancel)"
 )
 
 selected=("$@")

@@ -19,6 +19,7 @@
 #include <prtlight/testing/tolerance.hpp>
 #include <prtlight/volume/volume.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -192,6 +193,41 @@ TEST(GlShading, OneGBufferThroughBothPaths) {
       worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
     }
     PRTLIGHT_EXPECT_LT(worst, kShadingRelTol) << "order " << order;
+  }
+}
+
+// The sun per pixel: a spherical light 4.65 mrad across (1 - cos tau = 1.1e-5, which cos tau in
+// float carries to 0.5 % only), alone, through the GLSL and the C++ twin. The twin is held to the
+// double SH by ShadingGroundTruth.SmallSphericalLightsKeepTheirRelativePrecision.
+TEST(GlShading, SmallSphericalLightThroughBothPaths) {
+  Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
+  scene.environment = ShRgb{};
+  scene.probeSamples.clear();
+  const float tau = 4.65e-3f, distance = 50.0f;
+  const float sinSq = std::sin(tau) * std::sin(tau);
+  scene.sphericalLights = {{glm::vec3(distance * glm::normalize(glm::vec3(0.3f, 0.8f, 0.5f))),
+                            distance * std::sin(tau),
+                            glm::vec3(1.0f / (std::numbers::pi_v<float> * sinSq))}}; // E ~ n.d
+  for (int order = 2; order <= 5; ++order) {
+    scene.shOrder = order;
+    const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, 128, 128);
+    std::vector<glm::vec3> albedo(g.material.size());
+    for (std::size_t i = 0; i < albedo.size(); ++i)
+      albedo[i] = g.material[i] < 0 ? glm::vec3(-1.0f) : scene.materials[g.material[i]].albedo;
+    gl::Renderer renderer(osmesa());
+    const Image gpu = renderer.shadeGBuffer(scene, 128, 128, g.position, g.normal, albedo);
+    const Image cpu = cpu_ref::shade(scene, makeShadingBlocks(scene), g);
+    float worst = 0.0f, brightest = 0.0f;
+    for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
+      const float ref = cpu.rgb[i];
+      worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
+      brightest = std::max(brightest, ref);
+    }
+    EXPECT_GT(brightest, 0.1f) << "order " << order; // the sun does light the bunny
+    // 1e-4, not kShadingRelTol: with no environment, pixels near the terminator sum bands of the
+    // brightest pixel's size to about the 1e-3 floor (2.05e-5 measured at orders 3 and 4; the
+    // P_{l-1} - P_{l+1} form in the GLSL gave 0.23-0.27).
+    PRTLIGHT_EXPECT_LT(worst, 1e-4f) << "order " << order;
   }
 }
 

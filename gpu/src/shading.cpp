@@ -68,27 +68,39 @@ glm::vec3 shadeSphericalLight(int order, const Std140SphericalLight& light, cons
   const glm::vec3 toLight = xyz(light.positionRadius) - p;
   const float r = light.positionRadius.w;
   const float d2 = glm::dot(toLight, toLight);
-  float cosTau = -1.0f; // inside: the sphere fills every direction
+  // Inside, the sphere fills every direction: cos tau = -1, sin^2 tau = 0, 1 - cos tau = 2.
+  float cosTau = -1.0f, sinSq = 0.0f, oneMinusCos = 2.0f;
   glm::vec3 axis(0.0f, 0.0f, 1.0f);
   if (d2 > r * r) {
+    // sin^2 tau = r^2/d^2 exactly, and 1 - cos tau = sin^2 tau / (1 + cos tau): a sun 4.65 mrad
+    // across has 1 - cos tau = 1.1e-5, which 1 - cosTau in float carries to 0.5 % only.
     const float invD = 1.0f / std::sqrt(d2);
     cosTau = std::sqrt(d2 - r * r) * invD;
+    sinSq = r * r * invD * invD;
+    oneMinusCos = sinSq / (1.0f + cosTau);
     axis = toLight * invD;
   }
   const float c = glm::dot(n, axis);
-  // Legendre P_0..P_order at cos tau and P_0..P_{order-1} at n.d, by Bonnet's recurrence.
-  float pt[6], pn[6];
+  // P_l and P_l' at cos tau (Bonnet's recurrence, and P'_l = P'_{l-2} + (2l-1) P_{l-1}) and P_l
+  // at n.d, for l < order.
+  float pt[5], dt[5], pn[5];
   pt[0] = 1.0f;
   pt[1] = cosTau;
+  dt[0] = 0.0f;
+  dt[1] = 1.0f;
   pn[0] = 1.0f;
   pn[1] = c;
-  for (int l = 2; l <= order; ++l) {
+  for (int l = 2; l < order; ++l) {
     pt[l] = (float(2 * l - 1) * cosTau * pt[l - 1] - float(l - 1) * pt[l - 2]) / float(l);
+    dt[l] = dt[l - 2] + float(2 * l - 1) * pt[l - 1];
     pn[l] = (float(2 * l - 1) * c * pn[l - 1] - float(l - 1) * pn[l - 2]) / float(l);
   }
   float e = 0.0f;
   for (int l = 0; l < order; ++l) {
-    const float g = 2.0f * kPi * ((l == 0 ? 1.0f : pt[l - 1]) - pt[l + 1]) / float(2 * l + 1);
+    // g_l = 2pi int_{cos tau}^1 P_l = 2pi (1 - x^2) P_l'(x) / (l(l+1)) for l >= 1 (Legendre's
+    // equation integrated from x to 1), without the cancellation of P_{l-1} - P_{l+1}.
+    const float g =
+        l == 0 ? 2.0f * kPi * oneMinusCos : 2.0f * kPi * sinSq * dt[l] / float(l * (l + 1));
     e += clampedCosineFactorF(l) * g * (float(2 * l + 1) / (4.0f * kPi)) * pn[l];
   }
   return e * xyz(light.radiance);

@@ -87,6 +87,32 @@ TEST(ShadingGroundTruth, SphericalLightCapWithHorizonClipping) {
   }
 }
 
+// Small caps keep their relative precision: a sun 4.65 mrad across has 1 - cos tau = 1.1e-5,
+// which cos tau in float carries to 0.5 % only (the zonal terms as P_{l-1} - P_{l+1} had that
+// error). The float shading path against the double SH path, relative to the irradiance at normal
+// incidence (pi sin^2 tau), where the test above's tolerance is absolute.
+TEST(ShadingGroundTruth, SmallSphericalLightsKeepTheirRelativePrecision) {
+  const glm::dvec3 p(0.3, -0.2, 1.0), d = glm::normalize(glm::dvec3(0.2, 0.3, 0.9));
+  for (double tau : {1e-3, 4.65e-3, 0.05}) {
+    const double dist = 50.0, r = dist * std::sin(tau);
+    const glm::dvec3 c = p + dist * d;
+    const double scale = std::numbers::pi * std::sin(tau) * std::sin(tau);
+    for (double angle : {0.0, 0.7, 1.3}) {
+      const glm::dvec3 n =
+          glm::normalize(std::cos(angle) * d + std::sin(angle) * glm::dvec3(1, 0, 0));
+      for (int order = 2; order <= 5; ++order) {
+        const double sh = evalIrradiance(sphereLight(order, c, r, p), n).x;
+        Std140SphericalLight l{{float(c.x), float(c.y), float(c.z), float(r)}, {1, 1, 1, 0}};
+        const double shader = shadeSphericalLight(order, l, glm::vec3(p), glm::vec3(n)).x;
+        // 2e-6: 3e-7 measured (float rounding, the light at distance 50); the old form was off by
+        // 5 % at tau = 1e-3.
+        PRTLIGHT_EXPECT_NEAR_BOUND(shader, sh, 2e-6 * scale, prtlight::test::bounds::kFloatRounding)
+            << "tau " << tau << " angle " << angle << " order " << order;
+      }
+    }
+  }
+}
+
 TEST(ShadingGroundTruth, EnvironmentByBruteForcePerOrder) {
   const Image map = io::loadImage("/usr/share/blender/datafiles/studiolights/world/sunset.exr");
   const ShRgb l40 = projectLatLong(map, 40);
