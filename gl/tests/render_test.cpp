@@ -173,6 +173,30 @@ INSTANTIATE_TEST_SUITE_P(
                       SceneCase{"bunny.json", 512}),
     [](const auto& info) { return fs::path(info.param.file).stem().string(); });
 
+namespace {
+// One 128x128 G-buffer of `scene` (cpu_ref's rasterizer) shaded by the GLSL under OSMesa and by
+// cpu_ref: the worst relative difference (floor 1e-3) and cpu_ref's brightest value.
+struct BothWays {
+  float worst = 0.0f, brightest = 0.0f;
+};
+BothWays shadeOneGBufferBothWays(const Scene& scene) {
+  const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, 128, 128);
+  std::vector<glm::vec3> albedo(g.material.size());
+  for (std::size_t i = 0; i < albedo.size(); ++i)
+    albedo[i] = g.material[i] < 0 ? glm::vec3(-1.0f) : scene.materials[g.material[i]].albedo;
+  gl::Renderer renderer(osmesa());
+  const Image gpu = renderer.shadeGBuffer(scene, 128, 128, g.position, g.normal, albedo);
+  const Image cpu = cpu_ref::shade(scene, makeShadingBlocks(scene), g);
+  BothWays both;
+  for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
+    const float ref = cpu.rgb[i];
+    both.worst = std::max(both.worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
+    both.brightest = std::max(both.brightest, ref);
+  }
+  return both;
+}
+} // namespace
+
 TEST(GlShading, OneGBufferThroughBothPaths) {
   Scene scene = io::loadScene((kSceneDir / "bunny.json").string());
   scene.probeSamples.push_back(probeSampleFromLights(scene, glm::vec3(0.2f, 0.1f, 0.3f)));
@@ -180,19 +204,7 @@ TEST(GlShading, OneGBufferThroughBothPaths) {
     scene.shOrder = order;
     scene.environment = withOrder(scene.environment, order);
     scene.probeSamples = {probeSampleFromLights(scene, glm::vec3(0.2f, 0.1f, 0.3f))};
-    const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, 128, 128);
-    std::vector<glm::vec3> albedo(g.material.size());
-    for (std::size_t i = 0; i < albedo.size(); ++i)
-      albedo[i] = g.material[i] < 0 ? glm::vec3(-1.0f) : scene.materials[g.material[i]].albedo;
-    gl::Renderer renderer(osmesa());
-    const Image gpu = renderer.shadeGBuffer(scene, 128, 128, g.position, g.normal, albedo);
-    const Image cpu = cpu_ref::shade(scene, makeShadingBlocks(scene), g);
-    float worst = 0.0f;
-    for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
-      const float ref = cpu.rgb[i];
-      worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
-    }
-    PRTLIGHT_EXPECT_LT(worst, kShadingRelTol) << "order " << order;
+    PRTLIGHT_EXPECT_LT(shadeOneGBufferBothWays(scene).worst, kShadingRelTol) << "order " << order;
   }
 }
 
@@ -210,24 +222,12 @@ TEST(GlShading, SmallSphericalLightThroughBothPaths) {
                             glm::vec3(1.0f / (std::numbers::pi_v<float> * sinSq))}}; // E ~ n.d
   for (int order = 2; order <= 5; ++order) {
     scene.shOrder = order;
-    const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, 128, 128);
-    std::vector<glm::vec3> albedo(g.material.size());
-    for (std::size_t i = 0; i < albedo.size(); ++i)
-      albedo[i] = g.material[i] < 0 ? glm::vec3(-1.0f) : scene.materials[g.material[i]].albedo;
-    gl::Renderer renderer(osmesa());
-    const Image gpu = renderer.shadeGBuffer(scene, 128, 128, g.position, g.normal, albedo);
-    const Image cpu = cpu_ref::shade(scene, makeShadingBlocks(scene), g);
-    float worst = 0.0f, brightest = 0.0f;
-    for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
-      const float ref = cpu.rgb[i];
-      worst = std::max(worst, std::abs(gpu.rgb[i] - ref) / std::max(std::abs(ref), 1e-3f));
-      brightest = std::max(brightest, ref);
-    }
-    EXPECT_GT(brightest, 0.1f) << "order " << order; // the sun does light the bunny
+    const BothWays both = shadeOneGBufferBothWays(scene);
+    EXPECT_GT(both.brightest, 0.1f) << "order " << order; // the sun does light the bunny
     // 1e-4, not kShadingRelTol: with no environment, pixels near the terminator sum bands of the
     // brightest pixel's size to about the 1e-3 floor (2.05e-5 measured at orders 3 and 4; the
     // P_{l-1} - P_{l+1} form in the GLSL gave 0.23-0.27).
-    PRTLIGHT_EXPECT_LT(worst, 1e-4f) << "order " << order;
+    PRTLIGHT_EXPECT_LT(both.worst, 1e-4f) << "order " << order;
   }
 }
 
