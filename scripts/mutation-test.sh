@@ -38,7 +38,7 @@ mutations=(
   "lighting/src/envmap.cpp|const float weight = float(latLongPixelSolidAngle(width, height, row));|const float weight = 0.98f * float(latLongPixelSolidAngle(width, height, row));|lat-long projection: solid angle x 0.98"
   "gpu/src/volume_texture.cpp|c -= grad * pos[axis];|c -= 0.99 * grad * pos[axis];|volume texture packing: c off by 1 % of the gradient term"
   "volume/src/volume.cpp|if (!v.valid[idx[c]]) w[c] = 0.0;|(void)idx;|volume lookup: invalid probes keep their weight"
-  "bake/src/bake.cpp|return glm::dvec3(scene.materials[h.material].albedo) * e / kPi;|return 0.95 * glm::dvec3(scene.materials[h.material].albedo) * e / kPi;|bake: bounced radiance x 0.95"
+  "bake/src/bake.cpp|    L[c] += albedo * e[c] / kPi;|    L[c] += 0.95 * albedo * e[c] / kPi;|bake: bounced radiance x 0.95"
   "sh/src/rotation.cpp|const double c1 = std::cos(angle), s1 = std::sin(angle);|const double c1 = std::cos(angle), s1 = -std::sin(angle);|rotation about z in the wrong direction"
   "lighting/src/lights.cpp|  const float u = sinSquaredHalf(tau); // 1 - cos tau|  const float u = sinSquaredHalf(1.03f * tau); // 1 - cos tau|discLightFast portable (float): half-angle x 1.03"
   "lighting/src/lights.cpp|  const float u = sinSquaredHalf(tau);|  const float u = sinSquaredHalf(1.03f * tau);|discLightFast AVX-512 order 3: half-angle x 1.03"
@@ -47,13 +47,34 @@ mutations=(
   "sh/src/rotation_avx512.cpp|t.sineFlip[r][lane] = m > 0 ?|t.sineFlip[r][lane] = m < 0 ?|AVX-512 rotation: z-turn sines of the wrong sign"
   "lighting/src/envmap.cpp|sums[3 * shIndex(l, -m) + ch] -= bl * horizontalSum(fs[m][ch]);|sums[3 * shIndex(l, -m) + ch] += bl * horizontalSum(fs[m][ch]);|fused lat-long kernel (AVX-512): sine sums of the wrong sign"
   "lighting/src/envmap.cpp|sums[3 * shIndex(l, -m) + ch] -= bl * fs[3 * m + ch];|sums[3 * shIndex(l, -m) + ch] += bl * fs[3 * m + ch];|fused lat-long kernel (portable): sine sums of the wrong sign"
-  "volume/src/volume.cpp|      const float h = float(kGradientBlendWeight) * wc;|      const float h = 0.9f * float(kGradientBlendWeight) * wc;|volume lookup fast path: gradient step x 0.9"
+  "volume/src/volume.cpp|    const float h = float(kGradientBlendWeight) * wc;|    const float h = 0.9f * float(kGradientBlendWeight) * wc;|volume lookup fast path: gradient step x 0.9"
   "bake/src/bake.cpp|  blocked *= -cs.solidAngle / n;|  blocked *= -0.9 * cs.solidAngle / n;|bake: a partly hidden light's blocked part x 0.9"
   "gpu/src/shading.cpp|oneMinusCos = sinSq / (1.0f + cosTau);|oneMinusCos = 1.0f - cosTau;|CPU twin: spherical light band 0 from 1 - cos tau (small caps cancel)"
   "gpu/shaders/spherical_light.glsl|oneMinusCos = sinSq / (1.0 + cosTau);|oneMinusCos = 1.0 - cosTau;|GLSL: spherical light band 0 from 1 - cos tau (small caps cancel)"
+  "lighting/src/irradiance.cpp|    cutoff = in.order;|    cutoff = 1.1 * in.order;|default window cutoff 10 % wide (applyWindow without a cutoff)"
 )
 
 selected=("$@")
+
+# Every entry must apply (its text found exactly once) before anything is built: an entry whose
+# line has moved would otherwise report nothing and look like a pass.
+stale=0
+for k in "${!mutations[@]}"; do
+  IFS='|' read -r file find replace what <<< "${mutations[$k]}"
+  if ! python3 - "$file" "$find" <<'PY'
+import sys
+path, find = sys.argv[1:3]
+sys.exit(0 if open(path).read().count(find) == 1 else 1)
+PY
+  then
+    echo "mutation $((k + 1)) ($what): its text is not found exactly once in $file" >&2
+    stale=$((stale + 1))
+  fi
+done
+if [ "$stale" -gt 0 ]; then
+  echo "$stale mutation entries do not apply; update them to the current source" >&2
+  exit 1
+fi
 backup=$build/mutation-backup
 mkdir -p "$backup"
 current=""

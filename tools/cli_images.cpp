@@ -1,6 +1,7 @@
 #include "cli_images.hpp"
 
 #include <prtlight/core/error.hpp>
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/lighting/envmap.hpp>
 
 #include <cctype>
@@ -32,13 +33,18 @@ bool isEightBit(const std::string& path) {
   return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
 }
 
-void saveResultImage(const std::string& path, const Image& image) {
+std::vector<unsigned char> encodeResultImage(const std::string& path, const Image& image) {
   for (std::size_t i = 0; i < image.rgb.size(); ++i)
     if (!std::isfinite(image.rgb[i]))
       throw Error("cannot write \"" + path + "\": pixel (" + std::to_string(i / 3 % image.width) +
                   ", " + std::to_string(i / 3 / image.width) +
                   ") is not finite (the input's values overflow?); nothing was written");
-  io::saveImage(path, image);
+  return io::encodeImage(path, image);
+}
+
+void saveResultImage(const std::string& path, const Image& image) {
+  const std::vector<unsigned char> bytes = encodeResultImage(path, image);
+  io::saveBytes(path, bytes.data(), bytes.size());
 }
 
 ShRgb projectEnv(const io::EnvMap& env, int order, bool skipNonFinite) {

@@ -36,15 +36,49 @@ std::vector<double> parseNumbers(const std::string& text, std::size_t n, const s
     char* end = nullptr;
     errno = 0;
     const double x = std::strtod(begin, &end);
-    if (tok.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(x))
-      throw Error(what + " expects " + std::to_string(n) +
-                  " finite comma-separated numbers, got \"" + text + "\"");
+    // end must reach the token's end: a NUL inside it would stop strtod early and look like one.
+    if (tok.empty() || end == begin || end != begin + tok.size() || errno == ERANGE ||
+        !std::isfinite(x))
+      throw Error(what + " expects " + std::to_string(n) + " finite comma-separated numbers, got " +
+                  quoteForMessage(text));
     v.push_back(x);
   }
   if (v.size() != n || (!text.empty() && text.back() == ','))
-    throw Error(what + " expects " + std::to_string(n) + " comma-separated numbers, got \"" + text +
-                "\"");
+    throw Error(what + " expects " + std::to_string(n) + " comma-separated numbers, got " +
+                quoteForMessage(text));
   return v;
+}
+
+std::uint64_t parseUint64(const std::string& text, const std::string& what) {
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || !std::isdigit((unsigned char)text[0]) || ec != std::errc() ||
+      end != text.data() + text.size())
+    throw Error(what + " must be an integer within 0..18446744073709551615, got " +
+                quoteForMessage(text));
+  return v;
+}
+
+std::string quoteForMessage(const std::string& text) {
+  constexpr std::size_t kShown = 60;
+  std::string out = "\"";
+  for (std::size_t i = 0; i < text.size() && i < kShown; ++i) {
+    const unsigned char c = (unsigned char)text[i];
+    if (c < 0x20 || c == 0x7f || c == '"' || c == '\\') {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\x%02x", c);
+      out += esc;
+    } else {
+      out += char(c);
+    }
+  }
+  out += "\"";
+  if (text.size() > kShown) out += " (cut; " + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
+void printLoadWarnings(const Scene& scene) {
+  for (const std::string& w : scene.loadWarnings) std::cerr << "prtlight: warning: " << w << "\n";
 }
 
 glm::dvec3 parseVec3(const std::string& text, const std::string& what) {
@@ -85,11 +119,25 @@ double shortestDecimal(float f) {
   return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
 }
 
+namespace {
+
+// docs/cli.md: numbers never print as -0 (a sign on a zero means nothing to a reader or a diff).
+void dropNegativeZeros(nlohmann::json& j) {
+  if (j.is_number_float() && j.get<double>() == 0.0)
+    j = 0.0;
+  else if (j.is_structured())
+    for (auto& child : j) dropNegativeZeros(child);
+}
+
+} // namespace
+
 void emitJson(const nlohmann::json& result, const std::string& outPath) {
   if (const std::string bad = firstNonFinite(result, ""); !bad.empty())
     throw Error("the result is not finite (" + bad +
                 "): the input's values overflow; nothing was written");
-  emit(result.dump() + "\n", outPath);
+  nlohmann::json clean = result;
+  dropNegativeZeros(clean);
+  emit(clean.dump() + "\n", outPath);
 }
 
 Progress::Progress(std::string stage) : terminal_(isatty(2) != 0) {

@@ -2,6 +2,7 @@
 // What the subcommands share: option helpers, number parsing with errors that name the option,
 // and output (JSON on stdout, or a file).
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <prtlight/io/coeffs_json.hpp>
+#include <prtlight/scene/scene.hpp>
 #include <prtlight/sh/coeffs.hpp>
 
 namespace prtlight::cli {
@@ -22,6 +24,13 @@ void addOut(CLI::App* command, std::string& out, bool required = false);
 // Parses exactly n comma-separated finite numbers; names the option in the error.
 std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& what);
 glm::dvec3 parseVec3(const std::string& text, const std::string& what);
+// A non-negative integer that fits 64 bits ("--seed"): no sign, no wrap-around, no rounding.
+std::uint64_t parseUint64(const std::string& text, const std::string& what);
+// Text from the user shown in an error: quoted, cut to 60 characters, control bytes as \xNN, so
+// that a bad input cannot write escape sequences to the terminal or flood it.
+std::string quoteForMessage(const std::string& text);
+// The scene loader's warnings (Scene::loadWarnings), one "prtlight: warning:" line each.
+void printLoadWarnings(const Scene& scene);
 // The double nearest to the shortest decimal that reads back to f: a float result printed without
 // the noise of its widening (0.1f prints as 0.1, not 0.10000000149011612).
 double shortestDecimal(float f);

@@ -360,6 +360,17 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
       settings.maxDepth > 0.0
           ? settings.maxDepth
           : 2.0 * std::max(1e-3, glm::length(settings.grid.boundsMax - settings.grid.boundsMin));
+  // The analytic gradient of a surface seen at distance r goes as 1/r: a probe on a surface (grids
+  // and level geometry on round coordinates) sees it at r = 0. Distances are clamped to a
+  // thousandth of the probe spacing there, which keeps the gradient finite and leaves every ray
+  // farther away as it was; the slope limiter then bounds it by the neighbours.
+  const double minGradientDistance = [&] {
+    const glm::dvec3 spacing = settings.grid.spacing();
+    double smallest = glm::length(settings.grid.boundsMax - settings.grid.boundsMin);
+    for (int a = 0; a < 3; ++a)
+      if (spacing[a] > 0) smallest = std::min(smallest, spacing[a]);
+    return 1e-3 * (smallest > 0 ? smallest : 1.0);
+  }();
   double depthSum[6] = {}, depthSum2[6] = {};
   const std::size_t perFace = std::size_t(settings.faceSize) * settings.faceSize;
   // One ray per texel: the texel centre (the quadrature a GL capture renders), or raysPerTexel
@@ -427,7 +438,8 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
           // -grad_p [y_i(w) c / r^2] L dA with dA = Omega r^2 / c, c = -n.w > 0 (see bake.hpp):
           //   = -(L Omega / r) grad y_i + (L Omega y_i / (c r)) (n + 3 c w)
           const glm::dvec3 w(d), nn(h.normal);
-          const double r = h.distance, cw = std::max(1e-6, -glm::dot(nn, w));
+          const double r = std::max(double(h.distance), minGradientDistance),
+                       cw = std::max(1e-6, -glm::dot(nn, w));
           evalBasisGradient(order, w, yd, yg);
           const glm::dvec3 radial = (nn + 3.0 * cw * w) / (cw * r);
           glm::dvec3* g = gradAcc.data() + std::size_t(c) * 3 * n;

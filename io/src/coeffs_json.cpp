@@ -9,9 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "strict_json.hpp"
 
 namespace prtlight::io {
 
@@ -52,12 +55,29 @@ json parseObject(const std::string& text) {
     throw Error("coefficient file is empty");
   json j;
   try {
-    j = json::parse(text);
+    j = detail::parseStrictJson(text);
   } catch (const json::exception& e) { // parse errors and number overflow alike
     throw Error(std::string("coefficient JSON is malformed: ") + e.what());
+  } catch (const Error& e) {
+    throw Error(std::string("coefficient JSON: ") + e.what());
   }
   if (!j.is_object()) throw Error("coefficient JSON must be an object");
   return j;
+}
+
+// A misspelt key ("Sun", "conventon") would be dropped and the file read differently: refused.
+void onlyKeys(const json& j, const std::string& where, std::initializer_list<const char*> keys) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool known = false;
+    std::string all;
+    for (const char* k : keys) {
+      known = known || it.key() == k;
+      all += std::string(all.empty() ? "" : ", ") + "\"" + k + "\"";
+    }
+    if (!known)
+      throw Error("coefficient JSON: " + where + "unknown key \"" + it.key() + "\" (known: " + all +
+                  ")");
+  }
 }
 
 ShRgb coeffsFromObject(const json& j);
@@ -74,6 +94,7 @@ DiscLightFit lightFromJson(const json& j, const std::string& field) {
     throw Error("coefficient JSON: " + field + ": " + why);
   };
   if (!j.is_object()) fail("must be an object");
+  onlyKeys(j, field + ": ", {"dir", "half_angle", "radiance", "solid_angle"});
   auto vec3 = [&](const char* key) {
     if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
       fail(std::string(key) + " must be [x, y, z]");
@@ -103,11 +124,17 @@ DiscLightFit lightFromJson(const json& j, const std::string& field) {
 } // namespace
 
 ShRgb coeffsFromJson(const std::string& text) {
-  return coeffsFromObject(parseObject(text));
+  const json j = parseObject(text);
+  if (j.contains("sun") || j.contains("lights"))
+    throw Error("coefficient JSON: it carries disc lights (\"sun\" or \"lights\"), which a bare "
+                "coefficient set cannot hold; read it as a coefficient file (loadCoeffsFile)");
+  onlyKeys(j, "", {"order", "convention", "coeffs"});
+  return coeffsFromObject(j);
 }
 
 CoeffsFile coeffsFileFromJson(const std::string& text) {
   const json j = parseObject(text);
+  onlyKeys(j, "", {"order", "convention", "coeffs", "sun", "lights"});
   CoeffsFile f;
   f.coeffs = coeffsFromObject(j);
   if (j.contains("sun")) {
@@ -222,9 +249,7 @@ std::string toThreeJsLightProbe(const ShRgb& coeffs) {
   for (const auto& v : c.coeffs) {
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
       throw Error("refusing to write non-finite SH coefficients");
-    sh.push_back(v.x);
-    sh.push_back(v.y);
-    sh.push_back(v.z);
+    for (int ch = 0; ch < 3; ++ch) sh.push_back(v[ch] == 0.0 ? 0.0 : v[ch]); // never -0
   }
   json j = {{"type", "LightProbe"}, {"intensity", 1.0}, {"sh", sh}};
   return j.dump() + "\n";
@@ -271,9 +296,16 @@ std::string toFilamentShTxt(const ShRgb& coeffs) {
   std::string out;
   for (int i = 0; i < 9; ++i) {
     const glm::dvec3& v = k[std::size_t(i)];
-    char line[160];
-    std::snprintf(line, sizeof line, "(%.15f, %.15f, %.15f); // %s, irradiance, pre-scaled base\n",
-                  noNegativeZero(v.x), noNegativeZero(v.y), noNegativeZero(v.z), names[i]);
+    // Filament reads these as float: beyond its range they would be inf there.
+    for (int ch = 0; ch < 3; ++ch)
+      if (!(std::abs(v[ch]) <= double(std::numeric_limits<float>::max())))
+        throw Error(std::string("refusing to write Filament SH: ") + names[i] +
+                    " is outside float range (the coefficients are too large)");
+    // Sized by a first pass: %.15f of 3e38 is 55 characters a number.
+    const char* format = "(%.15f, %.15f, %.15f); // %s, irradiance, pre-scaled base\n";
+    const double x = noNegativeZero(v.x), y = noNegativeZero(v.y), z = noNegativeZero(v.z);
+    std::string line(std::size_t(std::snprintf(nullptr, 0, format, x, y, z, names[i])), '\0');
+    std::snprintf(line.data(), line.size() + 1, format, x, y, z, names[i]);
     out += line;
   }
   return out;

@@ -105,15 +105,39 @@ Image loadImage(const std::string& path) {
   return img;
 }
 
-void saveImage(const std::string& path, const Image& image) {
-  if (image.width <= 0 || image.height <= 0) throw Error("cannot save an empty image");
-  const fs::path target(path);
-  std::string ext = target.extension().string();
+namespace {
+
+// The lower-case extension of an image output, or an Error when saveImage cannot write it.
+std::string imageExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  const bool eightBit = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
-  if (!eightBit && ext != ".exr" && ext != ".hdr" && ext != ".tif" && ext != ".tiff")
+  if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".exr" && ext != ".hdr" &&
+      ext != ".tif" && ext != ".tiff")
     throw Error("cannot write \"" + path + "\": use .exr, .hdr, .tif, .png or .jpg");
+  return ext;
+}
+
+} // namespace
+
+void checkImageOutputPath(const std::string& path, const std::string& what) {
+  try {
+    imageExtension(path);
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+  checkOutputPath(path, what);
+}
+
+void saveImage(const std::string& path, const Image& image) {
+  const std::vector<unsigned char> encoded = encodeImage(path, image);
+  saveBytes(path, encoded.data(), encoded.size());
+}
+
+std::vector<unsigned char> encodeImage(const std::string& path, const Image& image) {
+  if (image.width <= 0 || image.height <= 0) throw Error("cannot save an empty image");
+  const std::string ext = imageExtension(path);
+  const bool eightBit = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
   // Encoded in memory, then written by saveBytes: the codecs never touch the file system, so a
   // full disk cannot leave a truncated PNG in place of the old file (libpng does not report the
   // failed write) or end the process inside libjpeg.
@@ -142,7 +166,7 @@ void saveImage(const std::string& path, const Image& image) {
     std::replace(why.begin(), why.end(), '\n', ' ');
     throw Error("cannot write \"" + path + "\": " + (why.empty() ? "encoding failed" : why));
   }
-  saveBytes(path, encoded.data(), encoded.size());
+  return encoded;
 }
 
 const char* envLayoutName(EnvLayout layout) {

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -30,6 +31,8 @@
 #include <tiny_gltf.h>
 #include <tiny_obj_loader.h>
 
+#include "strict_json.hpp"
+
 namespace prtlight::io {
 
 namespace fs = std::filesystem;
@@ -38,6 +41,16 @@ using nlohmann::json;
 namespace {
 
 constexpr double kFloatMax = double(std::numeric_limits<float>::max());
+// Geometry and probes beyond this are refused: see SceneParser::volume.
+constexpr double kMaxSceneCoordinate = 1e18;
+constexpr double kMinRelativeSpacing = 1e-5;
+
+// A number for a message, as a user would write it: 1e+20, 0.05.
+std::string shortNumber(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.7g", v);
+  return text;
+}
 
 // Reads typed fields with errors that name them.
 struct Reader {
@@ -70,6 +83,13 @@ struct Reader {
     if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
     return {float(number(j[0], field + "[0]")), float(number(j[1], field + "[1]")),
             float(number(j[2], field + "[2]"))};
+  }
+  // Light in a scene file (emission, a light's radiance or colour) is never negative; maps and
+  // coefficient files are signals and may be (ringing, filtering): docs/scene.md.
+  glm::vec3 light(const json& j, const std::string& field) const {
+    const glm::vec3 v = vec3(j, field);
+    if (v.x < 0 || v.y < 0 || v.z < 0) fail(field, "must be >= 0 (light is never negative)");
+    return v;
   }
   std::string string(const json& j, const std::string& field) const {
     if (!j.is_string()) fail(field, "must be a string");
@@ -338,12 +358,27 @@ Mesh loadGltf(const std::string& path) {
         const auto nrm = prim.attributes.find("NORMAL");
         std::vector<float> nv =
             nrm != prim.attributes.end() ? accessorFloats(nrm->second, 3) : std::vector<float>();
-        for (std::size_t i = 0; i < count; ++i)
-          out.normals.push_back(
-              nv.size() == p.size()
-                  ? glm::normalize(normalMatrix *
-                                   glm::vec3(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]))
-                  : glm::vec3(0.0f));
+        for (std::size_t i = 0; i < count; ++i) {
+          if (nv.size() != p.size()) {
+            out.normals.push_back(glm::vec3(0.0f)); // none in the file: smoothed below
+            continue;
+          }
+          // glTF requires unit normals (spec 3.7.2.1); a NaN, inf or vanishing one would shade
+          // every pixel it touches NaN, far from this file.
+          const glm::dvec3 n(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]);
+          const double len = glm::length(n);
+          if (!(len >= 0.5 && len <= 2.0))
+            throw Error("glTF \"" + path + "\": NORMAL accessor " + std::to_string(nrm->second) +
+                        " vertex " + std::to_string(i) + " is (" + json(n.x).dump() + ", " +
+                        json(n.y).dump() + ", " + json(n.z).dump() +
+                        "), not a unit vector as glTF requires");
+          const glm::vec3 worldNormal = glm::normalize(normalMatrix * glm::vec3(n / len));
+          if (!std::isfinite(worldNormal.x) || !std::isfinite(worldNormal.y) ||
+              !std::isfinite(worldNormal.z))
+            throw Error("glTF \"" + path + "\": node " + std::to_string(nodeIndex) +
+                        " has a singular transform (a zero scale?): its normals are undefined");
+          out.normals.push_back(worldNormal);
+        }
         if (prim.indices >= 0) {
           const auto& acc = model.accessors.at(prim.indices);
           const auto& view = model.bufferViews.at(acc.bufferView);
@@ -457,6 +492,23 @@ struct SceneParser {
       if (!(std::abs(e) <= 64)) r.fail("camera.exposure", "must be within -64..64 stops");
       s.camera.exposure = float(e);
     }
+    const glm::dvec3 view = glm::dvec3(s.camera.target) - glm::dvec3(s.camera.position);
+    const glm::dvec3 up(s.camera.up);
+    const bool alongView =
+        !(glm::length(glm::cross(view, up)) > 1e-4 * glm::length(view) * glm::length(up));
+    if (glm::length(view) > 0 && alongView) {
+      if (c.contains("up"))
+        r.fail("camera.up", "is zero or along the view direction (target - position); give one "
+                            "across it");
+      // Straight down (or up) with the default +Y: screen top -Z looking down, +Z looking up,
+      // so x runs to the right as in a plan view.
+      s.camera.up = glm::vec3(0.0f, 0.0f, view.y < 0 ? -1.0f : 1.0f);
+      s.loadWarnings.push_back(std::string("camera: it looks straight ") +
+                               (view.y < 0 ? "down" : "up") +
+                               " and the default up [0, 1, 0] is "
+                               "along the view; using up [0, 0, " +
+                               (view.y < 0 ? "-1" : "1") + "] (give \"up\" to choose)");
+    }
   }
 
   // {"axis": [x, y, z], "degrees": a}: a turn by a about the axis, right-handed (active).
@@ -505,11 +557,7 @@ struct SceneParser {
       Material mat;
       mat.name = r.string(m.value("name", json()), f + ".name");
       if (m.contains("albedo")) mat.albedo = r.vec3(m["albedo"], f + ".albedo");
-      if (m.contains("emission")) {
-        mat.emission = r.vec3(m["emission"], f + ".emission");
-        if (mat.emission.x < 0 || mat.emission.y < 0 || mat.emission.z < 0)
-          r.fail(f + ".emission", "must be >= 0");
-      }
+      if (m.contains("emission")) mat.emission = r.light(m["emission"], f + ".emission");
       if (materialIndex.count(mat.name) && mat.name != "default")
         r.fail(f + ".name", "duplicate material \"" + mat.name + "\"");
       if (mat.name == "default")
@@ -554,7 +602,8 @@ struct SceneParser {
           const double seg =
               sp.contains("segments") ? r.number(sp["segments"], f + ".sphere.segments") : 64.0;
           if (!(radius > 0)) r.fail(f + ".sphere.radius", "must be > 0");
-          if (!(seg >= 4 && seg <= 4096)) r.fail(f + ".sphere.segments", "must be within 4..4096");
+          if (!(seg >= 4 && seg <= 4096) || seg != std::floor(seg))
+            r.fail(f + ".sphere.segments", "must be an integer within 4..4096");
           mesh = makeSphere(c, float(radius), int(seg));
         } else {
           r.fail(f, "needs one of \"obj\", \"gltf\" or \"sphere\"");
@@ -567,7 +616,13 @@ struct SceneParser {
       const glm::vec3 t =
           m.contains("translate") ? r.vec3(m["translate"], f + ".translate") : glm::vec3(0.0f);
       if (!(scale > 0.0f)) r.fail(f + ".scale", "must be > 0");
-      for (auto& p : mesh.positions) p = scale * p + t;
+      for (auto& p : mesh.positions) {
+        p = scale * p + t;
+        if (!(std::abs(p.x) <= kMaxSceneCoordinate && std::abs(p.y) <= kMaxSceneCoordinate &&
+              std::abs(p.z) <= kMaxSceneCoordinate))
+          r.fail(f, "a vertex lies beyond the ray caster's range (|x| <= 1e18) once scaled and "
+                    "moved");
+      }
       const std::string matName =
           m.contains("material") ? r.string(m["material"], f + ".material") : "default";
       const auto it = materialIndex.find(matName);
@@ -593,7 +648,7 @@ struct SceneParser {
       src.position = r.vec3(l.value("position", json()), f + ".position");
       src.radius = float(r.number(l.value("radius", json()), f + ".radius"));
       if (src.radius < 0) r.fail(f + ".radius", "must be >= 0");
-      src.radiance = r.vec3(l.value("radiance", json()), f + ".radiance");
+      src.radiance = r.light(l.value("radiance", json()), f + ".radiance");
       if (l.contains("shade_direct")) {
         if (!l["shade_direct"].is_boolean()) r.fail(f + ".shade_direct", "must be true or false");
         src.shadeDirect = l["shade_direct"].get<bool>();
@@ -628,7 +683,7 @@ struct SceneParser {
       src.kind = Kind::Directional;
       src.direction =
           unitDirection(glm::dvec3(r.vec3(d.value("dir", json()), f + ".directional.dir")), "dir");
-      if (d.contains("color")) src.color = r.vec3(d["color"], f + ".directional.color");
+      if (d.contains("color")) src.color = r.light(d["color"], f + ".directional.color");
     } else if (e.contains("disc")) {
       const json& d = e["disc"];
       r.onlyKeys(d, f + ".disc", {"dir", "half_angle", "color"});
@@ -636,15 +691,15 @@ struct SceneParser {
       src.direction =
           unitDirection(glm::dvec3(r.vec3(d.value("dir", json()), f + ".disc.dir")), "dir");
       src.halfAngle = r.number(d.value("half_angle", json()), f + ".disc.half_angle");
-      if (d.contains("color")) src.color = r.vec3(d["color"], f + ".disc.color");
+      if (d.contains("color")) src.color = r.light(d["color"], f + ".disc.color");
     } else if (e.contains("hemisphere")) {
       const json& h = e["hemisphere"];
       r.onlyKeys(h, f + ".hemisphere", {"up", "sky", "ground"});
       src.kind = Kind::Hemisphere;
       if (h.contains("up"))
         src.direction = unitDirection(glm::dvec3(r.vec3(h["up"], f + ".hemisphere.up")), "up");
-      src.sky = r.vec3(h.value("sky", json()), f + ".hemisphere.sky");
-      src.ground = r.vec3(h.value("ground", json()), f + ".hemisphere.ground");
+      src.sky = r.light(h.value("sky", json()), f + ".hemisphere.sky");
+      src.ground = r.light(h.value("ground", json()), f + ".hemisphere.ground");
     } else {
       r.fail(f, "needs one of \"map\", \"coeffs\", \"directional\", \"disc\", \"hemisphere\"");
     }
@@ -683,6 +738,7 @@ struct SceneParser {
                  {"map", "coeffs", "directional", "disc", "hemisphere", "intensity", "rotation"});
       const double intensity =
           e.contains("intensity") ? r.number(e["intensity"], f + ".intensity") : 1.0;
+      if (intensity < 0) r.fail(f + ".intensity", "must be >= 0 (light is never negative)");
       const glm::dmat3 R =
           e.contains("rotation") ? rotation(e["rotation"], f + ".rotation") : glm::dmat3(1.0);
       ShRgb term(order);
@@ -766,6 +822,32 @@ struct SceneParser {
     } catch (const Error& e) {
       r.fail("volume", e.what());
     }
+    const char* axisName[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      // Embree refuses rays whose origin has a coordinate beyond 1.844e18 (FLT_LARGE in its
+      // RayK::valid); probes are ray origins.
+      for (const auto& [bound, field] :
+           {std::pair{g.boundsMin[a], "volume.min"}, std::pair{g.boundsMax[a], "volume.max"}})
+        if (!(std::abs(bound) <= kMaxSceneCoordinate))
+          r.fail(field, std::string(axisName[a]) + " = " + shortNumber(bound) +
+                            " is beyond the ray caster's range (|x| <= 1e18)");
+      if (g.dims[a] < 2) continue;
+      const double extent = g.boundsMax[a] - g.boundsMin[a];
+      if (!(extent > 0))
+        r.fail("volume.max", std::string(axisName[a]) + " equals volume.min's with " +
+                                 std::to_string(g.dims[a]) +
+                                 " probes on that axis: give the box an extent, or 1 probe");
+      // Probes are float positions: spacing below ~100 float steps at the box's coordinates makes
+      // neighbours coincide or drift (float has 2^-23 relative precision).
+      const double spacing = extent / (g.dims[a] - 1);
+      const double magnitude = std::max(std::abs(g.boundsMin[a]), std::abs(g.boundsMax[a]));
+      if (spacing < kMinRelativeSpacing * magnitude)
+        r.fail("volume", "the probe spacing " + shortNumber(spacing) + " on " + axisName[a] +
+                             " is below float precision at coordinates of " +
+                             shortNumber(magnitude) + " (at least " +
+                             shortNumber(kMinRelativeSpacing) +
+                             " of them); move the box nearer the origin or use fewer probes");
+    }
     s.volume = g;
   }
 };
@@ -790,9 +872,11 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
   SceneParser parser{Reader{label}, baseDir, Scene{}, {{"default", 0}}, {}, {}};
   json j;
   try {
-    j = json::parse(text);
+    j = detail::parseStrictJson(text);
   } catch (const json::exception& e) {
     throw Error(label + ": malformed JSON: " + e.what());
+  } catch (const Error& e) {
+    throw Error(label + ": " + e.what());
   }
   if (!j.is_object()) parser.r.fail("scene", "must be an object");
   for (auto it = j.begin(); it != j.end(); ++it) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -238,10 +239,14 @@ void writeVolume(const std::string& path, const RadianceVolume& v, std::uint64_t
   auto refuseNonFinite = [&](const std::vector<float>& values, std::size_t perProbe,
                              const char* what) {
     for (std::size_t i = begin * perProbe; i < end * perProbe && i < values.size(); ++i)
-      if (!std::isfinite(values[i]))
-        throw Error("cannot write \"" + path + "\": probe " + std::to_string(i / perProbe) +
+      if (!std::isfinite(values[i])) {
+        const glm::dvec3 at = v.grid.probePosition(i / perProbe);
+        char where[96];
+        std::snprintf(where, sizeof where, " at (%.9g, %.9g, %.9g)", at.x, at.y, at.z);
+        throw Error("cannot write \"" + path + "\": probe " + std::to_string(i / perProbe) + where +
                     " has non-finite " + what +
                     " (the scene's light values overflow float?); nothing was written");
+      }
   };
   refuseNonFinite(v.coeffs, n * 3, "coefficients");
   if (grads) refuseNonFinite(v.gradients, n * 9, "gradients");

@@ -156,6 +156,13 @@ void validateScene(const Scene& scene) {
     for (const auto& p : m.positions)
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
         throw Error(name + " has a non-finite position");
+    for (std::size_t i = 0; i < m.normals.size(); ++i) {
+      const glm::vec3& n = m.normals[i];
+      if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z) ||
+          !(glm::length(n) > 0.5f))
+        throw Error(name + " vertex " + std::to_string(i) +
+                    " has a normal that is not a unit vector");
+    }
     if (!m.vertexRadiance.empty() && m.vertexRadiance.size() != m.positions.size())
       throw Error(name + " needs one vertex radiance per position (or none)");
     for (const auto& c : m.vertexRadiance)
@@ -176,6 +183,11 @@ void validateLighting(const Scene& scene) {
   if (!(c.nearPlane > 0.0f && c.farPlane > c.nearPlane)) throw Error("camera needs 0 < near < far");
   if (glm::length(c.target - c.position) == 0.0f)
     throw Error("camera.target equals camera.position");
+  // glm::lookAt needs an up that is not along the view: along it, every pixel is NaN.
+  if (!(glm::length(glm::cross(glm::normalize(c.target - c.position), glm::normalize(c.up))) >
+        1e-4f))
+    throw Error("camera.up is zero or along the view direction (target - position); give one "
+                "across it");
   if (scene.lightingVolume && scene.lightingVolume->gradients.empty())
     throw Error("the lighting volume needs gradients");
   for (const auto& l : scene.sphericalLights)

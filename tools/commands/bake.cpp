@@ -42,7 +42,7 @@ struct Options {
 // (checksum) and covers the expected probes of the same grid, and bakes the rest. Probes are
 // deterministic, so the result has the same bytes as an uninterrupted bake.
 std::string checkpointPath(const std::string& out, int k, int pieces) {
-  return out + ".part" + std::to_string(k) + "-of-" + std::to_string(pieces);
+  return io::siblingPath(out, ".part" + std::to_string(k) + "-of-" + std::to_string(pieces));
 }
 
 using Progress = std::function<void(std::size_t, std::size_t)>;
@@ -292,7 +292,16 @@ Subcommand addBake(CLI::App& app) {
               if (shardCount == 0 || shardIndex >= shardCount)
                 throw Error("--shard expects K/N with 0 <= K < N, got \"" + a.shard + "\"");
             }
+            // The output is checked before the work: a night-long bake must not die at its end.
+            if (a.transferSkyOrder > 0 && a.out == "-")
+              throw Error("--transfer needs a file for -o");
+            if (a.checkpoints > 1 && a.out == "-")
+              throw Error("--checkpoints needs a file for -o (the pieces are written beside it)");
+            io::checkOutputPath(a.out, "-o");
+            io::refuseOutputThatIsInput(a.out, {a.input}, "-o");
+            const io::OutputLock lock(a.out); // one bake (or merge, relight) per output at a time
             const Scene scene = io::loadScene(a.input);
+            printLoadWarnings(scene);
             if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");
             bake::BakeSettings settings;
             settings.grid = *scene.volume;
@@ -326,8 +335,6 @@ Subcommand addBake(CLI::App& app) {
               if (done == all) std::fprintf(stderr, "\n");
             };
             if (a.transferSkyOrder > 0) {
-              if (a.out == "-") throw Error("--transfer needs a file for -o");
-              const io::OutputLock lock(a.out);
               const TransferVolume t = bakeTransferWithCheckpoints(
                   scene, settings, a.transferSkyOrder, begin, end, a.out, a.checkpoints, progress);
               io::writeTransferVolume(a.out, t, begin, end, shardIndex, shardCount);
@@ -335,9 +342,6 @@ Subcommand addBake(CLI::App& app) {
               warnWhenMostProbesAreInvalid(scene, t.grid, t.valid, begin, end);
               return;
             }
-            if (a.checkpoints > 1 && a.out == "-")
-              throw Error("--checkpoints needs a file for -o (the pieces are written beside it)");
-            const io::OutputLock lock(a.out); // one bake (or merge) per output at a time
             RadianceVolume v =
                 bakeWithCheckpoints(scene, settings, begin, end, a.out, a.checkpoints, progress);
             if (settings.analyticGradients) {

@@ -60,6 +60,9 @@ std::vector<glm::dvec3> readDirections(const std::string& path) {
   std::vector<glm::dvec3> dirs;
   std::string line;
   for (std::size_t lineNo = 1; std::getline(src, line); ++lineNo) {
+    if (line.find('\0') != std::string::npos)
+      throw Error("\"" + path + "\" line " + std::to_string(lineNo) +
+                  " holds a NUL byte: it is not a text file of directions");
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     std::string text = line.substr(first);

@@ -1,7 +1,9 @@
 // `prtlight irradiance-map`: lat-long irradiance map of an environment map.
 #include "commands.hpp"
 
+#include <prtlight/core/error.hpp>
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/sh/sh.hpp>
 
@@ -48,6 +50,10 @@ Subcommand addIrradianceMap(CLI::App& app) {
             int w, h;
             parseSize(a.size, w, h);
             const WindowKind wk = parseWindowKind(a.window.c_str());
+            if (!(std::abs(a.exposure) <= 64))
+              throw Error("--exposure must be within -64..64 stops");
+            io::checkImageOutputPath(a.out, "-o");
+            io::refuseOutputThatIsInput(a.out, {a.input}, "-o");
             Progress progress("reading " + a.input);
             const io::EnvMap env = io::loadEnvMap(a.input);
             progress.stage("projecting");

@@ -25,7 +25,9 @@ Subcommand addMerge(CLI::App& app) {
   addOut(mergeCmd, o.out, true);
   return {mergeCmd, [stored] {
             Options& a = *stored;
+            io::checkOutputPath(a.out, "-o");
             const io::OutputLock lock(a.out);
+            io::refuseOutputThatIsInput(a.out, a.inputs, "-o");
             // Transfer shards (bake --transfer --shard) merge into a transfer volume.
             if (io::inspectVolume(a.inputs.front()).skyOrder > 0)
               io::writeTransferVolume(a.out, io::mergeTransferShards(a.inputs));

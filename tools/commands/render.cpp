@@ -5,6 +5,7 @@
 #include <prtlight/cpu_ref/renderer.hpp>
 #include <prtlight/gl/renderer.hpp>
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/io/safe_write.hpp>
 #include <prtlight/io/scene_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 #include <prtlight/reference/renderer.hpp>
@@ -12,11 +13,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include <unistd.h>
 
 #include "cli_images.hpp"
+#include "cli_util.hpp"
 
 namespace prtlight::cli {
 
@@ -27,16 +30,17 @@ struct Options {
   std::string out;
   std::string input;
   std::string backend = "auto";
-  double exposure = std::nan(""); // NaN: the scene's camera.exposure
-  std::string background;         // default: the scene's "background"
+  std::string exposure;   // empty: the scene's camera.exposure
+  std::string background; // default: the scene's "background"
   int spp = 64, bounces = 1, bandLimit = 0;
-  std::uint64_t seed = 1;
+  std::string seed = "1";
   std::string mode = "full";
   std::string errorOutput;
   std::string volume;
 };
 
-Image renderReference(const Scene& scene, int w, int h, const Options& a) {
+// The reference's image and its per-pixel standard error.
+reference::Result renderReference(const Scene& scene, int w, int h, const Options& a) {
   reference::Settings settings;
   if (a.mode != "full" && a.mode != "unshadowed")
     throw Error("--mode must be full or unshadowed, got \"" + a.mode + "\"");
@@ -44,17 +48,34 @@ Image renderReference(const Scene& scene, int w, int h, const Options& a) {
   settings.samplesPerPixel = a.spp;
   settings.bounces = a.bounces;
   settings.bandLimit = a.bandLimit;
-  settings.seed = a.seed;
+  settings.seed = parseUint64(a.seed, "--seed");
   if (isatty(2))
     settings.progress = [](int done, int total) {
       std::fprintf(stderr, "\rreference: %d/%d rows", done, total);
       if (done == total) std::fprintf(stderr, "\n");
     };
-  const reference::Result r = reference::render(scene, w, h, settings);
-  if (!a.errorOutput.empty()) saveResultImage(a.errorOutput, r.standardError);
+  reference::Result r = reference::render(scene, w, h, settings);
   std::cerr << "reference: mean radiance " << r.meanRadiance << ", mean standard error "
             << r.meanStandardError << " (" << a.spp << " spp)\n";
-  return r.image;
+  return r;
+}
+
+// A volume from a scene other than this one (or one since changed) still renders, but the light
+// it holds is another scene's: said, with both hashes. A relit transfer volume records the scene
+// without its sky, so both are tried.
+void warnWhenVolumeIsFromAnotherScene(const Scene& scene, const RadianceVolume& v,
+                                      const std::string& path) {
+  if (v.bake.sceneHash == 0) return; // version 1 files record none
+  Scene withoutSky = scene;
+  withoutSky.environment = ShRgb();
+  const std::uint64_t own = contentHash(scene);
+  if (v.bake.sceneHash == own || v.bake.sceneHash == contentHash(withoutSky)) return;
+  char text[96];
+  std::snprintf(text, sizeof text, "%016llx, the scene's is %016llx",
+                (unsigned long long)v.bake.sceneHash, (unsigned long long)own);
+  std::cerr << "prtlight: warning: volume \"" << path
+            << "\" was baked from another scene (or this one before a change): its scene hash is "
+            << text << "\n";
 }
 
 } // namespace
@@ -101,7 +122,36 @@ Subcommand addRender(CLI::App& app) {
         if (!a.size.empty()) parseSize(a.size, w, h);
         if (a.backend != "cpu" && a.backend != "reference")
           gl::parseBackend(a.backend); // validate before loading anything
+        // The same range and words as the scene's camera.exposure.
+        double exposure = std::nan("");
+        if (!a.exposure.empty()) {
+          const std::string range =
+              "--exposure must be within -64..64 stops, got " + quoteForMessage(a.exposure);
+          try {
+            exposure = parseNumbers(a.exposure, 1, "--exposure")[0];
+          } catch (const Error&) {
+            throw Error(range);
+          }
+          if (!(std::abs(exposure) <= 64)) throw Error(range);
+        }
+        if (a.backend == "reference")
+          parseUint64(a.seed, "--seed");
+        else if (a.seed != "1")
+          throw Error("--seed is for --backend reference");
+        // Every output checked before the work, and written all or none.
+        io::checkImageOutputPath(a.out, "-o");
+        if (!a.errorOutput.empty()) {
+          if (a.backend != "reference")
+            throw Error("--error-output is for --backend reference (the others have no noise)");
+          io::checkImageOutputPath(a.errorOutput, "--error-output");
+          if (std::filesystem::absolute(a.errorOutput).lexically_normal() ==
+              std::filesystem::absolute(a.out).lexically_normal())
+            throw Error("--error-output and -o name the same file \"" + a.out + "\"");
+          io::refuseOutputThatIsInput(a.errorOutput, {a.input, a.volume, a.out}, "--error-output");
+        }
+        io::refuseOutputThatIsInput(a.out, {a.input, a.volume}, "-o");
         Scene scene = io::loadScene(a.input);
+        printLoadWarnings(scene);
         if (a.background == "environment")
           scene.background = Background::Environment;
         else if (a.background == "black")
@@ -117,18 +167,33 @@ Subcommand addRender(CLI::App& app) {
                         "light itself");
           // Lit only through the baked volume: it holds the sky and the lights as the bake
           // saw them, so their direct terms would count twice.
-          auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume));
+          io::VolumeFileInfo info;
+          auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume, &info));
+          // A shard's other probes read as zero: they would be drawn black.
+          if (info.shardCount > 1 || info.probeBegin != 0 || info.probeEnd != v->grid.probeCount())
+            throw Error("volume \"" + a.volume + "\" is shard " + std::to_string(info.shardIndex) +
+                        "/" + std::to_string(info.shardCount) + " (probes " +
+                        std::to_string(info.probeBegin) + ".." + std::to_string(info.probeEnd) +
+                        " of " + std::to_string(v->grid.probeCount()) +
+                        "); merge the shards first (prtlight merge)");
           if (v->gradients.empty()) throw Error("volume \"" + a.volume + "\" has no gradients");
+          warnWhenVolumeIsFromAnotherScene(scene, *v, a.volume);
           scene.lightingVolume = std::move(v);
           scene.environment = ShRgb();
           scene.environmentSources.clear();
           scene.sphericalLights.clear();
           scene.probeSamples.clear();
         }
-        Image img;
+        Image img, standardError;
         std::vector<std::uint8_t> covered;
         if (a.backend == "cpu" || a.backend == "reference") {
-          img = a.backend == "cpu" ? cpu_ref::render(scene, w, h) : renderReference(scene, w, h, a);
+          if (a.backend == "cpu") {
+            img = cpu_ref::render(scene, w, h);
+          } else {
+            reference::Result r = renderReference(scene, w, h, a);
+            img = std::move(r.image);
+            standardError = std::move(r.standardError);
+          }
           if (scene.background == Background::Environment) {
             const cpu_ref::GBuffer g = cpu_ref::rasterize(scene, w, h);
             covered.resize(g.material.size());
@@ -146,11 +211,13 @@ Subcommand addRender(CLI::App& app) {
         }
         if (scene.background == Background::Environment) drawBackground(sky, img, covered);
         if (isEightBit(a.out)) {
-          const float s =
-              float(std::exp2(std::isnan(a.exposure) ? scene.camera.exposure : a.exposure));
+          const float s = float(std::exp2(std::isnan(exposure) ? scene.camera.exposure : exposure));
           for (float& v : img.rgb) v *= s;
         }
-        saveResultImage(a.out, img);
+        std::vector<io::PendingOutput> outputs{{a.out, encodeResultImage(a.out, img)}};
+        if (!a.errorOutput.empty())
+          outputs.push_back({a.errorOutput, encodeResultImage(a.errorOutput, standardError)});
+        io::saveAll(outputs);
       }};
 }
 

@@ -30,6 +30,11 @@ ShRgb projectLatLongFile(const std::string& path, int order, const ProjectOption
 // after clamping to [0, 1] (a preview: scale first if needed). Encoded in memory, then written by
 // saveBytes (safe_write.hpp), so an existing file is never left half-written.
 void saveImage(const std::string& path, const Image& image);
+// The bytes saveImage would write (for io::saveAll: several outputs, all or none).
+std::vector<unsigned char> encodeImage(const std::string& path, const Image& image);
+// Before the work: the extension is one saveImage writes, and checkOutputPath holds. Error names
+// `what` ("-o", "--error-output").
+void checkImageOutputPath(const std::string& path, const std::string& what);
 
 enum class EnvLayout { LatLong, HorizontalCross, VerticalCross, Faces };
 const char* envLayoutName(EnvLayout layout);

@@ -102,6 +102,9 @@ struct Scene {
   // A baked volume (with gradients) looked up per pixel, gradient-aware: on the GPU through a 3D
   // texture (gpu/shaders/volume.glsl), in cpu_ref through its mirror (volume_texture.hpp).
   std::shared_ptr<const RadianceVolume> lightingVolume;
+  // What a loader chose for the user or left out, one sentence each ("camera.up: ..."), for the
+  // caller to show as warnings; the scene is usable as it is.
+  std::vector<std::string> loadWarnings;
 };
 
 // A UV sphere with outward normals.
