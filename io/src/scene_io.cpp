@@ -44,6 +44,8 @@ constexpr double kFloatMax = double(std::numeric_limits<float>::max());
 // Geometry and probes beyond this are refused: see SceneParser::volume.
 constexpr double kMaxSceneCoordinate = 1e18;
 constexpr double kMinRelativeSpacing = 1e-5;
+// A glTF point light's radius when neither its extras nor the scene file give one (docs/scene.md).
+constexpr double kDefaultPointLightRadius = 0.05;
 
 // A number for a message, as a user would write it: 1e+20, 0.05.
 std::string shortNumber(double v) {
@@ -226,7 +228,7 @@ void checkObjNumbers(const std::string& path) {
 
 } // namespace
 
-Mesh loadObj(const std::string& path, bool keepWinding) {
+MeshFile readObjFile(const std::string& path, bool keepWinding) {
   requireRegularFile(path, "mesh");
   checkObjNumbers(path);
   tinyobj::ObjReader reader;
@@ -237,25 +239,62 @@ Mesh loadObj(const std::string& path, bool keepWinding) {
     std::replace(why.begin(), why.end(), '\n', ' ');
     throw Error("cannot read mesh \"" + path + "\": " + why);
   }
+  MeshFile file;
+  // tinyobjloader reports a missing or unreadable .mtl as a warning and loads the faces without it.
+  if (const std::string w = reader.Warning(); w.find("aterial") != std::string::npos) {
+    std::string why = w;
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    file.ignored.push_back("its materials: " + why);
+  }
   const auto& attrib = reader.GetAttrib();
-  Mesh m;
+  Mesh& m = file.mesh;
   m.positions.resize(attrib.vertices.size() / 3);
   for (std::size_t i = 0; i < m.positions.size(); ++i)
     m.positions[i] = {attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
                       attrib.vertices[3 * i + 2]};
-  for (const auto& shape : reader.GetShapes())
+  const auto& materials = reader.GetMaterials();
+  for (const auto& shape : reader.GetShapes()) {
     for (const auto& idx : shape.mesh.indices) {
       if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= m.positions.size())
         throw Error("mesh \"" + path + "\" has a face index out of range");
       m.indices.push_back(std::uint32_t(idx.vertex_index));
     }
+    for (std::size_t t = 0; t < shape.mesh.indices.size() / 3; ++t) {
+      const int id = t < shape.mesh.material_ids.size() ? shape.mesh.material_ids[t] : -1;
+      file.triangleMaterial.push_back(id >= 0 && std::size_t(id) < materials.size() ? id : -1);
+    }
+  }
   if (m.indices.empty()) throw Error("mesh \"" + path + "\" has no triangles");
+  for (const auto& mtl : materials) {
+    Material mat;
+    mat.name = mtl.name;
+    mat.albedo = glm::vec3(mtl.diffuse[0], mtl.diffuse[1], mtl.diffuse[2]);
+    mat.emission = glm::vec3(mtl.emission[0], mtl.emission[1], mtl.emission[2]);
+    for (int c = 0; c < 3; ++c)
+      if (!(mat.albedo[c] >= 0 && mat.albedo[c] <= 1) || !(mat.emission[c] >= 0) ||
+          !std::isfinite(mat.emission[c]))
+        throw Error("mesh \"" + path + "\": material \"" + mtl.name +
+                    "\" needs Kd within 0..1 and Ke >= 0, finite");
+    file.materials.push_back(mat);
+    const std::string what = "material \"" + mtl.name + "\": ";
+    if (!mtl.diffuse_texname.empty())
+      file.ignored.push_back(what + "map_Kd \"" + mtl.diffuse_texname +
+                             "\" (textures are not read yet; Kd alone is used)");
+    if (!mtl.emissive_texname.empty())
+      file.ignored.push_back(what + "map_Ke (textures are not read yet; Ke alone is used)");
+    if (mtl.dissolve < 1.0f || !mtl.alpha_texname.empty())
+      file.ignored.push_back(what + "d < 1 or map_d (cut-outs are not read yet: drawn opaque)");
+  }
   // Shared positions with per-position smooth normals (the OBJ's own normals are per corner and
   // may split vertices; recomputing keeps one normal per position).
   if (!keepWinding) fixWinding(m);
   smoothNormals(m);
   m.name = path;
-  return m;
+  return file;
+}
+
+Mesh loadObj(const std::string& path, bool keepWinding) {
+  return readObjFile(path, keepWinding).mesh;
 }
 
 namespace {
@@ -277,7 +316,78 @@ std::string accessorTypeName(int type) {
 
 } // namespace
 
+namespace {
+
+// The extensions read (docs/scene.md); a file that requires another one cannot be drawn right.
+constexpr const char* kReadGltfExtensions[] = {"KHR_lights_punctual",
+                                               "KHR_materials_emissive_strength"};
+
+bool readsExtension(const std::string& name) {
+  for (const char* e : kReadGltfExtensions)
+    if (name == e) return true;
+  return false;
+}
+
+// A glTF material as a diffuse one: albedo = baseColorFactor x (1 - metallicFactor) (a metal
+// reflects no diffuse light), emission = emissiveFactor x emissiveStrength. What changes the
+// diffuse result and is not read is named in `ignored`.
+Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::string& path,
+                           std::vector<std::string>& ignored) {
+  const std::string what =
+      "material " + std::to_string(index) + (m.name.empty() ? "" : " \"" + m.name + "\"") + ": ";
+  auto fail = [&](const std::string& why) { throw Error("glTF \"" + path + "\": " + what + why); };
+  const auto& pbr = m.pbrMetallicRoughness;
+  std::vector<double> base = pbr.baseColorFactor;
+  if (base.empty()) base = {1, 1, 1, 1};
+  if (base.size() != 4) fail("baseColorFactor needs 4 numbers");
+  const double metallic = pbr.metallicFactor;
+  if (!(metallic >= 0 && metallic <= 1)) fail("metallicFactor must be within 0..1");
+  Material out;
+  out.name = m.name.empty() ? "material " + std::to_string(index) : m.name;
+  for (int c = 0; c < 3; ++c) {
+    if (!(base[std::size_t(c)] >= 0 && base[std::size_t(c)] <= 1))
+      fail("baseColorFactor must be within 0..1");
+    out.albedo[c] = float(base[std::size_t(c)] * (1.0 - metallic));
+  }
+  double strength = 1.0;
+  if (const auto e = m.extensions.find("KHR_materials_emissive_strength");
+      e != m.extensions.end() && e->second.Has("emissiveStrength")) {
+    strength = e->second.Get("emissiveStrength").GetNumberAsDouble();
+    if (!(strength >= 0 && std::isfinite(strength))) fail("emissiveStrength must be >= 0");
+  }
+  if (!m.emissiveFactor.empty()) {
+    if (m.emissiveFactor.size() != 3) fail("emissiveFactor needs 3 numbers");
+    for (int c = 0; c < 3; ++c) {
+      const double e = m.emissiveFactor[std::size_t(c)] * strength;
+      if (!(e >= 0 && e <= kFloatMax))
+        fail("emissiveFactor x emissiveStrength must be >= 0, finite");
+      out.emission[c] = float(e);
+    }
+  }
+  if (pbr.baseColorTexture.index >= 0)
+    ignored.push_back(what + "baseColorTexture (textures are not read yet; its factor alone is "
+                             "used)");
+  if (m.emissiveTexture.index >= 0)
+    ignored.push_back(what +
+                      "emissiveTexture (textures are not read yet; its factor alone is used)");
+  if (pbr.metallicRoughnessTexture.index >= 0 && metallic > 0)
+    ignored.push_back(what + "metallicRoughnessTexture (its metallic factor alone scales the "
+                             "albedo)");
+  if (m.alphaMode != "OPAQUE")
+    ignored.push_back(what + "alphaMode " + m.alphaMode + " (drawn and baked as OPAQUE)");
+  for (const auto& [name, value] : m.extensions)
+    if (!readsExtension(name))
+      ignored.push_back(what + name + " (a diffuse material is used without it)");
+  return out;
+}
+
+} // namespace
+
 Mesh loadGltf(const std::string& path) {
+  return readGltfFile(path).mesh;
+}
+
+MeshFile readGltfFile(const std::string& path) {
   requireRegularFile(path, "mesh");
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
@@ -286,7 +396,17 @@ Mesh loadGltf(const std::string& path) {
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
   if (!ok) throw Error("cannot read glTF \"" + path + "\": " + err);
-  Mesh out;
+  MeshFile file;
+  Mesh& out = file.mesh;
+  for (const std::string& e : model.extensionsRequired)
+    if (!readsExtension(e))
+      throw Error("glTF \"" + path + "\" requires the extension " + e +
+                  ", which prtlight does not read");
+  for (const std::string& e : model.extensionsUsed)
+    if (!readsExtension(e) && e.rfind("KHR_materials_", 0) != 0) // materials: named per material
+      file.ignored.push_back("extension " + e + " (not read)");
+  for (std::size_t i = 0; i < model.materials.size(); ++i)
+    file.materials.push_back(diffuseMaterialOf(model.materials[i], int(i), path, file.ignored));
   auto accessorFloats = [&](int index, int components) {
     const auto& acc = model.accessors.at(index);
     const auto& view = model.bufferViews.at(acc.bufferView);
@@ -311,6 +431,87 @@ Mesh loadGltf(const std::string& path) {
       std::memcpy(&v[i * components], buf.data.data() + off, sizeof(float) * components);
     }
     return v;
+  };
+  // KHR_lights_punctual: a light sits at its node's origin and shines along the node's -Z.
+  auto readNodeLight = [&](const tinygltf::Node& node, const glm::mat4& world) {
+    const auto ext = node.extensions.find("KHR_lights_punctual");
+    if (ext == node.extensions.end() || !ext->second.Has("light")) return;
+    const int index = ext->second.Get("light").GetNumberAsInt();
+    if (index < 0 || std::size_t(index) >= model.lights.size())
+      throw Error("glTF \"" + path + "\": a node names light " + std::to_string(index) +
+                  ", which the file does not have");
+    const tinygltf::Light& l = model.lights[std::size_t(index)];
+    const std::string name =
+        "light " + std::to_string(index) + (l.name.empty() ? "" : " \"" + l.name + "\"");
+    auto fail = [&](const std::string& why) {
+      throw Error("glTF \"" + path + "\": " + name + ": " + why);
+    };
+    glm::vec3 color(1.0f);
+    if (!l.color.empty()) {
+      if (l.color.size() != 3) fail("color needs 3 numbers");
+      for (int c = 0; c < 3; ++c) {
+        if (!(l.color[std::size_t(c)] >= 0 && l.color[std::size_t(c)] <= kFloatMax))
+          fail("color must be >= 0");
+        color[c] = float(l.color[std::size_t(c)]);
+      }
+    }
+    if (!(l.intensity >= 0 && l.intensity <= kFloatMax)) fail("intensity must be >= 0, finite");
+    if (l.type == "point") {
+      MeshFile::PointLight p;
+      p.name = name;
+      p.position = glm::vec3(world * glm::vec4(0, 0, 0, 1));
+      p.color = color;
+      p.intensity = l.intensity;
+      if (l.extras.Has("radius")) {
+        p.radius = l.extras.Get("radius").GetNumberAsDouble();
+        if (!(p.radius > 0 && p.radius <= kFloatMax)) fail("extras.radius must be > 0");
+      }
+      if (l.range > 0)
+        file.ignored.push_back(name + ": range " + std::to_string(l.range) +
+                               " (lights here fall off with distance alone)");
+      file.pointLights.push_back(p);
+    } else if (l.type == "directional") {
+      MeshFile::DirectionalLight d;
+      d.name = name;
+      const glm::dvec3 toward = glm::dvec3(glm::mat3(world) * glm::vec3(0, 0, 1));
+      if (!(glm::length(toward) > 0) || !std::isfinite(glm::length(toward)))
+        fail("its node's transform has no direction");
+      d.towardLight = glm::normalize(toward);
+      d.color = color;
+      d.intensity = l.intensity;
+      file.directionalLights.push_back(d);
+    } else if (l.type == "spot") {
+      fail("spot lights are not supported (a cone needs shadowed direct light; give a point "
+           "light, or leave it out)");
+    } else {
+      fail("unknown light type \"" + l.type + "\"");
+    }
+  };
+  // The first perspective camera in the node tree: at its node's origin, looking along -Z, +Y up.
+  auto readNodeCamera = [&](const tinygltf::Node& node, const glm::mat4& world) {
+    if (node.camera < 0 || file.camera) return;
+    if (std::size_t(node.camera) >= model.cameras.size())
+      throw Error("glTF \"" + path + "\": a node names camera " + std::to_string(node.camera) +
+                  ", which the file does not have");
+    const tinygltf::Camera& c = model.cameras[std::size_t(node.camera)];
+    if (c.type != "perspective") {
+      file.ignored.push_back("camera " + std::to_string(node.camera) + ": " + c.type +
+                             " (only perspective cameras are read)");
+      return;
+    }
+    const auto& pc = c.perspective;
+    if (!(pc.yfov > 0 && pc.yfov < 3.14159) || !(pc.znear > 0))
+      throw Error("glTF \"" + path + "\": camera " + std::to_string(node.camera) +
+                  " needs 0 < yfov < pi and znear > 0");
+    Camera cam;
+    cam.position = glm::vec3(world * glm::vec4(0, 0, 0, 1));
+    const glm::vec3 forward = glm::mat3(world) * glm::vec3(0, 0, -1);
+    cam.target = cam.position + glm::normalize(forward);
+    cam.up = glm::normalize(glm::mat3(world) * glm::vec3(0, 1, 0));
+    cam.fovYDegrees = float(pc.yfov * 180.0 / 3.141592653589793);
+    cam.nearPlane = float(pc.znear);
+    cam.farPlane = pc.zfar > pc.znear ? float(pc.zfar) : std::max(100.0f, 1e4f * cam.nearPlane);
+    file.camera = cam;
   };
   constexpr int kMaxDepth = 64; // node graphs must be trees; a cycle or a deep chain is an error
   // A node listed as the child of several parents is instanced once per path: 40 nodes that each
@@ -342,6 +543,8 @@ Mesh loadGltf(const std::string& path) {
     }
     const glm::mat4 world = parent * local;
     const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(world)));
+    readNodeLight(node, world);
+    readNodeCamera(node, world);
     if (node.mesh >= 0)
       for (const auto& prim : model.meshes.at(node.mesh).primitives) {
         if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
@@ -405,6 +608,11 @@ Mesh loadGltf(const std::string& path) {
         } else {
           for (std::size_t i = 0; i < count; ++i) out.indices.push_back(std::uint32_t(base + i));
         }
+        const int material =
+            prim.material >= 0 && std::size_t(prim.material) < model.materials.size()
+                ? prim.material
+                : -1;
+        file.triangleMaterial.resize(out.indices.size() / 3, material);
       }
     for (int child : node.children) visit(child, world, depth + 1);
   };
@@ -420,7 +628,11 @@ Mesh loadGltf(const std::string& path) {
   bool missingNormals = false;
   for (const auto& n : out.normals) missingNormals = missingNormals || n == glm::vec3(0.0f);
   if (missingNormals) smoothNormals(out);
-  return out;
+  // Primitives whose index count is not a multiple of 3 leave a partial triangle: cut to whole
+  // ones.
+  out.indices.resize(out.indices.size() / 3 * 3);
+  file.triangleMaterial.resize(out.indices.size() / 3, -1);
+  return file;
 }
 
 namespace {
@@ -438,6 +650,14 @@ struct SceneParser {
   };
   std::vector<Orientation> orientations;     // per mesh
   std::vector<DiscLightFit> discsFromCoeffs; // the lights of the last coefficient file read
+  bool cameraGiven = false, cameraFromFile = false;
+  struct Split {
+    std::size_t mesh;                  // index in s.meshes
+    std::vector<int> triangleMaterial; // the file's material per triangle, -1: none
+    int materialBase;                  // where the file's materials start in s.materials
+  };
+  std::vector<Split> splits;
+  std::vector<EnvironmentSource> fileDirectionalLights;
 
   // A room holds its probe grid: most of the centres of the grid box's 3x3x3 blocks lie inside
   // it. An object's grid surrounds it, and the box's centre alone may fall inside the object (the
@@ -477,6 +697,7 @@ struct SceneParser {
   }
 
   void camera(const json& v) {
+    cameraGiven = true;
     const json& c = v;
     r.onlyKeys(c, "camera",
                {"position", "target", "up", "fov_y_degrees", "near", "far", "exposure"});
@@ -574,7 +795,9 @@ struct SceneParser {
     for (std::size_t i = 0; i < v.size(); ++i) {
       const json& m = v[i];
       const std::string f = "meshes[" + std::to_string(i) + "]";
-      r.onlyKeys(m, f, {"obj", "gltf", "sphere", "material", "scale", "translate", "faces"});
+      r.onlyKeys(m, f,
+                 {"obj", "gltf", "sphere", "material", "scale", "translate", "faces", "file_lights",
+                  "point_light_radius"});
       FaceOrientation faces = FaceOrientation::Auto;
       if (m.contains("faces")) {
         const std::string mode = r.string(m["faces"], f + ".faces");
@@ -586,13 +809,17 @@ struct SceneParser {
           r.fail(f + ".faces", "must be \"auto\", \"keep\" or \"flip\"");
       }
       Mesh mesh;
+      MeshFile file; // obj and gltf: the materials, lights and camera beside the triangles
       r.oneKind(m, f, {"obj", "gltf", "sphere"});
       try {
-        if (m.contains("obj"))
-          mesh = loadObj(resolve(r.string(m["obj"], f + ".obj")), faces != FaceOrientation::Auto);
-        else if (m.contains("gltf"))
-          mesh = loadGltf(resolve(r.string(m["gltf"], f + ".gltf")));
-        else if (m.contains("sphere")) {
+        if (m.contains("obj")) {
+          file =
+              readObjFile(resolve(r.string(m["obj"], f + ".obj")), faces != FaceOrientation::Auto);
+          mesh = std::move(file.mesh);
+        } else if (m.contains("gltf")) {
+          file = readGltfFile(resolve(r.string(m["gltf"], f + ".gltf")));
+          mesh = std::move(file.mesh);
+        } else if (m.contains("sphere")) {
           const json& sp = m["sphere"];
           r.onlyKeys(sp, f + ".sphere", {"center", "radius", "segments"});
           const glm::vec3 c =
@@ -633,9 +860,126 @@ struct SceneParser {
       mesh.name = f;
       for (const char* key : {"obj", "gltf"})
         if (m.contains(key)) mesh.name += " (" + m[key].get<std::string>() + ")";
+      for (const std::string& what : file.ignored)
+        s.loadWarnings.push_back(mesh.name + ": " + what + " is ignored");
+      // The file's materials, unless the entry names one for all of it.
+      if (!m.contains("material") && !file.materials.empty()) {
+        const int base = int(s.materials.size());
+        for (Material mat : file.materials) {
+          mat.name = mesh.name + " " + mat.name;
+          s.materials.push_back(mat);
+        }
+        splits.push_back({s.meshes.size(), std::move(file.triangleMaterial), base});
+      }
+      bool fileLights = true;
+      if (m.contains("file_lights")) {
+        if (!m["file_lights"].is_boolean()) r.fail(f + ".file_lights", "must be true or false");
+        fileLights = m["file_lights"].get<bool>();
+      }
+      const double defaultRadius =
+          m.contains("point_light_radius")
+              ? r.number(m["point_light_radius"], f + ".point_light_radius")
+              : kDefaultPointLightRadius;
+      if (!(defaultRadius > 0)) r.fail(f + ".point_light_radius", "must be > 0");
+      if (fileLights) addFileLights(file, mesh.name, scale, t, defaultRadius);
+      if (file.camera && !cameraGiven && !cameraFromFile) {
+        Camera c = *file.camera;
+        c.position = scale * c.position + t;
+        c.target = scale * c.target + t;
+        c.nearPlane *= scale;
+        c.farPlane *= scale;
+        s.camera = c;
+        cameraFromFile = true;
+      }
       orientations.push_back({faces, m.contains("obj")});
       s.meshes.push_back(std::move(mesh));
     }
+    if (s.sphericalLights.size() > std::size_t(kMaxSphericalLights))
+      r.fail("meshes", "their files' point lights make more than " +
+                           std::to_string(kMaxSphericalLights) + " spherical lights");
+  }
+
+  // KHR_lights_punctual. A point light of intensity I (candela, taken as radiant intensity) is a
+  // sphere of radius r and uniform radiance L = I / (pi r^2): a sphere's intensity is L times its
+  // projected area pi r^2, so at distance d it gives E = I cos(theta) / d^2, the point light's
+  // (docs/conventions.md). A directional light of intensity E (lux, taken as irradiance) is a
+  // directional term of colour E times its colour.
+  void addFileLights(const MeshFile& file, const std::string& from, float scale, const glm::vec3& t,
+                     double defaultRadius) {
+    for (const auto& p : file.pointLights) {
+      SphericalLightSource l;
+      l.position = scale * p.position + t;
+      const double radius = p.radius > 0 ? scale * p.radius : defaultRadius;
+      l.radius = float(radius);
+      const double k = p.intensity / (3.141592653589793 * radius * radius);
+      for (int c = 0; c < 3; ++c) {
+        const double L = k * p.color[c];
+        if (!(L <= kFloatMax))
+          r.fail(from, p.name + ": its radiance overflows float (intensity over pi r^2)");
+        l.radiance[c] = float(L);
+      }
+      s.sphericalLights.push_back(l);
+    }
+    for (const auto& d : file.directionalLights) {
+      EnvironmentSource src;
+      src.kind = EnvironmentSource::Kind::Directional;
+      src.direction = d.towardLight;
+      src.color = glm::vec3(glm::dvec3(d.color) * d.intensity);
+      fileDirectionalLights.push_back(src);
+    }
+  }
+
+  // The files' directional lights join the environment once it is parsed.
+  void addFileDirectionalLights() {
+    for (EnvironmentSource& src : fileDirectionalLights) {
+      const ShRgb term = directionalLight(8, src.direction, glm::dvec3(src.color));
+      if (s.environment.order == 0) s.environment = ShRgb(s.shOrder);
+      s.environment += withOrder(term, s.shOrder);
+      s.environmentSources.push_back(std::move(src));
+    }
+    fileDirectionalLights.clear();
+  }
+
+  // A file mesh whose triangles carry several materials becomes one mesh per material (after
+  // orientation, which looks at the file's mesh whole), each with only the vertices it uses.
+  void splitByMaterial() {
+    std::vector<Mesh> out;
+    std::size_t next = 0;
+    for (std::size_t k = 0; k < s.meshes.size(); ++k) {
+      Mesh& whole = s.meshes[k];
+      if (next >= splits.size() || splits[next].mesh != k) {
+        out.push_back(std::move(whole));
+        continue;
+      }
+      const Split& split = splits[next++];
+      std::vector<int> order; // material ids in order of first use
+      for (int id : split.triangleMaterial)
+        if (std::find(order.begin(), order.end(), id) == order.end()) order.push_back(id);
+      for (int id : order) {
+        Mesh part;
+        part.material = id >= 0 ? split.materialBase + id : whole.material;
+        part.name =
+            whole.name + " [" +
+            (id >= 0 ? s.materials[std::size_t(part.material)].name : std::string("no material")) +
+            "]";
+        std::vector<std::uint32_t> remap(whole.positions.size(), UINT32_MAX);
+        for (std::size_t t = 0; t < split.triangleMaterial.size(); ++t) {
+          if (split.triangleMaterial[t] != id) continue;
+          for (int c = 0; c < 3; ++c) {
+            const std::uint32_t v = whole.indices[3 * t + std::size_t(c)];
+            if (remap[v] == UINT32_MAX) {
+              remap[v] = std::uint32_t(part.positions.size());
+              part.positions.push_back(whole.positions[v]);
+              part.normals.push_back(whole.normals[v]);
+            }
+            part.indices.push_back(remap[v]);
+          }
+        }
+        out.push_back(std::move(part));
+      }
+    }
+    s.meshes = std::move(out);
+    splits.clear();
   }
 
   void sphericalLights(const json& v) {
@@ -886,7 +1230,9 @@ Scene parseScene(const std::string& text, const std::string& baseDir, const std:
   }
   for (const auto& [key, parse] : kSceneKeys)
     if (j.contains(key)) (parser.*parse)(j[key]);
+  parser.addFileDirectionalLights();
   parser.orientClosedMeshes();
+  parser.splitByMaterial();
   try {
     validateScene(parser.s);
   } catch (const Error& e) {

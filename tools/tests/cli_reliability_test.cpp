@@ -409,16 +409,10 @@ TEST(CliReliabilitySecondPass, GltfNormalsThatAreNotUnitVectorsAreRefusedAtLoad)
   // One triangle; positions and normals as raw float32 in a data URI.
   auto triangle = [](float nx, float ny, float nz) {
     const float data[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0, nx, ny, nz, 0, 0, 1, 0, 0, 1};
-    static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    const auto* bytes = reinterpret_cast<const unsigned char*>(data);
-    std::string enc;
-    for (std::size_t i = 0; i < sizeof data; i += 3) {
-      const unsigned v = bytes[i] << 16 | bytes[i + 1] << 8 | bytes[i + 2];
-      for (int k = 3; k >= 0; --k) enc += b64[(v >> (6 * k)) & 63];
-    }
+    const std::string enc = dataUri(data, sizeof data);
     return R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
       "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}}]}],
-      "buffers": [{"byteLength": 72, "uri": "data:application/octet-stream;base64,)" +
+      "buffers": [{"byteLength": 72, "uri": ")" +
            enc + R"("}],
       "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 36}],
       "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},

@@ -57,6 +57,23 @@ inline std::string writeFile(const std::string& name, const std::string& text) {
   return p.string();
 }
 
+// A glTF buffer URI holding `size` bytes (base64, RFC 4648), for glTF files written by a test.
+inline std::string dataUri(const void* data, std::size_t size) {
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  std::string out = "data:application/octet-stream;base64,";
+  for (std::size_t i = 0; i < size; i += 3) {
+    const unsigned b0 = bytes[i], b1 = i + 1 < size ? bytes[i + 1] : 0,
+                   b2 = i + 2 < size ? bytes[i + 2] : 0;
+    const unsigned v = b0 << 16 | b1 << 8 | b2;
+    out += digits[(v >> 18) & 63];
+    out += digits[(v >> 12) & 63];
+    out += i + 1 < size ? digits[(v >> 6) & 63] : '=';
+    out += i + 2 < size ? digits[v & 63] : '=';
+  }
+  return out;
+}
+
 inline const std::string kForest = "/usr/share/blender/datafiles/studiolights/world/forest.exr";
 
 inline void expectCleanFailure(const std::string& args) {
