@@ -52,7 +52,7 @@ mutations=(
   "gpu/src/shading.cpp|oneMinusCos = sinSq / (1.0f + cosTau);|oneMinusCos = 1.0f - cosTau;|CPU twin: spherical light band 0 from 1 - cos tau (small caps cancel)"
   "gpu/shaders/spherical_light.glsl|oneMinusCos = sinSq / (1.0 + cosTau);|oneMinusCos = 1.0 - cosTau;|GLSL: spherical light band 0 from 1 - cos tau (small caps cancel)"
   "lighting/src/irradiance.cpp|    cutoff = in.order;|    cutoff = 1.1 * in.order;|default window cutoff 10 % wide (applyWindow without a cutoff)"
-  "io/src/scene_io.cpp|      const double k = p.intensity / (3.141592653589793 * radius * radius);|      const double k = 1.02 * p.intensity / (3.141592653589793 * radius * radius);|glTF point light 2 % too bright"
+  "io/src/scene_io.cpp|          lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);|          1.02 * lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);|glTF point light 2 % too bright"
   "io/src/scene_io.cpp|    out.albedo[c] = float(base[std::size_t(c)] * (1.0 - metallic));|    out.albedo[c] = float(base[std::size_t(c)]);|glTF albedo ignores metallicFactor"
 )
 

@@ -42,7 +42,8 @@ add_dependencies(prtlight_cli prtlight_cli_impl prtlight_cli_light)
 prtlight_module_tests(cli SOURCES tests/cli_test.cpp tests/cli_reliability_test.cpp tests/cli_assets_test.cpp
                       LIBS prtlight::io prtlight::testing nlohmann_json::nlohmann_json
                       DEFINITIONS PRTLIGHT_CLI="$<TARGET_FILE:prtlight_cli>"
-                                  PRTLIGHT_FUZZ_REGRESSIONS="${PROJECT_SOURCE_DIR}/fuzz/regressions")
+                                  PRTLIGHT_FUZZ_REGRESSIONS="${PROJECT_SOURCE_DIR}/fuzz/regressions"
+                                  PRTLIGHT_TEST_ASSETS="${PROJECT_SOURCE_DIR}/tests/assets")
 if(TARGET prtlight_cli_tests)
   add_dependencies(prtlight_cli_tests prtlight_cli)
   # The light library must not bring the image codecs, GL or Embree back (start-up cost).

@@ -46,6 +46,8 @@ constexpr double kMaxSceneCoordinate = 1e18;
 constexpr double kMinRelativeSpacing = 1e-5;
 // A glTF point light's radius when neither its extras nor the scene file give one (docs/scene.md).
 constexpr double kDefaultPointLightRadius = 0.05;
+// Lumens per watt at 555 nm, the definition of the candela: glTF's photometric lights to radiance.
+constexpr double kLumensPerWatt = 683.0;
 
 // A number for a message, as a user would write it: 1e+20, 0.05.
 std::string shortNumber(double v) {
@@ -881,7 +883,10 @@ struct SceneParser {
               ? r.number(m["point_light_radius"], f + ".point_light_radius")
               : kDefaultPointLightRadius;
       if (!(defaultRadius > 0)) r.fail(f + ".point_light_radius", "must be > 0");
-      if (fileLights) addFileLights(file, mesh.name, scale, t, defaultRadius);
+      const double lightScale =
+          m.contains("light_scale") ? r.number(m["light_scale"], f + ".light_scale") : 1.0;
+      if (!(lightScale >= 0)) r.fail(f + ".light_scale", "must be >= 0");
+      if (fileLights) addFileLights(file, mesh.name, scale, t, defaultRadius, lightScale);
       if (file.camera && !cameraGiven && !cameraFromFile) {
         Camera c = *file.camera;
         c.position = scale * c.position + t;
@@ -899,19 +904,21 @@ struct SceneParser {
                            std::to_string(kMaxSphericalLights) + " spherical lights");
   }
 
-  // KHR_lights_punctual. A point light of intensity I (candela, taken as radiant intensity) is a
-  // sphere of radius r and uniform radiance L = I / (pi r^2): a sphere's intensity is L times its
-  // projected area pi r^2, so at distance d it gives E = I cos(theta) / d^2, the point light's
-  // (docs/conventions.md). A directional light of intensity E (lux, taken as irradiance) is a
-  // directional term of colour E times its colour.
+  // KHR_lights_punctual, in photometric units, to radiometric ones at 683 lm/W (the luminous
+  // efficacy that defines the candela; docs/conventions.md), times the entry's light_scale. A
+  // point light of I candela is then a radiant intensity I/683, a sphere of radius r and uniform
+  // radiance L = (I/683) / (pi r^2): a sphere's intensity is L times its projected area pi r^2, so
+  // at distance d it gives E = (I/683) cos(theta) / d^2, the point light's. A directional light
+  // of E lux is a directional term of colour E/683 times its colour.
   void addFileLights(const MeshFile& file, const std::string& from, float scale, const glm::vec3& t,
-                     double defaultRadius) {
+                     double defaultRadius, double lightScale) {
     for (const auto& p : file.pointLights) {
       SphericalLightSource l;
       l.position = scale * p.position + t;
       const double radius = p.radius > 0 ? scale * p.radius : defaultRadius;
       l.radius = float(radius);
-      const double k = p.intensity / (3.141592653589793 * radius * radius);
+      const double k =
+          lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);
       for (int c = 0; c < 3; ++c) {
         const double L = k * p.color[c];
         if (!(L <= kFloatMax))
@@ -924,7 +931,7 @@ struct SceneParser {
       EnvironmentSource src;
       src.kind = EnvironmentSource::Kind::Directional;
       src.direction = d.towardLight;
-      src.color = glm::vec3(glm::dvec3(d.color) * d.intensity);
+      src.color = glm::vec3(glm::dvec3(d.color) * (lightScale * d.intensity / kLumensPerWatt));
       fileDirectionalLights.push_back(src);
     }
   }

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -129,10 +131,11 @@ TEST(CliAssets, GltfMaterialsGiveTheirDiffuseAlbedoAndEmissionPerPrimitive) {
 }
 
 // A KHR_lights_punctual point light of intensity I candela lights a floor point at distance d
-// and angle theta with E = I cos(theta) / d^2; the file's camera (straight down, up -Z) is the
-// one used, since the scene file gives none.
+// and angle theta with E = (I / 683) cos(theta) / d^2; the file's camera (straight down, up -Z) is
+// the one used, since the scene file gives none.
 TEST(CliAssets, GltfPointLightAndCameraMatchTheClosedForm) {
-  const double intensity = 10.0, albedo = 0.5;
+  // 6830 candela: a radiant intensity of 10 at 683 lm/W (docs/conventions.md).
+  const double intensity = 6830.0 / 683.0, albedo = 0.5;
   const std::string gltf = writeFile(
       "point_light.gltf",
       gltfWithQuads(
@@ -140,7 +143,7 @@ TEST(CliAssets, GltfPointLightAndCameraMatchTheClosedForm) {
           R"({"translation": [0.5, 1, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
                       {"translation": [0, 3, 0], "rotation": [-0.7071067811865476, 0, 0, 0.7071067811865476], "camera": 0})",
           R"("extensionsUsed": ["KHR_lights_punctual"],
-      "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 10, "color": [1, 0.5, 0.25], "extras": {"radius": 0.02}}]}},
+      "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 6830, "color": [1, 0.5, 0.25], "extras": {"radius": 0.02}}]}},
       "cameras": [{"type": "perspective", "perspective": {"yfov": 0.785398, "znear": 0.1, "zfar": 50}}],
       "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1], "metallicFactor": 0}}])"));
   const std::string scene =
@@ -176,7 +179,7 @@ TEST(CliAssets, GltfPointLightAndCameraMatchTheClosedForm) {
   EXPECT_EQ(pixel(dark, 4, 4), glm::dvec3(0.0));
 }
 
-// A directional light of E lux, shining down its node's -Z: the floor leaves albedo E / pi.
+// A directional light of E lux, shining down its node's -Z: the floor leaves albedo (E / 683) / pi.
 TEST(CliAssets, GltfDirectionalLightMatchesItsIlluminance) {
   const std::string gltf = writeFile(
       "sun.gltf",
@@ -184,14 +187,14 @@ TEST(CliAssets, GltfDirectionalLightMatchesItsIlluminance) {
           {{-2, 2, -2, 2, 0, 0}},
           R"({"rotation": [-0.7071067811865476, 0, 0, 0.7071067811865476], "extensions": {"KHR_lights_punctual": {"light": 0}}})",
           R"("extensionsUsed": ["KHR_lights_punctual"],
-      "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 3, "color": [1, 0.8, 0.6]}]}},
+      "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 2049, "color": [1, 0.8, 0.6]}]}},
       "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1], "metallicFactor": 0}}])"));
   const std::string scene = writeFile(
       "sun.json",
       R"({"meshes": [{"gltf": ")" + gltf +
           R"("}], "camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1]}})");
   const prtlight::Image img = renderImage(scene, "reference", "9x9", "--spp 16");
-  const glm::dvec3 expected = 0.5 * 3.0 / kPi * glm::dvec3(1, 0.8, 0.6);
+  const glm::dvec3 expected = 0.5 * (2049.0 / 683.0) / kPi * glm::dvec3(1, 0.8, 0.6);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(pixel(img, 4, 4)[c], expected[c], 1e-3 * expected[c]);
 }
 
@@ -259,4 +262,97 @@ TEST(CliAssets, UnreadFeaturesAreNamedAndUnsupportedOnesRefused) {
   EXPECT_EQ(d.code, 1);
   EXPECT_NE(d.err.find("requires the extension KHR_draco_mesh_compression"), std::string::npos)
       << d.err;
+}
+
+namespace {
+
+// The JSON chunk of a GLB (glTF 2.0 binary: a 12-byte header, then the chunk's length and type),
+// read here so that the expected values come from the file itself, not from the loader.
+nlohmann::json glbJson(const std::string& path) {
+  const std::string bytes = slurp(path);
+  std::uint32_t length = 0, type = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  std::memcpy(&type, bytes.data() + 16, 4);
+  EXPECT_EQ(type, 0x4E4F534Au) << "the first chunk of a GLB is JSON";
+  return nlohmann::json::parse(bytes.substr(20, length));
+}
+
+} // namespace
+
+// tests/assets/two_cubes.glb, made by Blender 3.4 (scripts/assets/make_two_cubes.py): a grey
+// floor, a red and a green cube, a 100 W point lamp and a camera, as a new user would export
+// them. Their colours, the lamp and the camera all reach the picture.
+TEST(CliAssets, ABlenderExportKeepsItsMaterialsLampAndCamera) {
+  const std::string glb = std::string(PRTLIGHT_TEST_ASSETS) + "/two_cubes.glb";
+  const nlohmann::json file = glbJson(glb);
+  auto albedoOf = [&](const std::string& name) {
+    for (const auto& m : file["materials"])
+      if (m["name"] == name) {
+        const auto& pbr = m["pbrMetallicRoughness"];
+        const double metallic = pbr.value("metallicFactor", 1.0);
+        return glm::dvec3(pbr["baseColorFactor"][0], pbr["baseColorFactor"][1],
+                          pbr["baseColorFactor"][2]) *
+               (1.0 - metallic);
+      }
+    ADD_FAILURE() << "no material " << name;
+    return glm::dvec3(0.0);
+  };
+  // The cubes' top faces (y = 1) under a uniform sky of radiance 1, seen from straight above:
+  // nothing is above them, so they leave their albedo in every backend.
+  const std::string sky = writeFile("two_cubes_sky.json", R"({"meshes": [{"gltf": ")" + glb +
+                                                              R"(", "file_lights": false}],
+      "camera": {"position": [0, 6, 0], "target": [0, 0, 0], "up": [0, 0, -1]},
+      "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [1, 1, 1]}}]})");
+  // 33 x 33 at 45 degrees from y = 6: the top faces at y = 1 span 0.5 / (5 tan 22.5 deg) of the
+  // half-width, so x = -0.8 and +0.8 fall on columns 16 -+ 6.4.
+  for (const std::string backend : {"cpu", "reference"}) {
+    const prtlight::Image img =
+        renderImage(sky, backend, "33x33", backend == "reference" ? "--spp 16 --bounces 1" : "");
+    const glm::dvec3 red = pixel(img, 10, 16), green = pixel(img, 22, 16);
+    const glm::dvec3 wantRed = albedoOf("Red"), wantGreen = albedoOf("Green");
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(red[c], wantRed[c], 2e-3 * wantRed[c] + 1e-4) << backend << " red cube, " << c;
+      EXPECT_NEAR(green[c], wantGreen[c], 2e-3 * wantGreen[c] + 1e-4)
+          << backend << " green cube, " << c;
+    }
+  }
+  // The lamp: its node's position and its candela from the file; on the floor at (0, 0, 1.5),
+  // between the cubes and clear of them, E = (I / 683) cos(theta) / d^2 (direct light only).
+  double candela = 0.0;
+  glm::dvec3 lamp(0.0);
+  for (const auto& n : file["nodes"])
+    if (n.contains("extensions")) {
+      lamp = glm::dvec3(n["translation"][0], n["translation"][1], n["translation"][2]);
+      candela = file["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"];
+    }
+  ASSERT_GT(candela, 0.0);
+  const glm::dvec3 floorPoint(0, 0, 1.5), toLamp = lamp - floorPoint;
+  const double d2 = glm::dot(toLamp, toLamp), cosTheta = toLamp.y / std::sqrt(d2);
+  const double floorAlbedo = albedoOf("Floor").x;
+  const double expected = floorAlbedo * (candela / 683.0) * cosTheta / d2 / kPi;
+  const std::string lit = writeFile("two_cubes_lamp.json", R"({"meshes": [{"gltf": ")" + glb +
+                                                               R"(", "point_light_radius": 0.1}],
+      "camera": {"position": [0, 5, 1.5], "target": [0, 0, 1.5], "up": [0, 0, -1]}})");
+  const std::string errorImage = writeFile("two_cubes_error.exr", "");
+  const prtlight::Image img =
+      renderImage(lit, "reference", "9x9", "--spp 1024 --bounces 1 --error-output " + errorImage);
+  const double got = pixel(img, 4, 4).x, sigma = pixel(prtlight::io::loadImage(errorImage), 4, 4).x;
+  EXPECT_NEAR(got, expected, 4.0 * sigma + 1e-3 * expected) << "standard error " << sigma;
+  EXPECT_LT(sigma, 0.005 * expected);
+  // As the user ran it: only the GLB. The file's camera frames the cubes and the lamp lights
+  // them: nothing is dropped, and the picture is not black.
+  const std::string asIs =
+      writeFile("two_cubes_as_is.json", R"({"meshes": [{"gltf": ")" + glb + R"("}]})");
+  const std::string out = writeFile("two_cubes_as_is.exr", "");
+  const Result r = run("render " + asIs + " --backend cpu --size 64x36 -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  const prtlight::Image view = prtlight::io::loadImage(out);
+  double redSum = 0, greenSum = 0;
+  for (std::size_t i = 0; i < view.rgb.size(); i += 3) {
+    redSum += view.rgb[i] > 2 * view.rgb[i + 1] ? 1 : 0;
+    greenSum += view.rgb[i + 1] > 2 * view.rgb[i] ? 1 : 0;
+  }
+  EXPECT_GT(redSum, 20) << "no red pixels: the red cube lost its material or is out of view";
+  EXPECT_GT(greenSum, 20) << "no green pixels";
 }
