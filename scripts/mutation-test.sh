@@ -54,6 +54,7 @@ mutations=(
   "lighting/src/irradiance.cpp|    cutoff = in.order;|    cutoff = 1.1 * in.order;|default window cutoff 10 % wide (applyWindow without a cutoff)"
   "io/src/scene_io.cpp|          lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);|          1.02 * lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);|glTF point light 2 % too bright"
   "io/src/scene_io.cpp|    out.albedo[c] = float(base[std::size_t(c)] * (1.0 - metallic));|    out.albedo[c] = float(base[std::size_t(c)]);|glTF albedo ignores metallicFactor"
+  "bake/src/bake.cpp|    if (content == VolumeContent::SkyAndIndirect) addSky(skyWithoutDirectTerms, d, y, L);|    if (content == VolumeContent::SkyAndIndirect) addSky(sky, d, y, L);|sky-indirect volume keeps the sun's direct light"
 )
 
 selected=("$@")

@@ -235,11 +235,22 @@ struct Columns {
   int count() const { return 1 + skyBasisOrder * skyBasisOrder; }
   bool anySky() const { return sky.order > 0 || skyBasisOrder > 0; }
   int maxOrder() const { return std::max({1, sky.order, skyBasisOrder}); }
+  // Column 0's sky less its disc and directional terms (environmentDirectTerms): what a probe of
+  // a sky-indirect volume sees of the sky directly.
+  ShRgb skyWithoutDirectTerms;
   // L[c] += column c's sky radiance along d; y: scratch for maxOrder()^2 doubles.
-  void addSky(const glm::dvec3& d, double* y, glm::dvec3* L) const {
-    if (sky.order > 0) {
-      evalBasis(sky.order, d, y);
-      for (int k = 0; k < coeffCount(sky.order); ++k) L[0] += y[k] * sky.coeffs[k];
+  void addSky(const glm::dvec3& d, double* y, glm::dvec3* L) const { addSky(sky, d, y, L); }
+  // What a probe ray that escapes sees, for the volume's content.
+  void addDirectSky(VolumeContent content, const glm::dvec3& d, double* y, glm::dvec3* L) const {
+    if (content == VolumeContent::Everything) addSky(sky, d, y, L);
+    if (content == VolumeContent::SkyAndIndirect) addSky(skyWithoutDirectTerms, d, y, L);
+  }
+
+private:
+  void addSky(const ShRgb& column0, const glm::dvec3& d, double* y, glm::dvec3* L) const {
+    if (column0.order > 0) {
+      evalBasis(column0.order, d, y);
+      for (int k = 0; k < coeffCount(column0.order); ++k) L[0] += y[k] * column0.coeffs[k];
     }
     if (skyBasisOrder > 0) {
       evalBasis(skyBasisOrder, d, y);
@@ -316,6 +327,12 @@ void addBouncedRadiance(const RayScene& rays, const Scene& scene, const Columns&
   }
 }
 
+// Whether spherical light li's direct light goes into the probes (bake.hpp, BakeSettings::content).
+bool directLightInProbes(const Scene& scene, const BakeSettings& settings, int li) {
+  return settings.content == VolumeContent::Everything &&
+         scene.sphericalLights[std::size_t(li)].inProbes;
+}
+
 void checkBakeSettings(const BakeSettings& s) {
   if (s.faceSize < 1 || s.faceSize > 512) throw Error("bake face size must be within 1..512");
   if (s.raysPerTexel < 0 || s.raysPerTexel > 64)
@@ -343,8 +360,9 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
   for (ProbeResult& r : out) r.radiance = ShRgb(order);
   std::vector<double> lightVisibility(scene.sphericalLights.size(), 0.0);
   for (int li = 0; li < int(scene.sphericalLights.size()); ++li)
-    out[0].radiance += visibleSphereLight(rays, scene, li, p, order, settings.lightSamples,
-                                          lightVisibility[std::size_t(li)]);
+    if (directLightInProbes(scene, settings, li)) // else drawn per pixel by the renderer
+      out[0].radiance += visibleSphereLight(rays, scene, li, p, order, settings.lightSamples,
+                                            lightVisibility[std::size_t(li)]);
   std::vector<double> y(coeffCount(std::max(cols.maxOrder(), order)));
   Rng rng{seedOf(p, 0xB0B)};
   std::vector<double> acc(std::size_t(columns) * 3 * n, 0.0); // [column][coeff][rgb]
@@ -423,7 +441,7 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
       if (nearestLight(scene, p, glm::dvec3(d), h.hit ? double(h.distance) : kFar) >= 0) continue;
       zero(L.data(), columns);
       if (!h.hit) {
-        cols.addSky(glm::dvec3(d), y.data(), L.data());
+        cols.addDirectSky(settings.content, glm::dvec3(d), y.data(), L.data());
       } else {
         if (settings.surfaceEmission)
           L[0] = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces
@@ -496,8 +514,13 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
 
 Columns radianceColumns(const Scene& scene) {
   Columns c;
-  if (scene.environment.order > 0)
+  if (scene.environment.order > 0) {
     c.sky = toConvention(scene.environment, ShConvention::CondonShortley);
+    ShRgb direct = environmentDirectTerms(scene, c.sky.order);
+    direct *= -1.0;
+    c.skyWithoutDirectTerms = c.sky;
+    c.skyWithoutDirectTerms += direct;
+  }
   return c;
 }
 
@@ -698,6 +721,7 @@ bakeAllPasses(const Scene& scene, const Columns& cols, const BakeSettings& setti
     };
   BakeSettings plain = settings;
   plain.gradientsFromCaptures = plain.analyticGradients = false;
+  plain.content = VolumeContent::Everything; // the surface part is what these passes are for
   plain.indirect = nullptr;
   BakeSettings skyAndLights = plain;
   skyAndLights.bounces = 0;
@@ -748,6 +772,9 @@ BakeRecord bakeRecord(const Scene& scene, const BakeSettings& settings) {
                 : settings.gradientsFromCaptures ? GradientSource::Captures
                                                  : GradientSource::None;
   r.sceneHash = contentHash(scene);
+  r.content = settings.content;
+  for (int li = 0; li < int(scene.sphericalLights.size()) && li < 32; ++li)
+    if (!directLightInProbes(scene, settings, li)) r.perPixelLights |= 1u << li;
   return r;
 }
 
@@ -761,6 +788,10 @@ TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settin
                                   const std::function<void(std::size_t, std::size_t)>& progress) {
   checkOrder(skyOrder);
   if (skyOrder > 8) throw Error("transfer bakes take sky orders 1..8");
+  if (settings.content != VolumeContent::Everything)
+    throw Error(std::string("transfer volumes hold everything (content ") +
+                volumeContentName(settings.content) +
+                " is for radiance bakes); mark lights \"drawn\": \"per-pixel\" instead");
   checkGrid(settings.grid);
   checkBakeSettings(settings);
   // Column 0 is the scene without its sky; the record names that scene, since the sky is the

@@ -371,3 +371,116 @@ TEST(VolumeBake, EmissiveWallsAndTheirBounces) {
     PRTLIGHT_EXPECT_NEAR(v.probe(centre).coeffs[4].x, 0.0, 0.003 * expect); // uniform: no band 2
   }
 }
+
+namespace {
+
+// The room with a skylight, its sky a hemisphere plus a sun disc (both listed as sources, as a
+// scene file gives them), at texel centres so that every bake below casts the same primary rays.
+Scene roomWithSkyAndSun(bake::BakeSettings& settings) {
+  Scene s = roomWithSkylight(0.4f);
+  s.environmentSources.clear();
+  EnvironmentSource hemi;
+  hemi.kind = EnvironmentSource::Kind::Hemisphere;
+  hemi.sky = glm::dvec3(1.0, 1.2, 1.5);
+  hemi.ground = glm::dvec3(0.2);
+  EnvironmentSource sun;
+  sun.kind = EnvironmentSource::Kind::Disc;
+  sun.direction = glm::normalize(glm::dvec3(0.2, 1.0, 0.1));
+  sun.halfAngle = 0.1;
+  sun.color = glm::dvec3(200.0, 180.0, 150.0);
+  s.environmentSources = {hemi, sun};
+  ShRgb sky = hemisphereLight(8, hemi.direction, hemi.sky, hemi.ground);
+  sky += discLight(8, sun.direction, sun.halfAngle, sun.color);
+  s.environment = withOrder(sky, s.shOrder);
+  settings.grid.boundsMin = {-0.7, 0.3, -0.7};
+  settings.grid.boundsMax = {0.7, 1.7, 0.7};
+  settings.grid.dims = {3, 3, 3};
+  settings.grid.order = 3;
+  settings.faceSize = 12;
+  settings.raysPerTexel = 0;
+  settings.bounces = 1;
+  return s;
+}
+
+RadianceVolume bakeWith(const Scene& s, bake::BakeSettings settings, VolumeContent content,
+                        int bounces) {
+  settings.content = content;
+  settings.bounces = bounces;
+  return bake::bakeVolume(s, settings, 0, settings.grid.probeCount());
+}
+
+// sum_k a_k v_k coefficient by coefficient, against `whole`, relative to whole's largest.
+void expectSum(const RadianceVolume& whole,
+               const std::vector<std::pair<double, const RadianceVolume*>>& parts,
+               const char* what) {
+  double largest = 0.0;
+  for (float c : whole.coeffs) largest = std::max(largest, double(std::abs(c)));
+  double worst = 0.0;
+  for (std::size_t i = 0; i < whole.coeffs.size(); ++i) {
+    double sum = 0.0;
+    for (const auto& [a, v] : parts) sum += a * v->coeffs[i];
+    worst = std::max(worst, std::abs(sum - whole.coeffs[i]));
+  }
+  // Float storage of each volume and the order of the sums: a few float steps of the largest.
+  EXPECT_LT(worst, 1e-5 * largest) << what << ": off by " << worst << " of " << largest;
+}
+
+} // namespace
+
+// issue 32: everything = sky + indirect + the lights' and the sun's direct light; sky + indirect
+// = indirect + the rest of the sky's direct light. The parts come from bakes that see only that
+// light directly (no bounce), so the sums hold to float rounding, and any light counted twice or
+// lost fails them.
+TEST(VolumeContents, TheThreeContentsAddUpToEverything) {
+  bake::BakeSettings settings;
+  const Scene s = roomWithSkyAndSun(settings);
+  ASSERT_FALSE(s.sphericalLights.empty());
+  const RadianceVolume all = bakeWith(s, settings, VolumeContent::Everything, 1);
+  const RadianceVolume skyIndirect = bakeWith(s, settings, VolumeContent::SkyAndIndirect, 1);
+  const RadianceVolume indirect = bakeWith(s, settings, VolumeContent::IndirectOnly, 1);
+  // The direct parts: each light alone, no bounce. Lights of zero radiance still hide the sky
+  // behind them, as in the full bake.
+  Scene lightsOnly = s, sunOnly = s, restOfSky = s;
+  lightsOnly.environment = ShRgb();
+  lightsOnly.environmentSources.clear();
+  for (Scene* t : {&sunOnly, &restOfSky})
+    for (auto& l : t->sphericalLights) l.radiance = glm::vec3(0.0f);
+  sunOnly.environment = environmentDirectTerms(s, s.shOrder);
+  restOfSky.environment = s.environment;
+  ShRgb minusSun = environmentDirectTerms(s, s.shOrder);
+  minusSun *= -1.0;
+  restOfSky.environment += minusSun;
+  const RadianceVolume lights = bakeWith(lightsOnly, settings, VolumeContent::Everything, 0);
+  const RadianceVolume sun = bakeWith(sunOnly, settings, VolumeContent::Everything, 0);
+  const RadianceVolume rest = bakeWith(restOfSky, settings, VolumeContent::Everything, 0);
+  expectSum(all, {{1.0, &skyIndirect}, {1.0, &lights}, {1.0, &sun}}, "everything");
+  expectSum(skyIndirect, {{1.0, &indirect}, {1.0, &rest}}, "sky + indirect");
+  // Not vacuous: each part carries light, and the indirect part is not zero.
+  for (const RadianceVolume* v : {&lights, &sun, &rest, &indirect})
+    EXPECT_GT(v->probe(13).coeffs[0].x, 1e-3 * all.probe(13).coeffs[0].x);
+  // The records say what is missing: every light, for both partial contents.
+  EXPECT_EQ(all.bake.content, VolumeContent::Everything);
+  EXPECT_EQ(all.bake.perPixelLights, 0u);
+  EXPECT_EQ(skyIndirect.bake.content, VolumeContent::SkyAndIndirect);
+  EXPECT_EQ(indirect.bake.perPixelLights, (1u << s.sphericalLights.size()) - 1);
+}
+
+// A light marked "drawn": "per-pixel" leaves only its direct light out, whatever the content.
+TEST(VolumeContents, ALightDrawnPerPixelLeavesOnlyItsDirectLightOut) {
+  bake::BakeSettings settings;
+  const Scene s = roomWithSkyAndSun(settings);
+  Scene marked = s, lightsOnly = s;
+  marked.sphericalLights[0].inProbes = false;
+  lightsOnly.environment = ShRgb();
+  lightsOnly.environmentSources.clear();
+  const RadianceVolume all = bakeWith(s, settings, VolumeContent::Everything, 1);
+  const RadianceVolume withoutIt = bakeWith(marked, settings, VolumeContent::Everything, 1);
+  const RadianceVolume itsDirect = bakeWith(lightsOnly, settings, VolumeContent::Everything, 0);
+  expectSum(all, {{1.0, &withoutIt}, {1.0, &itsDirect}}, "per-pixel light");
+  EXPECT_EQ(withoutIt.bake.perPixelLights, 1u);
+  // Its bounces stay: the marked bake is brighter than the same scene without the light at all.
+  Scene dark = s;
+  dark.sphericalLights[0].radiance = glm::vec3(0.0f);
+  const RadianceVolume none = bakeWith(dark, settings, VolumeContent::Everything, 1);
+  EXPECT_GT(withoutIt.probe(13).coeffs[0].x, 1.01 * none.probe(13).coeffs[0].x);
+}

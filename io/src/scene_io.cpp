@@ -994,7 +994,7 @@ struct SceneParser {
     for (std::size_t i = 0; i < v.size(); ++i) {
       const json& l = v[i];
       const std::string f = "spherical_lights[" + std::to_string(i) + "]";
-      r.onlyKeys(l, f, {"position", "radius", "radiance", "shade_direct"});
+      r.onlyKeys(l, f, {"position", "radius", "radiance", "shade_direct", "drawn"});
       SphericalLightSource src;
       src.position = r.vec3(l.value("position", json()), f + ".position");
       src.radius = float(r.number(l.value("radius", json()), f + ".radius"));
@@ -1003,6 +1003,12 @@ struct SceneParser {
       if (l.contains("shade_direct")) {
         if (!l["shade_direct"].is_boolean()) r.fail(f + ".shade_direct", "must be true or false");
         src.shadeDirect = l["shade_direct"].get<bool>();
+      }
+      if (l.contains("drawn")) {
+        const std::string drawn = r.string(l["drawn"], f + ".drawn");
+        if (drawn != "probes" && drawn != "per-pixel")
+          r.fail(f + ".drawn", "must be \"probes\" or \"per-pixel\", got \"" + drawn + "\"");
+        src.inProbes = drawn == "probes";
       }
       s.sphericalLights.push_back(src);
     }

@@ -53,7 +53,9 @@ struct BakeHeader {
       gradients, gradientLimiter;
   std::uint64_t sceneHash;
   std::uint32_t skyOrder; // transfer volumes; 0 in radiance volumes
-  unsigned char reserved[84];
+  std::uint32_t content;  // VolumeContent; 0 (everything) in files written before it
+  std::uint32_t perPixelLights;
+  unsigned char reserved[76];
 };
 #pragma pack(pop)
 static_assert(sizeof(Header) == kHeaderBytesV1);
@@ -122,7 +124,7 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
   if (h.version >= 2) {
     BakeHeader b;
     std::memcpy(&b, bytes + sizeof h, sizeof b);
-    if (b.gradients > 3 || b.gradientLimiter > 1)
+    if (b.gradients > 3 || b.gradientLimiter > 1 || b.content > 2)
       throw Error("volume \"" + path + "\" has a bad bake record");
     info.bake = {b.faceSize,
                  b.raysPerTexel,
@@ -132,7 +134,9 @@ Header openValidated(const std::string& path, Mapping& m, VolumeFileInfo& info) 
                  b.bounceLightSamples,
                  GradientSource(b.gradients),
                  b.gradientLimiter,
-                 b.sceneHash};
+                 b.sceneHash,
+                 VolumeContent(b.content),
+                 b.perPixelLights};
     info.skyOrder = h.coeffType == kTransfer ? int(b.skyOrder) : 0;
     if (h.coeffType == kTransfer && (b.skyOrder < 1 || b.skyOrder > std::uint32_t(kMaxOrder)))
       throw Error("volume \"" + path + "\" has a bad bake record (sky order " +
@@ -208,6 +212,8 @@ BakeHeader bakeHeaderOf(const BakeRecord& r, std::uint32_t skyOrder) {
   b.gradientLimiter = r.gradientLimiter;
   b.sceneHash = r.sceneHash;
   b.skyOrder = skyOrder;
+  b.content = std::uint32_t(r.content);
+  b.perPixelLights = r.perPixelLights;
   return b;
 }
 

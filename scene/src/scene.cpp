@@ -24,6 +24,24 @@ glm::mat4 Camera::clipFromWorld(float aspect) const {
   return clipFromView * viewFromWorld;
 }
 
+ShRgb environmentDirectTerms(const Scene& scene, int order) {
+  ShRgb sum(order);
+  for (const EnvironmentSource& src : scene.environmentSources) {
+    // Turned as the scene parser turns a term: its light from d arrives from rotation * d.
+    const glm::dvec3 d = src.rotation * src.direction;
+    ShRgb term;
+    if (src.kind == EnvironmentSource::Kind::Directional)
+      term = directionalLight(order, d, src.color);
+    else if (src.kind == EnvironmentSource::Kind::Disc)
+      term = discLight(order, d, src.halfAngle, src.color);
+    else
+      continue;
+    term *= src.intensity;
+    sum += term;
+  }
+  return sum;
+}
+
 Mesh makeSphere(const glm::vec3& center, float radius, int segments, int material) {
   Mesh m;
   m.material = material;

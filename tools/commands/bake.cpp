@@ -35,6 +35,7 @@ struct Options {
   std::string shard;
   std::string gradients = "auto";
   int transferSkyOrder = 0;
+  std::string content = "everything";
 };
 
 // Checkpointed bakes: the probe range is cut into `pieces` equal runs, each written atomically as
@@ -273,6 +274,12 @@ Subcommand addBake(CLI::App& app) {
           "M: bake a transfer volume for skies of SH order M instead (relight it under any "
           "sky with prtlight relight; the scene's own sky is ignored)")
       ->check(CLI::Range(1, 8));
+  bakeCmd
+      ->add_option("--content", o.content,
+                   "everything; sky-indirect (no direct light from the spherical lights and the "
+                   "sky's disc and directional terms: the renderer draws those); indirect (no "
+                   "direct light at all). Bounces always carry all the light (docs/volume.md)")
+      ->default_str("everything");
   addOut(bakeCmd, o.out, true);
   return {bakeCmd, [stored] {
             Options& a = *stored;
@@ -300,6 +307,18 @@ Subcommand addBake(CLI::App& app) {
             io::checkOutputPath(a.out, "-o");
             io::refuseOutputThatIsInput(a.out, {a.input}, "-o");
             const io::OutputLock lock(a.out); // one bake (or merge, relight) per output at a time
+            VolumeContent content = VolumeContent::Everything;
+            if (a.content == "sky-indirect")
+              content = VolumeContent::SkyAndIndirect;
+            else if (a.content == "indirect")
+              content = VolumeContent::IndirectOnly;
+            else if (a.content != "everything")
+              throw Error("--content must be everything, sky-indirect or indirect, got \"" +
+                          a.content + "\"");
+            if (content != VolumeContent::Everything && a.transferSkyOrder > 0)
+              throw Error("--content " + a.content +
+                          " is for radiance bakes; a transfer volume holds everything (mark lights "
+                          "\"drawn\": \"per-pixel\" instead)");
             const Scene scene = io::loadScene(a.input);
             printLoadWarnings(scene);
             if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");
@@ -309,6 +328,7 @@ Subcommand addBake(CLI::App& app) {
             settings.raysPerTexel = a.raysPerTexel;
             settings.lightSamples = a.lightSamples;
             settings.bounces = a.bounces;
+            settings.content = content;
             if (a.gradients != "auto" && a.gradients != "neighbours" && a.gradients != "analytic")
               throw Error("--gradients must be auto, neighbours or analytic, got \"" + a.gradients +
                           "\"");

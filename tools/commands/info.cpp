@@ -61,7 +61,12 @@ Subcommand addInfo(CLI::App& app) {
                            {"gradients", kGradients[std::uint32_t(b.gradients) & 3]},
                            {"gradient_limiter",
                             b.gradientLimiter ? "monotonized central, extremum-aware" : "none"},
-                           {"scene_hash", hash}};
+                           {"scene_hash", hash},
+                           {"content", volumeContentName(b.content)}};
+              nlohmann::json perPixel = nlohmann::json::array();
+              for (int li = 0; li < 32; ++li)
+                if (b.perPixelLights & (1u << li)) perPixel.push_back(li);
+              j["bake"]["per_pixel_lights"] = perPixel;
             }
             emitJson(j, "");
           }};

@@ -165,8 +165,11 @@ Subcommand addRender(CLI::App& app) {
           if (a.backend == "reference")
             throw Error("--volume is for the cpu and GL backends; the reference renders the "
                         "light itself");
-          // Lit only through the baked volume: it holds the sky and the lights as the bake
-          // saw them, so their direct terms would count twice.
+          // Lit through the baked volume, plus exactly what its bake left out (its record's
+          // content): the direct light of the lights drawn per pixel, and for an indirect-only
+          // volume the sky, for a sky-indirect one the sky's disc and directional terms.
+          // Anything else would count twice or be lost.
+
           io::VolumeFileInfo info;
           auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume, &info));
           // A shard's other probes read as zero: they would be drawn black.
@@ -178,10 +181,25 @@ Subcommand addRender(CLI::App& app) {
                         "); merge the shards first (prtlight merge)");
           if (v->gradients.empty()) throw Error("volume \"" + a.volume + "\" has no gradients");
           warnWhenVolumeIsFromAnotherScene(scene, *v, a.volume);
+          const BakeRecord record = v->bake;
           scene.lightingVolume = std::move(v);
-          scene.environment = ShRgb();
-          scene.environmentSources.clear();
-          scene.sphericalLights.clear();
+          std::vector<SphericalLightSource> perPixel;
+          for (std::size_t li = 0; li < scene.sphericalLights.size(); ++li)
+            if (li < 32 && (record.perPixelLights & (1u << li)))
+              perPixel.push_back(scene.sphericalLights[li]);
+          scene.sphericalLights = std::move(perPixel);
+          if (record.content == VolumeContent::SkyAndIndirect) {
+            scene.environment = environmentDirectTerms(scene, scene.shOrder);
+            std::vector<EnvironmentSource> direct;
+            for (const EnvironmentSource& src : scene.environmentSources)
+              if (src.kind == EnvironmentSource::Kind::Directional ||
+                  src.kind == EnvironmentSource::Kind::Disc)
+                direct.push_back(src);
+            scene.environmentSources = std::move(direct);
+          } else if (record.content == VolumeContent::Everything) {
+            scene.environment = ShRgb();
+            scene.environmentSources.clear();
+          } // IndirectOnly: the whole sky per pixel, as the scene gives it
           scene.probeSamples.clear();
         }
         Image img, standardError;

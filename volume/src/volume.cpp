@@ -18,6 +18,18 @@ namespace prtlight {
 using detail::Float16;
 using detail::Float8;
 
+const char* volumeContentName(VolumeContent content) {
+  switch (content) {
+  case VolumeContent::Everything:
+    return "everything";
+  case VolumeContent::SkyAndIndirect:
+    return "sky-indirect";
+  case VolumeContent::IndirectOnly:
+    return "indirect";
+  }
+  return "?";
+}
+
 glm::dvec3 VolumeGrid::spacing() const {
   glm::dvec3 s(0.0);
   for (int a = 0; a < 3; ++a)

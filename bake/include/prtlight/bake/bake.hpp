@@ -55,6 +55,11 @@ struct BakeSettings {
   // (a surface sliding behind another, or a skylight's edge across the sky, as p moves) are
   // ignored; limitGradients (volume.hpp) keeps their overshoot in range.
   bool analyticGradients = false;
+  // What the volume holds (volume.hpp): everything; the sky and the bounces without the direct
+  // light of the spherical lights and of the sky's disc and directional terms; or the bounces
+  // alone. A light marked inProbes = false is left out of the direct part in every case. The
+  // bounces always carry all the light. Radiance bakes only: transfer bakes refuse other contents.
+  VolumeContent content = VolumeContent::Everything;
   // A probe is invalid (inside geometry) when more than this fraction of its rays hit back faces.
   double invalidBackFaceFraction = 0.25;
   // Distance recorded for rays that escape, in the depth moments; <= 0: twice the grid's diagonal.

@@ -40,6 +40,9 @@ struct SphericalLightSource {
   float radius = 0.1f;
   glm::vec3 radiance{1.0f};
   bool shadeDirect = true; // false: reaches surfaces only through probe samples taken from it
+  // false ("drawn": "per-pixel" in scene files): its direct light is left out of baked volumes,
+  // for the renderer to draw per pixel; its bounces stay in them.
+  bool inProbes = true;
 };
 
 struct Camera {
@@ -106,6 +109,11 @@ struct Scene {
   // caller to show as warnings; the scene is usable as it is.
   std::vector<std::string> loadWarnings;
 };
+
+// The SH, at `order`, of the environment's disc and directional terms (the sun and the like, as
+// listed in environmentSources, with their intensity and rotation): the direct light a volume of
+// content sky-indirect leaves out. Zero when the scene lists no such terms.
+ShRgb environmentDirectTerms(const Scene& scene, int order);
 
 // A UV sphere with outward normals.
 Mesh makeSphere(const glm::vec3& center, float radius, int segments, int material = 0);

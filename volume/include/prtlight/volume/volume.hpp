@@ -43,6 +43,13 @@ struct VolumeView {
 // Where a volume's gradients came from.
 enum class GradientSource : std::uint32_t { None = 0, Neighbours = 1, Analytic = 2, Captures = 3 };
 
+// What a radiance volume holds (docs/volume.md, "What a volume holds"): everything the probes see;
+// the sky and the bounces, without the direct light of the spherical lights and of the sky's disc
+// and directional terms (a renderer draws those itself, per pixel); or the bounces alone, without
+// any direct light. Every renderer that reads a volume adds exactly what it lacks.
+enum class VolumeContent : std::uint32_t { Everything = 0, SkyAndIndirect = 1, IndirectOnly = 2 };
+const char* volumeContentName(VolumeContent content); // "everything", "sky-indirect", "indirect"
+
 // How a volume was baked (volume files from version 2 on; all zero: not recorded). `prtlight info`
 // prints it; checkpoints, shards and merge compare it before joining pieces, so pieces of another
 // scene or other settings are never mixed in.
@@ -54,6 +61,10 @@ struct BakeRecord {
   // 1: limitGradients (monotonized central) applied, or, in a shard file, to apply after merging.
   std::uint32_t gradientLimiter = 0;
   std::uint64_t sceneHash = 0; // contentHash of the scene (geometry, materials, lights, sky SH)
+  VolumeContent content = VolumeContent::Everything;
+  // Bit i: spherical light i's direct light is not in the probes (content other than everything,
+  // or the light marked "drawn": "per-pixel"); the renderer draws it.
+  std::uint32_t perPixelLights = 0;
   bool operator==(const BakeRecord&) const = default;
 };
 
