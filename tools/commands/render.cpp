@@ -169,7 +169,6 @@ Subcommand addRender(CLI::App& app) {
           // content): the direct light of the lights drawn per pixel, and for an indirect-only
           // volume the sky, for a sky-indirect one the sky's disc and directional terms.
           // Anything else would count twice or be lost.
-
           io::VolumeFileInfo info;
           auto v = std::make_shared<RadianceVolume>(io::readVolume(a.volume, &info));
           // A shard's other probes read as zero: they would be drawn black.

@@ -1,5 +1,6 @@
 // The defects of issue 14, each as a user meets it: one clean error line and a non-zero exit (or
 // the right result), and an output file that was there before is byte-identical afterwards.
+#include <prtlight/io/image_io.hpp>
 #include <prtlight/testing/tolerance.hpp>
 
 #include <cerrno>
@@ -453,9 +454,11 @@ TEST(CliReliabilitySecondPass, TopDownCamerasPickAnUpAndSaySo) {
       << r.err;
   EXPECT_NE(r.err.find("using up [0, 0, -1]"), std::string::npos) << r.err;
   // The sphere fills the middle: lit by the sky above, so the centre pixel is bright, not black.
-  const Result probe =
-      run("render " + scene + " --backend cpu --size 1x1 -o " + writeFile("top_centre.exr", ""));
-  EXPECT_EQ(probe.code, 0) << probe.err;
+  const std::string centre = writeFile("top_centre.exr", "");
+  const Result probe = run("render " + scene + " --backend cpu --size 1x1 -o " + centre);
+  ASSERT_EQ(probe.code, 0) << probe.err;
+  // The top of the sphere faces the sky of radiance 1: albedo 0.8 leaves about 0.8.
+  EXPECT_GT(prtlight::io::loadImage(centre).rgb[0], 0.5f) << "the top-down view is black";
   const std::string explicitUp = writeFile("top_down_up.json", R"({"meshes": [{"sphere": {}}],
     "camera": {"position": [0, 5, 0], "target": [0, 0, 0], "up": [0, 2, 0]}})");
   expectRefusal("render " + explicitUp + " --backend cpu --size 8x8 -o " + preciousFile("top.png"),
