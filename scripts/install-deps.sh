@@ -26,6 +26,7 @@ packages=(
   xvfb xauth            # runs the viewer test without a real display (xvfb-run)
   gnuplot-nox           # docs/ plots from the data the project writes (scripts/make-docs.sh)
   graphviz              # docs/images/architecture.svg from the CMake targets (scripts/architecture-graph.sh)
+  chromium              # the browser test (tests/web): WebGL 2 on SwiftShader, driven by puppeteer-core
 )
 
 # node and npm run the three.js check (tests/threejs); machines that have them from elsewhere keep
@@ -38,13 +39,20 @@ for p in "${packages[@]}"; do
 done
 
 # three.js, pinned by tests/threejs/package-lock.json, for the export checks against the real
-# library. Installed here, never at build or test time.
+# library; and for the browser test (tests/web/package-lock.json) three.js again with
+# puppeteer-core, which drives the installed chromium and never downloads a browser of its own.
+# Installed here, never at build or test time.
 install_threejs() {
-  local dir
-  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/threejs"
-  if ! grep -qs '"version": "0.187.0"' "$dir/node_modules/three/package.json"; then
+  local root
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  if ! grep -qs '"version": "0.187.0"' "$root/tests/threejs/node_modules/three/package.json"; then
     echo "prtlight: installing three.js 0.187.0 for tests/threejs (npm ci)" >&2
-    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+    (cd "$root/tests/threejs" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  fi
+  if ! grep -qs '"version": "0.187.0"' "$root/tests/web/node_modules/three/package.json" ||
+    ! grep -qs '"version": "26.3.0"' "$root/tests/web/node_modules/puppeteer-core/package.json"; then
+    echo "prtlight: installing three.js 0.187.0 and puppeteer-core 26.3.0 for tests/web (npm ci)" >&2
+    (cd "$root/tests/web" && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error >/dev/null)
   fi
 }
 

@@ -38,9 +38,22 @@ if(TARGET prtlight_cli)
                      /usr/share/blender/datafiles/studiolights/world/forest.exr
                      /usr/share/blender/datafiles/studiolights/world/sunset.exr
                      ${CMAKE_CURRENT_BINARY_DIR}/threejs_scratch)
+    # The web module's reader against files prtlight wrote (docs/web.md).
+    add_test(NAME web_module_reader
+             COMMAND ${PRTLIGHT_NODE} ${PROJECT_SOURCE_DIR}/web/prtlight-three/test/reader_test.mjs
+                     $<TARGET_FILE:prtlight_cli> ${CMAKE_CURRENT_BINARY_DIR}/web_reader_scratch)
+    # The room in three.js in Debian's chromium, three.js's own grid against prtlight's, scored
+    # against the reference renderer (tests/web/browser_test.mjs). Plain stage only: the
+    # sanitizer scripts leave it out. Fails, never skips, without chromium or puppeteer-core.
+    add_test(NAME web_browser
+             COMMAND ${PRTLIGHT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/browser_test.mjs
+                     $<TARGET_FILE:prtlight_cli> ${CMAKE_CURRENT_BINARY_DIR}/web_browser_scratch)
+    set_tests_properties(web_browser PROPERTIES TIMEOUT 420)
   else()
-    # Never silently absent: without node the check fails and says why.
-    add_test(NAME threejs_exports COMMAND ${CMAKE_COMMAND} -E echo "node not found: run scripts/install-deps.sh")
-    set_tests_properties(threejs_exports PROPERTIES WILL_FAIL TRUE)
+    # Never silently absent: without node the checks fail and say why.
+    foreach(name threejs_exports web_module_reader web_browser)
+      add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E echo "node not found: run scripts/install-deps.sh")
+      set_tests_properties(${name} PROPERTIES WILL_FAIL TRUE)
+    endforeach()
   endif()
 endif()

@@ -40,36 +40,7 @@ VolumeTexture packVolumeTexture(const RadianceVolume& v, int order) {
       }
     }
   }
-  // Fill invalid probes outwards from valid ones (mean of valid 26-neighbours), pass by pass.
-  std::vector<std::uint8_t> valid = v.valid;
-  for (bool changed = true; changed;) {
-    changed = false;
-    std::vector<std::uint8_t> next = valid;
-    for (int k = 0; k < g.dims.z; ++k)
-      for (int j = 0; j < g.dims.y; ++j)
-        for (int i = 0; i < g.dims.x; ++i) {
-          const std::size_t p = g.index(i, j, k);
-          if (valid[p]) continue;
-          std::vector<double> sum(record, 0.0);
-          int count = 0;
-          for (int dk = -1; dk <= 1; ++dk)
-            for (int dj = -1; dj <= 1; ++dj)
-              for (int di = -1; di <= 1; ++di) {
-                const int a = i + di, b = j + dj, c = k + dk;
-                if (a < 0 || b < 0 || c < 0 || a >= g.dims.x || b >= g.dims.y || c >= g.dims.z)
-                  continue;
-                const std::size_t q = g.index(a, b, c);
-                if (!valid[q]) continue;
-                for (std::size_t e = 0; e < record; ++e) sum[e] += data[q * record + e];
-                ++count;
-              }
-          if (count == 0) continue;
-          for (std::size_t e = 0; e < record; ++e) data[p * record + e] = float(sum[e] / count);
-          next[p] = 1;
-          changed = true;
-        }
-    valid = next;
-  }
+  fillInvalidProbes(g, v.valid, data, record);
   VolumeTexture t;
   t.dims = g.dims;
   t.order = order;

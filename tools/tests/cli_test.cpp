@@ -563,6 +563,93 @@ TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
   expectCleanFailure("export " + coeffs + " --format filament --convention condon-shortley");
 }
 
+// cmgen's placement of a lat-long map, written out from its source (libs/ibl/src/CubemapUtils.cpp,
+// equirectangularToCubemap, then cmgen's default mirroring, CubemapUtils::mirrorCubemap): the cube
+// texel facing N shows pixel (floor xf, floor yf) of the map, with s = (-N.x, N.y, N.z),
+// xf = (atan2(s.x, s.z) / pi + 1) / 2 (W - 1) and yf = (1 - asin(s.y) 2 / pi) / 2 (H - 1). So a map
+// resampled here through that lookup into prtlight's own lat-long layout is the sky cmgen shows;
+// its plain export must equal the original's export with --placement cmgen.
+TEST(Cli, FilamentCmgenPlacementIsWhereCmgenPutsTheMap) {
+  const int w = 256, h = 128;
+  const double pi = std::numbers::pi;
+  // Smooth, asymmetric in every axis: a blob, a ramp across u, a tint that changes with v.
+  auto texel = [&](int i, int j) {
+    const double u = (i + 0.5) / w, v = (j + 0.5) / h;
+    const double blob = 3.0 * std::exp(-((u - 0.7) * (u - 0.7) + (v - 0.3) * (v - 0.3)) / 0.01);
+    return glm::vec3(float(0.2 + blob + 0.5 * u), float(0.3 + 0.5 * blob * v), float(0.1 + v));
+  };
+  auto put = [](prtlight::Image& img, int i, int j, const glm::vec3& c) {
+    float* p = img.pixel(i, j);
+    p[0] = c.x, p[1] = c.y, p[2] = c.z;
+  };
+  prtlight::Image map(w, h), cmgen(w, h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) put(map, i, j, texel(i, j));
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      // prtlight's direction of pixel (i, j) (docs/conventions.md), looked up as cmgen does.
+      const double theta = pi * (j + 0.5) / h, phi = 2 * pi * ((i + 0.5) / w - 0.5);
+      const glm::dvec3 d(std::sin(theta) * std::cos(phi), std::cos(theta),
+                         std::sin(theta) * std::sin(phi));
+      const glm::dvec3 s(-d.x, d.y, d.z);
+      const double xf = (std::atan2(s.x, s.z) / pi + 1.0) * 0.5 * (w - 1);
+      const double yf = (1.0 - std::asin(s.y) * 2.0 / pi) * 0.5 * (h - 1);
+      put(cmgen, i, j, texel(int(xf), int(yf)));
+    }
+  const std::string original = (scratchDir() / "cmgen_original.exr").string(),
+                    shown = (scratchDir() / "cmgen_shown.exr").string();
+  prtlight::io::saveImage(original, map);
+  prtlight::io::saveImage(shown, cmgen);
+  auto irradiances = [&](const std::string& exportArgs, const std::string& image) {
+    const std::string coeffs =
+        writeFile("cmgen_" + std::to_string(std::hash<std::string>{}(exportArgs + image)) + ".json",
+                  run("project " + image + " --order 3").out);
+    const Result f = run("export " + coeffs + " --format filament" + exportArgs);
+    EXPECT_EQ(f.code, 0) << f.err;
+    std::vector<glm::dvec3> k;
+    std::istringstream lines(f.out);
+    for (std::string line; std::getline(lines, line);) {
+      glm::dvec3 v;
+      if (std::sscanf(line.c_str(), "(%lf, %lf, %lf);", &v.x, &v.y, &v.z) == 3) k.push_back(v);
+    }
+    EXPECT_EQ(k.size(), 9u);
+    k.resize(9);
+    std::vector<double> e; // Filament's polynomial, luminance-free: every channel
+    for (int q = 0; q < 64; ++q) {
+      const double z = 1 - (2 * q + 1) / 64.0, r = std::sqrt(1 - z * z), a = 2.399963229728653 * q;
+      const glm::dvec3 n(r * std::cos(a), z, r * std::sin(a));
+      const double p[9] = {1.0,
+                           n.y,
+                           n.z,
+                           n.x,
+                           n.y * n.x,
+                           n.y * n.z,
+                           3 * n.z * n.z - 1,
+                           n.z * n.x,
+                           n.x * n.x - n.y * n.y};
+      glm::dvec3 sum(0.0);
+      for (int i = 0; i < 9; ++i) sum += k[std::size_t(i)] * p[i];
+      e.insert(e.end(), {sum.x, sum.y, sum.z});
+    }
+    return e;
+  };
+  const std::vector<double> truth = irradiances("", shown);
+  const std::vector<double> placed = irradiances(" --placement cmgen", original);
+  const std::vector<double> plain = irradiances("", original);
+  double peak = 0, placedGap = 0, plainGap = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    peak = std::max(peak, std::abs(truth[i]));
+    placedGap = std::max(placedGap, std::abs(placed[i] - truth[i]));
+    plainGap = std::max(plainGap, std::abs(plain[i] - truth[i]));
+  }
+  // cmgen spreads W columns over W - 1 and truncates to a pixel: about a pixel's shift remains.
+  PRTLIGHT_EXPECT_LE_BOUND(placedGap / peak, 1e-2, "cmgen's (W - 1) column mapping and truncation");
+  EXPECT_GT(plainGap / peak, 0.1) << "the map must be asymmetric enough to show the turn";
+  expectCleanFailure("export " +
+                     writeFile("cmgen_any.json", run("project " + original + " --order 3").out) +
+                     " --format threejs --placement cmgen");
+}
+
 namespace {
 
 const char* kBackgroundScene = R"({

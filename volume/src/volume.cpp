@@ -596,4 +596,43 @@ std::vector<PlaneGradient> planeGradient(int nu, int nv, double du, double dv,
   return out;
 }
 
+std::size_t fillInvalidProbes(const VolumeGrid& g, const std::vector<std::uint8_t>& validIn,
+                              std::vector<float>& data, std::size_t record) {
+  if (validIn.size() != g.probeCount() || data.size() != g.probeCount() * record)
+    throw Error("fillInvalidProbes: arrays do not match the grid");
+  std::vector<std::uint8_t> valid = validIn;
+  std::size_t filled = 0;
+  std::vector<double> sum(record);
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<std::uint8_t> next = valid;
+    for (int k = 0; k < g.dims.z; ++k)
+      for (int j = 0; j < g.dims.y; ++j)
+        for (int i = 0; i < g.dims.x; ++i) {
+          const std::size_t p = g.index(i, j, k);
+          if (valid[p]) continue;
+          std::fill(sum.begin(), sum.end(), 0.0);
+          int count = 0;
+          for (int dk = -1; dk <= 1; ++dk)
+            for (int dj = -1; dj <= 1; ++dj)
+              for (int di = -1; di <= 1; ++di) {
+                const int a = i + di, b = j + dj, c = k + dk;
+                if (a < 0 || b < 0 || c < 0 || a >= g.dims.x || b >= g.dims.y || c >= g.dims.z)
+                  continue;
+                const std::size_t q = g.index(a, b, c);
+                if (!valid[q]) continue;
+                for (std::size_t e = 0; e < record; ++e) sum[e] += data[q * record + e];
+                ++count;
+              }
+          if (count == 0) continue;
+          for (std::size_t e = 0; e < record; ++e) data[p * record + e] = float(sum[e] / count);
+          next[p] = 1;
+          ++filled;
+          changed = true;
+        }
+    valid = next;
+  }
+  return filled;
+}
+
 } // namespace prtlight

@@ -170,4 +170,12 @@ void limitGradients(RadianceVolume& volume);
 // its re-bake. Throws Error for volumes of different shapes.
 double maxRelativeDifference(const RadianceVolume& volume, const RadianceVolume& reference);
 
+// For lookups that cannot skip invalid probes (hardware trilinear filtering: the GL volume
+// texture, three.js's grid): each invalid probe's record (recordSize floats per probe, in probe
+// order) becomes the mean of its valid 26-neighbours, pass by pass outwards from the valid ones,
+// so the filter blends towards the neighbours instead of towards whatever the probe held. Probes
+// with no valid probe anywhere keep their records. Returns how many probes were filled.
+std::size_t fillInvalidProbes(const VolumeGrid& grid, const std::vector<std::uint8_t>& valid,
+                              std::vector<float>& records, std::size_t recordSize);
+
 } // namespace prtlight
