@@ -788,10 +788,9 @@ TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settin
                                   const std::function<void(std::size_t, std::size_t)>& progress) {
   checkOrder(skyOrder);
   if (skyOrder > 8) throw Error("transfer bakes take sky orders 1..8");
-  if (settings.content != VolumeContent::Everything)
-    throw Error(std::string("transfer volumes hold everything (content ") +
-                volumeContentName(settings.content) +
-                " is for radiance bakes); mark lights \"drawn\": \"per-pixel\" instead");
+  // Contents other than everything: column 0 leaves the lights' direct light out as a radiance
+  // bake does, and for indirect-only the sky columns leave the sky's direct light out too (the
+  // relight's sky, a folded sun included, is "the sky": transfer volumes have no disc terms apart).
   checkGrid(settings.grid);
   checkBakeSettings(settings);
   // Column 0 is the scene without its sky; the record names that scene, since the sky is the

@@ -5,6 +5,7 @@
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
 #include <prtlight/sh/sh.hpp>
+#include <prtlight/volume/transfer_volume.hpp>
 #include <prtlight/volume/volume.hpp>
 
 #include <atomic>
@@ -463,6 +464,37 @@ TEST(VolumeContents, TheThreeContentsAddUpToEverything) {
   EXPECT_EQ(all.bake.perPixelLights, 0u);
   EXPECT_EQ(skyIndirect.bake.content, VolumeContent::SkyAndIndirect);
   EXPECT_EQ(indirect.bake.perPixelLights, (1u << s.sphericalLights.size()) - 1);
+}
+
+// The same split for transfer volumes, relit: everything = sky + indirect + the lights' direct
+// light, sky + indirect = indirect + the relit sky's direct light; the relit records say so.
+TEST(VolumeContents, TransferVolumesSplitTheSameWayWhenRelit) {
+  bake::BakeSettings settings;
+  const Scene s = roomWithSkyAndSun(settings);
+  const ShRgb sky = withOrder(s.environment, 3);
+  auto relit = [&](VolumeContent content) {
+    bake::BakeSettings t = settings;
+    t.content = content;
+    return relight(bake::bakeTransferVolume(s, t, 3), sky);
+  };
+  const RadianceVolume all = relit(VolumeContent::Everything);
+  const RadianceVolume skyIndirect = relit(VolumeContent::SkyAndIndirect);
+  const RadianceVolume indirect = relit(VolumeContent::IndirectOnly);
+  Scene lightsOnly = s, skyOnly = s;
+  lightsOnly.environment = ShRgb();
+  lightsOnly.environmentSources.clear();
+  for (auto& l : skyOnly.sphericalLights) l.radiance = glm::vec3(0.0f);
+  skyOnly.environment = sky;
+  skyOnly.environmentSources.clear(); // the relit sky is SH alone: no disc terms of its own
+  const RadianceVolume lights = bakeWith(lightsOnly, settings, VolumeContent::Everything, 0);
+  const RadianceVolume skyDirect = bakeWith(skyOnly, settings, VolumeContent::Everything, 0);
+  expectSum(all, {{1.0, &skyIndirect}, {1.0, &lights}}, "relit everything");
+  expectSum(skyIndirect, {{1.0, &indirect}, {1.0, &skyDirect}}, "relit sky + indirect");
+  for (const RadianceVolume* v : {&lights, &skyDirect, &indirect})
+    EXPECT_GT(v->probe(13).coeffs[0].x, 1e-3 * all.probe(13).coeffs[0].x);
+  EXPECT_EQ(skyIndirect.bake.content, VolumeContent::SkyAndIndirect);
+  EXPECT_EQ(indirect.bake.content, VolumeContent::IndirectOnly);
+  EXPECT_EQ(skyIndirect.bake.perPixelLights, (1u << s.sphericalLights.size()) - 1);
 }
 
 // A light marked "drawn": "per-pixel" leaves only its direct light out, whatever the content.

@@ -1,12 +1,13 @@
 // The web sample (docs/web.md): the room lit by prtlight's grid in three.js, three.js's own grid
 // beside it, and a slider that turns the sky. Each turn is a grid that `prtlight relight` made
-// from one transfer volume (samples/web/build-data.sh): swapping textures costs nothing per frame
-// and keeps the page free of any relighting code, at 12 x 0.1 MB of grids. three.js's side can
-// only be baked again, which takes minutes on a software GPU: it stays at the turn it was baked at.
+// from one sky + indirect transfer volume (samples/web/build-data.sh): swapping textures costs
+// nothing per frame and keeps the page free of any relighting code, at 12 x 66 KB of grids. The
+// lamp, which the grid leaves out (its header's per_pixel_lights), is three.js's shadow-mapped
+// PointLight. three.js's side can only be baked again, which takes minutes on a software GPU: it
+// stays at the turn it was baked at.
 //
-// URL parameters: manifest (default data/manifest.json), size=WxH for both canvases, lamp=1 to draw the scene's lamp as a
-// shadow-mapped PointLight (for grids baked sky + indirect; the sample's own grids hold the sky
-// alone and no lamp).
+// URL parameters: manifest (default data/manifest.json), size=WxH for both canvases, exposure=EV
+// (default 1), lamp=0|1 to leave the lamp out or draw it whatever the grid says.
 import * as THREE from 'three';
 import { LightProbeGridWebGL } from 'three/addons/lighting/LightProbeGridWebGL.js';
 
@@ -21,7 +22,11 @@ async function start() {
   const manifest = await (await fetch(manifestUrl)).json();
   const sceneUrl = new URL(manifest.scene, manifestUrl);
   const sceneFile = await (await fetch(sceneUrl)).json();
-  const description = describeRoom(sceneFile, { base: location.origin, sceneUrl, lamp: params.get('lamp') === '1' });
+  const grids = await Promise.all(manifest.turns.map(async (t) =>
+    readPrtlightGrid(await (await fetch(new URL(t.grid, manifestUrl))).arrayBuffer())));
+  // Light 0 is the lamp: drawn here when the grid leaves its direct light out.
+  const lamp = params.has('lamp') ? params.get('lamp') === '1' : grids[0].header.per_pixel_lights.includes(0);
+  const description = describeRoom(sceneFile, { base: location.origin, sceneUrl, lamp });
   const size = params.get('size')?.split('x').map(Number);
   const side = async (id) => {
     const canvas = document.getElementById(id);
@@ -29,12 +34,12 @@ async function start() {
     const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
     renderer.shadowMap.enabled = true;
     renderer.shadowMap.type = THREE.PCFSoftShadowMap;
+    renderer.toneMapping = THREE.LinearToneMapping;
+    renderer.toneMappingExposure = 2 ** Number(params.get('exposure') ?? 1);
     const scene = await buildRoomScene(description);
     return { renderer, scene, camera: roomCamera(description, canvas.width / canvas.height) };
   };
   const ours = await side('prtlight'), theirs = await side('threejs');
-  const grids = await Promise.all(manifest.turns.map(async (t) =>
-    readPrtlightGrid(await (await fetch(new URL(t.grid, manifestUrl))).arrayBuffer())));
   let grid = null;
   const show = (index) => {
     if (grid) { ours.scene.remove(grid); grid.texture.dispose(); }

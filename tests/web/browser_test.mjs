@@ -79,9 +79,23 @@ const header = JSON.parse(readFileSync(gridFile).subarray(16, 16 + readFileSync(
 
 // 2. three.js in chromium, the repository served from localhost (samples/web/serve.mjs), with the
 // grid and a manifest for the web sample from the scratch folder.
+// A 32^3 grid for the load time: the real file's header at that resolution, random texels.
+const grid32 = join(scratch, 'grid32.prtgrid');
+{
+  const h = { ...header, resolution: [32, 32, 32], atlas: { ...header.atlas, width: 32, height: 32, depth: 7 * 34 } };
+  let text = JSON.stringify(h);
+  text += ' '.repeat((4 - (text.length % 4)) % 4);
+  const texels = new Float32Array(32 * 32 * 7 * 34 * 4).map(() => Math.random());
+  const head = Buffer.alloc(16);
+  head.write('PRTLGRID', 0, 'latin1');
+  head.writeUInt32LE(1, 8);
+  head.writeUInt32LE(text.length, 12);
+  writeFileSync(grid32, Buffer.concat([head, Buffer.from(text), Buffer.from(texels.buffer)]));
+}
 const manifest = join(scratch, 'manifest.json');
 writeFileSync(manifest, JSON.stringify({ scene: '/repo/samples/web/room/room.json', turns: [{ degrees: 0, grid: '/scratch/room.prtgrid' }] }));
-const { server, base } = await serve({ files: { '/scratch/room.prtgrid': gridFile, '/scratch/manifest.json': manifest } });
+const { server, base } = await serve({ files: { '/scratch/room.prtgrid': gridFile, '/scratch/manifest.json': manifest,
+                                                  '/scratch/grid32.prtgrid': grid32 } });
 const browser = await puppeteer.launch({
   executablePath: chromium, headless: true, protocolTimeout: full ? 3600000 : 600000,
   args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist']
@@ -100,6 +114,8 @@ try {
   if (full) runs.push({ name: 'threejs_face32', grid: 'threejs', cubemapSize: 32, bounces: 7 });
   runs.push({ name: 'prtlight', grid: 'prtlight', url: `${base}/scratch/room.prtgrid`, type: 'float' });
   runs.push({ name: 'prtlight_half', grid: 'prtlight', url: `${base}/scratch/room.prtgrid`, type: 'half' });
+  runs.push({ name: 'load_32', grid: 'prtlight', url: `${base}/scratch/grid32.prtgrid`, type: 'float', loadOnly: true });
+  runs.push({ name: 'load_32_half', grid: 'prtlight', url: `${base}/scratch/grid32.prtgrid`, type: 'half', loadOnly: true });
   if (only) runs.splice(0, runs.length, ...runs.filter((r) => only.includes(r.name)));
   page.setDefaultTimeout(full ? 1800000 : 300000);
   const browserStarted = Date.now();
@@ -108,7 +124,7 @@ try {
   // The web sample, given (b)'s grid and the lamp: its canvas, 8-bit sRGB, top row first.
   const sample = await browser.newPage();
   sample.on('pageerror', (e) => console.log(`sample error: ${e.message}`));
-  await sample.goto(`${base}/repo/samples/web/index.html?manifest=/scratch/manifest.json&lamp=1&size=${width}x${height}`);
+  await sample.goto(`${base}/repo/samples/web/index.html?manifest=/scratch/manifest.json&lamp=1&exposure=0&size=${width}x${height}`);
   await sample.waitForFunction('window.sampleReady === true || window.sampleError !== undefined', { timeout: 120000 });
   sampleCanvas = await sample.evaluate(() => {
     if (window.sampleError) return { error: window.sampleError };
@@ -146,6 +162,7 @@ const room_ = against(reference, referenceError);
 const lamp_ = diagnose ? against(lampReference, lampError) : null;
 const truth = room_.truth;
 for (const [name, r] of Object.entries(results)) {
+  if (!r.pixels) continue; // load-only runs
   const image = floats(r.pixels);
   const { truth, truthSquares, truthSum, noise } = name === 'lamp' ? lamp_ : room_;
   let squares = 0, sum = 0, finite = true;
@@ -224,8 +241,12 @@ for (const [i, j, k] of probes) {
 check(worstFloat <= 1e-6 * scale, `float atlas read back vs prtlight probe: worst ${worstFloat.toExponential(2)} (limit 1e-6 of ${scale.toFixed(3)})`);
 // three.js's DataUtils.toHalfFloat truncates to 10 mantissa bits: up to 2^-10 relative.
 check(worstHalf <= 2 ** -10, `half atlas read back vs prtlight probe: worst relative ${worstHalf.toExponential(2)} (three.js's half conversion truncates: ${(2 ** -10).toExponential(2)})`);
-const loadMs = results.prtlight?.loadMs ?? NaN;
-check(loadMs < 100, `loading the grid: ${loadMs.toFixed(1)} ms after the fetch (limit 100)`);
+for (const name of ['load_32', 'load_32_half']) {
+  const ms = results[name]?.loadMs ?? NaN, spread = results[name]?.loadSpreadMs ?? [NaN, NaN];
+  scores[name] = { loadMs: ms, loadSpreadMs: spread };
+  check(ms < 100, `${name}: loading a 32^3 grid took ${ms.toFixed(1)} ms after the fetch, median of 5 ` +
+                  `(${spread[0].toFixed(1)}..${spread[1].toFixed(1)}; limit 100)`);
+}
 writeFileSync(join(scratch, 'scores.json'), JSON.stringify(scores, null, 1) + '\n');
 console.log(`${failures === 0 ? 'all passed' : `${failures} failed`} in ${((Date.now() - started) / 1000).toFixed(1)} s`);
 process.exit(failures === 0 ? 0 : 1);

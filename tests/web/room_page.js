@@ -90,16 +90,24 @@ export async function renderRoom(sceneFile, test, runs) {
       result.bakeMs = performance.now() - started;
     } else {
       const bytes = await (await fetch(run.url)).arrayBuffer();
-      const fetched = performance.now();
-      grid = createPrtlightGrid(readPrtlightGrid(bytes), { type: run.type });
+      // Read, build the texture, upload and wait for the GPU; load-only runs repeat it 5 times.
+      const times = [];
+      for (let repeat = 0; repeat < (run.loadOnly ? 5 : 1); repeat++) {
+        if (grid) grid.texture.dispose();
+        const fetched = performance.now();
+        grid = createPrtlightGrid(readPrtlightGrid(bytes), { type: run.type });
+        renderer.initTexture(grid.texture);
+        renderer.getContext().finish();
+        times.push(performance.now() - fetched);
+      }
       scene.add(grid);
-      renderer.initTexture(grid.texture);
-      renderer.getContext().finish();
-      result.loadMs = performance.now() - fetched;
+      times.sort((p, q) => p - q);
+      result.loadMs = times[Math.floor(times.length / 2)];
+      result.loadSpreadMs = [times[0], times[times.length - 1]];
       const h = grid.userData.prtlight;
-      result.atlas = toBase64(readAtlas(renderer, grid.texture, h.atlas.width, h.atlas.height, h.atlas.depth));
+      if (!run.loadOnly) result.atlas = toBase64(readAtlas(renderer, grid.texture, h.atlas.width, h.atlas.height, h.atlas.depth));
     }
-    result.pixels = toBase64(draw(renderer, scene, camera, room.width, room.height));
+    if (!run.loadOnly) result.pixels = toBase64(draw(renderer, scene, camera, room.width, room.height));
     scene.remove(grid);
     if (run.grid === 'prtlight') grid.texture.dispose(); // ours, not the grid's render target
     if (grid.dispose) grid.dispose();

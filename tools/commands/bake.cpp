@@ -315,10 +315,6 @@ Subcommand addBake(CLI::App& app) {
             else if (a.content != "everything")
               throw Error("--content must be everything, sky-indirect or indirect, got \"" +
                           a.content + "\"");
-            if (content != VolumeContent::Everything && a.transferSkyOrder > 0)
-              throw Error("--content " + a.content +
-                          " is for radiance bakes; a transfer volume holds everything (mark lights "
-                          "\"drawn\": \"per-pixel\" instead)");
             const Scene scene = io::loadScene(a.input);
             printLoadWarnings(scene);
             if (!scene.volume) throw Error("\"" + a.input + "\" has no \"volume\" section");

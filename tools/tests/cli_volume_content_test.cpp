@@ -120,9 +120,15 @@ TEST(CliVolumeContent, RenderAddsExactlyWhatTheVolumeLacks) {
                         markedNoLamp = render(noLamp, markedVol);
   EXPECT_LT(worstOfSum(markedAll, markedNoLamp, lamp), 1e-5);
 
-  // Transfer bakes hold everything: another content is refused before the work.
-  expectCleanFailure("bake " + full + " --face 8 --transfer 2 --content sky-indirect -o " +
-                     writeFile("content_t.vol", ""));
+  // Transfer bakes take a content too, and the relit volume's record carries it.
+  const std::string transfer = writeFile("content_t.vol", "");
+  ASSERT_EQ(
+      run("bake " + full + " --face 8 --transfer 2 --content sky-indirect -o " + transfer).code, 0);
+  const std::string sky =
+      writeFile("content_sky.json", run("light disc --dir 0,1,0 --half-angle 1 --order 2").out);
+  const std::string relit = writeFile("content_relit.vol", "");
+  ASSERT_EQ(run("relight " + transfer + " --sky " + sky + " -o " + relit).code, 0);
+  EXPECT_EQ(json::parse(run("info " + relit).out)["bake"]["content"], "sky-indirect");
   expectCleanFailure("bake " + full + " --face 8 --content direct -o " +
                      writeFile("content_x.vol", ""));
 }

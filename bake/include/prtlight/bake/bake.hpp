@@ -58,7 +58,8 @@ struct BakeSettings {
   // What the volume holds (volume.hpp): everything; the sky and the bounces without the direct
   // light of the spherical lights and of the sky's disc and directional terms; or the bounces
   // alone. A light marked inProbes = false is left out of the direct part in every case. The
-  // bounces always carry all the light. Radiance bakes only: transfer bakes refuse other contents.
+  // bounces always carry all the light. Transfer bakes too: their relit volumes record the same
+  // content, the relight's whole sky (a folded sun included) counting as the sky.
   VolumeContent content = VolumeContent::Everything;
   // A probe is invalid (inside geometry) when more than this fraction of its rays hit back faces.
   double invalidBackFaceFraction = 0.25;
