@@ -515,7 +515,7 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
 Columns radianceColumns(const Scene& scene) {
   Columns c;
   if (scene.environment.order > 0) {
-    c.sky = toConvention(scene.environment, ShConvention::CondonShortley);
+    c.sky = bakeEnvironment(scene); // the scene file's sky at order 8, not only bands l < shOrder
     ShRgb direct = environmentDirectTerms(scene, c.sky.order);
     direct *= -1.0;
     c.skyWithoutDirectTerms = c.sky;
@@ -569,9 +569,7 @@ glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, cons
   glm::dvec3 t, b;
   basisAround(n, t, b);
   const glm::dvec3 origin = x + double(kRayEpsilon) * n;
-  const ShRgb env = scene.environment.order > 0
-                        ? toConvention(scene.environment, ShConvention::CondonShortley)
-                        : ShRgb();
+  const ShRgb env = scene.environment.order > 0 ? bakeEnvironment(scene) : ShRgb();
   const Columns cols = radianceColumns(scene);
   std::vector<double> y(coeffCount(std::max(1, env.order)));
   Rng rng{seedOf(x, 0x5EED)};

@@ -939,9 +939,12 @@ struct SceneParser {
   // The files' directional lights join the environment once it is parsed.
   void addFileDirectionalLights() {
     for (EnvironmentSource& src : fileDirectionalLights) {
-      const ShRgb term = directionalLight(8, src.direction, glm::dvec3(src.color));
+      const ShRgb term =
+          directionalLight(kEnvironmentDetailOrder, src.direction, glm::dvec3(src.color));
       if (s.environment.order == 0) s.environment = ShRgb(s.shOrder);
       s.environment += withOrder(term, s.shOrder);
+      if (s.environmentDetail.order == 0) s.environmentDetail = ShRgb(kEnvironmentDetailOrder);
+      s.environmentDetail += term;
       s.environmentSources.push_back(std::move(src));
     }
     fileDirectionalLights.clear();
@@ -1086,7 +1089,9 @@ struct SceneParser {
     if (!v.is_array())
       r.fail("environment",
              "must be an array of terms (map, coeffs, directional, disc, hemisphere)");
-    const int order = 8; // analytic terms are projected at this order, then truncated to sh_order
+    // Every term is projected at this order: kept whole for the bake (environmentDetail) and
+    // truncated to sh_order for the SH renderers.
+    const int order = kEnvironmentDetailOrder;
     ShRgb sum(order);
     for (std::size_t i = 0; i < v.size(); ++i) {
       const json& e = v[i];
@@ -1131,6 +1136,7 @@ struct SceneParser {
                     "large)");
     }
     s.environment = withOrder(sum, s.shOrder);
+    s.environmentDetail = sum;
   }
 
   void probeSamples(const json& v) {

@@ -213,8 +213,24 @@ void validateLighting(const Scene& scene) {
       throw Error("spherical light radius must be finite and >= 0");
 }
 
+ShRgb bakeEnvironment(const Scene& scene) {
+  const ShRgb env = toConvention(scene.environment, ShConvention::CondonShortley);
+  if (env.order == 0 || scene.environmentDetail.order <= env.order) return env;
+  const ShRgb detail = toConvention(scene.environmentDetail, ShConvention::CondonShortley);
+  const ShRgb head = withOrder(detail, env.order);
+  double largest = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < env.coeffs.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      largest = std::max(largest, std::abs(env.coeffs[i][c]));
+      worst = std::max(worst, std::abs(env.coeffs[i][c] - head.coeffs[i][c]));
+    }
+  return worst <= 1e-9 * largest ? detail : env;
+}
+
 void rotateEnvironment(Scene& scene, const glm::dmat3& R) {
   if (scene.environment.order > 0) scene.environment = rotate(scene.environment, R);
+  if (scene.environmentDetail.order > 0)
+    scene.environmentDetail = rotate(scene.environmentDetail, R);
   for (EnvironmentSource& s : scene.environmentSources) s.rotation = R * s.rotation;
 }
 

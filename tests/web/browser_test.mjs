@@ -11,7 +11,7 @@
 // --full: 320 x 240, a face-32 prtlight bake, 1024 spp for the reference and three.js at face 32
 // too (docs/web.md's figures; about 20 minutes). --diagnose: the lamp alone too, three.js's
 // shadow-mapped PointLight against the reference's sphere light, to split the error. --reuse:
-// keep SCRATCH's bake and reference when they are there; --only NAME,...: those runs alone (both
+// keep SCRATCH's bake (delete room.prtgrid to redo it) and reference when they are there; --only NAME,...: those runs alone (both
 // for working on the page; the checks of runs left out fail).
 // Usage: node browser_test.mjs PRTLIGHT SCRATCH [--full] [--diagnose] [--reuse] [--chromium PATH]
 import { execFileSync } from 'node:child_process';
@@ -60,9 +60,11 @@ const started = Date.now();
 const volume = join(scratch, 'room.vol'), gridFile = join(scratch, 'room.prtgrid');
 const reference = join(scratch, 'reference.exr'), referenceError = join(scratch, 'reference_error.exr');
 const lampReference = join(scratch, 'lamp_reference.exr'), lampError = join(scratch, 'lamp_reference_error.exr');
-if (!reuse || !existsSync(gridFile) || !existsSync(reference)) {
+if (!reuse || !existsSync(gridFile)) {
   prtlight('bake', sceneFile, '--content', 'sky-indirect', '--bounces', '8', '--face', full ? '32' : '16', '-o', volume);
   prtlight('export', volume, '--format', 'threejs-grid', '-o', gridFile);
+}
+if (!reuse || !existsSync(reference)) {
   prtlight('render', sceneFile, '--backend', 'reference', '--mode', 'full', '--bounces', '8', '--spp', full ? '1024' : '256',
            '--size', `${width}x${height}`, '-o', reference, '--error-output', referenceError);
 }

@@ -563,6 +563,54 @@ TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
   expectCleanFailure("export " + coeffs + " --format filament --convention condon-shortley");
 }
 
+// A probe under a skylight sees the sky through it at the scene file's projection order (8), not
+// at the shading order: a disc sun straight above a 0.8 m opening, 0.5 m below it, is wholly in
+// view, so with black walls (no bounce) the probe's SH is the disc's own closed form. Through bands
+// l < 3 alone the sun would be a lobe some 60 degrees wide, most of it behind the ceiling (33 %
+// off in the nine coefficients; 3 % at order 8, whose lobe still spreads a little past the edge).
+TEST(Cli, ProbesSeeTheSkyThroughAnOpeningAtTheProjectionOrder) {
+  std::string obj;
+  int vertices = 0;
+  auto quad = [&](glm::dvec3 p, glm::dvec3 u, glm::dvec3 v) { // faces u x v
+    for (const glm::dvec3 q : {p, p + u, p + u + v, p + v})
+      obj +=
+          "v " + std::to_string(q.x) + " " + std::to_string(q.y) + " " + std::to_string(q.z) + "\n";
+    const int a = vertices + 1;
+    obj += "f " + std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + 2) +
+           "\nf " + std::to_string(a) + " " + std::to_string(a + 2) + " " + std::to_string(a + 3) +
+           "\n";
+    vertices += 4;
+  };
+  const glm::dvec3 x(1, 0, 0), y(0, 1, 0), z(0, 0, 1);
+  quad({-2, 0, -2}, 4.0 * z, 4.0 * x); // floor, facing up
+  quad({-2, 0, -2}, 2.5 * y, 4.0 * z); // the walls, facing in
+  quad({2, 0, -2}, 4.0 * z, 2.5 * y);
+  quad({-2, 0, -2}, 4.0 * x, 2.5 * y);
+  quad({-2, 0, 2}, 2.5 * y, 4.0 * x);
+  quad({-2, 2.5, -2}, 1.6 * x, 4.0 * z); // the ceiling, facing down, around x, z in [-0.4, 0.4]
+  quad({0.4, 2.5, -2}, 1.6 * x, 4.0 * z);
+  quad({-0.4, 2.5, -2}, 0.8 * x, 1.6 * z);
+  quad({-0.4, 2.5, 0.4}, 0.8 * x, 1.6 * z);
+  const std::string room = writeFile("skylight_room.obj", obj);
+  const std::string scene = writeFile("skylight_disc.json", R"({"meshes": [{"obj": ")" + room +
+                                                                R"(", "faces": "keep"}],
+      "environment": [{"disc": {"dir": [0, 1, 0], "half_angle": 0.2, "color": [50, 50, 50]}}],
+      "volume": {"min": [-0.5, 1.5, -0.5], "max": [0.5, 2.0, 0.5], "dims": [3, 2, 3]}})");
+  const std::string volume = writeFile("skylight_disc.vol", "");
+  const Result b = run("bake " + scene + " --face 32 --bounces 0 -o " + volume);
+  ASSERT_EQ(b.code, 0) << b.err;
+  const json got = json::parse(run("probe " + volume + " --at 0,2,0").out)["coeffs"];
+  const json want = json::parse(
+      run("light disc --dir 0,1,0 --half-angle 0.2 --order 3 --color 50,50,50").out)["coeffs"];
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < 9; ++i) {
+    num += std::pow(got[i][0].get<double>() - want[i][0].get<double>(), 2);
+    den += std::pow(want[i][0].get<double>(), 2);
+  }
+  PRTLIGHT_EXPECT_LE_BOUND(std::sqrt(num / den), 0.08,
+                           "an order-8 sky's lobe reaches a little past the opening's edge");
+}
+
 // cmgen's placement of a lat-long map, written out from its source (libs/ibl/src/CubemapUtils.cpp,
 // equirectangularToCubemap, then cmgen's default mirroring, CubemapUtils::mirrorCubemap): the cube
 // texel facing N shows pixel (floor xf, floor yf) of the map, with s = (-N.x, N.y, N.z),

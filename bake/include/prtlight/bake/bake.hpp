@@ -4,7 +4,8 @@
 // renders. Spherical lights are geometry of the light transport: each enters as its exact cap SH
 // minus the share of its stratified cap directions whose shadow rays are blocked (partial
 // visibility exact to within that quadrature), and a texel ray that meets a light sees neither
-// the sky nor the surface behind it. The environment (the scene's SH) is seen where rays escape.
+// the sky nor the surface behind it. The environment (bakeEnvironment: the scene file's sky at
+// order 8) is seen where rays escape.
 // Surfaces are black at 0 bounces; from 1 bounce on they carry albedo/pi times their direct light
 // with visibility: cosine rays to the sky and cap rays to every light, blocked by the scene.
 #include <array>

@@ -97,6 +97,12 @@ struct Scene {
   // a cutoff (0: the shading order). The bake and the reference see the unwindowed light.
   WindowKind environmentWindow = WindowKind::None;
   double environmentWindowCutoff = 0.0;
+  // The same environment at order kEnvironmentDetailOrder, as the scene file's terms project
+  // (scene files fill it; order 0: none). What ray-cast bakes see where rays escape: through a
+  // skylight or a window a probe sees a small piece of the sky, which bands l < shOrder cannot
+  // carry. Used only while its first bands are `environment` (bakeEnvironment), so code that
+  // replaces or clears `environment` need not know about it.
+  ShRgb environmentDetail;
   // What `environment` was projected from (scene files fill it). Empty: `environment` is the
   // light itself, as for scenes built in code.
   std::vector<EnvironmentSource> environmentSources;
@@ -114,6 +120,12 @@ struct Scene {
 // listed in environmentSources, with their intensity and rotation): the direct light a volume of
 // content sky-indirect leaves out. Zero when the scene lists no such terms.
 ShRgb environmentDirectTerms(const Scene& scene, int order);
+
+inline constexpr int kEnvironmentDetailOrder = 8;
+
+// The environment a bake sees: environmentDetail when its bands l < environment.order are
+// `environment` (to 1e-9 of its largest coefficient), else `environment` itself. Condon-Shortley.
+ShRgb bakeEnvironment(const Scene& scene);
 
 // A UV sphere with outward normals.
 Mesh makeSphere(const glm::vec3& center, float radius, int segments, int material = 0);
