@@ -55,6 +55,11 @@ mutations=(
   "io/src/scene_io.cpp|          lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);|          1.02 * lightScale * p.intensity / kLumensPerWatt / (3.141592653589793 * radius * radius);|glTF point light 2 % too bright"
   "io/src/scene_io.cpp|    out.albedo[c] = float(base[std::size_t(c)] * (1.0 - metallic));|    out.albedo[c] = float(base[std::size_t(c)]);|glTF albedo ignores metallicFactor"
   "bake/src/bake.cpp|    if (content == VolumeContent::SkyAndIndirect) addSky(skyWithoutDirectTerms, d, y, L);|    if (content == VolumeContent::SkyAndIndirect) addSky(sky, d, y, L);|sky-indirect volume keeps the sun's direct light"
+  "io/src/threejs_grid.cpp|  out.boxMin = g.boundsMin - 0.5 * cell;|  out.boxMin = g.boundsMin - 0.45 * cell;|three.js grid box: not half a cell beyond the probes"
+  "io/src/threejs_grid.cpp|      const int k = std::clamp(slice - kThreeJsGridPadding, 0, nz - 1); // padding copies the edge|      const int k = std::clamp(slice, 0, nz - 1); // padding copies the edge|three.js atlas: slices shifted by the padding"
+  "io/src/threejs_grid.cpp|toConvention(v.probe(p), ShConvention::NoCondonShortley)|toConvention(v.probe(p), ShConvention::CondonShortley)|three.js grid in prtlight's sign convention"
+  "scene/src/scene.cpp|  return worst <= 1e-9 * largest ? detail : env;|  return env;|bake sees the sky at the shading order only"
+  "tools/commands/export.cpp|c = rotate(c, glm::dmat3(0, 0, 1, 0, 1, 0, -1, 0, 0));|c = rotate(c, glm::dmat3(0, 0, -1, 0, 1, 0, 1, 0, 0));|cmgen placement turned the wrong way"
 )
 
 selected=("$@")

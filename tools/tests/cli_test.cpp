@@ -568,7 +568,7 @@ TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
 // view, so with black walls (no bounce) the probe's SH is the disc's own closed form. Through bands
 // l < 3 alone the sun would be a lobe some 60 degrees wide, most of it behind the ceiling (33 %
 // off in the nine coefficients; 3 % at order 8, whose lobe still spreads a little past the edge).
-TEST(Cli, ProbesSeeTheSkyThroughAnOpeningAtTheProjectionOrder) {
+TEST(CliBakeSky, ProbesSeeTheSkyThroughAnOpeningAtTheProjectionOrder) {
   std::string obj;
   int vertices = 0;
   auto quad = [&](glm::dvec3 p, glm::dvec3 u, glm::dvec3 v) { // faces u x v
@@ -617,7 +617,7 @@ TEST(Cli, ProbesSeeTheSkyThroughAnOpeningAtTheProjectionOrder) {
 // xf = (atan2(s.x, s.z) / pi + 1) / 2 (W - 1) and yf = (1 - asin(s.y) 2 / pi) / 2 (H - 1). So a map
 // resampled here through that lookup into prtlight's own lat-long layout is the sky cmgen shows;
 // its plain export must equal the original's export with --placement cmgen.
-TEST(Cli, FilamentCmgenPlacementIsWhereCmgenPutsTheMap) {
+TEST(CliCmgen, PlacementIsWhereCmgenPutsTheMap) {
   const int w = 256, h = 128;
   const double pi = std::numbers::pi;
   // Smooth, asymmetric in every axis: a blob, a ramp across u, a tint that changes with v.
