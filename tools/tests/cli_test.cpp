@@ -523,6 +523,27 @@ TEST(Cli, UnityExportIsWhatUnitysShaderEvaluates) {
   EXPECT_EQ(run("export " + sunny + " --format unity --lights fold").code, 0);
 }
 
+namespace {
+
+// Filament's Irradiance_SphericalHarmonics(n): the bare polynomial sum k_i p_i(n) over the nine
+// sh.txt triples (E(n) / pi).
+glm::dvec3 filamentShader(const std::vector<glm::dvec3>& k, const glm::dvec3& n) {
+  const double p[9] = {1.0,
+                       n.y,
+                       n.z,
+                       n.x,
+                       n.y * n.x,
+                       n.y * n.z,
+                       3.0 * n.z * n.z - 1.0,
+                       n.z * n.x,
+                       n.x * n.x - n.y * n.y};
+  glm::dvec3 sum(0.0);
+  for (int i = 0; i < 9; ++i) sum += k[std::size_t(i)] * p[i];
+  return sum;
+}
+
+} // namespace
+
 TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
   const std::string coeffs =
       writeFile("forest3.json", run("project " + kForest + " --order 3").out);
@@ -540,17 +561,7 @@ TEST(Cli, FilamentExportIsWhatFilamentsShaderEvaluates) {
   for (const glm::dvec3 n :
        {glm::dvec3(0, 1, 0), glm::dvec3(0, -1, 0), glm::dvec3(1, 0, 0),
         glm::normalize(glm::dvec3(1, 2, 3)), glm::normalize(glm::dvec3(-2, 0.5, 1))}) {
-    const double p[9] = {1.0,
-                         n.y,
-                         n.z,
-                         n.x,
-                         n.y * n.x,
-                         n.y * n.z,
-                         3.0 * n.z * n.z - 1.0,
-                         n.z * n.x,
-                         n.x * n.x - n.y * n.y};
-    glm::dvec3 filament(0.0);
-    for (int i = 0; i < 9; ++i) filament += k[std::size_t(i)] * p[i];
+    const glm::dvec3 filament = filamentShader(k, n);
     const Result e = run("eval " + coeffs + " --dir " + std::to_string(n.x) + "," +
                          std::to_string(n.y) + "," + std::to_string(n.z) + " --irradiance");
     ASSERT_EQ(e.code, 0) << e.err;
@@ -666,17 +677,7 @@ TEST(CliCmgen, PlacementIsWhereCmgenPutsTheMap) {
     for (int q = 0; q < 64; ++q) {
       const double z = 1 - (2 * q + 1) / 64.0, r = std::sqrt(1 - z * z), a = 2.399963229728653 * q;
       const glm::dvec3 n(r * std::cos(a), z, r * std::sin(a));
-      const double p[9] = {1.0,
-                           n.y,
-                           n.z,
-                           n.x,
-                           n.y * n.x,
-                           n.y * n.z,
-                           3 * n.z * n.z - 1,
-                           n.z * n.x,
-                           n.x * n.x - n.y * n.y};
-      glm::dvec3 sum(0.0);
-      for (int i = 0; i < 9; ++i) sum += k[std::size_t(i)] * p[i];
+      const glm::dvec3 sum = filamentShader(k, n);
       e.insert(e.end(), {sum.x, sum.y, sum.z});
     }
     return e;
