@@ -12,6 +12,8 @@
 #include <limits>
 #include <sstream>
 
+#include <charconv>
+
 #include <nlohmann/json.hpp>
 
 #include "strict_json.hpp"
@@ -23,9 +25,13 @@ using nlohmann::json;
 
 namespace {
 
-// nlohmann prints the shortest decimal that reads back to the same double; -0 prints as 0.
+// The shortest decimal that reads back to the same double (std::to_chars guarantees it; nlohmann's
+// Grisu2 round-trips but now and then prints 17 digits, 0.0068388702000000004 for 0.0068388702);
+// -0 prints as 0. The forms to_chars picks (1e-05, 123.5) are all valid JSON numbers.
 std::string number(double v) {
-  return json(v == 0.0 ? 0.0 : v).dump();
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, v == 0.0 ? 0.0 : v).ptr;
+  return std::string(text, end);
 }
 
 std::string rowsJson(const ShRgb& c) {

@@ -449,22 +449,29 @@ TEST(Cli, ProbePrintsFloatsAndWarnsWhenClamped) {
   const Result inside = run("probe " + vol + " --at 0.9,0.9,0.9");
   ASSERT_EQ(inside.code, 0) << inside.err;
   EXPECT_TRUE(inside.err.empty()) << inside.err;
-  // Every number reads back to the same float with at most 9 significant digits.
-  const json probed = json::parse(inside.out); // named: a range-for over parse(...)[key] dangles
-  for (const auto& row : probed["coeffs"])
-    for (const auto& v : row) {
-      const std::string text = v.dump();
-      std::string mantissa = text.substr(0, text.find_first_of("eE"));
-      mantissa.erase(std::remove_if(mantissa.begin(), mantissa.end(),
-                                    [](char c) { return !std::isdigit((unsigned char)c); }),
-                     mantissa.end());
-      mantissa.erase(0, mantissa.find_first_not_of('0')); // leading zeros are not significant
-      PRTLIGHT_EXPECT_LE(mantissa.size(), 9u) << text;
-      // What was printed is the shortest decimal of the float it came from, not the float widened.
-      char shortest[32];
-      const auto end = std::to_chars(shortest, shortest + sizeof shortest, v.get<float>()).ptr;
-      EXPECT_EQ(std::strtod(std::string(shortest, end).c_str(), nullptr), v.get<double>()) << text;
-    }
+  // Every number as printed (not as a JSON library would print it again) reads back to the same
+  // float with at most 9 significant digits.
+  const std::string printed = inside.out.substr(inside.out.find("\"coeffs\""));
+  std::vector<std::string> numbers;
+  for (std::size_t at = 0; (at = printed.find_first_of("-0123456789", at)) != std::string::npos;) {
+    const std::size_t end = printed.find_first_of(",]", at);
+    numbers.push_back(printed.substr(at, end - at));
+    at = end;
+  }
+  ASSERT_EQ(numbers.size(), 27u) << inside.out;
+  for (const std::string& text : numbers) {
+    const json v = json::parse(text);
+    std::string mantissa = text.substr(0, text.find_first_of("eE"));
+    mantissa.erase(std::remove_if(mantissa.begin(), mantissa.end(),
+                                  [](char c) { return !std::isdigit((unsigned char)c); }),
+                   mantissa.end());
+    mantissa.erase(0, mantissa.find_first_not_of('0')); // leading zeros are not significant
+    PRTLIGHT_EXPECT_LE(mantissa.size(), 9u) << text;
+    // What was printed is the shortest decimal of the float it came from, not the float widened.
+    char shortest[32];
+    const auto end = std::to_chars(shortest, shortest + sizeof shortest, v.get<float>()).ptr;
+    EXPECT_EQ(std::strtod(std::string(shortest, end).c_str(), nullptr), v.get<double>()) << text;
+  }
   const Result outside = run("probe " + vol + " --at 5,0,0");
   ASSERT_EQ(outside.code, 0) << outside.err;
   EXPECT_NE(outside.err.find("outside the volume's box"), std::string::npos) << outside.err;
