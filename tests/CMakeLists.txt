@@ -20,11 +20,13 @@ if(TARGET prtlight_demo)
   add_test(NAME demo_main_job
            COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:prtlight_demo> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/demo_out
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_check.cmake)
+  set_tests_properties(demo_main_job PROPERTIES COST 80)
 endif()
 if(TARGET prtlight_viewer AND TARGET prtlight_cli AND PRTLIGHT_XVFB_RUN)
   add_test(NAME viewer_under_xvfb
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_xvfb.sh $<TARGET_FILE:prtlight_viewer>
                    $<TARGET_FILE:prtlight_cli> ${PROJECT_SOURCE_DIR}/samples/viewer/scene.json)
+  set_tests_properties(viewer_under_xvfb PROPERTIES COST 80)
 endif()
 
 # prtlight's three.js exports checked by the real three.js (npm, pinned; scripts/install-deps.sh
@@ -48,7 +50,9 @@ if(TARGET prtlight_cli)
     add_test(NAME web_browser
              COMMAND ${PRTLIGHT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/browser_test.mjs
                      $<TARGET_FILE:prtlight_cli> ${CMAKE_CURRENT_BINARY_DIR}/web_browser_scratch)
-    set_tests_properties(web_browser PROPERTIES TIMEOUT 420)
+    # COST: CTest starts the costliest tests first, so that on a fresh build folder (no timing
+    # data yet, as in CI) this one overlaps the rest instead of running alone at the end.
+    set_tests_properties(web_browser PROPERTIES TIMEOUT 420 COST 400)
   else()
     # Never silently absent: without node the checks fail and say why.
     foreach(name threejs_exports web_module_reader web_browser)

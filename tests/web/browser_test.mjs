@@ -65,7 +65,7 @@ if (!reuse || !existsSync(gridFile)) {
   prtlight('export', volume, '--format', 'threejs-grid', '-o', gridFile);
 }
 if (!reuse || !existsSync(reference)) {
-  prtlight('render', sceneFile, '--backend', 'reference', '--mode', 'full', '--bounces', '8', '--spp', full ? '1024' : '256',
+  prtlight('render', sceneFile, '--backend', 'reference', '--mode', 'full', '--bounces', '8', '--spp', full ? '1024' : '128',
            '--size', `${width}x${height}`, '-o', reference, '--error-output', referenceError);
 }
 if (diagnose && (!reuse || !existsSync(lampReference))) {
