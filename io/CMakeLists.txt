@@ -1,7 +1,7 @@
 # prtlight::io: files. Images and env maps (OpenImageIO), coefficient JSON (nlohmann-json), scene
 # files with OBJ / glTF meshes (tinyobjloader, tinygltf), volume files (checksummed, mappable).
 prtlight_module(io
-  SOURCES src/image_io.cpp src/coeffs_json.cpp src/scene_io.cpp src/volume_file.cpp src/safe_write.cpp src/threejs_grid.cpp
+  SOURCES src/image_io.cpp src/coeffs_json.cpp src/scene_io.cpp src/texture_io.cpp src/volume_file.cpp src/safe_write.cpp src/threejs_grid.cpp
   PUBLIC prtlight_gpu
   PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
 prtlight_module_tests(io

@@ -40,8 +40,8 @@ add_dependencies(prtlight_cli prtlight_cli_impl prtlight_cli_light)
 
 # The CLI as users run it: exit codes, messages, files written.
 prtlight_module_tests(cli SOURCES tests/cli_test.cpp tests/cli_reliability_test.cpp tests/cli_assets_test.cpp
-                              tests/cli_volume_content_test.cpp
-                      LIBS prtlight::io prtlight::testing nlohmann_json::nlohmann_json
+                              tests/cli_volume_content_test.cpp tests/cli_textures_test.cpp
+                      LIBS prtlight::io prtlight::testing nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO
                       DEFINITIONS PRTLIGHT_CLI="$<TARGET_FILE:prtlight_cli>"
                                   PRTLIGHT_FUZZ_REGRESSIONS="${PROJECT_SOURCE_DIR}/fuzz/regressions"
                                   PRTLIGHT_TEST_ASSETS="${PROJECT_SOURCE_DIR}/tests/assets")

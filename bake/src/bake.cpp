@@ -309,18 +309,31 @@ void shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, const Co
   }
 }
 
+// The albedo at a hit, its texture filtered to the ray's footprint: a ray standing for solid
+// angle `raySolidAngle` covers about distance^2 omega / cos on the surface, taken as a square.
+glm::dvec3 albedoAtHit(const Scene& scene, const RayScene::Hit& h, const glm::dvec3& d,
+                       double raySolidAngle) {
+  const Material& m = scene.materials[std::size_t(h.material)];
+  if (!m.albedoTexture) return glm::dvec3(m.albedo);
+  const Mesh& mesh = scene.meshes[std::size_t(h.mesh)];
+  const double c = std::max(0.05, std::abs(glm::dot(glm::dvec3(h.normal), d)));
+  const double worldWidth = double(h.distance) * std::sqrt(raySolidAngle / c);
+  return glm::dvec3(m.albedoAt(texcoordAt(mesh, std::size_t(h.triangle), h.u, h.v),
+                               uvFootprint(mesh, std::size_t(h.triangle), worldWidth)));
+}
+
 // Radiance leaving a front-face hit towards the ray origin at 1 bounce and more, added to L per
 // column: albedo/pi times the shadowed direct irradiance there, plus the previous pass's surface
 // light (`indirect`, one volume per column, or null).
 void addBouncedRadiance(const RayScene& rays, const Scene& scene, const Columns& cols,
                         const BakeSettings& settings, const glm::dvec3& origin, const glm::dvec3& d,
-                        const RayScene::Hit& h, Rng& rng, double* y, const RadianceVolume* indirect,
-                        glm::dvec3* L) {
+                        const RayScene::Hit& h, double raySolidAngle, Rng& rng, double* y,
+                        const RadianceVolume* indirect, glm::dvec3* L) {
   const glm::dvec3 nn(h.normal);
   const glm::dvec3 x = origin + double(h.distance) * d + double(kRayEpsilon) * nn;
   ColumnRadiance e;
   shadowedDirectIrradiance(rays, scene, cols, x, nn, settings, rng, y, e.data());
-  const glm::dvec3 albedo(scene.materials[h.material].albedo);
+  const glm::dvec3 albedo = albedoAtHit(scene, h, d, raySolidAngle);
   for (int c = 0; c < cols.count(); ++c) {
     if (indirect) e[c] += evalIrradiance(lookup(indirect[c], x), nn);
     L[c] += albedo * e[c] / kPi;
@@ -400,6 +413,7 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
   const double jitterArea =
       raysPerTexel > 0 ? 4.0 / (double(settings.faceSize) * settings.faceSize * raysPerTexel) : 0;
   const std::size_t rayCount = count * std::size_t(std::max(1, raysPerTexel));
+  const double raySolidAngle = 4.0 * kPi / double(rayCount); // the footprint textures filter over
   const int strata = [&] {
     const int r = int(std::lround(std::sqrt(double(std::max(1, raysPerTexel)))));
     return r * r == raysPerTexel ? r : 0;
@@ -446,8 +460,8 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
         if (settings.surfaceEmission)
           L[0] = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces
         if (settings.bounces > 0)
-          addBouncedRadiance(rays, scene, cols, settings, p, glm::dvec3(d), h, rng, y.data(),
-                             indirect, L.data());
+          addBouncedRadiance(rays, scene, cols, settings, p, glm::dvec3(d), h, raySolidAngle, rng,
+                             y.data(), indirect, L.data());
       }
       for (int c = 0; c < columns; ++c) {
         const glm::dvec3 Lc = L[std::size_t(c)];
@@ -594,8 +608,8 @@ glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, cons
       } else if (!h.backFace) {
         sum += glm::dvec3(scene.materials[h.material].emission);
         if (settings.bounces > 0)
-          addBouncedRadiance(rays, scene, cols, settings, origin, d, h, rng, y.data(), nullptr,
-                             &sum);
+          addBouncedRadiance(rays, scene, cols, settings, origin, d, h,
+                             2.0 * kPi / double(side * side), rng, y.data(), nullptr, &sum);
       }
     }
   glm::dvec3 e = kPi * sum / double(side * side);

@@ -28,6 +28,7 @@ constexpr float kGuardBand = float(1 << 20);
 struct ClipVertex {
   glm::vec4 clip;
   glm::vec3 position, normal, radiance;
+  glm::vec2 texcoord;
 };
 
 struct SetupTriangle {
@@ -35,6 +36,8 @@ struct SetupTriangle {
   float z[3];              // window depth
   float invW[3];
   glm::vec3 position[3], normal[3], radiance[3];
+  glm::vec2 texcoord[3];
+  bool textured;
   std::int64_t area;
   int minX, maxX, minY, maxY; // pixel bounds, y up
   int material;
@@ -42,7 +45,8 @@ struct SetupTriangle {
 
 ClipVertex lerp(const ClipVertex& a, const ClipVertex& b, float t) {
   return {a.clip + t * (b.clip - a.clip), a.position + t * (b.position - a.position),
-          a.normal + t * (b.normal - a.normal), a.radiance + t * (b.radiance - a.radiance)};
+          a.normal + t * (b.normal - a.normal), a.radiance + t * (b.radiance - a.radiance),
+          a.texcoord + t * (b.texcoord - a.texcoord)};
 }
 
 // Sutherland-Hodgman against the near plane z >= -w (GL's clip volume).
@@ -63,7 +67,7 @@ bool ownsTies(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by
   return (by < ay) || (by == ay && bx < ax);
 }
 
-void setup(const ClipVertex (&v)[3], int width, int height, int material,
+void setup(const ClipVertex (&v)[3], int width, int height, int material, bool textured,
            std::vector<SetupTriangle>& out) {
   SetupTriangle t{};
   for (int i = 0; i < 3; ++i) {
@@ -78,7 +82,9 @@ void setup(const ClipVertex (&v)[3], int width, int height, int material,
     t.position[i] = v[i].position;
     t.normal[i] = v[i].normal;
     t.radiance[i] = v[i].radiance;
+    t.texcoord[i] = v[i].texcoord;
   }
+  t.textured = textured;
   t.area = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
   if (t.area <= 0) return; // back-facing (clockwise) or degenerate: culled like glCullFace(GL_BACK)
   const auto [mnx, mxx] = std::minmax({t.x[0], t.x[1], t.x[2]});
@@ -125,6 +131,29 @@ void rasterTile(const SetupTriangle& t, int y0, int y1, GBuffer& g) {
       g.radiance[k] =
           (p0 * s) * t.radiance[0] + (p1 * s) * t.radiance[1] + (p2 * s) * t.radiance[2];
       g.material[k] = t.material;
+      if (t.textured) {
+        // The footprint a GPU's mip selection sees: how far uv moves to the next pixel centre in
+        // x and in y (the triangle's plane extended), the larger of the two.
+        auto uvAt = [&](std::int64_t x, std::int64_t y) {
+          double b[3];
+          for (int i = 0; i < 3; ++i) {
+            const int a = (i + 1) % 3, c = (i + 2) % 3;
+            b[i] = double((t.x[c] - t.x[a]) * (y - t.y[a]) - (t.y[c] - t.y[a]) * (x - t.x[a])) /
+                   double(area) * t.invW[i];
+          }
+          const double sum = b[0] + b[1] + b[2];
+          return (glm::dvec2(t.texcoord[0]) * b[0] + glm::dvec2(t.texcoord[1]) * b[1] +
+                  glm::dvec2(t.texcoord[2]) * b[2]) /
+                 sum;
+        };
+        const glm::dvec2 uv = uvAt(cx, cy);
+        const double dx = glm::length(uvAt(cx + kOne, cy) - uv),
+                     dy = glm::length(uvAt(cx, cy + kOne) - uv);
+        g.texcoord[k] =
+            (p0 * s) * t.texcoord[0] + (p1 * s) * t.texcoord[1] + (p2 * s) * t.texcoord[2];
+        g.texcoordFootprint[k] =
+            std::isfinite(dx) && std::isfinite(dy) ? float(std::max(dx, dy)) : 0.0f;
+      }
     }
   }
 }
@@ -146,18 +175,19 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
       for (int j = 0; j < 3; ++j) {
         const std::uint32_t idx = m.indices[i + j];
         v[j] = {clip[idx], m.positions[idx], m.normals[idx],
-                m.vertexRadiance.empty() ? glm::vec3(0.0f) : m.vertexRadiance[idx]};
+                m.vertexRadiance.empty() ? glm::vec3(0.0f) : m.vertexRadiance[idx],
+                m.texcoords.empty() ? glm::vec2(0.0f) : m.texcoords[idx]};
       }
       const bool allInside =
           v[0].clip.z >= -v[0].clip.w && v[1].clip.z >= -v[1].clip.w && v[2].clip.z >= -v[2].clip.w;
       if (allInside) {
-        setup(v, width, height, m.material, tris);
+        setup(v, width, height, m.material, !m.texcoords.empty(), tris);
         continue;
       }
       const std::vector<ClipVertex> poly = clipNear(v);
       for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
         const ClipVertex fan[3] = {poly[0], poly[j], poly[j + 1]};
-        setup(fan, width, height, m.material, tris);
+        setup(fan, width, height, m.material, !m.texcoords.empty(), tris);
       }
     }
   }
@@ -169,6 +199,8 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
   g.normal.assign(n, glm::vec3(0.0f));
   g.radiance.assign(n, glm::vec3(0.0f));
   g.material.assign(n, -1);
+  g.texcoord.assign(n, glm::vec2(0.0f));
+  g.texcoordFootprint.assign(n, 0.0f);
   g.depth.assign(n, 1.0f);
   // Tiles of rows (in GL's y-up pixel rows); each pixel belongs to one tile, so triangles are
   // drawn in submission order per pixel, as GL does, on any thread count.
@@ -199,7 +231,8 @@ Image shade(const Scene& scene, const ShadingBlocks& blocks, const GBuffer& g) {
                           shadeProbeSamples(order, blocks.probes, p, n) +
                           (volume ? shadeVolumeTexture(*volume, p, n) : glm::vec3(0.0f));
       const Material& material = scene.materials[g.material[k]];
-      const glm::vec3 c = material.albedo * kInvPi * e + g.radiance[k] + material.emission;
+      const glm::vec3 albedo = material.albedoAt(g.texcoord[k], g.texcoordFootprint[k]);
+      const glm::vec3 c = albedo * kInvPi * e + g.radiance[k] + material.emission;
       float* out = img.pixel(x, row);
       out[0] = c.x, out[1] = c.y, out[2] = c.z;
     }

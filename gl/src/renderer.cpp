@@ -76,12 +76,44 @@ unsigned Renderer::program(int shOrder, bool gbuffer, bool volume, bool probeSam
   return p;
 }
 
+unsigned Renderer::albedoTexture(const std::shared_ptr<const Texture>& texture) {
+  if (const auto it = textures_.find(texture.get()); it != textures_.end())
+    return it->second.second;
+  const std::vector<float> texels = texture->finestLevel();
+  int levels = 1;
+  while ((std::max(texture->width, texture->height) >> levels) > 0) ++levels;
+  GLuint t = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &t);
+  glTextureStorage2D(t, levels, GL_RGBA16F, texture->width, texture->height);
+  glTextureSubImage2D(t, 0, 0, 0, texture->width, texture->height, GL_RGBA, GL_FLOAT,
+                      texels.data());
+  glGenerateTextureMipmap(t);
+  auto wrap = [](TextureWrap w) {
+    return w == TextureWrap::ClampToEdge      ? GL_CLAMP_TO_EDGE
+           : w == TextureWrap::MirroredRepeat ? GL_MIRRORED_REPEAT
+                                              : GL_REPEAT;
+  };
+  glTextureParameteri(t, GL_TEXTURE_WRAP_S, wrap(texture->wrapU));
+  glTextureParameteri(t, GL_TEXTURE_WRAP_T, wrap(texture->wrapV));
+  glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTextureParameteri(t, GL_TEXTURE_MAG_FILTER,
+                      texture->nearestMagnification ? GL_NEAREST : GL_LINEAR);
+  check("uploading a texture");
+  textures_[texture.get()] = {texture, t};
+  return t;
+}
+
 void Renderer::drawMeshes(unsigned prog) {
   const GLint albedoLoc = glGetUniformLocation(prog, "uAlbedo");
   const GLint emissionLoc = glGetUniformLocation(prog, "uEmission");
+  const GLint texturedLoc = glGetUniformLocation(prog, "uAlbedoTextured");
+  glUniform1i(glGetUniformLocation(prog, "uAlbedoTexture"), kAlbedoTextureUnit);
   for (const GpuMesh& m : meshes_) {
     const Material& material = scene_.materials[m.material];
     glUniform3f(albedoLoc, material.albedo.x, material.albedo.y, material.albedo.z);
+    const bool textured = material.albedoTexture != nullptr;
+    glUniform1i(texturedLoc, textured ? 1 : 0);
+    if (textured) glBindTextureUnit(kAlbedoTextureUnit, albedoTexture(material.albedoTexture));
     glUniform3f(emissionLoc, material.emission.x, material.emission.y, material.emission.z);
     glBindVertexArray(m.vao);
     if (!m.hasRadiance) glVertexAttrib3f(2, 0.0f, 0.0f, 0.0f); // the disabled array reads this
@@ -263,10 +295,12 @@ std::vector<int> Renderer::uniformOffsets(int shOrder, const std::vector<std::st
 
 void Renderer::releaseMeshes() {
   for (GpuMesh& m : meshes_) {
-    glDeleteBuffers(4, m.buffers);
+    glDeleteBuffers(5, m.buffers);
     glDeleteVertexArrays(1, &m.vao);
   }
   meshes_.clear();
+  for (auto& [key, texture] : textures_) glDeleteTextures(1, &texture.second);
+  textures_.clear();
 }
 
 void Renderer::setScene(const Scene& scene) {
@@ -277,7 +311,7 @@ void Renderer::setScene(const Scene& scene) {
   for (const Mesh& m : scene.meshes) {
     GpuMesh g;
     glCreateVertexArrays(1, &g.vao);
-    glCreateBuffers(4, g.buffers);
+    glCreateBuffers(5, g.buffers);
     glNamedBufferData(g.buffers[0], GLsizeiptr(m.positions.size() * sizeof(glm::vec3)),
                       m.positions.data(), GL_STATIC_DRAW);
     glNamedBufferData(g.buffers[1], GLsizeiptr(m.normals.size() * sizeof(glm::vec3)),
@@ -294,6 +328,15 @@ void Renderer::setScene(const Scene& scene) {
     glVertexArrayAttribFormat(g.vao, 2, 3, GL_FLOAT, GL_FALSE, 0);
     glVertexArrayAttribBinding(g.vao, 2, 2);
     uploadVertexRadiance(g, m.vertexRadiance);
+    // Attribute 3: texture coordinates, or the constant (0, 0) where the mesh has none.
+    if (!m.texcoords.empty()) {
+      glNamedBufferData(g.buffers[4], GLsizeiptr(m.texcoords.size() * sizeof(glm::vec2)),
+                        m.texcoords.data(), GL_STATIC_DRAW);
+      glVertexArrayVertexBuffer(g.vao, 3, g.buffers[4], 0, sizeof(glm::vec2));
+      glVertexArrayAttribFormat(g.vao, 3, 2, GL_FLOAT, GL_FALSE, 0);
+      glVertexArrayAttribBinding(g.vao, 3, 3);
+      glEnableVertexArrayAttrib(g.vao, 3);
+    }
     g.vertexCount = m.positions.size();
     g.indexCount = int(m.indices.size());
     g.material = m.material;

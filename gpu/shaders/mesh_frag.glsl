@@ -8,7 +8,12 @@
 in vec3 vWorldPosition;
 in vec3 vNormal;
 in vec3 vRadiance;
+in vec2 vTexcoord;
 uniform vec3 uAlbedo;
+// Material::albedoTexture: linear RGBA, trilinear (cpu_ref mirrors the footprint by the uv step to
+// the next pixel, Material::albedoAt).
+uniform sampler2D uAlbedoTexture;
+uniform bool uAlbedoTextured = false;
 uniform vec3 uEmission;
 // Output transform for drawing straight into a window (Renderer::draw): radiance times
 // 2^exposure, then the sRGB curve. The defaults leave linear radiance, as the tests compare it.
@@ -29,7 +34,9 @@ void main() {
 #ifdef PRT_VOLUME
   e += prtShadeVolume(vWorldPosition, n);
 #endif
-  vec3 c = uAlbedo * (1.0 / PRT_PI) * e + vRadiance + uEmission;
+  vec3 albedo = uAlbedo;
+  if (uAlbedoTextured) albedo *= texture(uAlbedoTexture, vTexcoord).rgb;
+  vec3 c = albedo * (1.0 / PRT_PI) * e + vRadiance + uEmission;
   if (uOutputSrgb) c = prtEncodeSrgb(uOutputScale * c);
   fragColor = vec4(c, 1.0);
 }

@@ -5,6 +5,7 @@
 #include <prtlight/core/error.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
+#include <prtlight/io/texture_io.hpp>
 #include <prtlight/lighting/envmap.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/lighting/lights.hpp>
@@ -122,17 +123,27 @@ void fixWinding(Mesh& m) {
       std::swap(m.indices[i + 1], m.indices[i + 2]);
 }
 
+// Area-weighted, shared by every vertex at the same position: vertices split only for their
+// texture coordinates (a UV seam) keep one normal, so the seam shows no crease.
 void smoothNormals(Mesh& m) {
-  m.normals.assign(m.positions.size(), glm::vec3(0.0f));
+  std::map<std::array<float, 3>, std::size_t> weld;
+  std::vector<std::size_t> slot(m.positions.size());
+  for (std::size_t i = 0; i < m.positions.size(); ++i) {
+    const glm::vec3& p = m.positions[i];
+    slot[i] = weld.emplace(std::array<float, 3>{p.x, p.y, p.z}, weld.size()).first->second;
+  }
+  std::vector<glm::vec3> sum(weld.size(), glm::vec3(0.0f));
   for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
     const glm::vec3 &a = m.positions[m.indices[i]], &b = m.positions[m.indices[i + 1]],
                     &c = m.positions[m.indices[i + 2]];
     const glm::vec3 n = glm::cross(b - a, c - a); // length = 2 area: area-weighted
-    for (int k = 0; k < 3; ++k) m.normals[m.indices[i + k]] += n;
+    for (int k = 0; k < 3; ++k) sum[slot[m.indices[i + k]]] += n;
   }
-  for (auto& n : m.normals) {
+  m.normals.resize(m.positions.size());
+  for (std::size_t i = 0; i < m.positions.size(); ++i) {
+    const glm::vec3 n = sum[slot[i]];
     const float len = glm::length(n);
-    n = len > 0.0f ? n / len : glm::vec3(0, 1, 0);
+    m.normals[i] = len > 0.0f ? n / len : glm::vec3(0, 1, 0);
   }
 }
 
@@ -255,11 +266,55 @@ MeshFile readObjFile(const std::string& path, bool keepWinding) {
     m.positions[i] = {attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
                       attrib.vertices[3 * i + 2]};
   const auto& materials = reader.GetMaterials();
+  // map_Kd, relative to the .mtl (tinyobjloader looks for it beside the OBJ). Its -s and -o
+  // options scale and move the coordinates, -clamp on clamps them.
+  const fs::path objDir = fs::path(path).parent_path();
+  std::vector<std::shared_ptr<const Texture>> mapKd(materials.size());
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    const auto& mtl = materials[i];
+    if (mtl.diffuse_texname.empty()) continue;
+    TextureSampling sampling;
+    if (mtl.diffuse_texopt.clamp) sampling.wrapU = sampling.wrapV = TextureWrap::ClampToEdge;
+    try {
+      mapKd[i] = loadTexture((objDir / mtl.diffuse_texname).string(), sampling);
+    } catch (const Error& e) {
+      throw Error("mesh \"" + path + "\": material \"" + mtl.name + "\": map_Kd: " + e.what());
+    }
+  }
+  // A corner of a textured face is its own vertex per (position, texture coordinate) pair;
+  // other corners share their position's vertex.
+  std::map<std::pair<int, int>, std::uint32_t> corners;
+  std::vector<glm::vec2> texcoords(m.positions.size(), glm::vec2(0.0f));
+  bool textured = false;
   for (const auto& shape : reader.GetShapes()) {
-    for (const auto& idx : shape.mesh.indices) {
-      if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= m.positions.size())
+    for (std::size_t c = 0; c < shape.mesh.indices.size(); ++c) {
+      const auto& idx = shape.mesh.indices[c];
+      if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= attrib.vertices.size() / 3)
         throw Error("mesh \"" + path + "\" has a face index out of range");
-      m.indices.push_back(std::uint32_t(idx.vertex_index));
+      const std::size_t t = c / 3;
+      const int id = t < shape.mesh.material_ids.size() ? shape.mesh.material_ids[t] : -1;
+      const bool faceTextured =
+          id >= 0 && std::size_t(id) < materials.size() && mapKd[std::size_t(id)];
+      if (!faceTextured) {
+        m.indices.push_back(std::uint32_t(idx.vertex_index));
+        continue;
+      }
+      if (idx.texcoord_index < 0 || std::size_t(idx.texcoord_index) >= attrib.texcoords.size() / 2)
+        throw Error("mesh \"" + path + "\": material \"" + materials[std::size_t(id)].name +
+                    "\" has map_Kd, but a face using it has no texture coordinate (f v/vt)");
+      const auto [it, added] = corners.emplace(std::pair{idx.vertex_index, idx.texcoord_index},
+                                               std::uint32_t(m.positions.size()));
+      if (added) {
+        const auto& opt = materials[std::size_t(id)].diffuse_texopt;
+        const double u = attrib.texcoords[2 * std::size_t(idx.texcoord_index)],
+                     v = attrib.texcoords[2 * std::size_t(idx.texcoord_index) + 1];
+        m.positions.push_back(m.positions[std::size_t(idx.vertex_index)]);
+        // OBJ's v runs up from the image's bottom row; Texture's from its top row.
+        texcoords.push_back(glm::vec2(float(opt.scale[0] * u + opt.origin_offset[0]),
+                                      float(1.0 - (opt.scale[1] * v + opt.origin_offset[1]))));
+      }
+      m.indices.push_back(it->second);
+      textured = true;
     }
     for (std::size_t t = 0; t < shape.mesh.indices.size() / 3; ++t) {
       const int id = t < shape.mesh.material_ids.size() ? shape.mesh.material_ids[t] : -1;
@@ -267,7 +322,9 @@ MeshFile readObjFile(const std::string& path, bool keepWinding) {
     }
   }
   if (m.indices.empty()) throw Error("mesh \"" + path + "\" has no triangles");
-  for (const auto& mtl : materials) {
+  if (textured) m.texcoords = std::move(texcoords);
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    const auto& mtl = materials[i];
     Material mat;
     mat.name = mtl.name;
     mat.albedo = glm::vec3(mtl.diffuse[0], mtl.diffuse[1], mtl.diffuse[2]);
@@ -277,11 +334,9 @@ MeshFile readObjFile(const std::string& path, bool keepWinding) {
           !std::isfinite(mat.emission[c]))
         throw Error("mesh \"" + path + "\": material \"" + mtl.name +
                     "\" needs Kd within 0..1 and Ke >= 0, finite");
+    mat.albedoTexture = mapKd[i];
     file.materials.push_back(mat);
     const std::string what = "material \"" + mtl.name + "\": ";
-    if (!mtl.diffuse_texname.empty())
-      file.ignored.push_back(what + "map_Kd \"" + mtl.diffuse_texname +
-                             "\" (textures are not read yet; Kd alone is used)");
     if (!mtl.emissive_texname.empty())
       file.ignored.push_back(what + "map_Ke (textures are not read yet; Ke alone is used)");
     if (mtl.dissolve < 1.0f || !mtl.alpha_texname.empty())
@@ -321,8 +376,8 @@ std::string accessorTypeName(int type) {
 namespace {
 
 // The extensions read (docs/scene.md); a file that requires another one cannot be drawn right.
-constexpr const char* kReadGltfExtensions[] = {"KHR_lights_punctual",
-                                               "KHR_materials_emissive_strength"};
+constexpr const char* kReadGltfExtensions[] = {
+    "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_texture_transform"};
 
 bool readsExtension(const std::string& name) {
   for (const char* e : kReadGltfExtensions)
@@ -330,11 +385,65 @@ bool readsExtension(const std::string& name) {
   return false;
 }
 
+// tinygltf hands every image's bytes (from a file, a GLB buffer view or a data URI) here. They stay
+// encoded; OpenImageIO decodes the ones a material uses, after checking their size.
+bool keepEncodedImage(tinygltf::Image* image, int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  return true;
+}
+
+// How a material's base-colour texture is reached from a primitive: TEXCOORD_n, then
+// KHR_texture_transform's uv' = T R S uv, applied to the coordinates at load (the transform is
+// affine, so it commutes with interpolation). R is the rotation by which the extension's example
+// (offset [0, 1], rotation pi/2, scale 0.5: the lower-left quadrant) comes out: u' = cos r u +
+// sin r v, v' = -sin r u + cos r v, as three.js and Blender's importer apply it.
+struct GltfTextureUse {
+  bool textured = false;
+  int texCoord = 0;
+  glm::dmat3 transform{1.0};
+};
+
+TextureSampling gltfSampling(const tinygltf::Model& model, int sampler, const std::string& where) {
+  TextureSampling out;
+  if (sampler < 0) return out;
+  if (std::size_t(sampler) >= model.samplers.size())
+    throw Error(where + ": sampler " + std::to_string(sampler) + " does not exist");
+  const tinygltf::Sampler& s = model.samplers[std::size_t(sampler)];
+  auto wrap = [&](int mode, const char* field) {
+    switch (mode) {
+    case TINYGLTF_TEXTURE_WRAP_REPEAT:
+      return TextureWrap::Repeat;
+    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+      return TextureWrap::ClampToEdge;
+    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+      return TextureWrap::MirroredRepeat;
+    default:
+      throw Error(where + ": sampler " + std::to_string(sampler) + " " + field + " " +
+                  std::to_string(mode) + " is not a glTF wrap mode (33071, 33648, 10497)");
+    }
+  };
+  out.wrapU = wrap(s.wrapS, "wrapS");
+  out.wrapV = wrap(s.wrapT, "wrapT");
+  if (s.magFilter != -1 && s.magFilter != TINYGLTF_TEXTURE_FILTER_NEAREST &&
+      s.magFilter != TINYGLTF_TEXTURE_FILTER_LINEAR)
+    throw Error(where + ": sampler " + std::to_string(sampler) + " magFilter " +
+                std::to_string(s.magFilter) + " is not a glTF filter (9728, 9729)");
+  const int minFilters[] = {-1, 9728, 9729, 9984, 9985, 9986, 9987};
+  if (std::find(std::begin(minFilters), std::end(minFilters), s.minFilter) == std::end(minFilters))
+    throw Error(where + ": sampler " + std::to_string(sampler) + " minFilter " +
+                std::to_string(s.minFilter) + " is not a glTF filter (9728, 9729, 9984..9987)");
+  out.nearestMagnification = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+  return out;
+}
+
 // A glTF material as a diffuse one: albedo = baseColorFactor x (1 - metallicFactor) (a metal
-// reflects no diffuse light), emission = emissiveFactor x emissiveStrength. What changes the
-// diffuse result and is not read is named in `ignored`.
+// reflects no diffuse light) times baseColorTexture, emission = emissiveFactor x
+// emissiveStrength. What changes the diffuse result and is not read is named in `ignored`.
 Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::string& path,
-                           std::vector<std::string>& ignored) {
+                           std::vector<std::string>& ignored,
+                           const std::function<std::shared_ptr<const Texture>(int)>& textureOf,
+                           GltfTextureUse& use) {
   const std::string what =
       "material " + std::to_string(index) + (m.name.empty() ? "" : " \"" + m.name + "\"") + ": ";
   auto fail = [&](const std::string& why) { throw Error("glTF \"" + path + "\": " + what + why); };
@@ -366,12 +475,45 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
       out.emission[c] = float(e);
     }
   }
-  if (pbr.baseColorTexture.index >= 0)
-    ignored.push_back(what + "baseColorTexture (textures are not read yet; its factor alone is "
-                             "used)");
+  if (const auto& info = pbr.baseColorTexture; info.index >= 0) {
+    use.textured = true;
+    use.texCoord = info.texCoord;
+    if (const auto t = info.extensions.find("KHR_texture_transform"); t != info.extensions.end()) {
+      const tinygltf::Value& v = t->second;
+      auto pair = [&](const char* key, double fallback) {
+        glm::dvec2 p(fallback);
+        if (!v.Has(key)) return p;
+        const tinygltf::Value& a = v.Get(key);
+        if (!a.IsArray() || a.ArrayLen() != 2 || !a.Get(0).IsNumber() || !a.Get(1).IsNumber())
+          fail(std::string("KHR_texture_transform.") + key + " needs 2 numbers");
+        p = {a.Get(0).GetNumberAsDouble(), a.Get(1).GetNumberAsDouble()};
+        if (!std::isfinite(p.x) || !std::isfinite(p.y))
+          fail(std::string("KHR_texture_transform.") + key + " must be finite");
+        return p;
+      };
+      const glm::dvec2 offset = pair("offset", 0.0), scale = pair("scale", 1.0);
+      double r = 0.0;
+      if (v.Has("rotation")) {
+        if (!v.Get("rotation").IsNumber()) fail("KHR_texture_transform.rotation must be a number");
+        r = v.Get("rotation").GetNumberAsDouble();
+        if (!std::isfinite(r)) fail("KHR_texture_transform.rotation must be finite");
+      }
+      if (v.Has("texCoord")) {
+        if (!v.Get("texCoord").IsInt()) fail("KHR_texture_transform.texCoord must be an integer");
+        use.texCoord = v.Get("texCoord").GetNumberAsInt();
+      }
+      // Column-major: u' = c sx u + s sy v + ox, v' = -s sx u + c sy v + oy.
+      const double c = std::cos(r), sn = std::sin(r);
+      use.transform = glm::dmat3(c * scale.x, -sn * scale.x, 0.0, sn * scale.y, c * scale.y, 0.0,
+                                 offset.x, offset.y, 1.0);
+    }
+    if (use.texCoord < 0) fail("baseColorTexture.texCoord must be >= 0");
+    out.albedoTexture = textureOf(info.index);
+  }
   if (m.emissiveTexture.index >= 0)
     ignored.push_back(what +
-                      "emissiveTexture (textures are not read yet; its factor alone is used)");
+                      "emissiveTexture (emissive textures are not read yet; its factor alone is "
+                      "used)");
   if (pbr.metallicRoughnessTexture.index >= 0 && metallic > 0)
     ignored.push_back(what + "metallicRoughnessTexture (its metallic factor alone scales the "
                              "albedo)");
@@ -394,6 +536,7 @@ MeshFile readGltfFile(const std::string& path) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;
+  loader.SetImageLoader(&keepEncodedImage, nullptr);
   const bool binary = fs::path(path).extension() == ".glb";
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
@@ -407,8 +550,44 @@ MeshFile readGltfFile(const std::string& path) {
   for (const std::string& e : model.extensionsUsed)
     if (!readsExtension(e) && e.rfind("KHR_materials_", 0) != 0) // materials: named per material
       file.ignored.push_back("extension " + e + " (not read)");
+  // Each texture is decoded once, however many materials use it.
+  std::map<int, std::shared_ptr<const Texture>> textures;
+  auto textureOf = [&](int index) {
+    const std::string where = "glTF \"" + path + "\": texture " + std::to_string(index);
+    if (index < 0 || std::size_t(index) >= model.textures.size())
+      throw Error(where + " does not exist");
+    if (const auto it = textures.find(index); it != textures.end()) return it->second;
+    const tinygltf::Texture& t = model.textures[std::size_t(index)];
+    if (t.source < 0 || std::size_t(t.source) >= model.images.size())
+      throw Error(where + ": its source image " + std::to_string(t.source) + " does not exist");
+    const TextureSampling sampling = gltfSampling(model, t.sampler, where);
+    const tinygltf::Image& image = model.images[std::size_t(t.source)];
+    const std::string imageName =
+        "image " + std::to_string(t.source) +
+        (image.uri.empty() || image.uri.rfind("data:", 0) == 0 ? std::string()
+                                                               : " \"" + image.uri + "\"");
+    if (image.image.empty())
+      throw Error(where + ": " + imageName +
+                  (image.uri.empty() || image.uri.rfind("data:", 0) == 0
+                       ? " has no data"
+                       : ": the file \"" + (fs::path(path).parent_path() / image.uri).string() +
+                             "\" is missing or unreadable"));
+    std::string extension = image.mimeType == "image/jpeg" ? "jpg"
+                            : image.mimeType == "image/png"
+                                ? "png"
+                                : fs::path(image.uri).extension().string();
+    if (!extension.empty() && extension[0] == '.') extension.erase(0, 1);
+    if (extension.empty()) extension = "png";
+    auto texture = decodeTexture(image.image.data(), image.image.size(), extension,
+                                 "\"" + path + "\" " + imageName, sampling);
+    textures[index] = texture;
+    return texture;
+  };
+  std::vector<GltfTextureUse> textureUse(model.materials.size());
   for (std::size_t i = 0; i < model.materials.size(); ++i)
-    file.materials.push_back(diffuseMaterialOf(model.materials[i], int(i), path, file.ignored));
+    file.materials.push_back(diffuseMaterialOf(model.materials[i], int(i), path, file.ignored,
+                                               textureOf, textureUse[i]));
+  bool anyTexcoords = false;
   auto accessorFloats = [&](int index, int components) {
     const auto& acc = model.accessors.at(index);
     const auto& view = model.bufferViews.at(acc.bufferView);
@@ -433,6 +612,48 @@ MeshFile readGltfFile(const std::string& path) {
       std::memcpy(&v[i * components], buf.data.data() + off, sizeof(float) * components);
     }
     return v;
+  };
+  // TEXCOORD_n: float, or unsigned byte or short normalised to 0..1 (glTF 2.0, 3.7.2.1).
+  auto accessorTexcoords = [&](int index) {
+    const std::string where = "glTF \"" + path + "\": TEXCOORD accessor " + std::to_string(index);
+    const auto& acc = model.accessors.at(index);
+    if (acc.type != TINYGLTF_TYPE_VEC2)
+      throw Error(where + " must be VEC2, not " + accessorTypeName(acc.type));
+    if (acc.sparse.isSparse) throw Error(where + ": sparse accessors are not supported");
+    const int size = acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT            ? 4
+                     : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                     : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
+                                                                                   : 0;
+    if (size == 0 || (size < 4 && !acc.normalized))
+      throw Error(where + " must be float, or normalised unsigned byte or short");
+    const auto& view = model.bufferViews.at(acc.bufferView);
+    const auto& buf = model.buffers.at(view.buffer);
+    const std::size_t stride = view.byteStride ? view.byteStride : std::size_t(2 * size);
+    if (stride < std::size_t(2 * size))
+      throw Error(where + ": buffer view stride " + std::to_string(stride) +
+                  " is shorter than its element");
+    std::vector<glm::dvec2> uv(acc.count);
+    for (std::size_t i = 0; i < acc.count; ++i) {
+      const std::size_t off = view.byteOffset + acc.byteOffset + i * stride;
+      if (off + std::size_t(2 * size) > buf.data.size()) throw Error(where + " is out of range");
+      for (int c = 0; c < 2; ++c) {
+        const unsigned char* b = buf.data.data() + off + std::size_t(c * size);
+        if (size == 4) {
+          float f;
+          std::memcpy(&f, b, 4);
+          if (!std::isfinite(f))
+            throw Error(where + " vertex " + std::to_string(i) + " is not finite");
+          uv[i][c] = f;
+        } else if (size == 2) {
+          std::uint16_t u;
+          std::memcpy(&u, b, 2);
+          uv[i][c] = u / 65535.0;
+        } else {
+          uv[i][c] = *b / 255.0;
+        }
+      }
+    }
+    return uv;
   };
   // KHR_lights_punctual: a light sits at its node's origin and shines along the node's -Z.
   auto readNodeLight = [&](const tinygltf::Node& node, const glm::mat4& world) {
@@ -584,6 +805,29 @@ MeshFile readGltfFile(const std::string& path) {
                         " has a singular transform (a zero scale?): its normals are undefined");
           out.normals.push_back(worldNormal);
         }
+        const int material =
+            prim.material >= 0 && std::size_t(prim.material) < model.materials.size()
+                ? prim.material
+                : -1;
+        if (material >= 0 && textureUse[std::size_t(material)].textured) {
+          const GltfTextureUse& use = textureUse[std::size_t(material)];
+          const std::string set = "TEXCOORD_" + std::to_string(use.texCoord);
+          const auto tc = prim.attributes.find(set);
+          if (tc == prim.attributes.end())
+            throw Error("glTF \"" + path + "\": mesh " + std::to_string(node.mesh) + ": material " +
+                        std::to_string(material) + " reads " + set +
+                        ", which a primitive using it does not have");
+          const std::vector<glm::dvec2> uv = accessorTexcoords(tc->second);
+          if (uv.size() != count)
+            throw Error("glTF \"" + path + "\": " + set + " accessor " +
+                        std::to_string(tc->second) + " has " + std::to_string(uv.size()) +
+                        " elements for " + std::to_string(count) + " positions");
+          for (const glm::dvec2& t : uv)
+            out.texcoords.push_back(glm::vec2(glm::dvec2(use.transform * glm::dvec3(t, 1.0))));
+          anyTexcoords = true;
+        } else {
+          out.texcoords.resize(out.positions.size(), glm::vec2(0.0f));
+        }
         if (prim.indices >= 0) {
           const auto& acc = model.accessors.at(prim.indices);
           const auto& view = model.bufferViews.at(acc.bufferView);
@@ -610,10 +854,6 @@ MeshFile readGltfFile(const std::string& path) {
         } else {
           for (std::size_t i = 0; i < count; ++i) out.indices.push_back(std::uint32_t(base + i));
         }
-        const int material =
-            prim.material >= 0 && std::size_t(prim.material) < model.materials.size()
-                ? prim.material
-                : -1;
         file.triangleMaterial.resize(out.indices.size() / 3, material);
       }
     for (int child : node.children) visit(child, world, depth + 1);
@@ -630,6 +870,7 @@ MeshFile readGltfFile(const std::string& path) {
   bool missingNormals = false;
   for (const auto& n : out.normals) missingNormals = missingNormals || n == glm::vec3(0.0f);
   if (missingNormals) smoothNormals(out);
+  if (!anyTexcoords) out.texcoords.clear();
   // Primitives whose index count is not a multiple of 3 leave a partial triangle: cut to whole
   // ones.
   out.indices.resize(out.indices.size() / 3 * 3);
@@ -981,6 +1222,7 @@ struct SceneParser {
               remap[v] = std::uint32_t(part.positions.size());
               part.positions.push_back(whole.positions[v]);
               part.normals.push_back(whole.normals[v]);
+              if (!whole.texcoords.empty()) part.texcoords.push_back(whole.texcoords[v]);
             }
             part.indices.push_back(remap[v]);
           }

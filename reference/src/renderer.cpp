@@ -382,6 +382,7 @@ struct Renderer::Impl {
     bool found = false;
     glm::dvec3 position, normal; // normal faces the ray's origin
     int material = 0;
+    glm::dvec3 albedo{0.0}; // the material's, its texture point-sampled at the hit
   };
   Hit intersect(const glm::dvec3& origin, const glm::dvec3& d) const {
     Hit h;
@@ -408,6 +409,9 @@ struct Renderer::Impl {
     n = glm::normalize(n);
     h.normal = glm::dot(n, d) > 0 ? -n : n; // two-sided: the side the ray arrives from
     h.material = m.material;
+    // A point lookup (footprint 0): averaged over the paths, the texture's surface integral.
+    h.albedo = glm::dvec3(scene.materials[std::size_t(m.material)].albedoAt(
+        texcoordAt(m, rh.hit.primID, u, v), 0.0f));
     return h;
   }
 
@@ -521,8 +525,8 @@ struct Renderer::Impl {
         const Material& m = scene.materials[h.material];
         glm::dvec3 exit = glm::dvec3(m.emission);
         if (reflections > 1)
-          exit += glm::dvec3(m.albedo) / kPi *
-                  irradianceSample(h.position, h.normal, reflections - 1, rng, false);
+          exit +=
+              h.albedo / kPi * irradianceSample(h.position, h.normal, reflections - 1, rng, false);
         return e + exit * weight / pStrategy;
       }
     }
@@ -646,6 +650,7 @@ Result Renderer::render(int width, int height) const {
       const std::size_t i = std::size_t(y) * width + x;
       if (gb.material[i] < 0) continue;
       const Material& m = im.scene.materials[gb.material[i]];
+      const glm::dvec3 albedo(m.albedoAt(gb.texcoord[i], gb.texcoordFootprint[i]));
       const glm::dvec3 p(gb.position[i]);
       glm::dvec3 n(gb.normal[i]);
       if (!(glm::dot(n, n) > 0)) continue;
@@ -653,9 +658,8 @@ Result Renderer::render(int width, int height) const {
       glm::dvec3 sum(0.0), sumSquares(0.0);
       for (int k = 0; k < spp; ++k) {
         Rng rng{streamSeed(im.settings.seed, i, std::uint64_t(k))};
-        const glm::dvec3 exit =
-            glm::dvec3(m.emission) +
-            glm::dvec3(m.albedo) / kPi * im.irradianceSample(p, n, im.settings.bounces, rng);
+        const glm::dvec3 exit = glm::dvec3(m.emission) +
+                                albedo / kPi * im.irradianceSample(p, n, im.settings.bounces, rng);
         sum += exit;
         sumSquares += exit * exit;
       }

@@ -114,6 +114,30 @@ struct Fnv1a {
 
 } // namespace
 
+glm::vec3 Material::albedoAt(glm::vec2 uv, float footprint) const {
+  if (!albedoTexture) return albedo;
+  return albedo * glm::vec3(albedoTexture->sample(uv, footprint));
+}
+
+glm::vec2 texcoordAt(const Mesh& m, std::size_t triangle, double u, double v) {
+  if (m.texcoords.empty()) return glm::vec2(0.0f);
+  const std::uint32_t* t = &m.indices[3 * triangle];
+  const glm::dvec2 a(m.texcoords[t[0]]), b(m.texcoords[t[1]]), c(m.texcoords[t[2]]);
+  return glm::vec2((1.0 - u - v) * a + u * b + v * c);
+}
+
+float uvFootprint(const Mesh& m, std::size_t triangle, double worldWidth) {
+  if (m.texcoords.empty() || !(worldWidth > 0)) return 0.0f;
+  const std::uint32_t* t = &m.indices[3 * triangle];
+  const glm::dvec3 p0(m.positions[t[0]]), p1(m.positions[t[1]]), p2(m.positions[t[2]]);
+  const glm::dvec2 q0(m.texcoords[t[0]]), q1(m.texcoords[t[1]]), q2(m.texcoords[t[2]]);
+  const double worldArea = glm::length(glm::cross(p1 - p0, p2 - p0));
+  const glm::dvec2 e1 = q1 - q0, e2 = q2 - q0;
+  const double uvArea = std::abs(e1.x * e2.y - e1.y * e2.x);
+  if (!(worldArea > 0)) return 0.0f;
+  return float(worldWidth * std::sqrt(uvArea / worldArea));
+}
+
 std::uint64_t contentHash(const Scene& scene) {
   Fnv1a f;
   f.value(scene.shOrder);
@@ -122,12 +146,14 @@ std::uint64_t contentHash(const Scene& scene) {
     f.vec(m.positions);
     f.vec(m.normals);
     f.vec(m.indices);
+    f.vec(m.texcoords);
     f.value(m.material);
   }
   f.value(std::uint64_t(scene.materials.size()));
   for (const Material& m : scene.materials) {
     f.value(m.albedo);
     f.value(m.emission);
+    f.value(m.albedoTexture ? m.albedoTexture->contentHash : std::uint64_t(0));
   }
   f.value(std::uint64_t(scene.sphericalLights.size()));
   for (const auto& l : scene.sphericalLights) {
@@ -181,6 +207,14 @@ void validateScene(const Scene& scene) {
         throw Error(name + " vertex " + std::to_string(i) +
                     " has a normal that is not a unit vector");
     }
+    if (!m.texcoords.empty() && m.texcoords.size() != m.positions.size())
+      throw Error(name + " needs one texture coordinate per position (or none)");
+    for (const auto& t : m.texcoords)
+      if (!std::isfinite(t.x) || !std::isfinite(t.y))
+        throw Error(name + " has a non-finite texture coordinate");
+    if (m.material >= 0 && m.material < int(scene.materials.size()) &&
+        scene.materials[std::size_t(m.material)].albedoTexture && m.texcoords.empty())
+      throw Error(name + " has a textured material but no texture coordinates");
     if (!m.vertexRadiance.empty() && m.vertexRadiance.size() != m.positions.size())
       throw Error(name + " needs one vertex radiance per position (or none)");
     for (const auto& c : m.vertexRadiance)

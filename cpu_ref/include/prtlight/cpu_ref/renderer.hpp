@@ -6,6 +6,7 @@
 // compared pixel by pixel. Shading calls gpu/shading.hpp, which the GLSL mirrors.
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <prtlight/core/image.hpp>
@@ -21,6 +22,10 @@ struct GBuffer {
   std::vector<glm::vec3> radiance;         // interpolated Mesh::vertexRadiance (0 without)
   std::vector<int> material;
   std::vector<float> depth;
+  // Interpolated Mesh::texcoords (0 without), and the distance in uv to the next pixel's
+  // (Material::albedoAt's footprint, a GPU's mip selection).
+  std::vector<glm::vec2> texcoord;
+  std::vector<float> texcoordFootprint;
 };
 
 GBuffer rasterize(const Scene& scene, int width, int height);

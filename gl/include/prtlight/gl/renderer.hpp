@@ -115,11 +115,16 @@ private:
   std::map<int, unsigned> programs_;
   std::unique_ptr<Lighting> lighting_;
   struct GpuMesh {
-    unsigned vao = 0, buffers[4] = {};
+    unsigned vao = 0, buffers[5] = {}; // positions, normals, indices, radiance, texcoords
     int indexCount = 0, material = 0;
     std::size_t vertexCount = 0;
     bool hasRadiance = false;
   };
+  // A material's texture on the GPU (RGBA16F, linear, mip-mapped by glGenerateTextureMipmap),
+  // uploaded at its first draw; kept with the texture so the key stays alive.
+  unsigned albedoTexture(const std::shared_ptr<const Texture>& texture);
+  std::map<const Texture*, std::pair<std::shared_ptr<const Texture>, unsigned>> textures_;
+  static constexpr int kAlbedoTextureUnit = 4;
   // Mesh::vertexRadiance into the mesh's radiance buffer (attribute 2), or off when empty.
   static void uploadVertexRadiance(GpuMesh& mesh, const std::vector<glm::vec3>& radiance);
   std::vector<GpuMesh> meshes_;

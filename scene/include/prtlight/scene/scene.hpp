@@ -1,6 +1,7 @@
 #pragma once
-// A fixed scene to render: meshes with normals and per-material albedo, a camera, spherical
-// lights, environment SH and per-object probe samples. GL-free; gl/ and cpu_ref/ both draw it.
+// A fixed scene to render: meshes with normals, texture coordinates and per-material albedo
+// (optionally textured), a camera, spherical lights, environment SH and per-object probe samples.
+// GL-free; gl/ and cpu_ref/ both draw it.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -9,10 +10,12 @@
 
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <prtlight/core/image.hpp>
 #include <prtlight/lighting/irradiance.hpp>
+#include <prtlight/scene/texture.hpp>
 #include <prtlight/sh/coeffs.hpp>
 #include <prtlight/volume/volume.hpp>
 
@@ -21,6 +24,9 @@ namespace prtlight {
 struct Mesh {
   std::vector<glm::vec3> positions, normals; // one normal per position
   std::vector<std::uint32_t> indices;        // triangles, counter-clockwise front faces
+  // One per position where the material has a texture (the texture coordinates it uses, any
+  // transform applied), else empty.
+  std::vector<glm::vec2> texcoords;
   int material = 0;
   // Optional precomputed exit radiance per vertex (linear RGB), added to the shaded colour and
   // interpolated like the normals: relit colours from transfer vectors (bake/transfer.hpp).
@@ -30,10 +36,22 @@ struct Mesh {
 
 struct Material {
   std::string name;
-  glm::vec3 albedo{0.8f};
+  glm::vec3 albedo{0.8f}; // times the texture's RGB where there is one (glTF's baseColorFactor)
   glm::vec3 emission{
       0.0f}; // emitted radiance (uniform, both sides seen from the front): an area light
+  std::shared_ptr<const Texture> albedoTexture; // null: albedo alone
+  // The diffuse albedo at texture coordinates uv, averaged over a footprint of that many uv units
+  // (Texture::sample); `albedo` itself when there is no texture.
+  glm::vec3 albedoAt(glm::vec2 uv, float footprint) const;
 };
+
+// The width in uv units of a footprint `worldWidth` across on triangle t of mesh m: the triangle's
+// uv area over its world area, square-rooted (a ray cone's or a pixel's footprint, for
+// Material::albedoAt). 0 when the mesh has no texture coordinates or the triangle no area.
+float uvFootprint(const Mesh& m, std::size_t triangle, double worldWidth);
+// The texture coordinates at barycentrics (u, v) of triangle t (weights 1-u-v, u, v on its three
+// corners); (0, 0) when the mesh has none.
+glm::vec2 texcoordAt(const Mesh& m, std::size_t triangle, double u, double v);
 
 struct SphericalLightSource {
   glm::vec3 position{0.0f};

@@ -1,0 +1,40 @@
+#pragma once
+// Textures from files or from bytes inside a file (a GLB's buffer views, data URIs), on
+// OpenImageIO's TextureSystem. Decoding: 8- and 16-bit images are sRGB-encoded (glTF's base
+// colour, OBJ's map_Kd as renderers read it) and decoded to linear light before the mip levels
+// are made; float images (EXR, HDR) are linear already. The levels live in a tiled, mip-mapped
+// half-float file in a per-process temporary folder, removed with the texture, so the
+// TextureSystem pages them in tiles under its memory limit (textureCacheLimitBytes).
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <prtlight/scene/texture.hpp>
+
+namespace prtlight::io {
+
+struct TextureSampling {
+  TextureWrap wrapU = TextureWrap::Repeat, wrapV = TextureWrap::Repeat;
+  bool nearestMagnification = false;
+};
+
+// The largest side and texel count taken; a larger image is refused before it is decoded.
+inline constexpr int kMaxTextureSide = 16384;
+inline constexpr std::int64_t kMaxTextureTexels = std::int64_t(1) << 26;
+
+// Throws Error naming the file when it is missing, is not an image OpenImageIO reads, has 0 or
+// more than 4 channels, or is larger than the bounds above. `name` is for messages.
+std::shared_ptr<const Texture> loadTexture(const std::string& path,
+                                           const TextureSampling& sampling);
+// The same from encoded bytes; `extension` ("png", "jpg") tells OpenImageIO the format.
+std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::size_t size,
+                                             const std::string& extension, const std::string& name,
+                                             const TextureSampling& sampling);
+
+// The texture cache's memory limit, and the tile memory it holds now (OpenImageIO's statistic
+// stat:cache_memory_used): what a bake's textures cost in memory.
+std::int64_t textureCacheLimitBytes();
+std::int64_t textureCacheUsedBytes();
+
+} // namespace prtlight::io

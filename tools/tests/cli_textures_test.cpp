@@ -1,0 +1,344 @@
+// Textured albedo (issue 31, second part): glTF baseColorTexture through every renderer and the
+// bake. Expected values come from the texture's own bytes, decoded here by the sRGB formula
+// (IEC 61966-2-1), and from closed forms: never from the loader's or the sampler's code.
+#include <prtlight/io/image_io.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
+
+using namespace prtlight::cli_test;
+using nlohmann::json;
+
+namespace {
+
+double srgbToLinear(int byte) {
+  const double c = byte / 255.0;
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// An 8-bit RGB PNG, row-major from the top row.
+std::string writePng(const std::string& name, int w, int h, const std::vector<unsigned char>& rgb) {
+  const std::string path = writeFile(name, "");
+  auto out = OIIO::ImageOutput::create(path);
+  EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
+  EXPECT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, rgb.data()));
+  out->close();
+  return path;
+}
+
+// A horizontal quad of half-size `half` at y = 0 facing +Y, with TEXCOORD_0 = ((x + half) / 2 half,
+// (z + half) / 2 half) and TEXCOORD_1 = TEXCOORD_0 mirrored in u. `material` is the glTF's
+// materials array (with textures, images, samplers in `rest`).
+std::string texturedQuadGltf(float half, const std::string& material, const std::string& rest) {
+  std::vector<float> data;
+  const float corners[6][2] = {{-half, -half}, {-half, half}, {half, half},
+                               {-half, -half}, {half, half},  {half, -half}};
+  for (const auto& c : corners) data.insert(data.end(), {c[0], 0.0f, c[1]});
+  for (int k = 0; k < 6; ++k) data.insert(data.end(), {0.0f, 1.0f, 0.0f});
+  for (const auto& c : corners)
+    data.insert(data.end(), {(c[0] + half) / (2 * half), (c[1] + half) / (2 * half)});
+  for (const auto& c : corners)
+    data.insert(data.end(), {1.0f - (c[0] + half) / (2 * half), (c[1] + half) / (2 * half)});
+  const std::string h = std::to_string(half);
+  return R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "TEXCOORD_1": 3}, "material": 0}]}],
+    "buffers": [{"byteLength": 240, "uri": ")" +
+         dataUri(data.data(), data.size() * 4) + R"("}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 72}, {"buffer": 0, "byteOffset": 72, "byteLength": 72},
+                    {"buffer": 0, "byteOffset": 144, "byteLength": 48}, {"buffer": 0, "byteOffset": 192, "byteLength": 48}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 6, "type": "VEC3", "min": [-)" +
+         h + ", 0, -" + h + "], \"max\": [" + h + ", 0, " + h + R"(]},
+                  {"bufferView": 1, "componentType": 5126, "count": 6, "type": "VEC3"},
+                  {"bufferView": 2, "componentType": 5126, "count": 6, "type": "VEC2"},
+                  {"bufferView": 3, "componentType": 5126, "count": 6, "type": "VEC2"}],
+    "materials": [)" +
+         material + "]" + (rest.empty() ? "" : ", " + rest) + "}";
+}
+
+std::string imageAndTexture(const std::string& png, const std::string& sampler) {
+  // URIs are relative to the glTF (written beside it).
+  return R"("images": [{"uri": ")" + fs::path(png).filename().string() +
+         R"("}], "textures": [{"source": 0, "sampler": 0}],
+    "samplers": [)" +
+         sampler + "]";
+}
+
+// Camera straight above the quad (image right = +x = +u, image top = -z = v = 0) under a uniform
+// sky of radiance 1: an unoccluded diffuse point leaves L = albedo exactly.
+std::string sceneOver(const std::string& gltf, const std::string& name) {
+  return writeFile(name, R"({"meshes": [{"gltf": ")" + gltf + R"(", "faces": "keep"}],
+    "camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [1, 1, 1]}}]})");
+}
+
+prtlight::Image render(const std::string& scene, const std::string& backend, int size,
+                       const std::string& extra = "") {
+  const std::string out = writeFile("texture_render.exr", "");
+  const Result r =
+      run("render " + scene + " --backend " + backend + " --size " + std::to_string(size) + "x" +
+          std::to_string(size) + " " + extra + " -o " + out);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return prtlight::io::loadImage(out);
+}
+
+glm::dvec3 pixel(const prtlight::Image& img, int x, int y) {
+  const float* p = img.pixel(x, y);
+  return {p[0], p[1], p[2]};
+}
+
+// 2 x 2 texels, each its own colour: top-left, top-right, bottom-left, bottom-right.
+const std::vector<unsigned char> kFourTexels = {200, 30, 90,  10,  240, 120,
+                                                60,  60, 250, 255, 180, 5};
+
+glm::dvec3 texel(int i) {
+  return {srgbToLinear(kFourTexels[3 * i]), srgbToLinear(kFourTexels[3 * i + 1]),
+          srgbToLinear(kFourTexels[3 * i + 2])};
+}
+
+} // namespace
+
+// Each quarter of the quad shows its texel's linear colour times baseColorFactor: at the texel
+// centres a bilinear lookup is the texel itself, in cpu_ref and in the path tracer.
+TEST(CliTextures, BaseColorTextureIsTheDecodedTexelTimesTheFactor) {
+  const std::string png = writePng("four.png", 2, 2, kFourTexels);
+  const std::string gltf = writeFile(
+      "four.gltf",
+      texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.8, 1, 1],
+        "metallicFactor": 0, "baseColorTexture": {"index": 0}}})",
+                       imageAndTexture(png, "{}")));
+  const std::string scene = sceneOver(gltf, "four.json");
+  const glm::dvec3 factor(0.9, 0.8, 1.0);
+  // 30 degrees at distance 3: the quad (2 wide) spans 2 / (2 * 3 tan 15 deg) = 124 % of the view;
+  // the quarter centres (x, z = +-0.5) are at pixels 16 -+ 0.5 / 0.804 * 16 in a 32 x 32 image.
+  for (const std::string backend : {"cpu", "reference"}) {
+    const prtlight::Image img = render(scene, backend, 32, backend == "reference" ? "--spp 4" : "");
+    const int lo = 16 - 10, hi = 16 + 9;
+    const int at[4][2] = {{lo, lo}, {hi, lo}, {lo, hi}, {hi, hi}};
+    for (int k = 0; k < 4; ++k) {
+      // Pixel centres sit within 0.03 of the texel centres in u, v: the bilinear weights move
+      // the colour by at most 6 % of the neighbour difference, so the bound is loose there.
+      const glm::dvec3 got = pixel(img, at[k][0], at[k][1]), want = factor * texel(k);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(got[c], want[c], 0.06 * 0.9 + 1e-3) << backend << " texel " << k << " " << c;
+    }
+  }
+  // Nearest magnification: every pixel inside a quarter is its texel, to float rounding.
+  const std::string nearest = writeFile(
+      "four_nearest.gltf", texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+        "baseColorTexture": {"index": 0}}})",
+                                            imageAndTexture(png, R"({"magFilter": 9728})")));
+  const prtlight::Image img = render(sceneOver(nearest, "four_nearest.json"), "cpu", 32);
+  for (int k = 0; k < 4; ++k) {
+    const int x = k % 2 ? 22 : 9, y = k / 2 ? 22 : 9;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(pixel(img, x, y)[c], texel(k)[c], 1e-3 * texel(k)[c] + 1e-5) << k << " " << c;
+  }
+}
+
+// TEXCOORD_1 (mirrored in u) and KHR_texture_transform move the texels as the extension's example
+// says: rotation pi/2 with offset [0, 1] takes uv to (v, 1 - u).
+TEST(CliTextures, TexcoordSetsAndTextureTransformPlaceTheTexels) {
+  const std::string png = writePng("four_t.png", 2, 2, kFourTexels);
+  struct Case {
+    std::string info;
+    int shows[4]; // texel seen in each quarter (top-left, top-right, bottom-left, bottom-right)
+  };
+  const Case cases[] = {
+      {R"({"index": 0, "texCoord": 1})", {1, 0, 3, 2}},
+      {R"({"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.5, 0]}}})",
+       {1, 0, 3, 2}},
+      {R"({"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0, 1], "rotation": 1.5707963267948966}}})",
+       {2, 0, 3, 1}},
+      {R"({"index": 0, "extensions": {"KHR_texture_transform": {"scale": [1, -1], "offset": [0, 1], "texCoord": 1}}})",
+       {3, 2, 1, 0}},
+  };
+  int n = 0;
+  for (const Case& c : cases) {
+    const std::string gltf = writeFile(
+        "four_t" + std::to_string(n) + ".gltf",
+        texturedQuadGltf(1.0f,
+                         R"({"pbrMetallicRoughness": {"metallicFactor": 0, "baseColorTexture": )" +
+                             c.info + "}}",
+                         R"("extensionsUsed": ["KHR_texture_transform"], )" +
+                             imageAndTexture(png, R"({"magFilter": 9728})")));
+    const prtlight::Image img =
+        render(sceneOver(gltf, "four_t" + std::to_string(n) + ".json"), "cpu", 32);
+    for (int k = 0; k < 4; ++k) {
+      const int x = k % 2 ? 22 : 9, y = k / 2 ? 22 : 9;
+      const glm::dvec3 want = texel(c.shows[k]);
+      for (int ch = 0; ch < 3; ++ch)
+        EXPECT_NEAR(pixel(img, x, y)[ch], want[ch], 1e-3 * want[ch] + 1e-5)
+            << c.info << ": quarter " << k;
+    }
+    ++n;
+  }
+}
+
+// GL draws the texture as cpu_ref does: magnified (bilinear in the finest level) pixel by pixel,
+// and minified (mip levels) in the mean and nearly pixel by pixel.
+TEST(CliTextures, GlDrawsTexturesAsCpuRefDoes) {
+  for (const int side : {4, 64}) {
+    std::vector<unsigned char> rgb(std::size_t(side) * side * 3);
+    std::uint32_t state = 12345;
+    for (auto& b : rgb) b = (state = state * 1664525u + 1013904223u) >> 24;
+    const std::string png = writePng("noise" + std::to_string(side) + ".png", side, side, rgb);
+    const std::string gltf =
+        writeFile("noise" + std::to_string(side) + ".gltf",
+                  texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+          "baseColorTexture": {"index": 0}}})",
+                                   imageAndTexture(png, "{}")));
+    const std::string scene = sceneOver(gltf, "noise" + std::to_string(side) + ".json");
+    const prtlight::Image cpu = render(scene, "cpu", 24), gl = render(scene, "osmesa", 24);
+    double worst = 0, cpuMean = 0, glMean = 0;
+    for (std::size_t i = 0; i < cpu.rgb.size(); ++i) {
+      worst = std::max(worst, double(std::abs(cpu.rgb[i] - gl.rgb[i])));
+      cpuMean += cpu.rgb[i];
+      glMean += gl.rgb[i];
+    }
+    EXPECT_NEAR(glMean / cpuMean, 1.0, 0.01) << side;
+    // Magnified: the GPU's 8-bit sub-texel weights and RGBA16F texels; minified: its LOD
+    // formula against OpenImageIO's.
+    EXPECT_LT(worst, side == 4 ? 0.01 : 0.15) << side;
+  }
+}
+
+// The bake's bounces see the texture: a floor whose texture averages m bakes like a floor of
+// constant albedo m, at a probe that sees the floor evenly (a fine checker under the rays).
+TEST(CliTextures, ATextureBakesLikeItsMeanAlbedo) {
+  const int side = 64;
+  std::vector<unsigned char> rgb(std::size_t(side) * side * 3);
+  double mean = 0;
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const int b = (i + j) % 2 ? 235 : 40 + 60 * c;
+        rgb[(std::size_t(j) * side + i) * 3 + c] = (unsigned char)b;
+        if (c == 0) mean += srgbToLinear(b);
+      }
+  mean /= double(side) * side;
+  const std::string png = writePng("checker.png", side, side, rgb);
+  const std::string textured = writeFile(
+      "checker.gltf", texturedQuadGltf(8.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+        "baseColorTexture": {"index": 0}}})",
+                                       imageAndTexture(png, "{}")));
+  const std::string constant = writeFile("constant.gltf",
+                                         texturedQuadGltf(
+                                             8.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+        "baseColorFactor": [)" + std::to_string(mean) + R"(, 0.5, 0.5, 1]}})",
+                                             ""));
+  // Sky above only: the probe's lower half sees the floor's albedo x 1, the upper half the sky.
+  auto bake = [&](const std::string& gltf, const std::string& name) {
+    const std::string scene = writeFile(name + ".json", R"({"meshes": [{"gltf": ")" + gltf +
+                                                            R"(", "faces": "keep"}],
+      "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [0, 0, 0]}}],
+      "volume": {"min": [0, 1, 0], "max": [0, 1, 0], "dims": [1, 1, 1]}})");
+    const std::string volume = writeFile(name + ".vol", "");
+    const Result b = run("bake " + scene + " --face 32 --bounces 1 -o " + volume);
+    EXPECT_EQ(b.code, 0) << b.err;
+    return json::parse(run("probe " + volume + " --at 0,1,0").out)["coeffs"];
+  };
+  const json t = bake(textured, "checker_bake"), k = bake(constant, "constant_bake");
+  // Coefficient 0 holds sky + floor; 1 (the y band) their difference: both carry the floor.
+  for (const int i : {0, 1}) {
+    const double got = t[i][0].get<double>(), want = k[i][0].get<double>();
+    EXPECT_NEAR(got, want, 0.01 * std::abs(want)) << "coefficient " << i;
+  }
+}
+
+// Bad textures get one clear error each, and nothing is rendered.
+TEST(CliTextures, BadTexturesAreRefusedByName) {
+  const std::string png = writePng("good.png", 2, 2, kFourTexels);
+  const std::string textured = R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}})";
+  // A PNG whose header claims 100,000 x 100,000 texels: IHDR, an empty IDAT and IEND, each with
+  // its CRC-32 (ISO 3309, as PNG specifies it), so that the header reads as valid.
+  auto chunk = [](const std::string& type, const std::string& data) {
+    const std::string body = type + data;
+    std::uint32_t crc = 0xffffffffu;
+    for (unsigned char b : body) {
+      crc ^= b;
+      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    crc ^= 0xffffffffu;
+    std::string out;
+    for (const std::uint32_t v : {std::uint32_t(data.size()), crc}) {
+      if (v == crc) out += body;
+      for (int sh = 24; sh >= 0; sh -= 8) out += char((v >> sh) & 0xff);
+    }
+    return out;
+  };
+  const std::string ihdr("\x00\x01\x86\xa0\x00\x01\x86\xa0\x08\x02\x00\x00\x00", 13);
+  const std::string huge = std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) +
+                           chunk("IDAT", "") + chunk("IEND", "");
+  const std::string hugePng = writeFile("huge.png", huge);
+  const std::string notImage = writeFile("not_an_image.png", "these are not pixels\n");
+  struct Case {
+    std::string material, rest, says;
+  };
+  const Case cases[] = {
+      {textured, imageAndTexture("missing-texture.png", "{}"), "is missing or unreadable"},
+      {textured, imageAndTexture(notImage, "{}"), "not an image"},
+      {textured, imageAndTexture(hugePng, "{}"), "100000 x 100000 texels is larger"},
+      {textured, imageAndTexture(png, R"({"wrapS": 12345})"),
+       "wrapS 12345 is not a glTF wrap mode"},
+      {textured, imageAndTexture(png, R"({"minFilter": 1})"), "minFilter 1 is not a glTF filter"},
+      {R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 4}}})",
+       imageAndTexture(png, "{}"), "reads TEXCOORD_4, which a primitive using it does not have"},
+      {R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 3}}})",
+       imageAndTexture(png, "{}"), "texture 3 does not exist"},
+  };
+  int n = 0;
+  for (const Case& c : cases) {
+    const std::string gltf =
+        writeFile("bad" + std::to_string(n) + ".gltf", texturedQuadGltf(1.0f, c.material, c.rest));
+    const std::string out = writeFile("bad" + std::to_string(n) + ".exr", "");
+    const Result r = run("render " + sceneOver(gltf, "bad" + std::to_string(n) + ".json") +
+                         " --backend cpu --size 8x8 -o " + out);
+    EXPECT_EQ(r.code, 1) << c.says;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.says << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    ++n;
+  }
+}
+
+// OBJ: map_Kd times Kd (the .mtl convention), at the face's vt (OBJ's v runs up from the image's
+// bottom row), the quad split into its own vertices per (v, vt) pair.
+TEST(CliTextures, ObjMapKdTexturesItsFaces) {
+  const std::string png = writePng("four_obj.png", 2, 2, kFourTexels);
+  const std::string mtl = writeFile("four.mtl", "newmtl tiles\nKd 0.5 1 1\nmap_Kd " +
+                                                    fs::path(png).filename().string() + "\n");
+  const std::string obj = writeFile(
+      "four.obj", "mtllib " + fs::path(mtl).filename().string() +
+                      "\nv -1 0 -1\nv -1 0 1\nv 1 0 1\nv 1 0 -1\nvt 0 1\nvt 0 0\nvt 1 0\nvt 1 1\n"
+                      "usemtl tiles\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n");
+  const std::string scene =
+      writeFile("four_obj.json", R"({"meshes": [{"obj": ")" + obj + R"(", "faces": "keep"}],
+    "camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [1, 1, 1]}}]})");
+  const prtlight::Image img = render(scene, "cpu", 32);
+  const int lo = 6, hi = 25;
+  const int at[4][2] = {{lo, lo}, {hi, lo}, {lo, hi}, {hi, hi}};
+  for (int k = 0; k < 4; ++k) {
+    const glm::dvec3 want = glm::dvec3(0.5, 1, 1) * texel(k);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(pixel(img, at[k][0], at[k][1])[c], want[c], 0.06 * 0.9 + 1e-3) << k << " " << c;
+  }
+  // A textured face without vt is refused, naming the material.
+  const std::string bare = writeFile("bare.obj", "mtllib " + fs::path(mtl).filename().string() +
+                                                     "\nv -1 0 -1\nv -1 0 1\nv 1 0 1\n"
+                                                     "usemtl tiles\nf 1 2 3\n");
+  const Result r =
+      run("render " + writeFile("bare.json", R"({"meshes": [{"obj": ")" + bare + R"("}]})") +
+          " --backend cpu --size 4x4 -o " + writeFile("bare.exr", ""));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("material \"tiles\" has map_Kd, but a face using it has no texture"),
+            std::string::npos)
+      << r.err;
+}
