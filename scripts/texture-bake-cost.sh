@@ -31,7 +31,7 @@ for kind in textured constant; do
   cat >"$dir/$kind/scene.json" <<JSON
 {"meshes": [{"obj": "room.obj"}],
  "spherical_lights": [{"position": [0, 2.5, 0], "radius": 0.1, "radiance": [40, 40, 40]}],
- "volume": {"min": [-2.5, 0.5, -2.5], "max": [2.5, 2.5, 2.5], "dims": [4, 3, 4]}}
+ "volume": {"min": [-2.5, 0.5, -2.5], "max": [2.5, 2.5, 2.5], "dims": [6, 3, 6]}}
 JSON
 done
 ratios=()
@@ -39,7 +39,7 @@ for ((i = 0; i < runs; i++)); do
   for kind in constant textured; do
     rm -f "$dir/$kind.vol"
     start=$(date +%s.%N)
-    "$cli" bake "$dir/$kind/scene.json" --face 32 --bounces 2 -o "$dir/$kind.vol" >/dev/null
+    "$cli" bake "$dir/$kind/scene.json" --face 32 --bounces 2 -o "$dir/$kind.vol" >/dev/null 2>"$dir/$kind.err"
     end=$(date +%s.%N)
     eval "t_$kind=$(echo "$end - $start" | bc)"
   done
@@ -47,4 +47,5 @@ for ((i = 0; i < runs; i++)); do
   echo "run $i: constant ${t_constant} s, textured ${t_textured} s, ratio $ratio"
   ratios+=("$ratio")
 done
+grep "texture" "$dir/textured.err" || true
 printf '%s\n' "${ratios[@]}" | sort -n | awk '{a[NR]=$1} END {print "median ratio " a[int((NR+1)/2)] ", range " a[1] " .. " a[NR]}'

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <system_error>
@@ -25,12 +26,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr float kCacheLimitMB = 256.0f;
+// 256 MB, or PRTLIGHT_TEXTURE_CACHE_MB (1..65536) where it is set to a whole number.
+float cacheLimitMB() {
+  static const float limit = [] {
+    const char* v = std::getenv("PRTLIGHT_TEXTURE_CACHE_MB");
+    if (!v || !*v) return 256.0f;
+    char* end = nullptr;
+    const long mb = std::strtol(v, &end, 10);
+    if (*end != '\0' || mb < 1 || mb > 65536)
+      throw Error("PRTLIGHT_TEXTURE_CACHE_MB must be a whole number of megabytes within 1..65536, "
+                  "got \"" +
+                  std::string(v) + "\"");
+    return float(mb);
+  }();
+  return limit;
+}
 
 OIIO::TextureSystem& textureSystem() {
   static OIIO::TextureSystem* ts = [] {
     OIIO::TextureSystem* t = OIIO::TextureSystem::create(/*shared=*/false);
-    t->attribute("max_memory_MB", kCacheLimitMB);
+    t->attribute("max_memory_MB", cacheLimitMB());
     t->attribute("autotile", 0);
     return t;
   }();
@@ -213,7 +228,7 @@ std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::si
 }
 
 std::int64_t textureCacheLimitBytes() {
-  return std::int64_t(kCacheLimitMB) * 1024 * 1024;
+  return std::int64_t(cacheLimitMB()) * 1024 * 1024;
 }
 
 std::int64_t textureCacheUsedBytes() {

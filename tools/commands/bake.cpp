@@ -5,6 +5,7 @@
 #include <prtlight/core/error.hpp>
 #include <prtlight/io/safe_write.hpp>
 #include <prtlight/io/scene_io.hpp>
+#include <prtlight/io/texture_io.hpp>
 #include <prtlight/io/volume_file.hpp>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <set>
 #include <string>
 #include <unistd.h>
 
@@ -227,6 +229,22 @@ void removeCheckpoints(const std::string& out, int pieces) {
   }
 }
 
+// What the scene's textures cost the bake in memory: the TextureSystem's tiles, under its limit.
+void reportTextureMemory(const Scene& scene) {
+  std::set<const Texture*> textures;
+  std::int64_t texels = 0;
+  for (const Material& m : scene.materials)
+    if (m.albedoTexture && textures.insert(m.albedoTexture.get()).second)
+      texels += std::int64_t(m.albedoTexture->width) * m.albedoTexture->height;
+  if (textures.empty()) return;
+  std::fprintf(stderr,
+               "prtlight: %zu texture(s), %.1f Mtexels; the texture cache holds %.1f MB of its "
+               "%.0f MB limit\n",
+               textures.size(), double(texels) / 1e6,
+               double(io::textureCacheUsedBytes()) / (1024.0 * 1024.0),
+               double(io::textureCacheLimitBytes()) / (1024.0 * 1024.0));
+}
+
 } // namespace
 
 Subcommand addBake(CLI::App& app) {
@@ -356,6 +374,7 @@ Subcommand addBake(CLI::App& app) {
               io::writeTransferVolume(a.out, t, begin, end, shardIndex, shardCount);
               removeCheckpoints(a.out, a.checkpoints);
               warnWhenMostProbesAreInvalid(scene, t.grid, t.valid, begin, end);
+              reportTextureMemory(scene);
               return;
             }
             RadianceVolume v =
@@ -374,6 +393,7 @@ Subcommand addBake(CLI::App& app) {
             io::writeVolume(a.out, v, begin, end, shardIndex, shardCount);
             removeCheckpoints(a.out, a.checkpoints);
             warnWhenMostProbesAreInvalid(scene, v.grid, v.valid, begin, end);
+            reportTextureMemory(scene);
           }};
 }
 

@@ -253,6 +253,44 @@ TEST(CliTextures, ATextureBakesLikeItsMeanAlbedo) {
   }
 }
 
+// A bake's texture memory is the cache's, under its limit whatever the texture's size, and the
+// limit changes nothing in the result: 2048 x 2048 texels (32 MB of half RGBA with mips) under 1
+// MB.
+TEST(CliTextures, TextureMemoryStaysUnderTheCacheLimit) {
+  const int side = 2048;
+  std::vector<unsigned char> rgb(std::size_t(side) * side * 3);
+  std::uint32_t state = 777;
+  for (auto& b : rgb) b = (state = state * 1664525u + 1013904223u) >> 24;
+  const std::string png = writePng("big.png", side, side, rgb);
+  const std::string gltf =
+      writeFile("big.gltf", texturedQuadGltf(4.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+        "baseColorTexture": {"index": 0}}})",
+                                             imageAndTexture(png, "{}")));
+  const std::string scene = writeFile("big.json", R"({"meshes": [{"gltf": ")" + gltf +
+                                                      R"(", "faces": "keep"}],
+      "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [0, 0, 0]}}],
+      "volume": {"min": [-2, 0.25, -2], "max": [2, 0.25, 2], "dims": [3, 1, 3]}})");
+  std::string out[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string volume = writeFile("big" + std::to_string(k) + ".vol", "");
+    const Result b = run("bake " + scene + " --face 32 --bounces 1 -o " + volume,
+                         k ? "PRTLIGHT_TEXTURE_CACHE_MB=1" : "");
+    ASSERT_EQ(b.code, 0) << b.err;
+    const auto at = b.err.find("the texture cache holds ");
+    ASSERT_NE(at, std::string::npos) << b.err;
+    const double held = std::stod(b.err.substr(at + 24));
+    if (k) {
+      EXPECT_NE(b.err.find("of its 1 MB limit"), std::string::npos) << b.err;
+      // OpenImageIO frees tiles once past the limit: one tile's worth over it at most.
+      EXPECT_LE(held, 1.1) << b.err;
+    } else {
+      EXPECT_GT(held, 1.1) << "the texture must be larger than the small limit to test it";
+    }
+    out[k] = run("probe " + volume + " --at 0,0.25,0").out;
+  }
+  EXPECT_EQ(out[0], out[1]);
+}
+
 // Bad textures get one clear error each, and nothing is rendered.
 TEST(CliTextures, BadTexturesAreRefusedByName) {
   const std::string png = writePng("good.png", 2, 2, kFourTexels);

@@ -32,7 +32,8 @@ std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::si
                                              const std::string& extension, const std::string& name,
                                              const TextureSampling& sampling);
 
-// The texture cache's memory limit, and the tile memory it holds now (OpenImageIO's statistic
+// The texture cache's memory limit (256 MB, or the environment's PRTLIGHT_TEXTURE_CACHE_MB), and
+// the tile memory it holds now (OpenImageIO's statistic
 // stat:cache_memory_used): what a bake's textures cost in memory.
 std::int64_t textureCacheLimitBytes();
 std::int64_t textureCacheUsedBytes();
