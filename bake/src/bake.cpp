@@ -23,7 +23,29 @@ struct RayScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<int> materialOfGeometry;
+  struct Masked {
+    const Scene* scene;
+    const Mesh* mesh;
+  };
+  std::vector<std::unique_ptr<Masked>> masked; // user data of the cut-out meshes' filters
 };
+
+namespace {
+
+// Embree's filter for meshes with cut-outs (Material::alphaMask): a hit where the material is cut
+// out is no hit, so rays and shadow rays go on through it.
+void skipCutOuts(const RTCFilterFunctionNArguments* args) {
+  const auto* m = static_cast<const RayScene::Impl::Masked*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    if (cutOut(*m->scene, *m->mesh, prim, RTCHitN_u(args->hit, args->N, i),
+               RTCHitN_v(args->hit, args->N, i)))
+      args->valid[i] = 0;
+  }
+}
+
+} // namespace
 
 RayScene::RayScene(const Scene& s) : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(nullptr);
@@ -41,6 +63,12 @@ RayScene::RayScene(const Scene& s) : impl_(std::make_unique<Impl>()) {
     auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.indices.size() / 3));
     std::copy(m.indices.begin(), m.indices.end(), idx);
+    if (s.materials[std::size_t(m.material)].alphaMask) {
+      impl_->masked.push_back(std::make_unique<Impl::Masked>(Impl::Masked{&s, &m}));
+      rtcSetGeometryUserData(g, impl_->masked.back().get());
+      rtcSetGeometryIntersectFilterFunction(g, &skipCutOuts);
+      rtcSetGeometryOccludedFilterFunction(g, &skipCutOuts);
+    }
     rtcCommitGeometry(g);
     const unsigned id = rtcAttachGeometry(impl_->scene, g);
     rtcReleaseGeometry(g);

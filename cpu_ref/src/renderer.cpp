@@ -38,6 +38,7 @@ struct SetupTriangle {
   glm::vec3 position[3], normal[3], radiance[3];
   glm::vec2 texcoord[3];
   bool textured;
+  const Material* mask; // the material where it has cut-outs, else null
   std::int64_t area;
   int minX, maxX, minY, maxY; // pixel bounds, y up
   int material;
@@ -68,7 +69,7 @@ bool ownsTies(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by
 }
 
 void setup(const ClipVertex (&v)[3], int width, int height, int material, bool textured,
-           std::vector<SetupTriangle>& out) {
+           const Material* mask, std::vector<SetupTriangle>& out) {
   SetupTriangle t{};
   for (int i = 0; i < 3; ++i) {
     const float invW = 1.0f / v[i].clip.w;
@@ -85,6 +86,7 @@ void setup(const ClipVertex (&v)[3], int width, int height, int material, bool t
     t.texcoord[i] = v[i].texcoord;
   }
   t.textured = textured;
+  t.mask = mask;
   t.area = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
   if (t.area <= 0) return; // back-facing (clockwise) or degenerate: culled like glCullFace(GL_BACK)
   const auto [mnx, mxx] = std::minmax({t.x[0], t.x[1], t.x[2]});
@@ -124,13 +126,8 @@ void rasterTile(const SetupTriangle& t, int y0, int y1, GBuffer& g) {
       if (!(z < g.depth[k])) continue;
       const float p0 = l0 * t.invW[0], p1 = l1 * t.invW[1], p2 = l2 * t.invW[2];
       const float s = 1.0f / (p0 + p1 + p2);
-      g.depth[k] = z;
-      g.position[k] =
-          (p0 * s) * t.position[0] + (p1 * s) * t.position[1] + (p2 * s) * t.position[2];
-      g.normal[k] = (p0 * s) * t.normal[0] + (p1 * s) * t.normal[1] + (p2 * s) * t.normal[2];
-      g.radiance[k] =
-          (p0 * s) * t.radiance[0] + (p1 * s) * t.radiance[1] + (p2 * s) * t.radiance[2];
-      g.material[k] = t.material;
+      glm::vec2 texcoord(0.0f);
+      float footprint = 0.0f;
       if (t.textured) {
         // The footprint a GPU's mip selection sees: how far uv moves to the next pixel centre in
         // x and in y (the triangle's plane extended), the larger of the two.
@@ -149,11 +146,20 @@ void rasterTile(const SetupTriangle& t, int y0, int y1, GBuffer& g) {
         const glm::dvec2 uv = uvAt(cx, cy);
         const double dx = glm::length(uvAt(cx + kOne, cy) - uv),
                      dy = glm::length(uvAt(cx, cy + kOne) - uv);
-        g.texcoord[k] =
-            (p0 * s) * t.texcoord[0] + (p1 * s) * t.texcoord[1] + (p2 * s) * t.texcoord[2];
-        g.texcoordFootprint[k] =
-            std::isfinite(dx) && std::isfinite(dy) ? float(std::max(dx, dy)) : 0.0f;
+        texcoord = (p0 * s) * t.texcoord[0] + (p1 * s) * t.texcoord[1] + (p2 * s) * t.texcoord[2];
+        footprint = std::isfinite(dx) && std::isfinite(dy) ? float(std::max(dx, dy)) : 0.0f;
       }
+      // A cut-out fragment is discarded before it writes depth, as mesh_frag.glsl's discard.
+      if (t.mask && t.mask->cutAt(texcoord, footprint)) continue;
+      g.depth[k] = z;
+      g.position[k] =
+          (p0 * s) * t.position[0] + (p1 * s) * t.position[1] + (p2 * s) * t.position[2];
+      g.normal[k] = (p0 * s) * t.normal[0] + (p1 * s) * t.normal[1] + (p2 * s) * t.normal[2];
+      g.radiance[k] =
+          (p0 * s) * t.radiance[0] + (p1 * s) * t.radiance[1] + (p2 * s) * t.radiance[2];
+      g.material[k] = t.material;
+      g.texcoord[k] = texcoord;
+      g.texcoordFootprint[k] = footprint;
     }
   }
 }
@@ -167,6 +173,8 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
   const glm::mat4 clipFromWorld = scene.camera.clipFromWorld(float(width) / float(height));
   std::vector<SetupTriangle> tris;
   for (const Mesh& m : scene.meshes) {
+    const Material& material = scene.materials[std::size_t(m.material)];
+    const Material* mask = material.alphaMask ? &material : nullptr;
     std::vector<glm::vec4> clip(m.positions.size());
     for (std::size_t i = 0; i < clip.size(); ++i)
       clip[i] = clipFromWorld * glm::vec4(m.positions[i], 1.0f);
@@ -181,13 +189,13 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
       const bool allInside =
           v[0].clip.z >= -v[0].clip.w && v[1].clip.z >= -v[1].clip.w && v[2].clip.z >= -v[2].clip.w;
       if (allInside) {
-        setup(v, width, height, m.material, !m.texcoords.empty(), tris);
+        setup(v, width, height, m.material, !m.texcoords.empty(), mask, tris);
         continue;
       }
       const std::vector<ClipVertex> poly = clipNear(v);
       for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
         const ClipVertex fan[3] = {poly[0], poly[j], poly[j + 1]};
-        setup(fan, width, height, m.material, !m.texcoords.empty(), tris);
+        setup(fan, width, height, m.material, !m.texcoords.empty(), mask, tris);
       }
     }
   }

@@ -107,12 +107,18 @@ void Renderer::drawMeshes(unsigned prog) {
   const GLint albedoLoc = glGetUniformLocation(prog, "uAlbedo");
   const GLint emissionLoc = glGetUniformLocation(prog, "uEmission");
   const GLint texturedLoc = glGetUniformLocation(prog, "uAlbedoTextured");
+  const GLint maskLoc = glGetUniformLocation(prog, "uAlphaMask"),
+              alphaLoc = glGetUniformLocation(prog, "uAlpha"),
+              cutoffLoc = glGetUniformLocation(prog, "uAlphaCutoff");
   glUniform1i(glGetUniformLocation(prog, "uAlbedoTexture"), kAlbedoTextureUnit);
   for (const GpuMesh& m : meshes_) {
     const Material& material = scene_.materials[m.material];
     glUniform3f(albedoLoc, material.albedo.x, material.albedo.y, material.albedo.z);
     const bool textured = material.albedoTexture != nullptr;
     glUniform1i(texturedLoc, textured ? 1 : 0);
+    glUniform1i(maskLoc, material.alphaMask ? 1 : 0);
+    glUniform1f(alphaLoc, material.alpha);
+    glUniform1f(cutoffLoc, material.alphaCutoff);
     if (textured) glBindTextureUnit(kAlbedoTextureUnit, albedoTexture(material.albedoTexture));
     glUniform3f(emissionLoc, material.emission.x, material.emission.y, material.emission.z);
     glBindVertexArray(m.vao);

@@ -14,6 +14,10 @@ uniform vec3 uAlbedo;
 // the next pixel, Material::albedoAt).
 uniform sampler2D uAlbedoTexture;
 uniform bool uAlbedoTextured = false;
+// Material::alphaMask: fragments whose alpha (uAlpha x the texture's) is below the cutoff are cut.
+uniform bool uAlphaMask = false;
+uniform float uAlpha = 1.0;
+uniform float uAlphaCutoff = 0.5;
 uniform vec3 uEmission;
 // Output transform for drawing straight into a window (Renderer::draw): radiance times
 // 2^exposure, then the sRGB curve. The defaults leave linear radiance, as the tests compare it.
@@ -34,8 +38,9 @@ void main() {
 #ifdef PRT_VOLUME
   e += prtShadeVolume(vWorldPosition, n);
 #endif
-  vec3 albedo = uAlbedo;
-  if (uAlbedoTextured) albedo *= texture(uAlbedoTexture, vTexcoord).rgb;
+  vec4 texel = uAlbedoTextured ? texture(uAlbedoTexture, vTexcoord) : vec4(1.0);
+  if (uAlphaMask && uAlpha * texel.a < uAlphaCutoff) discard;
+  vec3 albedo = uAlbedo * texel.rgb;
   vec3 c = albedo * (1.0 / PRT_PI) * e + vRadiance + uEmission;
   if (uOutputSrgb) c = prtEncodeSrgb(uOutputScale * c);
   fragColor = vec4(c, 1.0);

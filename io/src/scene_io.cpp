@@ -517,8 +517,21 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
   if (pbr.metallicRoughnessTexture.index >= 0 && metallic > 0)
     ignored.push_back(what + "metallicRoughnessTexture (its metallic factor alone scales the "
                              "albedo)");
-  if (m.alphaMode != "OPAQUE")
-    ignored.push_back(what + "alphaMode " + m.alphaMode + " (drawn and baked as OPAQUE)");
+  // MASK: cut-outs at alphaCutoff. BLEND (partial cover: glass, foliage cards) becomes MASK at
+  // 0.5, so mostly transparent surfaces let light through rather than block it.
+  out.alpha = float(base[3]);
+  if (!(out.alpha >= 0 && out.alpha <= 1)) fail("baseColorFactor's alpha must be within 0..1");
+  if (m.alphaMode == "MASK") {
+    out.alphaMask = true;
+    out.alphaCutoff = float(m.alphaCutoff);
+    if (!(m.alphaCutoff >= 0 && m.alphaCutoff <= 1)) fail("alphaCutoff must be within 0..1");
+  } else if (m.alphaMode == "BLEND") {
+    out.alphaMask = true;
+    out.alphaCutoff = 0.5f;
+    ignored.push_back(what + "alphaMode BLEND's partial cover (drawn and baked as MASK at 0.5)");
+  } else if (m.alphaMode != "OPAQUE") {
+    fail("alphaMode \"" + m.alphaMode + "\" is not OPAQUE, MASK or BLEND");
+  }
   for (const auto& [name, value] : m.extensions)
     if (!readsExtension(name))
       ignored.push_back(what + name + " (a diffuse material is used without it)");

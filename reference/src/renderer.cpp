@@ -311,11 +311,28 @@ double bandLimitedCosine(int order, double x) {
   return k;
 }
 
+// A mesh with cut-outs as its Embree filter sees it.
+struct MaskedMesh {
+  const Scene* scene;
+  const Mesh* mesh;
+};
+
+// Hits where the material is cut out (Material::alphaMask) are no hits: rays go on through.
+void passCutOuts(const RTCFilterFunctionNArguments* args) {
+  const auto* m = static_cast<const MaskedMesh*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i] == -1 &&
+        cutOut(*m->scene, *m->mesh, RTCHitN_primID(args->hit, args->N, i),
+               RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i)))
+      args->valid[i] = 0;
+}
+
 struct Renderer::Impl {
   Scene scene;
   Settings settings;
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
+  std::vector<std::unique_ptr<MaskedMesh>> masked;
   double epsilon = 1e-5; // shadow-ray offset, relative to the scene's size
   std::vector<const EnvironmentSource*> smooth, discs, directionals;
   ShRgb fallbackSh; // Scene::environment, when the scene has no sources
@@ -607,6 +624,12 @@ Renderer::Renderer(const Scene& scene, Settings settings) : impl_(std::make_uniq
           rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                   3 * sizeof(unsigned), m.indices.size() / 3));
       std::copy(m.indices.begin(), m.indices.end(), idx);
+      if (im.scene.materials[std::size_t(m.material)].alphaMask) {
+        im.masked.push_back(std::make_unique<MaskedMesh>(MaskedMesh{&im.scene, &m}));
+        rtcSetGeometryUserData(g, im.masked.back().get());
+        rtcSetGeometryIntersectFilterFunction(g, &passCutOuts);
+        rtcSetGeometryOccludedFilterFunction(g, &passCutOuts);
+      }
       rtcCommitGeometry(g);
       rtcAttachGeometry(im.rtc, g); // ids 0, 1, ... in mesh order
       rtcReleaseGeometry(g);

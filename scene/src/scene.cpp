@@ -119,6 +119,17 @@ glm::vec3 Material::albedoAt(glm::vec2 uv, float footprint) const {
   return albedo * glm::vec3(albedoTexture->sample(uv, footprint));
 }
 
+bool Material::cutAt(glm::vec2 uv, float footprint) const {
+  if (!alphaMask) return false;
+  const float a = albedoTexture ? alpha * albedoTexture->sample(uv, footprint).a : alpha;
+  return a < alphaCutoff;
+}
+
+bool cutOut(const Scene& scene, const Mesh& m, std::size_t triangle, double u, double v) {
+  const Material& material = scene.materials[std::size_t(m.material)];
+  return material.alphaMask && material.cutAt(texcoordAt(m, triangle, u, v), 0.0f);
+}
+
 glm::vec2 texcoordAt(const Mesh& m, std::size_t triangle, double u, double v) {
   if (m.texcoords.empty()) return glm::vec2(0.0f);
   const std::uint32_t* t = &m.indices[3 * triangle];
@@ -154,6 +165,9 @@ std::uint64_t contentHash(const Scene& scene) {
     f.value(m.albedo);
     f.value(m.emission);
     f.value(m.albedoTexture ? m.albedoTexture->contentHash : std::uint64_t(0));
+    f.value(m.alphaMask);
+    f.value(m.alpha);
+    f.value(m.alphaCutoff);
   }
   f.value(std::uint64_t(scene.sphericalLights.size()));
   for (const auto& l : scene.sphericalLights) {

@@ -227,7 +227,7 @@ TEST(CliAssets, UnreadFeaturesAreNamedAndUnsupportedOnesRefused) {
           R"({"translation": [0, 1, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}})",
           R"("extensionsUsed": ["KHR_lights_punctual", "KHR_materials_clearcoat", "EXT_meshopt_compression"],
       "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 1, "range": 5}]}},
-      "materials": [{"name": "coated", "alphaMode": "MASK", "pbrMetallicRoughness": {"metallicFactor": 0},
+      "materials": [{"name": "coated", "alphaMode": "BLEND", "pbrMetallicRoughness": {"metallicFactor": 0},
                      "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1}}}])"));
   const std::string scene =
       writeFile("unread.json", R"({"meshes": [{"gltf": ")" + gltf + R"("}]})");
@@ -235,8 +235,8 @@ TEST(CliAssets, UnreadFeaturesAreNamedAndUnsupportedOnesRefused) {
       run("render " + scene + " --backend cpu --size 4x4 -o " + writeFile("unread.exr", ""));
   ASSERT_EQ(r.code, 0) << r.err;
   for (const std::string what :
-       {"alphaMode MASK (drawn and baked as OPAQUE)", "KHR_materials_clearcoat",
-        "extension EXT_meshopt_compression", "range 5"}) {
+       {"alphaMode BLEND's partial cover (drawn and baked as MASK at 0.5)",
+        "KHR_materials_clearcoat", "extension EXT_meshopt_compression", "range 5"}) {
     const auto at = r.err.find(what);
     EXPECT_NE(at, std::string::npos) << what << "\n" << r.err;
     EXPECT_EQ(r.err.find(what, at + 1), std::string::npos) << what << " named twice\n" << r.err;

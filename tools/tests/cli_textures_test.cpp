@@ -24,11 +24,12 @@ double srgbToLinear(int byte) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
-// An 8-bit RGB PNG, row-major from the top row.
-std::string writePng(const std::string& name, int w, int h, const std::vector<unsigned char>& rgb) {
+// An 8-bit RGB (or RGBA) PNG, row-major from the top row.
+std::string writePng(const std::string& name, int w, int h, const std::vector<unsigned char>& rgb,
+                     int channels = 3) {
   const std::string path = writeFile(name, "");
   auto out = OIIO::ImageOutput::create(path);
-  EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
+  EXPECT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, channels, OIIO::TypeDesc::UINT8)));
   EXPECT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, rgb.data()));
   out->close();
   return path;
@@ -379,4 +380,110 @@ TEST(CliTextures, ObjMapKdTexturesItsFaces) {
   EXPECT_NE(r.err.find("material \"tiles\" has map_Kd, but a face using it has no texture"),
             std::string::npos)
       << r.err;
+}
+
+namespace {
+
+// An RGBA checker of side x side texels: alpha 255 where (i + j) is even, 0 where it is odd.
+std::string checkerAlphaPng(const std::string& name, int side, const unsigned char rgb[3]) {
+  std::vector<unsigned char> rgba(std::size_t(side) * side * 4);
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      unsigned char* p = &rgba[(std::size_t(j) * side + i) * 4];
+      p[0] = rgb[0], p[1] = rgb[1], p[2] = rgb[2], p[3] = (i + j) % 2 ? 0 : 255;
+    }
+  return writePng(name, side, side, rgba, 4);
+}
+
+// A grille of half-size `half` (its texture in `png`, nearest magnification) in `mode`, raised to
+// y = `height` above a floor of Kd `floorKd` and half-size `floorHalf` at y = 0; nothing above it
+// when mode is empty.
+std::string grilleScene(const std::string& name, const std::string& png, const std::string& mode,
+                        float half, float height, float floorHalf, const std::string& floorKd,
+                        const std::string& rest) {
+  const std::string mtl = writeFile(name + ".mtl", "newmtl floor\nKd " + floorKd + "\n");
+  const std::string f = std::to_string(floorHalf);
+  const std::string floor = writeFile(
+      name + "_floor.obj", "mtllib " + fs::path(mtl).filename().string() + "\nv -" + f + " 0 -" +
+                               f + "\nv -" + f + " 0 " + f + "\nv " + f + " 0 " + f + "\nv " + f +
+                               " 0 -" + f + "\nusemtl floor\nf 1 2 3\nf 1 3 4\n");
+  std::string meshes = R"({"obj": ")" + floor + R"(", "faces": "keep"})";
+  if (!mode.empty()) {
+    const std::string gltf = writeFile(
+        name + ".gltf",
+        texturedQuadGltf(half,
+                         R"({"alphaMode": ")" + mode +
+                             R"(", "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.3, 0.9, 1],
+          "metallicFactor": 0, "baseColorTexture": {"index": 0}}})",
+                         imageAndTexture(png, R"({"magFilter": 9728})")));
+    meshes += R"(, {"gltf": ")" + gltf + R"(", "faces": "keep", "translate": [0, )" +
+              std::to_string(height) + ", 0]}";
+  }
+  return writeFile(name + ".json", R"({"meshes": [)" + meshes + "], " + rest + "}");
+}
+
+} // namespace
+
+// MASK cut-outs hide no fragment in the rasterisers where alpha is below the cutoff: through the
+// grille's cut texels the floor shows, elsewhere the grille; GL and cpu_ref agree pixel by pixel.
+TEST(CliCutOuts, RasterisersDrawWhatIsBehindTheCutOuts) {
+  const unsigned char white[3] = {255, 255, 255};
+  const std::string png = checkerAlphaPng("alpha2.png", 2, white);
+  const std::string scene = grilleScene(
+      "raster_grille", png, "MASK", 1.0f, 0.5f, 2.0f, "0.2 0.9 0.2",
+      R"("camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [1, 1, 1]}}])");
+  const prtlight::Image cpu = render(scene, "cpu", 32), gl = render(scene, "osmesa", 32);
+  // The grille at y = 0.5 spans 1 / (2.5 tan 15 deg) = 149 % of the view: quarters at 9 and 22.
+  const glm::dvec3 grille(0.3, 0.3, 0.9), floor(0.2, 0.9, 0.2);
+  for (const prtlight::Image* img : {&cpu, &gl})
+    for (int k = 0; k < 4; ++k) {
+      const int x = k % 2 ? 22 : 9, y = k / 2 ? 22 : 9;
+      const glm::dvec3 want = (k == 0 || k == 3) ? grille : floor; // texels 0 and 3 are opaque
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(pixel(*img, x, y)[c], want[c], 2e-3) << (img == &gl ? "gl" : "cpu") << " " << k;
+    }
+  int differ = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) differ += glm::length(pixel(cpu, x, y) - pixel(gl, x, y)) > 0.01;
+  EXPECT_LE(differ, 32) << "pixels where GL and cpu_ref disagree (edges of the cut-outs only)";
+}
+
+// Light through a grille cut out in a fine checker (half its area) onto a floor: by linearity,
+// the floor's light and a probe's are the mean of the grille opaque and the grille gone, in the
+// path tracer and in the bake alike.
+TEST(CliCutOuts, AHalfCutGrillePassesHalfTheLight) {
+  const unsigned char black[3] = {0, 0, 0};
+  const std::string png = checkerAlphaPng("alpha256.png", 256, black);
+  const std::string rest =
+      R"("camera": {"position": [0, 0.25, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [0, 0, 0]}}],
+    "volume": {"min": [0, 0.25, 0], "max": [0, 0.25, 0], "dims": [1, 1, 1]})";
+  double image[3], probe[3];
+  const std::string modes[3] = {"MASK", "OPAQUE", ""};
+  double noise = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::string scene = grilleScene("light_grille" + std::to_string(k), png, modes[k], 10.0f,
+                                          0.5f, 10.0f, "0.8 0.8 0.8", rest);
+    const std::string out = writeFile("light_grille.exr", "");
+    const Result r =
+        run("render " + scene + " --backend reference --size 8x8 --spp 512 --bounces 2 -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const prtlight::Image img = prtlight::io::loadImage(out);
+    double sum = 0;
+    for (float v : img.rgb) sum += v;
+    image[k] = sum / double(img.rgb.size());
+    noise = std::max(noise, image[k] / std::sqrt(512.0 * 64.0)); // a bound on the mean's error
+    const std::string volume = writeFile("light_grille" + std::to_string(k) + ".vol", "");
+    const Result b = run("bake " + scene + " --face 32 --bounces 1 -o " + volume);
+    ASSERT_EQ(b.code, 0) << b.err;
+    probe[k] =
+        json::parse(run("probe " + volume + " --at 0,0.25,0").out)["coeffs"][0][0].get<double>();
+  }
+  const double imageMean = 0.5 * (image[1] + image[2]), probeMean = 0.5 * (probe[1] + probe[2]);
+  EXPECT_GT(image[2], 2.0 * image[1]) << "the grille must block most of the sky when opaque";
+  EXPECT_NEAR(image[0], imageMean, 3.0 * noise + 0.01 * imageMean)
+      << "opaque " << image[1] << ", none " << image[2];
+  EXPECT_NEAR(probe[0], probeMean, 0.01 * probeMean)
+      << "opaque " << probe[1] << ", none " << probe[2];
 }

@@ -68,9 +68,11 @@ struct BakeSettings {
   double maxDepth = 0.0;
 };
 
-// Triangles of a scene in an Embree BVH (one device, one committed scene).
+// Triangles of a scene in an Embree BVH (one device, one committed scene). Cut-outs
+// (Material::alphaMask) let rays through; their test reads the scene, which must outlive this.
 class RayScene {
 public:
+  struct Impl;
   explicit RayScene(const Scene& scene);
   ~RayScene();
   RayScene(const RayScene&) = delete;
@@ -90,7 +92,6 @@ public:
   bool occluded(const glm::vec3& origin, const glm::vec3& dir, float maxDistance) const;
 
 private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

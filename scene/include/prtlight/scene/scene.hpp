@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/mat3x3.hpp>
@@ -35,14 +36,23 @@ struct Mesh {
 };
 
 struct Material {
+  Material() = default;
+  Material(std::string materialName, glm::vec3 diffuseAlbedo, glm::vec3 emitted = glm::vec3(0.0f))
+      : name(std::move(materialName)), albedo(diffuseAlbedo), emission(emitted) {}
   std::string name;
   glm::vec3 albedo{0.8f}; // times the texture's RGB where there is one (glTF's baseColorFactor)
   glm::vec3 emission{
       0.0f}; // emitted radiance (uniform, both sides seen from the front): an area light
   std::shared_ptr<const Texture> albedoTexture; // null: albedo alone
+  // Cut-outs (glTF alphaMode MASK): where alpha = `alpha` x the texture's alpha is below
+  // alphaCutoff the surface is not there, for rays, light and the rasterisers alike.
+  bool alphaMask = false;
+  float alpha = 1.0f, alphaCutoff = 0.5f;
   // The diffuse albedo at texture coordinates uv, averaged over a footprint of that many uv units
   // (Texture::sample); `albedo` itself when there is no texture.
   glm::vec3 albedoAt(glm::vec2 uv, float footprint) const;
+  // Whether a masked material is cut out at uv (alpha filtered as albedoAt filters colour).
+  bool cutAt(glm::vec2 uv, float footprint) const;
 };
 
 // The width in uv units of a footprint `worldWidth` across on triangle t of mesh m: the triangle's
@@ -133,6 +143,10 @@ struct Scene {
   // caller to show as warnings; the scene is usable as it is.
   std::vector<std::string> loadWarnings;
 };
+
+// Whether the point at barycentrics (u, v) of triangle t of mesh m is cut out by its material: what
+// ray casters' intersection filters ask (a point lookup in the texture's finest level).
+bool cutOut(const Scene& scene, const Mesh& m, std::size_t triangle, double u, double v);
 
 // The SH, at `order`, of the environment's disc and directional terms (the sun and the like, as
 // listed in environmentSources, with their intensity and rotation): the direct light a volume of
