@@ -13,7 +13,7 @@ target_compile_definitions(prtlight_viewer PRIVATE
   PRTLIGHT_VIEWER_DEFAULT_SCENE="${CMAKE_CURRENT_SOURCE_DIR}/viewer/scene.json")
 
 # The main job; Dear ImGui's font atlas draws the captions of its figure (no window involved).
-add_executable(prtlight_demo demo/demo.cpp demo/demo_parts.cpp demo/time_of_day.cpp)
+add_executable(prtlight_demo demo/demo.cpp demo/demo_parts.cpp demo/time_of_day.cpp demo/scene_file.cpp)
 target_link_libraries(prtlight_demo PRIVATE prtlight::runtime prtlight::io prtlight::gl prtlight::cpu_ref
                                             prtlight::bake prtlight::reference prtlight_internal TBB::tbb nlohmann_json::nlohmann_json
                                             PkgConfig::IMGUI prtlight_warnings)

@@ -23,6 +23,7 @@ struct RayScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<int> materialOfGeometry;
+  std::vector<bool> doubleSidedGeometry;
   struct Masked {
     const Scene* scene;
     const Mesh* mesh;
@@ -74,6 +75,8 @@ RayScene::RayScene(const Scene& s) : impl_(std::make_unique<Impl>()) {
     rtcReleaseGeometry(g);
     if (impl_->materialOfGeometry.size() <= id) impl_->materialOfGeometry.resize(id + 1, 0);
     impl_->materialOfGeometry[id] = m.material;
+    if (impl_->doubleSidedGeometry.size() <= id) impl_->doubleSidedGeometry.resize(id + 1, false);
+    impl_->doubleSidedGeometry[id] = s.materials[std::size_t(m.material)].doubleSided;
   }
   rtcCommitScene(impl_->scene);
 }
@@ -102,8 +105,9 @@ RayScene::Hit RayScene::intersect(const glm::vec3& o, const glm::vec3& d, float 
   glm::vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
   const float len = glm::length(n);
   n = len > 0 ? n / len : glm::vec3(0, 1, 0);
-  h.backFace = glm::dot(n, d) > 0.0f;
-  h.normal = h.backFace ? -n : n;
+  const bool fromBehind = glm::dot(n, d) > 0.0f;
+  h.backFace = fromBehind && !impl_->doubleSidedGeometry[rh.hit.geomID];
+  h.normal = fromBehind ? -n : n;
   h.material = impl_->materialOfGeometry[rh.hit.geomID];
   h.mesh = int(rh.hit.geomID);
   h.triangle = int(rh.hit.primID);

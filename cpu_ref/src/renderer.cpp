@@ -69,7 +69,7 @@ bool ownsTies(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by
 }
 
 void setup(const ClipVertex (&v)[3], int width, int height, int material, bool textured,
-           const Material* mask, std::vector<SetupTriangle>& out) {
+           const Material* mask, bool doubleSided, std::vector<SetupTriangle>& out) {
   SetupTriangle t{};
   for (int i = 0; i < 3; ++i) {
     const float invW = 1.0f / v[i].clip.w;
@@ -88,6 +88,13 @@ void setup(const ClipVertex (&v)[3], int width, int height, int material, bool t
   t.textured = textured;
   t.mask = mask;
   t.area = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+  if (t.area < 0 && doubleSided) { // drawn as GL draws it with culling off: reorder, same pixels
+    std::swap(t.x[1], t.x[2]), std::swap(t.y[1], t.y[2]), std::swap(t.z[1], t.z[2]);
+    std::swap(t.invW[1], t.invW[2]), std::swap(t.position[1], t.position[2]);
+    std::swap(t.normal[1], t.normal[2]), std::swap(t.radiance[1], t.radiance[2]);
+    std::swap(t.texcoord[1], t.texcoord[2]);
+    t.area = -t.area;
+  }
   if (t.area <= 0) return; // back-facing (clockwise) or degenerate: culled like glCullFace(GL_BACK)
   const auto [mnx, mxx] = std::minmax({t.x[0], t.x[1], t.x[2]});
   const auto [mny, mxy] = std::minmax({t.y[0], t.y[1], t.y[2]});
@@ -189,13 +196,14 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
       const bool allInside =
           v[0].clip.z >= -v[0].clip.w && v[1].clip.z >= -v[1].clip.w && v[2].clip.z >= -v[2].clip.w;
       if (allInside) {
-        setup(v, width, height, m.material, !m.texcoords.empty(), mask, tris);
+        setup(v, width, height, m.material, !m.texcoords.empty(), mask, material.doubleSided, tris);
         continue;
       }
       const std::vector<ClipVertex> poly = clipNear(v);
       for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
         const ClipVertex fan[3] = {poly[0], poly[j], poly[j + 1]};
-        setup(fan, width, height, m.material, !m.texcoords.empty(), mask, tris);
+        setup(fan, width, height, m.material, !m.texcoords.empty(), mask, material.doubleSided,
+              tris);
       }
     }
   }
@@ -232,13 +240,14 @@ Image shade(const Scene& scene, const ShadingBlocks& blocks, const GBuffer& g) {
       const std::size_t k = std::size_t(row) * g.width + x;
       if (g.material[k] < 0) continue;
       // Mirrors mesh_frag.glsl's main().
-      const glm::vec3 n = glm::normalize(g.normal[k]);
+      const Material& material = scene.materials[g.material[k]];
+      glm::vec3 n = glm::normalize(g.normal[k]);
       const glm::vec3 p = g.position[k];
+      if (material.doubleSided && glm::dot(n, scene.camera.position - p) < 0.0f) n = -n;
       const glm::vec3 e = shadeEnvironment(order, blocks.environment, n) +
                           shadeSphericalLights(order, blocks.lights, p, n) +
                           shadeProbeSamples(order, blocks.probes, p, n) +
                           (volume ? shadeVolumeTexture(*volume, p, n) : glm::vec3(0.0f));
-      const Material& material = scene.materials[g.material[k]];
       const glm::vec3 albedo = material.albedoAt(g.texcoord[k], g.texcoordFootprint[k]);
       const glm::vec3 c = albedo * kInvPi * e + g.radiance[k] + material.emission;
       float* out = img.pixel(x, row);

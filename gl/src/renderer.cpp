@@ -109,7 +109,9 @@ void Renderer::drawMeshes(unsigned prog) {
   const GLint texturedLoc = glGetUniformLocation(prog, "uAlbedoTextured");
   const GLint maskLoc = glGetUniformLocation(prog, "uAlphaMask"),
               alphaLoc = glGetUniformLocation(prog, "uAlpha"),
-              cutoffLoc = glGetUniformLocation(prog, "uAlphaCutoff");
+              cutoffLoc = glGetUniformLocation(prog, "uAlphaCutoff"),
+              doubleSidedLoc = glGetUniformLocation(prog, "uDoubleSided");
+  const bool culling = glIsEnabled(GL_CULL_FACE);
   glUniform1i(glGetUniformLocation(prog, "uAlbedoTexture"), kAlbedoTextureUnit);
   for (const GpuMesh& m : meshes_) {
     const Material& material = scene_.materials[m.material];
@@ -119,12 +121,20 @@ void Renderer::drawMeshes(unsigned prog) {
     glUniform1i(maskLoc, material.alphaMask ? 1 : 0);
     glUniform1f(alphaLoc, material.alpha);
     glUniform1f(cutoffLoc, material.alphaCutoff);
+    glUniform1i(doubleSidedLoc, material.doubleSided ? 1 : 0);
+    if (culling) {
+      if (material.doubleSided)
+        glDisable(GL_CULL_FACE);
+      else
+        glEnable(GL_CULL_FACE);
+    }
     if (textured) glBindTextureUnit(kAlbedoTextureUnit, albedoTexture(material.albedoTexture));
     glUniform3f(emissionLoc, material.emission.x, material.emission.y, material.emission.z);
     glBindVertexArray(m.vao);
     if (!m.hasRadiance) glVertexAttrib3f(2, 0.0f, 0.0f, 0.0f); // the disabled array reads this
     glDrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
   }
+  if (culling) glEnable(GL_CULL_FACE);
 }
 
 void Renderer::bindVolume(unsigned prog) {
@@ -272,6 +282,7 @@ void Renderer::renderCaptureFaces(const glm::vec3& p, int faceSize,
     glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE,
                        glm::value_ptr(clipFromWorld));
     setOutputTransform(prog, 0.0f); // captures are radiance, whatever a window frame set
+    glUniform3fv(glGetUniformLocation(prog, "uEyePosition"), 1, glm::value_ptr(p));
     bindVolume(prog);
     drawMeshes(prog);
     check("capturing a cube face");
@@ -460,6 +471,8 @@ void Renderer::draw(const DrawTarget& target) {
       scene_.camera.clipFromWorld(float(target.width) / float(target.height));
   glUniformMatrix4fv(glGetUniformLocation(prog, "uClipFromWorld"), 1, GL_FALSE,
                      glm::value_ptr(clipFromWorld));
+  glUniform3fv(glGetUniformLocation(prog, "uEyePosition"), 1,
+               glm::value_ptr(scene_.camera.position));
   setOutputTransform(prog, target.srgbScale);
   lighting_->bind(prog);
   drawMeshes(prog);

@@ -18,6 +18,10 @@ uniform bool uAlbedoTextured = false;
 uniform bool uAlphaMask = false;
 uniform float uAlpha = 1.0;
 uniform float uAlphaCutoff = 0.5;
+// Material::doubleSided: the side facing the eye is shaded (a test in world space, which holds in
+// the captures' mirrored face maps too, where gl_FrontFacing does not).
+uniform bool uDoubleSided = false;
+uniform vec3 uEyePosition;
 uniform vec3 uEmission;
 // Output transform for drawing straight into a window (Renderer::draw): radiance times
 // 2^exposure, then the sRGB curve. The defaults leave linear radiance, as the tests compare it.
@@ -31,6 +35,7 @@ vec3 prtEncodeSrgb(vec3 c) {
 // Diffuse exit radiance albedo/pi * E; mirrors cpu_ref's shadePixel().
 void main() {
   vec3 n = normalize(vNormal);
+  if (uDoubleSided && dot(n, uEyePosition - vWorldPosition) < 0.0) n = -n;
   vec3 e = prtShadeEnvironment(n) + prtShadeSphericalLights(vWorldPosition, n);
 #ifdef PRT_PROBE_SAMPLES // defined when the scene has probe samples (Renderer::program)
   e += prtShadeProbeSamples(vWorldPosition, n);

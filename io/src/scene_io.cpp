@@ -517,6 +517,7 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
   if (pbr.metallicRoughnessTexture.index >= 0 && metallic > 0)
     ignored.push_back(what + "metallicRoughnessTexture (its metallic factor alone scales the "
                              "albedo)");
+  out.doubleSided = m.doubleSided;
   // MASK: cut-outs at alphaCutoff. BLEND (partial cover: glass, foliage cards) becomes MASK at
   // 0.5, so mostly transparent surfaces let light through rather than block it.
   out.alpha = float(base[3]);

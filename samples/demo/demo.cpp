@@ -8,7 +8,8 @@
 // G-buffer positions and normals. Writes
 // out/*.png, out/*.exr and out/demo.json and out/demo_errors.csv, and prints timings and each
 // image's error against the ground truth. `prtlight_demo OUT [SKY] --time-of-day` runs the time of
-// day instead (time_of_day.hpp).
+// day instead (time_of_day.hpp); `prtlight_demo OUT --scene FILE` a scene as authored
+// (scene_file.hpp).
 #include "core/internal/parallel_for.hpp"
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/core/error.hpp>
@@ -39,6 +40,7 @@
 #include <unistd.h>
 
 #include "demo_parts.hpp"
+#include "scene_file.hpp"
 #include "time_of_day.hpp"
 
 using namespace prtlight;
@@ -51,8 +53,19 @@ int main(int argc, char** argv) {
     const auto flag = std::find(args.begin(), args.end(), "--time-of-day");
     const bool timeOfDay = flag != args.end();
     if (timeOfDay) args.erase(flag);
-    if (args.size() > 2) throw Error("usage: prtlight_demo [OUT] [SKY.exr] [--time-of-day]");
+    std::string sceneFile;
+    if (const auto s = std::find(args.begin(), args.end(), "--scene"); s != args.end()) {
+      if (s + 1 == args.end()) throw Error("--scene needs a scene file");
+      sceneFile = *(s + 1);
+      args.erase(s, s + 2);
+    }
+    if (args.size() > 2)
+      throw Error("usage: prtlight_demo [OUT] [SKY.exr] [--time-of-day | --scene FILE]");
     const fs::path outDir = !args.empty() ? args[0] : "out";
+    if (!sceneFile.empty()) {
+      fs::create_directories(outDir);
+      return runSceneFile(outDir, sceneFile);
+    }
     const std::string sky =
         args.size() > 1 ? args[1] : "/usr/share/blender/datafiles/studiolights/world/sunset.exr";
     fs::create_directories(outDir);

@@ -149,6 +149,31 @@ float uvFootprint(const Mesh& m, std::size_t triangle, double worldWidth) {
   return float(worldWidth * std::sqrt(uvArea / worldArea));
 }
 
+Scene litThroughVolume(Scene scene, std::shared_ptr<const RadianceVolume> volume) {
+  const BakeRecord record = volume->bake;
+  scene.lightingVolume = std::move(volume);
+  std::vector<SphericalLightSource> perPixel;
+  for (std::size_t li = 0; li < scene.sphericalLights.size(); ++li)
+    if (li < 32 && (record.perPixelLights & (1u << li)))
+      perPixel.push_back(scene.sphericalLights[li]);
+  scene.sphericalLights = std::move(perPixel);
+  if (record.content == VolumeContent::SkyAndIndirect) {
+    scene.environment = environmentDirectTerms(scene, scene.shOrder);
+    std::vector<EnvironmentSource> direct;
+    for (const EnvironmentSource& src : scene.environmentSources)
+      if (src.kind == EnvironmentSource::Kind::Directional ||
+          src.kind == EnvironmentSource::Kind::Disc)
+        direct.push_back(src);
+    scene.environmentSources = std::move(direct);
+  } else if (record.content == VolumeContent::Everything) {
+    scene.environment = ShRgb();
+    scene.environmentSources.clear();
+  } // IndirectOnly: the whole sky per pixel, as the scene gives it
+  scene.environmentDetail = ShRgb();
+  scene.probeSamples.clear();
+  return scene;
+}
+
 std::uint64_t contentHash(const Scene& scene) {
   Fnv1a f;
   f.value(scene.shOrder);
@@ -168,6 +193,7 @@ std::uint64_t contentHash(const Scene& scene) {
     f.value(m.alphaMask);
     f.value(m.alpha);
     f.value(m.alphaCutoff);
+    f.value(m.doubleSided);
   }
   f.value(std::uint64_t(scene.sphericalLights.size()));
   for (const auto& l : scene.sphericalLights) {

@@ -180,26 +180,7 @@ Subcommand addRender(CLI::App& app) {
                         "); merge the shards first (prtlight merge)");
           if (v->gradients.empty()) throw Error("volume \"" + a.volume + "\" has no gradients");
           warnWhenVolumeIsFromAnotherScene(scene, *v, a.volume);
-          const BakeRecord record = v->bake;
-          scene.lightingVolume = std::move(v);
-          std::vector<SphericalLightSource> perPixel;
-          for (std::size_t li = 0; li < scene.sphericalLights.size(); ++li)
-            if (li < 32 && (record.perPixelLights & (1u << li)))
-              perPixel.push_back(scene.sphericalLights[li]);
-          scene.sphericalLights = std::move(perPixel);
-          if (record.content == VolumeContent::SkyAndIndirect) {
-            scene.environment = environmentDirectTerms(scene, scene.shOrder);
-            std::vector<EnvironmentSource> direct;
-            for (const EnvironmentSource& src : scene.environmentSources)
-              if (src.kind == EnvironmentSource::Kind::Directional ||
-                  src.kind == EnvironmentSource::Kind::Disc)
-                direct.push_back(src);
-            scene.environmentSources = std::move(direct);
-          } else if (record.content == VolumeContent::Everything) {
-            scene.environment = ShRgb();
-            scene.environmentSources.clear();
-          } // IndirectOnly: the whole sky per pixel, as the scene gives it
-          scene.probeSamples.clear();
+          scene = litThroughVolume(std::move(scene), std::move(v));
         }
         Image img, standardError;
         std::vector<std::uint8_t> covered;

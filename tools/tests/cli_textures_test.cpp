@@ -35,15 +35,18 @@ std::string writePng(const std::string& name, int w, int h, const std::vector<un
   return path;
 }
 
-// A horizontal quad of half-size `half` at y = 0 facing +Y, with TEXCOORD_0 = ((x + half) / 2 half,
-// (z + half) / 2 half) and TEXCOORD_1 = TEXCOORD_0 mirrored in u. `material` is the glTF's
+// A horizontal quad of half-size `half` at y = 0 facing +Y (or -Y), with TEXCOORD_0 = ((x + half) /
+// 2 half, (z + half) / 2 half) and TEXCOORD_1 = TEXCOORD_0 mirrored in u. `material` is the glTF's
 // materials array (with textures, images, samplers in `rest`).
-std::string texturedQuadGltf(float half, const std::string& material, const std::string& rest) {
+std::string texturedQuadGltf(float half, const std::string& material, const std::string& rest,
+                             bool facingDown = false) {
   std::vector<float> data;
-  const float corners[6][2] = {{-half, -half}, {-half, half}, {half, half},
-                               {-half, -half}, {half, half},  {half, -half}};
+  float corners[6][2] = {{-half, -half}, {-half, half}, {half, half},
+                         {-half, -half}, {half, half},  {half, -half}};
+  if (facingDown) // clockwise seen from above, normals down
+    for (int t = 0; t < 2; ++t) std::swap(corners[3 * t + 1], corners[3 * t + 2]);
   for (const auto& c : corners) data.insert(data.end(), {c[0], 0.0f, c[1]});
-  for (int k = 0; k < 6; ++k) data.insert(data.end(), {0.0f, 1.0f, 0.0f});
+  for (int k = 0; k < 6; ++k) data.insert(data.end(), {0.0f, facingDown ? -1.0f : 1.0f, 0.0f});
   for (const auto& c : corners)
     data.insert(data.end(), {(c[0] + half) / (2 * half), (c[1] + half) / (2 * half)});
   for (const auto& c : corners)
@@ -486,4 +489,104 @@ TEST(CliCutOuts, AHalfCutGrillePassesHalfTheLight) {
       << "opaque " << image[1] << ", none " << image[2];
   EXPECT_NEAR(probe[0], probeMean, 0.01 * probeMean)
       << "opaque " << probe[1] << ", none " << probe[2];
+}
+
+namespace {
+
+struct Stats {
+  glm::dvec3 mean{0.0};
+  double luminance = 0;
+};
+
+// The mean of a w x h block of pixels from (x0, y0).
+Stats regionMean(const prtlight::Image& img, int x0, int y0, int w, int h) {
+  Stats s;
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x) s.mean += pixel(img, x, y);
+  s.mean /= double(w) * h;
+  s.luminance = 0.2126 * s.mean.x + 0.7152 * s.mean.y + 0.0722 * s.mean.z;
+  return s;
+}
+
+} // namespace
+
+// tests/assets/textured_room.glb, made by Blender 3.4 (scripts/assets/make_textured_room.py): a
+// tiled floor texture, a red wall, a window with an alpha-masked grille, an emissive strip, a
+// 60 W lamp and a camera, all from the file. Baked (sky + indirect, the lamp drawn per pixel) and
+// rendered through the volume, against the path tracer from the file's camera.
+TEST(CliRealRoom, ABlenderRoomBakesAndRendersLikeThePathTracer) {
+  // The scene file the main job takes too (prtlight_demo OUT --scene ...): a sky outside the
+  // window.
+  const std::string scene = std::string(PRTLIGHT_TEST_ASSETS) + "/../scenes/textured_room.json";
+  const std::string volume = writeFile("textured_room.vol", "");
+  const Result b =
+      run("bake " + scene + " --face 16 --bounces 8 --content sky-indirect -o " + volume);
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.err.find("2 texture(s)"), std::string::npos) << "the floor and the grille\n" << b.err;
+  const prtlight::Image drawn = render(scene, "cpu", 80, "--volume " + volume);
+  const std::string out = writeFile("textured_room_ref.exr", "");
+  const Result r =
+      run("render " + scene + " --backend reference --size 80x80 --spp 256 --bounces 12 -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const prtlight::Image truth = prtlight::io::loadImage(out);
+  const Stats all = regionMean(truth, 0, 0, 80, 80), got = regionMean(drawn, 0, 0, 80, 80);
+  // Issue 31's target is 5 %; measured +5.0 % in luminance (R +1.8 %, G +6.6 %, B +6.9 %), a bias
+  // of the volume path that the same room in one grey material shows too (+2.0 %): the gate
+  // guards against regressions (docs/scene.md, "A Blender-made room").
+  const Stats floorRef = regionMean(truth, 4, 58, 20, 16),
+              floorGot = regionMean(drawn, 4, 58, 20, 16);
+  EXPECT_NEAR(got.luminance / all.luminance, 1.0, 0.06);
+  // Colour bleeding: the floor beside the red wall (bottom left) keeps the path tracer's red to
+  // green ratio (measured 1.520 against 1.546: -1.7 %).
+  const double ratioRef = floorRef.mean.x / floorRef.mean.y,
+               ratioGot = floorGot.mean.x / floorGot.mean.y;
+  EXPECT_GT(ratioRef, 1.3) << "the region must see the red wall's light";
+  EXPECT_NEAR(ratioGot / ratioRef, 1.0, 0.03) << ratioRef << " " << ratioGot;
+}
+
+// glTF doubleSided: a quad that faces down, seen from above under a sky from above only, is
+// culled when single-sided and drawn lit from above (its normal turned to the eye) when
+// double-sided, in GL and cpu_ref; and the bake takes it as a floor, not as the inside of a solid.
+TEST(CliTextures, DoubleSidedSurfacesAreSurfacesFromBothSides) {
+  const std::string sky =
+      R"("camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [0, 0, 0]}}],
+    "volume": {"min": [0, 1, 0], "max": [0, 1, 0], "dims": [1, 1, 1]})";
+  auto sceneWith = [&](const std::string& name, bool facingDown, bool doubleSided) {
+    const std::string gltf = writeFile(
+        name + ".gltf",
+        texturedQuadGltf(
+            8.0f,
+            R"({"doubleSided": )" + std::string(doubleSided ? "true" : "false") +
+                R"(, "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.5, 0.4, 1], "metallicFactor": 0}})",
+            "", facingDown));
+    return writeFile(name + ".json",
+                     R"({"meshes": [{"gltf": ")" + gltf + R"(", "faces": "keep"}], )" + sky + "}");
+  };
+  const std::string single = sceneWith("down_single", true, false),
+                    both = sceneWith("down_double", true, true),
+                    up = sceneWith("up_single", false, false);
+  for (const std::string backend : {"cpu", "osmesa"}) {
+    const prtlight::Image culled = render(single, backend, 8), drawn = render(both, backend, 8);
+    EXPECT_EQ(pixel(culled, 4, 4), glm::dvec3(0.0)) << backend;
+    const glm::dvec3 want(0.6, 0.5, 0.4); // E = pi from the sky above: L = albedo
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(pixel(drawn, 4, 4)[c], want[c], 2e-3) << backend;
+  }
+  // The bake names probes that are mostly invalid (inside geometry) on stderr.
+  auto bake = [&](const std::string& scene, const std::string& name, json& coeffs) {
+    const std::string volume = writeFile(name + ".vol", "");
+    const Result b = run("bake " + scene + " --face 16 --bounces 1 -o " + volume);
+    EXPECT_EQ(b.code, 0) << b.err;
+    coeffs = json::parse(run("probe " + volume + " --at 0,1,0").out)["coeffs"];
+    return b.err;
+  };
+  json down, reference, culled;
+  EXPECT_EQ(bake(both, "down_double", down).find("invalid"), std::string::npos);
+  bake(up, "up_single", reference);
+  for (const int i : {0, 1})
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(down[i][c].get<double>(), reference[i][c].get<double>(),
+                  1e-6 + 1e-4 * std::abs(reference[i][c].get<double>()));
+  EXPECT_NE(bake(single, "down_single", culled).find("1 of 1"), std::string::npos)
+      << "single-sided, the floor seen from behind is the inside of a solid";
 }

@@ -80,7 +80,7 @@ public:
 
   struct Hit {
     bool hit = false;
-    bool backFace = false;
+    bool backFace = false; // hit from behind, on a mesh that is not double-sided
     float distance = 0.0f;
     glm::vec3 normal{0.0f}; // unit geometric normal, facing the ray origin's side of the front face
     int material = 0;

@@ -48,6 +48,10 @@ struct Material {
   // alphaCutoff the surface is not there, for rays, light and the rasterisers alike.
   bool alphaMask = false;
   float alpha = 1.0f, alphaCutoff = 0.5f;
+  // Both sides are the surface (glTF doubleSided): rasterisers draw its back faces, shading the
+  // side that faces the eye, and the bake's rays take a hit from behind as a hit, not as the
+  // inside of a solid (an invalid probe's evidence).
+  bool doubleSided = false;
   // The diffuse albedo at texture coordinates uv, averaged over a footprint of that many uv units
   // (Texture::sample); `albedo` itself when there is no texture.
   glm::vec3 albedoAt(glm::vec2 uv, float footprint) const;
@@ -152,6 +156,13 @@ bool cutOut(const Scene& scene, const Mesh& m, std::size_t triangle, double u, d
 // listed in environmentSources, with their intensity and rotation): the direct light a volume of
 // content sky-indirect leaves out. Zero when the scene lists no such terms.
 ShRgb environmentDirectTerms(const Scene& scene, int order);
+
+// The scene as a renderer draws it through a baked volume: lit by `volume` (per pixel) plus
+// exactly what the volume's bake left out, as its record says (BakeRecord::content,
+// perPixelLights): the spherical lights drawn per pixel, and the sky's disc and directional terms
+// for a sky-indirect volume, or the whole sky for an indirect-only one. Everything else the
+// volume holds is cleared, so nothing is counted twice or lost. Probe samples are dropped.
+Scene litThroughVolume(Scene scene, std::shared_ptr<const RadianceVolume> volume);
 
 inline constexpr int kEnvironmentDetailOrder = 8;
 
