@@ -85,11 +85,15 @@ int runSceneFile(const std::filesystem::path& outDir, const std::string& scenePa
   report["render_ms"] = 1e3 * seconds(t);
 
   const glm::dvec3 got = meanOver(img, gb.material), want = meanOver(truth.image, gb.material);
+  Image plusNoise = truth.image; // the reference's own error, as a relative RMS like the image's
+  for (std::size_t i = 0; i < plusNoise.rgb.size(); ++i)
+    plusNoise.rgb[i] += truth.standardError.rgb[i];
   const double rms = relativeRms(img, truth.image, gb.material),
-               noise = relativeRms(truth.standardError, Image(width, height), gb.material);
+               noise = relativeRms(plusNoise, truth.image, gb.material);
   report["mean_ratio_rgb"] = {got.x / want.x, got.y / want.y, got.z / want.z};
   report["mean_ratio_luminance"] = luminance(got) / luminance(want);
   report["relative_rms"] = rms;
+  report["reference_relative_noise"] = noise;
   report["reference"] = {{"samples_per_pixel", truthSettings.samplesPerPixel},
                          {"bounces", truthSettings.bounces}};
   const float exposure = exposureFor(truth.image, &gb.material);
