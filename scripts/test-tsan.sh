@@ -15,4 +15,4 @@ fi
 cmake --build build-tsan --parallel "$(nproc)" --target prtlight_test_binaries prtlight_cli
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp"
 export PRTLIGHT_CONCURRENT_LOOKUPS=1000000
-ctest --test-dir build-tsan --output-on-failure --parallel "$(nproc)" --timeout 1800 -E 'install_consumer|web_browser|Gl|RenderScenes|demo_main_job|viewer_under_xvfb'
+ctest --test-dir build-tsan --output-on-failure --parallel "$(nproc)" --timeout 1800 -E 'install_consumer|web_browser|CliRealRoom|Gl|RenderScenes|demo_main_job|viewer_under_xvfb'

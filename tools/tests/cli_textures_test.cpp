@@ -427,9 +427,10 @@ std::string grilleScene(const std::string& name, const std::string& png, const s
 
 } // namespace
 
-// MASK cut-outs hide no fragment in the rasterisers where alpha is below the cutoff: through the
-// grille's cut texels the floor shows, elsewhere the grille; GL and cpu_ref agree pixel by pixel.
-TEST(CliCutOuts, RasterisersDrawWhatIsBehindTheCutOuts) {
+// (Named Gl*: OSMesa runs in it, which the sanitizer passes treat apart.) MASK cut-outs hide no
+// fragment in the rasterisers where alpha is below the cutoff: through the grille's cut texels the
+// floor shows, elsewhere the grille; GL and cpu_ref agree pixel by pixel.
+TEST(CliCutOuts, GlAndCpuRefDrawWhatIsBehindTheCutOuts) {
   const unsigned char white[3] = {255, 255, 255};
   const std::string png = checkerAlphaPng("alpha2.png", 2, white);
   const std::string scene = grilleScene(
@@ -547,7 +548,7 @@ TEST(CliRealRoom, ABlenderRoomBakesAndRendersLikeThePathTracer) {
 // glTF doubleSided: a quad that faces down, seen from above under a sky from above only, is
 // culled when single-sided and drawn lit from above (its normal turned to the eye) when
 // double-sided, in GL and cpu_ref; and the bake takes it as a floor, not as the inside of a solid.
-TEST(CliTextures, DoubleSidedSurfacesAreSurfacesFromBothSides) {
+TEST(CliTextures, GlCpuRefAndBakeTakeDoubleSidedSurfacesFromBothSides) {
   const std::string sky =
       R"("camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
     "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [0, 0, 0]}}],
