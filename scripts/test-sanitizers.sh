@@ -18,6 +18,8 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export PRTLIGHT_CONCURRENT_LOOKUPS=10000000
 # The install/consumer test builds a separate project without the sanitizer runtime: skipped here.
+# The main job (demo_main_job, 75 s plain, minutes under ASan) runs in the plain stage only: its
+# bake, renderers and reference are each under ASan through their own tests.
 ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -E 'install_consumer|web_browser|CliRealRoom|Gl|RenderScenes|CpuRef|demo_main_job|viewer_under_xvfb'
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
-  ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -R 'Gl|RenderScenes|CpuRef|demo_main_job|viewer_under_xvfb'
+  ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" --timeout 900 -R 'Gl|RenderScenes|CpuRef|viewer_under_xvfb'

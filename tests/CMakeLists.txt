@@ -52,7 +52,8 @@ if(TARGET prtlight_cli)
                      $<TARGET_FILE:prtlight_cli> ${CMAKE_CURRENT_BINARY_DIR}/web_browser_scratch)
     # COST: CTest starts the costliest tests first, so that on a fresh build folder (no timing
     # data yet, as in CI) this one overlaps the rest instead of running alone at the end.
-    set_tests_properties(web_browser PROPERTIES TIMEOUT 420 COST 400)
+    # The timeout is a hang guard, not a speed gate: alone it takes 190-250 s on this VM.
+    set_tests_properties(web_browser PROPERTIES TIMEOUT 900 COST 400)
   else()
     # Never silently absent: without node the checks fail and say why.
     foreach(name threejs_exports web_module_reader web_browser)

@@ -354,6 +354,18 @@ glm::dvec3 albedoAtHit(const Scene& scene, const RayScene::Hit& h, const glm::dv
                                uvFootprint(mesh, std::size_t(h.triangle), worldWidth)));
 }
 
+// The emitted radiance at a hit, its texture filtered as albedoAtHit filters the albedo's.
+glm::dvec3 emissionAtHit(const Scene& scene, const RayScene::Hit& h, const glm::dvec3& d,
+                         double raySolidAngle) {
+  const Material& m = scene.materials[std::size_t(h.material)];
+  if (!m.emissionTexture) return glm::dvec3(m.emission);
+  const Mesh& mesh = scene.meshes[std::size_t(h.mesh)];
+  const double c = std::max(0.05, std::abs(glm::dot(glm::dvec3(h.normal), d)));
+  const double worldWidth = double(h.distance) * std::sqrt(raySolidAngle / c);
+  return glm::dvec3(m.emissionAt(texcoordAt(mesh, std::size_t(h.triangle), h.u, h.v),
+                                 uvFootprint(mesh, std::size_t(h.triangle), worldWidth)));
+}
+
 // Radiance leaving a front-face hit towards the ray origin at 1 bounce and more, added to L per
 // column: albedo/pi times the shadowed direct irradiance there, plus the previous pass's surface
 // light (`indirect`, one volume per column, or null).
@@ -490,7 +502,7 @@ std::vector<ProbeResult> incidentColumns(const RayScene& rays, const Scene& scen
         cols.addDirectSky(settings.content, glm::dvec3(d), y.data(), L.data());
       } else {
         if (settings.surfaceEmission)
-          L[0] = glm::dvec3(scene.materials[h.material].emission); // emitters count at 0 bounces
+          L[0] = emissionAtHit(scene, h, glm::dvec3(d), raySolidAngle); // emitters: 0 bounces
         if (settings.bounces > 0)
           addBouncedRadiance(rays, scene, cols, settings, p, glm::dvec3(d), h, raySolidAngle, rng,
                              y.data(), indirect, L.data());
@@ -638,7 +650,7 @@ glm::dvec3 irradianceByRayCasting(const RayScene& rays, const Scene& scene, cons
           for (int k = 0; k < coeffCount(env.order); ++k) sum += y[k] * env.coeffs[k];
         }
       } else if (!h.backFace) {
-        sum += glm::dvec3(scene.materials[h.material].emission);
+        sum += emissionAtHit(scene, h, d, 2.0 * kPi / double(side * side));
         if (settings.bounces > 0)
           addBouncedRadiance(rays, scene, cols, settings, origin, d, h,
                              2.0 * kPi / double(side * side), rng, y.data(), nullptr, &sum);

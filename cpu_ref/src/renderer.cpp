@@ -249,7 +249,8 @@ Image shade(const Scene& scene, const ShadingBlocks& blocks, const GBuffer& g) {
                           shadeProbeSamples(order, blocks.probes, p, n) +
                           (volume ? shadeVolumeTexture(*volume, p, n) : glm::vec3(0.0f));
       const glm::vec3 albedo = material.albedoAt(g.texcoord[k], g.texcoordFootprint[k]);
-      const glm::vec3 c = albedo * kInvPi * e + g.radiance[k] + material.emission;
+      const glm::vec3 c = albedo * kInvPi * e + g.radiance[k] +
+                          material.emissionAt(g.texcoord[k], g.texcoordFootprint[k]);
       float* out = img.pixel(x, row);
       out[0] = c.x, out[1] = c.y, out[2] = c.z;
     }

@@ -76,7 +76,7 @@ unsigned Renderer::program(int shOrder, bool gbuffer, bool volume, bool probeSam
   return p;
 }
 
-unsigned Renderer::albedoTexture(const std::shared_ptr<const Texture>& texture) {
+unsigned Renderer::gpuTexture(const std::shared_ptr<const Texture>& texture) {
   if (const auto it = textures_.find(texture.get()); it != textures_.end())
     return it->second.second;
   const std::vector<float> texels = texture->finestLevel();
@@ -113,6 +113,8 @@ void Renderer::drawMeshes(unsigned prog) {
               doubleSidedLoc = glGetUniformLocation(prog, "uDoubleSided");
   const bool culling = glIsEnabled(GL_CULL_FACE);
   glUniform1i(glGetUniformLocation(prog, "uAlbedoTexture"), kAlbedoTextureUnit);
+  glUniform1i(glGetUniformLocation(prog, "uEmissionTexture"), kEmissionTextureUnit);
+  const GLint emissionTexturedLoc = glGetUniformLocation(prog, "uEmissionTextured");
   for (const GpuMesh& m : meshes_) {
     const Material& material = scene_.materials[m.material];
     glUniform3f(albedoLoc, material.albedo.x, material.albedo.y, material.albedo.z);
@@ -128,7 +130,10 @@ void Renderer::drawMeshes(unsigned prog) {
       else
         glEnable(GL_CULL_FACE);
     }
-    if (textured) glBindTextureUnit(kAlbedoTextureUnit, albedoTexture(material.albedoTexture));
+    if (textured) glBindTextureUnit(kAlbedoTextureUnit, gpuTexture(material.albedoTexture));
+    glUniform1i(emissionTexturedLoc, material.emissionTexture ? 1 : 0);
+    if (material.emissionTexture)
+      glBindTextureUnit(kEmissionTextureUnit, gpuTexture(material.emissionTexture));
     glUniform3f(emissionLoc, material.emission.x, material.emission.y, material.emission.z);
     glBindVertexArray(m.vao);
     if (!m.hasRadiance) glVertexAttrib3f(2, 0.0f, 0.0f, 0.0f); // the disabled array reads this

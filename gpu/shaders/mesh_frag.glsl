@@ -14,6 +14,9 @@ uniform vec3 uAlbedo;
 // the next pixel, Material::albedoAt).
 uniform sampler2D uAlbedoTexture;
 uniform bool uAlbedoTextured = false;
+// Material::emissionTexture, sampled as the albedo's.
+uniform sampler2D uEmissionTexture;
+uniform bool uEmissionTextured = false;
 // Material::alphaMask: fragments whose alpha (uAlpha x the texture's) is below the cutoff are cut.
 uniform bool uAlphaMask = false;
 uniform float uAlpha = 1.0;
@@ -46,7 +49,9 @@ void main() {
   vec4 texel = uAlbedoTextured ? texture(uAlbedoTexture, vTexcoord) : vec4(1.0);
   if (uAlphaMask && uAlpha * texel.a < uAlphaCutoff) discard;
   vec3 albedo = uAlbedo * texel.rgb;
-  vec3 c = albedo * (1.0 / PRT_PI) * e + vRadiance + uEmission;
+  vec3 emission = uEmission;
+  if (uEmissionTextured) emission *= texture(uEmissionTexture, vTexcoord).rgb;
+  vec3 c = albedo * (1.0 / PRT_PI) * e + vRadiance + emission;
   if (uOutputSrgb) c = prtEncodeSrgb(uOutputScale * c);
   fragColor = vec4(c, 1.0);
 }

@@ -475,45 +475,57 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
       out.emission[c] = float(e);
     }
   }
-  if (const auto& info = pbr.baseColorTexture; info.index >= 0) {
-    use.textured = true;
-    use.texCoord = info.texCoord;
+  // A texture reference's coordinate set and KHR_texture_transform.
+  auto readUse = [&](const tinygltf::TextureInfo& info, const std::string& field) {
+    GltfTextureUse u;
+    u.textured = true;
+    u.texCoord = info.texCoord;
     if (const auto t = info.extensions.find("KHR_texture_transform"); t != info.extensions.end()) {
       const tinygltf::Value& v = t->second;
+      const std::string ext = field + ".KHR_texture_transform.";
       auto pair = [&](const char* key, double fallback) {
         glm::dvec2 p(fallback);
         if (!v.Has(key)) return p;
         const tinygltf::Value& a = v.Get(key);
         if (!a.IsArray() || a.ArrayLen() != 2 || !a.Get(0).IsNumber() || !a.Get(1).IsNumber())
-          fail(std::string("KHR_texture_transform.") + key + " needs 2 numbers");
+          fail(ext + key + " needs 2 numbers");
         p = {a.Get(0).GetNumberAsDouble(), a.Get(1).GetNumberAsDouble()};
-        if (!std::isfinite(p.x) || !std::isfinite(p.y))
-          fail(std::string("KHR_texture_transform.") + key + " must be finite");
+        if (!std::isfinite(p.x) || !std::isfinite(p.y)) fail(ext + key + " must be finite");
         return p;
       };
       const glm::dvec2 offset = pair("offset", 0.0), scale = pair("scale", 1.0);
       double r = 0.0;
       if (v.Has("rotation")) {
-        if (!v.Get("rotation").IsNumber()) fail("KHR_texture_transform.rotation must be a number");
+        if (!v.Get("rotation").IsNumber()) fail(ext + "rotation must be a number");
         r = v.Get("rotation").GetNumberAsDouble();
-        if (!std::isfinite(r)) fail("KHR_texture_transform.rotation must be finite");
+        if (!std::isfinite(r)) fail(ext + "rotation must be finite");
       }
       if (v.Has("texCoord")) {
-        if (!v.Get("texCoord").IsInt()) fail("KHR_texture_transform.texCoord must be an integer");
-        use.texCoord = v.Get("texCoord").GetNumberAsInt();
+        if (!v.Get("texCoord").IsInt()) fail(ext + "texCoord must be an integer");
+        u.texCoord = v.Get("texCoord").GetNumberAsInt();
       }
       // Column-major: u' = c sx u + s sy v + ox, v' = -s sx u + c sy v + oy.
       const double c = std::cos(r), sn = std::sin(r);
-      use.transform = glm::dmat3(c * scale.x, -sn * scale.x, 0.0, sn * scale.y, c * scale.y, 0.0,
-                                 offset.x, offset.y, 1.0);
+      u.transform = glm::dmat3(c * scale.x, -sn * scale.x, 0.0, sn * scale.y, c * scale.y, 0.0,
+                               offset.x, offset.y, 1.0);
     }
-    if (use.texCoord < 0) fail("baseColorTexture.texCoord must be >= 0");
+    if (u.texCoord < 0) fail(field + ".texCoord must be >= 0");
+    return u;
+  };
+  if (const auto& info = pbr.baseColorTexture; info.index >= 0) {
+    use = readUse(info, "baseColorTexture");
     out.albedoTexture = textureOf(info.index);
   }
-  if (m.emissiveTexture.index >= 0)
-    ignored.push_back(what +
-                      "emissiveTexture (emissive textures are not read yet; its factor alone is "
-                      "used)");
+  // Meshes keep one coordinate set per material: the emissive texture must read the base
+  // colour's, or be the only texture.
+  if (const auto& info = m.emissiveTexture; info.index >= 0) {
+    const GltfTextureUse emissive = readUse(info, "emissiveTexture");
+    if (use.textured && (emissive.texCoord != use.texCoord || emissive.transform != use.transform))
+      fail("emissiveTexture reads other texture coordinates than baseColorTexture (another "
+           "TEXCOORD_n or KHR_texture_transform); prtlight keeps one set per material");
+    use = emissive;
+    out.emissionTexture = textureOf(info.index);
+  }
   if (pbr.metallicRoughnessTexture.index >= 0 && metallic > 0)
     ignored.push_back(what + "metallicRoughnessTexture (its metallic factor alone scales the "
                              "albedo)");

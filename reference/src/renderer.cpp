@@ -399,7 +399,8 @@ struct Renderer::Impl {
     bool found = false;
     glm::dvec3 position, normal; // normal faces the ray's origin
     int material = 0;
-    glm::dvec3 albedo{0.0}; // the material's, its texture point-sampled at the hit
+    glm::dvec3 albedo{0.0};   // the material's, its texture point-sampled at the hit
+    glm::dvec3 emission{0.0}; // the same for its emission
   };
   Hit intersect(const glm::dvec3& origin, const glm::dvec3& d) const {
     Hit h;
@@ -427,8 +428,9 @@ struct Renderer::Impl {
     h.normal = glm::dot(n, d) > 0 ? -n : n; // two-sided: the side the ray arrives from
     h.material = m.material;
     // A point lookup (footprint 0): averaged over the paths, the texture's surface integral.
-    h.albedo = glm::dvec3(scene.materials[std::size_t(m.material)].albedoAt(
-        texcoordAt(m, rh.hit.primID, u, v), 0.0f));
+    const glm::vec2 uv = texcoordAt(m, rh.hit.primID, u, v);
+    h.albedo = glm::dvec3(scene.materials[std::size_t(m.material)].albedoAt(uv, 0.0f));
+    h.emission = glm::dvec3(scene.materials[std::size_t(m.material)].emissionAt(uv, 0.0f));
     return h;
   }
 
@@ -540,7 +542,7 @@ struct Renderer::Impl {
       if (lightInTheWay(origin, w, hitDistance)) return e;
       if (h.found) {
         const Material& m = scene.materials[h.material];
-        glm::dvec3 exit = glm::dvec3(m.emission);
+        glm::dvec3 exit = h.emission;
         if (reflections > 1)
           exit +=
               h.albedo / kPi * irradianceSample(h.position, h.normal, reflections - 1, rng, false);
@@ -673,7 +675,8 @@ Result Renderer::render(int width, int height) const {
       const std::size_t i = std::size_t(y) * width + x;
       if (gb.material[i] < 0) continue;
       const Material& m = im.scene.materials[gb.material[i]];
-      const glm::dvec3 albedo(m.albedoAt(gb.texcoord[i], gb.texcoordFootprint[i]));
+      const glm::dvec3 albedo(m.albedoAt(gb.texcoord[i], gb.texcoordFootprint[i])),
+          emission(m.emissionAt(gb.texcoord[i], gb.texcoordFootprint[i]));
       const glm::dvec3 p(gb.position[i]);
       glm::dvec3 n(gb.normal[i]);
       if (!(glm::dot(n, n) > 0)) continue;
@@ -681,8 +684,8 @@ Result Renderer::render(int width, int height) const {
       glm::dvec3 sum(0.0), sumSquares(0.0);
       for (int k = 0; k < spp; ++k) {
         Rng rng{streamSeed(im.settings.seed, i, std::uint64_t(k))};
-        const glm::dvec3 exit = glm::dvec3(m.emission) +
-                                albedo / kPi * im.irradianceSample(p, n, im.settings.bounces, rng);
+        const glm::dvec3 exit =
+            emission + albedo / kPi * im.irradianceSample(p, n, im.settings.bounces, rng);
         sum += exit;
         sumSquares += exit * exit;
       }

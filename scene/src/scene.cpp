@@ -119,6 +119,11 @@ glm::vec3 Material::albedoAt(glm::vec2 uv, float footprint) const {
   return albedo * glm::vec3(albedoTexture->sample(uv, footprint));
 }
 
+glm::vec3 Material::emissionAt(glm::vec2 uv, float footprint) const {
+  if (!emissionTexture) return emission;
+  return emission * glm::vec3(emissionTexture->sample(uv, footprint));
+}
+
 bool Material::cutAt(glm::vec2 uv, float footprint) const {
   if (!alphaMask) return false;
   const float a = albedoTexture ? alpha * albedoTexture->sample(uv, footprint).a : alpha;
@@ -190,6 +195,7 @@ std::uint64_t contentHash(const Scene& scene) {
     f.value(m.albedo);
     f.value(m.emission);
     f.value(m.albedoTexture ? m.albedoTexture->contentHash : std::uint64_t(0));
+    f.value(m.emissionTexture ? m.emissionTexture->contentHash : std::uint64_t(0));
     f.value(m.alphaMask);
     f.value(m.alpha);
     f.value(m.alphaCutoff);
@@ -253,7 +259,9 @@ void validateScene(const Scene& scene) {
       if (!std::isfinite(t.x) || !std::isfinite(t.y))
         throw Error(name + " has a non-finite texture coordinate");
     if (m.material >= 0 && m.material < int(scene.materials.size()) &&
-        scene.materials[std::size_t(m.material)].albedoTexture && m.texcoords.empty())
+        (scene.materials[std::size_t(m.material)].albedoTexture ||
+         scene.materials[std::size_t(m.material)].emissionTexture) &&
+        m.texcoords.empty())
       throw Error(name + " has a textured material but no texture coordinates");
     if (!m.vertexRadiance.empty() && m.vertexRadiance.size() != m.positions.size())
       throw Error(name + " needs one vertex radiance per position (or none)");

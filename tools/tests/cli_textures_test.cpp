@@ -591,3 +591,75 @@ TEST(CliTextures, GlCpuRefAndBakeTakeDoubleSidedSurfacesFromBothSides) {
   EXPECT_NE(bake(single, "down_single", culled).find("1 of 1"), std::string::npos)
       << "single-sided, the floor seen from behind is the inside of a solid";
 }
+
+// emissiveTexture: the emission is emissiveFactor x the decoded texel, drawn by cpu_ref, GL and
+// the path tracer alike; a probe over an emissive floor bakes as over its mean emission.
+TEST(CliTextures, GlCpuRefReferenceAndBakeReadTheEmissiveTexture) {
+  const std::string png = writePng("glow.png", 2, 2, kFourTexels);
+  const std::string glowing = writeFile(
+      "glow.gltf",
+      texturedQuadGltf(
+          1.0f,
+          R"({"emissiveFactor": [2, 1, 0.5], "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1],
+        "metallicFactor": 0}, "emissiveTexture": {"index": 0}})",
+          imageAndTexture(png, R"({"magFilter": 9728})")));
+  const std::string scene =
+      writeFile("glow.json", R"({"meshes": [{"gltf": ")" + glowing + R"(", "faces": "keep"}],
+    "camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30}})");
+  const glm::dvec3 factor(2, 1, 0.5);
+  for (const std::string backend : {"cpu", "osmesa", "reference"}) {
+    const prtlight::Image img = render(scene, backend, 32, backend == "reference" ? "--spp 1" : "");
+    for (int k = 0; k < 4; ++k) {
+      const int x = k % 2 ? 22 : 9, y = k / 2 ? 22 : 9;
+      const glm::dvec3 want = factor * texel(k);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(pixel(img, x, y)[c], want[c], 2e-3 * want[c] + 1e-4) << backend << " " << k;
+    }
+  }
+  // The bake: a fine checker of emission against its mean, seen from a probe above the floor.
+  const int side = 64;
+  std::vector<unsigned char> rgb(std::size_t(side) * side * 3);
+  double mean = 0;
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      const int b = (i + j) % 2 ? 250 : 30;
+      for (int c = 0; c < 3; ++c) rgb[(std::size_t(j) * side + i) * 3 + c] = (unsigned char)b;
+      mean += srgbToLinear(b);
+    }
+  mean /= double(side) * side;
+  const std::string checker = writePng("glow_checker.png", side, side, rgb);
+  auto bake = [&](const std::string& material, const std::string& rest, const std::string& name) {
+    const std::string gltf = writeFile(name + ".gltf", texturedQuadGltf(8.0f, material, rest));
+    const std::string s = writeFile(name + ".json", R"({"meshes": [{"gltf": ")" + gltf +
+                                                        R"(", "faces": "keep"}],
+      "volume": {"min": [0, 1, 0], "max": [0, 1, 0], "dims": [1, 1, 1]}})");
+    const std::string volume = writeFile(name + ".vol", "");
+    const Result b = run("bake " + s + " --face 32 -o " + volume);
+    EXPECT_EQ(b.code, 0) << b.err;
+    return json::parse(run("probe " + volume + " --at 0,1,0").out)["coeffs"];
+  };
+  const json
+      t = bake(
+          R"({"emissiveFactor": [1, 1, 1], "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1],
+        "metallicFactor": 0}, "emissiveTexture": {"index": 0}})",
+          imageAndTexture(checker, "{}"), "glow_textured"),
+      k = bake(
+          R"({"emissiveFactor": [)" + std::to_string(mean) +
+              R"(, 1, 1], "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0}})",
+          "", "glow_constant");
+  for (const int i : {0, 1})
+    EXPECT_NEAR(t[i][0].get<double>(), k[i][0].get<double>(),
+                0.01 * std::abs(k[i][0].get<double>()))
+        << "coefficient " << i;
+  // One coordinate set per material: an emissive texture on another set is refused.
+  const std::string other = writeFile(
+      "glow_other.gltf",
+      texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
+        "emissiveFactor": [1, 1, 1], "emissiveTexture": {"index": 0, "texCoord": 1}})",
+                       imageAndTexture(png, "{}")));
+  const Result r = run("render " + sceneOver(other, "glow_other.json") +
+                       " --backend cpu --size 4x4 -o " + writeFile("glow_other.exr", ""));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("emissiveTexture reads other texture coordinates"), std::string::npos)
+      << r.err;
+}

@@ -120,11 +120,12 @@ private:
     std::size_t vertexCount = 0;
     bool hasRadiance = false;
   };
-  // A material's texture on the GPU (RGBA16F, linear, mip-mapped by glGenerateTextureMipmap),
-  // uploaded at its first draw; kept with the texture so the key stays alive.
-  unsigned albedoTexture(const std::shared_ptr<const Texture>& texture);
+  // A material's texture (albedo or emission) on the GPU (RGBA16F, linear, mip-mapped by
+  // glGenerateTextureMipmap), uploaded at its first draw; kept with the texture so the key stays
+  // alive.
+  unsigned gpuTexture(const std::shared_ptr<const Texture>& texture);
   std::map<const Texture*, std::pair<std::shared_ptr<const Texture>, unsigned>> textures_;
-  static constexpr int kAlbedoTextureUnit = 4;
+  static constexpr int kAlbedoTextureUnit = 4, kEmissionTextureUnit = 5;
   // Mesh::vertexRadiance into the mesh's radiance buffer (attribute 2), or off when empty.
   static void uploadVertexRadiance(GpuMesh& mesh, const std::vector<glm::vec3>& radiance);
   std::vector<GpuMesh> meshes_;

@@ -44,6 +44,8 @@ struct Material {
   glm::vec3 emission{
       0.0f}; // emitted radiance (uniform, both sides seen from the front): an area light
   std::shared_ptr<const Texture> albedoTexture; // null: albedo alone
+  // Times `emission` (glTF emissiveTexture); it reads the mesh's one texture coordinate set.
+  std::shared_ptr<const Texture> emissionTexture;
   // Cut-outs (glTF alphaMode MASK): where alpha = `alpha` x the texture's alpha is below
   // alphaCutoff the surface is not there, for rays, light and the rasterisers alike.
   bool alphaMask = false;
@@ -55,6 +57,8 @@ struct Material {
   // The diffuse albedo at texture coordinates uv, averaged over a footprint of that many uv units
   // (Texture::sample); `albedo` itself when there is no texture.
   glm::vec3 albedoAt(glm::vec2 uv, float footprint) const;
+  // The emitted radiance at uv, its texture filtered as albedoAt filters colour.
+  glm::vec3 emissionAt(glm::vec2 uv, float footprint) const;
   // Whether a masked material is cut out at uv (alpha filtered as albedoAt filters colour).
   bool cutAt(glm::vec2 uv, float footprint) const;
 };
