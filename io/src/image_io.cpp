@@ -12,6 +12,8 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include "oiio_open.hpp"
+
 namespace prtlight::io {
 
 namespace fs = std::filesystem;
@@ -31,9 +33,9 @@ std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path) {
   std::error_code ec;
   requireRegularFile(path, "");
   if (fs::file_size(path, ec) == 0) throw Error("cannot read \"" + path + "\": the file is empty");
-  auto in = OIIO::ImageInput::open(path);
+  std::string why;
+  auto in = detail::openImageInput(path, nullptr, why);
   if (!in) {
-    std::string why = OIIO::geterror();
     std::replace(why.begin(), why.end(), '\n', ' ');
     throw Error("cannot read image \"" + path + "\": " + (why.empty() ? "unknown format" : why));
   }

@@ -20,6 +20,8 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
 
+#include "oiio_open.hpp"
+
 namespace prtlight::io {
 
 namespace fs = std::filesystem;
@@ -212,8 +214,9 @@ std::shared_ptr<const Texture> loadTexture(const std::string& path,
   if (!fs::is_regular_file(path, ec))
     throw Error("texture \"" + path +
                 "\": " + (fs::exists(path, ec) ? "is not a regular file" : "no such file"));
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw Error("texture \"" + path + "\": not an image: " + oneLine(OIIO::geterror()));
+  std::string why;
+  auto in = detail::openImageInput(path, nullptr, why);
+  if (!in) throw Error("texture \"" + path + "\": not an image: " + oneLine(why));
   return makeTexture(*in, "\"" + path + "\"", sampling);
 }
 
@@ -222,8 +225,9 @@ std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::si
                                              const TextureSampling& sampling) {
   if (size == 0) throw Error("texture " + name + ": no image data");
   OIIO::Filesystem::IOMemReader memory(bytes, size);
-  auto in = OIIO::ImageInput::open("texture." + extension, nullptr, &memory);
-  if (!in) throw Error("texture " + name + ": not an image: " + oneLine(OIIO::geterror()));
+  std::string why;
+  auto in = detail::openImageInput("texture." + extension, &memory, why);
+  if (!in) throw Error("texture " + name + ": not an image: " + oneLine(why));
   return makeTexture(*in, name, sampling);
 }
 
