@@ -341,29 +341,38 @@ void shadowedDirectIrradiance(const RayScene& rays, const Scene& scene, const Co
   }
 }
 
-// The albedo at a hit, its texture filtered to the ray's footprint: a ray standing for solid
-// angle `raySolidAngle` covers about distance^2 omega / cos on the surface, taken as a square.
+// Where a hit reads its material's textures: its uv, and the ray's footprint there. A ray standing
+// for solid angle `raySolidAngle` covers about distance^2 omega / cos on the surface, taken as a
+// square.
+struct HitLookup {
+  glm::vec2 uv;
+  float footprint;
+};
+HitLookup textureLookupAt(const Scene& scene, const RayScene::Hit& h, const glm::dvec3& d,
+                          double raySolidAngle) {
+  const Mesh& mesh = scene.meshes[std::size_t(h.mesh)];
+  const double c = std::max(0.05, std::abs(glm::dot(glm::dvec3(h.normal), d)));
+  const double worldWidth = double(h.distance) * std::sqrt(raySolidAngle / c);
+  return {texcoordAt(mesh, std::size_t(h.triangle), h.u, h.v),
+          uvFootprint(mesh, std::size_t(h.triangle), worldWidth)};
+}
+
+// The albedo at a hit, its texture filtered to the ray's footprint.
 glm::dvec3 albedoAtHit(const Scene& scene, const RayScene::Hit& h, const glm::dvec3& d,
                        double raySolidAngle) {
   const Material& m = scene.materials[std::size_t(h.material)];
   if (!m.albedoTexture) return glm::dvec3(m.albedo);
-  const Mesh& mesh = scene.meshes[std::size_t(h.mesh)];
-  const double c = std::max(0.05, std::abs(glm::dot(glm::dvec3(h.normal), d)));
-  const double worldWidth = double(h.distance) * std::sqrt(raySolidAngle / c);
-  return glm::dvec3(m.albedoAt(texcoordAt(mesh, std::size_t(h.triangle), h.u, h.v),
-                               uvFootprint(mesh, std::size_t(h.triangle), worldWidth)));
+  const HitLookup at = textureLookupAt(scene, h, d, raySolidAngle);
+  return glm::dvec3(m.albedoAt(at.uv, at.footprint));
 }
 
-// The emitted radiance at a hit, its texture filtered as albedoAtHit filters the albedo's.
+// The emitted radiance at a hit, its texture filtered as the albedo's.
 glm::dvec3 emissionAtHit(const Scene& scene, const RayScene::Hit& h, const glm::dvec3& d,
                          double raySolidAngle) {
   const Material& m = scene.materials[std::size_t(h.material)];
   if (!m.emissionTexture) return glm::dvec3(m.emission);
-  const Mesh& mesh = scene.meshes[std::size_t(h.mesh)];
-  const double c = std::max(0.05, std::abs(glm::dot(glm::dvec3(h.normal), d)));
-  const double worldWidth = double(h.distance) * std::sqrt(raySolidAngle / c);
-  return glm::dvec3(m.emissionAt(texcoordAt(mesh, std::size_t(h.triangle), h.u, h.v),
-                                 uvFootprint(mesh, std::size_t(h.triangle), worldWidth)));
+  const HitLookup at = textureLookupAt(scene, h, d, raySolidAngle);
+  return glm::dvec3(m.emissionAt(at.uv, at.footprint));
 }
 
 // Radiance leaving a front-face hit towards the ray origin at 1 bounce and more, added to L per
