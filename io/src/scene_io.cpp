@@ -266,20 +266,88 @@ MeshFile readObjFile(const std::string& path, bool keepWinding) {
     m.positions[i] = {attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
                       attrib.vertices[3 * i + 2]};
   const auto& materials = reader.GetMaterials();
-  // map_Kd, relative to the .mtl (tinyobjloader looks for it beside the OBJ). Its -s and -o
-  // options scale and move the coordinates, -clamp on clamps them.
+  // map_Kd, map_Ke and map_d, relative to the .mtl (tinyobjloader looks for it beside the OBJ).
+  // A face has one vt per corner for all of them, so their -s (scale) and -o (offset) options,
+  // which move the coordinates, must agree; -clamp on clamps each map. map_d becomes the alpha of
+  // map_Kd (or of white), the cut-out mask.
   const fs::path objDir = fs::path(path).parent_path();
-  std::vector<std::shared_ptr<const Texture>> mapKd(materials.size());
+  struct ObjMaps {
+    std::shared_ptr<const Texture> albedo, emission;
+    const tinyobj::texture_option_t* coordinates = nullptr; // null: the material has no map
+    const char* coordinatesFrom = "";
+  };
+  std::vector<ObjMaps> maps(materials.size());
+  auto samplingOf = [](const tinyobj::texture_option_t& option) {
+    TextureSampling sampling;
+    if (option.clamp) sampling.wrapU = sampling.wrapV = TextureWrap::ClampToEdge;
+    return sampling;
+  };
   for (std::size_t i = 0; i < materials.size(); ++i) {
     const auto& mtl = materials[i];
-    if (mtl.diffuse_texname.empty()) continue;
-    TextureSampling sampling;
-    if (mtl.diffuse_texopt.clamp) sampling.wrapU = sampling.wrapV = TextureWrap::ClampToEdge;
-    try {
-      mapKd[i] = loadTexture((objDir / mtl.diffuse_texname).string(), sampling);
-    } catch (const Error& e) {
-      throw Error("mesh \"" + path + "\": material \"" + mtl.name + "\": map_Kd: " + e.what());
+    const std::string where = "mesh \"" + path + "\": material \"" + mtl.name + "\": ";
+    const std::pair<const char*, const tinyobj::texture_option_t*> present[] = {
+        {mtl.diffuse_texname.empty() ? nullptr : "map_Kd", &mtl.diffuse_texopt},
+        {mtl.emissive_texname.empty() ? nullptr : "map_Ke", &mtl.emissive_texopt},
+        {mtl.alpha_texname.empty() ? nullptr : "map_d", &mtl.alpha_texopt}};
+    for (const auto& [map, option] : present) {
+      if (!map) continue;
+      if (!maps[i].coordinates) {
+        maps[i].coordinates = option;
+        maps[i].coordinatesFrom = map;
+        continue;
+      }
+      const auto* first = maps[i].coordinates;
+      for (int k = 0; k < 2; ++k)
+        if (option->scale[k] != first->scale[k] ||
+            option->origin_offset[k] != first->origin_offset[k])
+          throw Error(where + map + ": its -s and -o differ from " + maps[i].coordinatesFrom +
+                      "'s (prtlight keeps one texture coordinate per face corner)");
     }
+    auto load = [&](const char* map, auto&& loader) {
+      try {
+        return loader();
+      } catch (const Error& e) {
+        throw Error(where + map + ": " + e.what());
+      }
+    };
+    if (!mtl.alpha_texname.empty()) {
+      MaskChannel channel = MaskChannel::AlphaElseFirst;
+      switch (mtl.alpha_texopt.imfchan) {
+      case 'r':
+        channel = MaskChannel::Red;
+        break;
+      case 'g':
+        channel = MaskChannel::Green;
+        break;
+      case 'b':
+        channel = MaskChannel::Blue;
+        break;
+      case 'l':
+        channel = MaskChannel::Luminance;
+        break;
+      case 'm':
+        break;
+      default:
+        throw Error(where + "map_d: -imfchan " + std::string(1, mtl.alpha_texopt.imfchan) +
+                    " is not read (r, g, b, l or m)");
+      }
+      const std::string colour =
+          mtl.diffuse_texname.empty() ? std::string() : (objDir / mtl.diffuse_texname).string();
+      maps[i].albedo = load("map_d", [&] {
+        return loadTextureWithMask(
+            colour, (objDir / mtl.alpha_texname).string(), channel,
+            samplingOf(colour.empty() ? mtl.alpha_texopt : mtl.diffuse_texopt));
+      });
+    } else if (!mtl.diffuse_texname.empty()) {
+      maps[i].albedo = load("map_Kd", [&] {
+        return loadTexture((objDir / mtl.diffuse_texname).string(), samplingOf(mtl.diffuse_texopt));
+      });
+    }
+    if (!mtl.emissive_texname.empty())
+      maps[i].emission = load("map_Ke", [&] {
+        return loadTexture((objDir / mtl.emissive_texname).string(),
+                           samplingOf(mtl.emissive_texopt));
+      });
   }
   // A corner of a textured face is its own vertex per (position, texture coordinate) pair;
   // other corners share their position's vertex.
@@ -294,18 +362,19 @@ MeshFile readObjFile(const std::string& path, bool keepWinding) {
       const std::size_t t = c / 3;
       const int id = t < shape.mesh.material_ids.size() ? shape.mesh.material_ids[t] : -1;
       const bool faceTextured =
-          id >= 0 && std::size_t(id) < materials.size() && mapKd[std::size_t(id)];
+          id >= 0 && std::size_t(id) < materials.size() && maps[std::size_t(id)].coordinates;
       if (!faceTextured) {
         m.indices.push_back(std::uint32_t(idx.vertex_index));
         continue;
       }
       if (idx.texcoord_index < 0 || std::size_t(idx.texcoord_index) >= attrib.texcoords.size() / 2)
         throw Error("mesh \"" + path + "\": material \"" + materials[std::size_t(id)].name +
-                    "\" has map_Kd, but a face using it has no texture coordinate (f v/vt)");
+                    "\" has " + maps[std::size_t(id)].coordinatesFrom +
+                    ", but a face using it has no texture coordinate (f v/vt)");
       const auto [it, added] = corners.emplace(std::pair{idx.vertex_index, idx.texcoord_index},
                                                std::uint32_t(m.positions.size()));
       if (added) {
-        const auto& opt = materials[std::size_t(id)].diffuse_texopt;
+        const auto& opt = *maps[std::size_t(id)].coordinates;
         const double u = attrib.texcoords[2 * std::size_t(idx.texcoord_index)],
                      v = attrib.texcoords[2 * std::size_t(idx.texcoord_index) + 1];
         m.positions.push_back(m.positions[std::size_t(idx.vertex_index)]);
@@ -334,13 +403,23 @@ MeshFile readObjFile(const std::string& path, bool keepWinding) {
           !std::isfinite(mat.emission[c]))
         throw Error("mesh \"" + path + "\": material \"" + mtl.name +
                     "\" needs Kd within 0..1 and Ke >= 0, finite");
-    mat.albedoTexture = mapKd[i];
-    file.materials.push_back(mat);
+    mat.albedoTexture = maps[i].albedo;
+    mat.emissionTexture = maps[i].emission;
+    // map_Ke with Ke absent (tinyobjloader's 0) or 0: the map is the emission.
+    if (mat.emissionTexture && mat.emission == glm::vec3(0.0f)) mat.emission = glm::vec3(1.0f);
     const std::string what = "material \"" + mtl.name + "\": ";
-    if (!mtl.emissive_texname.empty())
-      file.ignored.push_back(what + "map_Ke (textures are not read yet; Ke alone is used)");
-    if (mtl.dissolve < 1.0f || !mtl.alpha_texname.empty())
-      file.ignored.push_back(what + "d < 1 or map_d (cut-outs are not read yet: drawn opaque)");
+    if (!(mtl.dissolve >= 0.0f && mtl.dissolve <= 1.0f))
+      throw Error("mesh \"" + path + "\": " + what + "d (or 1 - Tr) must be within 0..1, got " +
+                  std::to_string(mtl.dissolve));
+    if (mtl.dissolve < 1.0f || !mtl.alpha_texname.empty()) {
+      // Cut-outs, as glTF's MASK: there is no blending in a diffuse light transport.
+      mat.alphaMask = true;
+      mat.alpha = mtl.dissolve;
+      mat.alphaCutoff = 0.5f;
+      file.ignored.push_back(what + "the partial cover of d < 1 and map_d (drawn and baked as a "
+                                    "cut-out where d x map_d < 0.5)");
+    }
+    file.materials.push_back(mat);
   }
   // Shared positions with per-position smooth normals (the OBJ's own normals are per corner and
   // may split vertices; recomputing keeps one normal per position).

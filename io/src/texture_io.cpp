@@ -147,8 +147,15 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 146959810
   return h;
 }
 
-std::shared_ptr<const Texture> makeTexture(OIIO::ImageInput& in, const std::string& name,
-                                           const TextureSampling& sampling) {
+// An image's texels as 4 float channels, straight alpha: grey, grey + alpha, RGB or RGBA, as
+// glTF's and OBJ's readers take them. `encoded`: stored as 8/16-bit integers (sRGB for colour).
+struct DecodedImage {
+  int width = 0, height = 0;
+  bool encoded = false;
+  std::vector<float> rgba;
+};
+
+DecodedImage decodeImage(OIIO::ImageInput& in, const std::string& name) {
   const OIIO::ImageSpec spec = in.spec();
   auto fail = [&](const std::string& why) -> void { throw Error("texture " + name + ": " + why); };
   if (spec.depth > 1 || spec.deep) fail("volume and deep images are not textures");
@@ -164,24 +171,36 @@ std::shared_ptr<const Texture> makeTexture(OIIO::ImageInput& in, const std::stri
   std::vector<float> raw(std::size_t(w) * h * nc);
   if (!in.read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data()))
     fail("cannot decode: " + oneLine(in.geterror()));
-  // Grey, grey + alpha, RGB or RGBA, as glTF's and OBJ's readers take them; alpha straight.
-  const bool encoded = !(spec.format.basetype == OIIO::TypeDesc::FLOAT ||
-                         spec.format.basetype == OIIO::TypeDesc::HALF ||
-                         spec.format.basetype == OIIO::TypeDesc::DOUBLE);
-  OIIO::ImageBuf rgba(OIIO::ImageSpec(w, h, 4, OIIO::TypeDesc::FLOAT));
-  std::vector<float> texels(std::size_t(w) * h * 4);
+  DecodedImage image;
+  image.width = w;
+  image.height = h;
+  image.encoded = !(spec.format.basetype == OIIO::TypeDesc::FLOAT ||
+                    spec.format.basetype == OIIO::TypeDesc::HALF ||
+                    spec.format.basetype == OIIO::TypeDesc::DOUBLE);
+  image.rgba.resize(std::size_t(w) * h * 4);
   for (std::size_t i = 0; i < std::size_t(w) * h; ++i) {
     const float* p = &raw[i * nc];
-    float* q = &texels[i * 4];
+    float* q = &image.rgba[i * 4];
     const bool grey = nc <= 2;
     for (int c = 0; c < 3; ++c) q[c] = grey ? p[0] : p[c];
     q[3] = nc == 2 ? p[1] : nc == 4 ? p[3] : 1.0f;
     for (int c = 0; c < 4; ++c)
       if (!std::isfinite(q[c])) fail("texel " + std::to_string(i) + " is not finite");
   }
-  rgba.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, texels.data());
-  if (encoded && !OIIO::ImageBufAlgo::colorconvert(rgba, rgba, "sRGB", "linear", false))
+  return image;
+}
+
+// Decodes sRGB colour to linear (alpha stays as stored), makes the mip levels and opens them in
+// the TextureSystem.
+std::shared_ptr<const Texture> cacheTexture(DecodedImage image, const std::string& name,
+                                            const TextureSampling& sampling) {
+  auto fail = [&](const std::string& why) -> void { throw Error("texture " + name + ": " + why); };
+  const int w = image.width, h = image.height;
+  OIIO::ImageBuf rgba(OIIO::ImageSpec(w, h, 4, OIIO::TypeDesc::FLOAT));
+  rgba.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, image.rgba.data());
+  if (image.encoded && !OIIO::ImageBufAlgo::colorconvert(rgba, rgba, "sRGB", "linear", false))
     fail("cannot decode sRGB: " + oneLine(rgba.geterror()));
+  std::vector<float> texels(std::size_t(w) * h * 4);
   rgba.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, texels.data());
   std::uint64_t hash = fnv1a(texels.data(), texels.size() * sizeof(float));
   hash = fnv1a(&sampling, sizeof sampling, hash);
@@ -206,10 +225,7 @@ std::shared_ptr<const Texture> makeTexture(OIIO::ImageInput& in, const std::stri
   return texture;
 }
 
-} // namespace
-
-std::shared_ptr<const Texture> loadTexture(const std::string& path,
-                                           const TextureSampling& sampling) {
+DecodedImage readImageFile(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     throw Error("texture \"" + path +
@@ -217,7 +233,59 @@ std::shared_ptr<const Texture> loadTexture(const std::string& path,
   std::string why;
   auto in = detail::openImageInput(path, nullptr, why);
   if (!in) throw Error("texture \"" + path + "\": not an image: " + oneLine(why));
-  return makeTexture(*in, "\"" + path + "\"", sampling);
+  return decodeImage(*in, "\"" + path + "\"");
+}
+
+} // namespace
+
+std::shared_ptr<const Texture> loadTexture(const std::string& path,
+                                           const TextureSampling& sampling) {
+  return cacheTexture(readImageFile(path), "\"" + path + "\"", sampling);
+}
+
+std::shared_ptr<const Texture> loadTextureWithMask(const std::string& colourPath,
+                                                   const std::string& maskPath, MaskChannel channel,
+                                                   const TextureSampling& sampling) {
+  const DecodedImage mask = readImageFile(maskPath);
+  DecodedImage image;
+  if (colourPath.empty()) {
+    image.width = mask.width;
+    image.height = mask.height;
+    image.rgba.assign(mask.rgba.size(), 1.0f);
+  } else {
+    image = readImageFile(colourPath);
+  }
+  // The mask's value per texel, as stored: a mask is data, not an sRGB-encoded colour.
+  const int pick = channel == MaskChannel::Green ? 1 : channel == MaskChannel::Blue ? 2 : 0;
+  std::vector<float> value(std::size_t(mask.width) * mask.height);
+  bool opaqueAlpha = true;
+  for (std::size_t i = 0; i < value.size(); ++i) opaqueAlpha &= mask.rgba[i * 4 + 3] == 1.0f;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const float* p = &mask.rgba[i * 4];
+    if (channel == MaskChannel::Luminance)
+      value[i] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+    else if (channel == MaskChannel::AlphaElseFirst)
+      value[i] = opaqueAlpha ? p[0] : p[3];
+    else
+      value[i] = p[pick];
+  }
+  if (mask.width != image.width || mask.height != image.height) {
+    // Resampled to the colour's texels; the TextureSystem filters both alike from there.
+    OIIO::ImageBuf source(OIIO::ImageSpec(mask.width, mask.height, 1, OIIO::TypeDesc::FLOAT));
+    source.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, value.data());
+    OIIO::ImageBuf resized(OIIO::ImageSpec(image.width, image.height, 1, OIIO::TypeDesc::FLOAT));
+    if (!OIIO::ImageBufAlgo::resize(resized, source))
+      throw Error("texture \"" + maskPath + "\": cannot resample it to \"" + colourPath +
+                  "\"'s size: " + oneLine(resized.geterror()));
+    value.resize(std::size_t(image.width) * image.height);
+    resized.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, value.data());
+  }
+  for (std::size_t i = 0; i < value.size(); ++i)
+    image.rgba[i * 4 + 3] *= std::clamp(value[i], 0.0f, 1.0f);
+  const std::string name =
+      (colourPath.empty() ? std::string() : "\"" + colourPath + "\" with the mask ") + "\"" +
+      maskPath + "\"";
+  return cacheTexture(std::move(image), name, sampling);
 }
 
 std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::size_t size,
@@ -228,7 +296,7 @@ std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::si
   std::string why;
   auto in = detail::openImageInput("texture." + extension, &memory, why);
   if (!in) throw Error("texture " + name + ": not an image: " + oneLine(why));
-  return makeTexture(*in, name, sampling);
+  return cacheTexture(decodeImage(*in, name), name, sampling);
 }
 
 std::int64_t textureCacheLimitBytes() {

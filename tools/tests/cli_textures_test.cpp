@@ -387,6 +387,133 @@ TEST(CliTextures, ObjMapKdTexturesItsFaces) {
 
 namespace {
 
+// A quad of half-size 1 at y = 0 facing +Y, its corners' vt as ObjMapKdTexturesItsFaces has them,
+// with material "m" of `mtlBody`.
+std::string objQuad(const std::string& name, const std::string& mtlBody) {
+  const std::string mtl = writeFile(name + ".mtl", "newmtl m\n" + mtlBody);
+  return writeFile(name + ".obj",
+                   "mtllib " + fs::path(mtl).filename().string() +
+                       "\nv -1 0 -1\nv -1 0 1\nv 1 0 1\nv 1 0 -1\nvt 0 1\nvt 0 0\nvt 1 0\nvt 1 1\n"
+                       "usemtl m\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n");
+}
+
+// The texture coordinate along one axis at pixel `p` of 32 for the quad above at `distance` below
+// the camera (fov 30 degrees).
+double quadCoordinate(int p, double distance) {
+  const double x = ((p + 0.5) / 16.0 - 1.0) * distance * std::tan(15.0 * 3.14159265358979 / 180.0);
+  return (x + 1.0) / 2.0;
+}
+
+// kFourTexels filtered bilinearly at (u, v) within their centres (0.25..0.75 each way).
+glm::dvec3 bilinearTexel(double u, double v) {
+  const double fu = (u - 0.25) / 0.5, fv = (v - 0.25) / 0.5;
+  return (1 - fv) * ((1 - fu) * texel(0) + fu * texel(1)) +
+         fv * ((1 - fu) * texel(2) + fu * texel(3));
+}
+
+} // namespace
+
+// OBJ's map_d and d: cut-outs at 0.5, as glTF's MASK. A quad at y = 0.5 over a green floor, seen
+// from above under a uniform sky by the (unshadowed) rasteriser: where the quad is cut the floor's
+// albedo shows, elsewhere the quad's. Its quarters' centres are at pixels 4 and 27 of 32 (the quad
+// spans 0.5 / (2.5 tan 15 deg) of the half view).
+TEST(CliTextures, ObjMapDAndDCutOutLikeMask) {
+  const std::string grey2 = writePng("mask2.png", 2, 2, {255, 0, 0, 255}, 1);
+  std::vector<unsigned char> halves(16); // 4 x 4: the left two columns covered
+  for (int j = 0; j < 4; ++j) halves[std::size_t(j) * 4] = halves[std::size_t(j) * 4 + 1] = 255;
+  const std::string grey4 = writePng("mask4.png", 4, 4, halves, 1);
+  const std::string colour = writePng("four_cut.png", 2, 2, kFourTexels);
+  const std::string floorMtl = writeFile("cut_floor.mtl", "newmtl floor\nKd 0.2 0.9 0.2\n");
+  const std::string floor =
+      writeFile("cut_floor.obj", "mtllib " + fs::path(floorMtl).filename().string() +
+                                     "\nv -2 0 -2\nv -2 0 2\nv 2 0 2\nv 2 0 -2\n"
+                                     "usemtl floor\nf 1 2 3\nf 1 3 4\n");
+  const glm::dvec3 green(0.2, 0.9, 0.2), blue(0.3, 0.3, 0.9);
+  struct Case {
+    std::string mtl;
+    bool opaque[4];               // top-left, top-right, bottom-left, bottom-right
+    std::vector<glm::dvec3> show; // the quad's colour per quarter where opaque
+  };
+  const auto name = [](const std::string& p) { return fs::path(p).filename().string(); };
+  const Case cases[] = {
+      // A grey mask alone: white times Kd where it is 255.
+      {"Kd 0.3 0.3 0.9\nmap_d " + name(grey2) + "\n",
+       {true, false, false, true},
+       {blue, blue, blue, blue}},
+      // A 4 x 4 mask on a 2 x 2 map_Kd, resampled to it; d 0.9 keeps 0.9 x 1 above the cutoff.
+      {"Kd 1 1 1\nd 0.9\nmap_Kd " + name(colour) + "\nmap_d " + name(grey4) + "\n",
+       {true, false, true, false},
+       {bilinearTexel(quadCoordinate(4, 2.5), quadCoordinate(4, 2.5)), glm::dvec3(0),
+        bilinearTexel(quadCoordinate(4, 2.5), quadCoordinate(27, 2.5)), glm::dvec3(0)}},
+      // d 0.3 alone: the whole quad is cut.
+      {"Kd 0.3 0.3 0.9\nd 0.3\n", {false, false, false, false}, {blue, blue, blue, blue}},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string quad = objQuad("cut" + std::to_string(k), c.mtl);
+    const std::string scene =
+        writeFile("cut" + std::to_string(k) + ".json",
+                  R"({"meshes": [{"obj": ")" + floor + R"(", "faces": "keep"}, {"obj": ")" + quad +
+                      R"(", "faces": "keep", "translate": [0, 0.5, 0]}],
+    "camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [1, 1, 1], "ground": [1, 1, 1]}}]})");
+    const std::string out = writeFile("cut.exr", "");
+    const Result r = run("render " + scene + " --backend cpu --size 32x32 -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("material \"m\": the partial cover of d < 1 and map_d"), std::string::npos)
+        << r.err;
+    const prtlight::Image img = prtlight::io::loadImage(out);
+    for (int q = 0; q < 4; ++q) {
+      const glm::dvec3 want = c.opaque[q] ? c.show[std::size_t(q)] : green;
+      const glm::dvec3 got = pixel(img, q % 2 ? 27 : 4, q / 2 ? 27 : 4);
+      for (int ch = 0; ch < 3; ++ch)
+        EXPECT_NEAR(got[ch], want[ch], 0.06 * 0.9 + 1e-3) << "case " << k << " quarter " << q;
+    }
+    ++k;
+  }
+  // A channel that is not a coverage is refused by name.
+  const std::string z = objQuad("cutz", "Kd 1 1 1\nmap_d -imfchan z " + name(grey2) + "\n");
+  const Result r =
+      run("render " + writeFile("cutz.json", R"({"meshes": [{"obj": ")" + z + R"("}]})") +
+          " --backend cpu --size 4x4 -o " + writeFile("cutz.exr", ""));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("material \"m\": map_d: -imfchan z is not read"), std::string::npos)
+      << r.err;
+}
+
+// OBJ's map_Ke times Ke (Ke absent: the map alone). A black quad seen from above emits exactly its
+// emission, in the rasteriser and the path tracer, filtered bilinearly (pixels 6 and 25 are near
+// the texel centres).
+TEST(CliTextures, ObjMapKeIsTheEmissionTimesKe) {
+  const std::string png = writePng("four_ke.png", 2, 2, kFourTexels);
+  const std::string name = fs::path(png).filename().string();
+  const double scale[2] = {2.0, 1.0};
+  const std::string bodies[2] = {"Kd 0 0 0\nKe 2 2 2\nmap_Ke " + name + "\n",
+                                 "Kd 0 0 0\nmap_Ke " + name + "\n"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string quad = objQuad("glow" + std::to_string(k), bodies[k]);
+    const std::string scene = writeFile("glow.json", R"({"meshes": [{"obj": ")" + quad +
+                                                         R"(", "faces": "keep"}],
+    "camera": {"position": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fov_y_degrees": 30},
+    "environment": [{"hemisphere": {"sky": [0, 0, 0], "ground": [0, 0, 0]}}]})");
+    for (const std::string backend : {"cpu", "reference"}) {
+      const prtlight::Image img =
+          render(scene, backend, 32, backend == "reference" ? "--spp 16 --bounces 1" : "");
+      for (int q = 0; q < 4; ++q) {
+        const int x = q % 2 ? 25 : 6, y = q / 2 ? 25 : 6;
+        const glm::dvec3 want =
+            scale[k] * bilinearTexel(quadCoordinate(x, 3.0), quadCoordinate(y, 3.0));
+        const glm::dvec3 got = pixel(img, x, y);
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(got[ch], want[ch], 0.02 * want[ch] + 2e-3)
+              << backend << " case " << k << " quarter " << q;
+      }
+    }
+  }
+}
+
+namespace {
+
 // An RGBA checker of side x side texels: alpha 255 where (i + j) is even, 0 where it is odd.
 std::string checkerAlphaPng(const std::string& name, int side, const unsigned char rgb[3]) {
   std::vector<unsigned char> rgba(std::size_t(side) * side * 4);

@@ -27,6 +27,16 @@ inline constexpr std::int64_t kMaxTextureTexels = std::int64_t(1) << 26;
 // more than 4 channels, or is larger than the bounds above. `name` is for messages.
 std::shared_ptr<const Texture> loadTexture(const std::string& path,
                                            const TextureSampling& sampling);
+// Which of a mask image's values is its coverage (OBJ's map_d, -imfchan r/g/b/l; m, the default,
+// is AlphaElseFirst): the alpha channel where the image has a non-opaque one, else the first
+// channel, so a grey mask and an RGBA image with cut-outs (as Blender's OBJ exporter names it) both
+// work.
+enum class MaskChannel { AlphaElseFirst, Red, Green, Blue, Luminance };
+// A colour texture (white where `colourPath` is empty) whose alpha is multiplied by the mask's
+// value as stored (a mask is not sRGB-encoded), the mask resampled to the colour's size.
+std::shared_ptr<const Texture> loadTextureWithMask(const std::string& colourPath,
+                                                   const std::string& maskPath, MaskChannel channel,
+                                                   const TextureSampling& sampling);
 // The same from encoded bytes; `extension` ("png", "jpg") tells OpenImageIO the format.
 std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::size_t size,
                                              const std::string& extension, const std::string& name,
