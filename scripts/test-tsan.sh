@@ -15,4 +15,6 @@ fi
 cmake --build build-tsan --parallel "$(nproc)" --target prtlight_test_binaries prtlight_cli
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp"
 export PRTLIGHT_CONCURRENT_LOOKUPS=1000000
-ctest --test-dir build-tsan --output-on-failure --parallel "$(nproc)" --timeout 1800 -E 'install_consumer|web_browser|CliRealRoom|Gl|RenderScenes|demo_main_job|viewer_under_xvfb'
+# TextureMemoryStaysUnderTheCacheLimit decodes and pages a 2048^2 texture through a 1 MB cache:
+# more than 15 minutes under TSan for a memory bound, not a threading question (plain and ASan run it).
+ctest --test-dir build-tsan --output-on-failure --parallel "$(nproc)" --timeout 1800 -E 'install_consumer|web_browser|CliRealRoom|Gl|RenderScenes|demo_main_job|viewer_under_xvfb|TextureMemoryStaysUnderTheCacheLimit'

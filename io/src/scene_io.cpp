@@ -516,13 +516,17 @@ TextureSampling gltfSampling(const tinygltf::Model& model, int sampler, const st
   return out;
 }
 
-// A glTF material as a diffuse one: albedo = baseColorFactor x (1 - metallicFactor) (a metal
-// reflects no diffuse light) times baseColorTexture, emission = emissiveFactor x
-// emissiveStrength. What changes the diffuse result and is not read is named in `ignored`.
-Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::string& path,
-                           std::vector<std::string>& ignored,
-                           const std::function<std::shared_ptr<const Texture>(int)>& textureOf,
-                           GltfTextureUse& use) {
+// A glTF material as a diffuse one: albedo = baseColorFactor x baseColorTexture x (1 -
+// metallicFactor x metallicRoughnessTexture's blue) (a metal reflects no diffuse light),
+// emission = emissiveFactor x emissiveStrength x emissiveTexture. What changes the diffuse result
+// and is not read is named in `ignored`. `metallicAlbedoOf(base or -1, metallicRoughness,
+// metallicFactor)` folds the two textures into one.
+Material diffuseMaterialOf(
+    const tinygltf::Material& m, int index, const std::string& path,
+    std::vector<std::string>& ignored,
+    const std::function<std::shared_ptr<const Texture>(int)>& textureOf,
+    const std::function<std::shared_ptr<const Texture>(int, int, float)>& metallicAlbedoOf,
+    GltfTextureUse& use) {
   const std::string what =
       "material " + std::to_string(index) + (m.name.empty() ? "" : " \"" + m.name + "\"") + ": ";
   auto fail = [&](const std::string& why) { throw Error("glTF \"" + path + "\": " + what + why); };
@@ -534,10 +538,12 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
   if (!(metallic >= 0 && metallic <= 1)) fail("metallicFactor must be within 0..1");
   Material out;
   out.name = m.name.empty() ? "material " + std::to_string(index) : m.name;
+  const bool metalTextured = pbr.metallicRoughnessTexture.index >= 0 && metallic > 0;
   for (int c = 0; c < 3; ++c) {
     if (!(base[std::size_t(c)] >= 0 && base[std::size_t(c)] <= 1))
       fail("baseColorFactor must be within 0..1");
-    out.albedo[c] = float(base[std::size_t(c)] * (1.0 - metallic));
+    // With a metallic-roughness texture the metalness is in the albedo texture.
+    out.albedo[c] = float(base[std::size_t(c)] * (metalTextured ? 1.0 : 1.0 - metallic));
   }
   double strength = 1.0;
   if (const auto e = m.extensions.find("KHR_materials_emissive_strength");
@@ -593,7 +599,16 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
   };
   if (const auto& info = pbr.baseColorTexture; info.index >= 0) {
     use = readUse(info, "baseColorTexture");
-    out.albedoTexture = textureOf(info.index);
+    if (!metalTextured) out.albedoTexture = textureOf(info.index);
+  }
+  if (metalTextured) {
+    const auto& info = pbr.metallicRoughnessTexture;
+    const GltfTextureUse metal = readUse(info, "metallicRoughnessTexture");
+    if (use.textured && (metal.texCoord != use.texCoord || metal.transform != use.transform))
+      fail("metallicRoughnessTexture reads other texture coordinates than baseColorTexture "
+           "(another TEXCOORD_n or KHR_texture_transform); prtlight keeps one set per material");
+    use = metal;
+    out.albedoTexture = metallicAlbedoOf(pbr.baseColorTexture.index, info.index, float(metallic));
   }
   // Meshes keep one coordinate set per material: the emissive texture must read the base
   // colour's, or be the only texture.
@@ -605,9 +620,6 @@ Material diffuseMaterialOf(const tinygltf::Material& m, int index, const std::st
     use = emissive;
     out.emissionTexture = textureOf(info.index);
   }
-  if (pbr.metallicRoughnessTexture.index >= 0 && metallic > 0)
-    ignored.push_back(what + "metallicRoughnessTexture (its metallic factor alone scales the "
-                             "albedo)");
   out.doubleSided = m.doubleSided;
   // MASK: cut-outs at alphaCutoff. BLEND (partial cover: glass, foliage cards) becomes MASK at
   // 0.5, so mostly transparent surfaces let light through rather than block it.
@@ -655,13 +667,11 @@ MeshFile readGltfFile(const std::string& path) {
   for (const std::string& e : model.extensionsUsed)
     if (!readsExtension(e) && e.rfind("KHR_materials_", 0) != 0) // materials: named per material
       file.ignored.push_back("extension " + e + " (not read)");
-  // Each texture is decoded once, however many materials use it.
-  std::map<int, std::shared_ptr<const Texture>> textures;
-  auto textureOf = [&](int index) {
+  // A texture's encoded image and sampler; its bytes stay in `model`.
+  auto encodedOf = [&](int index) {
     const std::string where = "glTF \"" + path + "\": texture " + std::to_string(index);
     if (index < 0 || std::size_t(index) >= model.textures.size())
       throw Error(where + " does not exist");
-    if (const auto it = textures.find(index); it != textures.end()) return it->second;
     const tinygltf::Texture& t = model.textures[std::size_t(index)];
     if (t.source < 0 || std::size_t(t.source) >= model.images.size())
       throw Error(where + ": its source image " + std::to_string(t.source) + " does not exist");
@@ -683,15 +693,30 @@ MeshFile readGltfFile(const std::string& path) {
                                 : fs::path(image.uri).extension().string();
     if (!extension.empty() && extension[0] == '.') extension.erase(0, 1);
     if (extension.empty()) extension = "png";
-    auto texture = decodeTexture(image.image.data(), image.image.size(), extension,
-                                 "\"" + path + "\" " + imageName, sampling);
+    return std::pair{EncodedImage{image.image.data(), image.image.size(), extension,
+                                  "\"" + path + "\" " + imageName},
+                     sampling};
+  };
+  // Each texture is decoded once, however many materials use it.
+  std::map<int, std::shared_ptr<const Texture>> textures;
+  auto textureOf = [&](int index) {
+    if (const auto it = textures.find(index); it != textures.end()) return it->second;
+    const auto [image, sampling] = encodedOf(index);
+    auto texture = decodeTexture(image.bytes, image.size, image.extension, image.name, sampling);
     textures[index] = texture;
     return texture;
+  };
+  // Base colour and metalness folded into one albedo texture, sampled as the base colour is.
+  auto metallicAlbedoOf = [&](int baseIndex, int metalIndex, float metallic) {
+    const auto [metal, metalSampling] = encodedOf(metalIndex);
+    if (baseIndex < 0) return decodeDiffuseAlbedo(nullptr, metal, metallic, metalSampling);
+    const auto [base, baseSampling] = encodedOf(baseIndex);
+    return decodeDiffuseAlbedo(&base, metal, metallic, baseSampling);
   };
   std::vector<GltfTextureUse> textureUse(model.materials.size());
   for (std::size_t i = 0; i < model.materials.size(); ++i)
     file.materials.push_back(diffuseMaterialOf(model.materials[i], int(i), path, file.ignored,
-                                               textureOf, textureUse[i]));
+                                               textureOf, metallicAlbedoOf, textureUse[i]));
   bool anyTexcoords = false;
   auto accessorFloats = [&](int index, int components) {
     const auto& acc = model.accessors.at(index);

@@ -190,18 +190,51 @@ DecodedImage decodeImage(OIIO::ImageInput& in, const std::string& name) {
   return image;
 }
 
+// sRGB-encoded colour to linear light; alpha stays as stored.
+void linearize(DecodedImage& image, const std::string& name) {
+  if (!image.encoded) return;
+  OIIO::ImageBuf rgba(OIIO::ImageSpec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT));
+  rgba.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, image.rgba.data());
+  if (!OIIO::ImageBufAlgo::colorconvert(rgba, rgba, "sRGB", "linear", false))
+    throw Error("texture " + name + ": cannot decode sRGB: " + oneLine(rgba.geterror()));
+  rgba.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, image.rgba.data());
+  image.encoded = false;
+}
+
+// One value per texel of a w x h image, resampled to toW x toH texels (OpenImageIO's resize
+// filter); the TextureSystem then filters it with the texture it joins.
+std::vector<float> resampled(std::vector<float> value, int w, int h, int toW, int toH,
+                             const std::string& what) {
+  if (w == toW && h == toH) return value;
+  OIIO::ImageBuf source(OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::FLOAT));
+  source.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, value.data());
+  OIIO::ImageBuf resized(OIIO::ImageSpec(toW, toH, 1, OIIO::TypeDesc::FLOAT));
+  if (!OIIO::ImageBufAlgo::resize(resized, source))
+    throw Error("texture " + what + ": cannot resample it: " + oneLine(resized.geterror()));
+  value.resize(std::size_t(toW) * toH);
+  resized.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, value.data());
+  return value;
+}
+
+DecodedImage decodeBytes(const EncodedImage& encoded) {
+  if (encoded.size == 0) throw Error("texture " + encoded.name + ": no image data");
+  OIIO::Filesystem::IOMemReader memory(encoded.bytes, encoded.size);
+  std::string why;
+  auto in = detail::openImageInput("texture." + encoded.extension, &memory, why);
+  if (!in) throw Error("texture " + encoded.name + ": not an image: " + oneLine(why));
+  return decodeImage(*in, encoded.name);
+}
+
 // Decodes sRGB colour to linear (alpha stays as stored), makes the mip levels and opens them in
 // the TextureSystem.
 std::shared_ptr<const Texture> cacheTexture(DecodedImage image, const std::string& name,
                                             const TextureSampling& sampling) {
   auto fail = [&](const std::string& why) -> void { throw Error("texture " + name + ": " + why); };
   const int w = image.width, h = image.height;
+  linearize(image, name);
   OIIO::ImageBuf rgba(OIIO::ImageSpec(w, h, 4, OIIO::TypeDesc::FLOAT));
   rgba.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, image.rgba.data());
-  if (image.encoded && !OIIO::ImageBufAlgo::colorconvert(rgba, rgba, "sRGB", "linear", false))
-    fail("cannot decode sRGB: " + oneLine(rgba.geterror()));
-  std::vector<float> texels(std::size_t(w) * h * 4);
-  rgba.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, texels.data());
+  const std::vector<float>& texels = image.rgba;
   std::uint64_t hash = fnv1a(texels.data(), texels.size() * sizeof(float));
   hash = fnv1a(&sampling, sizeof sampling, hash);
   const fs::path file = temporaryTextureFile();
@@ -269,17 +302,8 @@ std::shared_ptr<const Texture> loadTextureWithMask(const std::string& colourPath
     else
       value[i] = p[pick];
   }
-  if (mask.width != image.width || mask.height != image.height) {
-    // Resampled to the colour's texels; the TextureSystem filters both alike from there.
-    OIIO::ImageBuf source(OIIO::ImageSpec(mask.width, mask.height, 1, OIIO::TypeDesc::FLOAT));
-    source.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, value.data());
-    OIIO::ImageBuf resized(OIIO::ImageSpec(image.width, image.height, 1, OIIO::TypeDesc::FLOAT));
-    if (!OIIO::ImageBufAlgo::resize(resized, source))
-      throw Error("texture \"" + maskPath + "\": cannot resample it to \"" + colourPath +
-                  "\"'s size: " + oneLine(resized.geterror()));
-    value.resize(std::size_t(image.width) * image.height);
-    resized.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, value.data());
-  }
+  value = resampled(std::move(value), mask.width, mask.height, image.width, image.height,
+                    "\"" + maskPath + "\"");
   for (std::size_t i = 0; i < value.size(); ++i)
     image.rgba[i * 4 + 3] *= std::clamp(value[i], 0.0f, 1.0f);
   const std::string name =
@@ -291,12 +315,35 @@ std::shared_ptr<const Texture> loadTextureWithMask(const std::string& colourPath
 std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::size_t size,
                                              const std::string& extension, const std::string& name,
                                              const TextureSampling& sampling) {
-  if (size == 0) throw Error("texture " + name + ": no image data");
-  OIIO::Filesystem::IOMemReader memory(bytes, size);
-  std::string why;
-  auto in = detail::openImageInput("texture." + extension, &memory, why);
-  if (!in) throw Error("texture " + name + ": not an image: " + oneLine(why));
-  return cacheTexture(decodeImage(*in, name), name, sampling);
+  return cacheTexture(decodeBytes({bytes, size, extension, name}), name, sampling);
+}
+
+std::shared_ptr<const Texture> decodeDiffuseAlbedo(const EncodedImage* baseColour,
+                                                   const EncodedImage& metallicRoughness,
+                                                   float metallicFactor,
+                                                   const TextureSampling& sampling) {
+  const DecodedImage metal = decodeBytes(metallicRoughness);
+  DecodedImage image;
+  if (baseColour) {
+    image = decodeBytes(*baseColour);
+    linearize(image, baseColour->name);
+  } else {
+    image.width = metal.width;
+    image.height = metal.height;
+    image.rgba.assign(metal.rgba.size(), 1.0f);
+  }
+  // Metalness is the blue channel, stored linearly (glTF 2.0, "Metallic-Roughness Material").
+  std::vector<float> metalness(std::size_t(metal.width) * metal.height);
+  for (std::size_t i = 0; i < metalness.size(); ++i) metalness[i] = metal.rgba[i * 4 + 2];
+  metalness = resampled(std::move(metalness), metal.width, metal.height, image.width, image.height,
+                        metallicRoughness.name);
+  for (std::size_t i = 0; i < metalness.size(); ++i) {
+    const float diffuse = 1.0f - metallicFactor * std::clamp(metalness[i], 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c) image.rgba[i * 4 + std::size_t(c)] *= diffuse;
+  }
+  const std::string name =
+      (baseColour ? baseColour->name + " with the metalness of " : "") + metallicRoughness.name;
+  return cacheTexture(std::move(image), name, sampling);
 }
 
 std::int64_t textureCacheLimitBytes() {

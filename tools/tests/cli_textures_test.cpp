@@ -147,6 +147,52 @@ TEST(CliTextures, BaseColorTextureIsTheDecodedTexelTimesTheFactor) {
   }
 }
 
+// metallicRoughnessTexture: the diffuse albedo is baseColorFactor x the base colour's texel x (1 -
+// metallicFactor x the blue channel's byte / 255, which glTF stores linearly). Both textures
+// magnify nearest, so every pixel inside a quarter is its texels' product.
+TEST(CliTextures, MetallicRoughnessTextureTakesTheMetalsOutOfTheAlbedo) {
+  const std::string base = writePng("four_base.png", 2, 2, kFourTexels);
+  const unsigned char blue[4] = {0, 255, 128, 64};
+  std::vector<unsigned char> metal;
+  for (unsigned char b : blue) metal.insert(metal.end(), {77, 200, b}); // R unused, G roughness
+  const std::string metalPng = writePng("four_metal.png", 2, 2, metal);
+  const std::string images = R"("images": [{"uri": ")" + fs::path(base).filename().string() +
+                             R"("}, {"uri": ")" + fs::path(metalPng).filename().string() + R"("}],
+    "textures": [{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}],
+    "samplers": [{"magFilter": 9728}])";
+  const glm::dvec3 factor(0.9, 0.8, 1.0);
+  for (bool withBase : {true, false}) {
+    const std::string gltf = writeFile(
+        "metal.gltf",
+        texturedQuadGltf(1.0f,
+                         R"({"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.8, 1, 1],
+          "metallicFactor": 0.8, "metallicRoughnessTexture": {"index": 1})" +
+                             std::string(withBase ? R"(, "baseColorTexture": {"index": 0})" : "") +
+                             "}}",
+                         images));
+    const prtlight::Image img = render(sceneOver(gltf, "metal.json"), "cpu", 32);
+    for (int k = 0; k < 4; ++k) {
+      const glm::dvec3 want =
+          factor * (withBase ? texel(k) : glm::dvec3(1.0)) * (1.0 - 0.8 * blue[k] / 255.0);
+      const int x = k % 2 ? 22 : 9, y = k / 2 ? 22 : 9;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(pixel(img, x, y)[c], want[c], 2e-3 * want[c] + 1e-4)
+            << (withBase ? "with" : "without") << " base colour, texel " << k << " " << c;
+    }
+  }
+  // Another coordinate set than the base colour's is refused (one set per material).
+  const std::string other = writeFile(
+      "metal_other.gltf", texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 1,
+        "baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 1, "texCoord": 1}}})",
+                                           images));
+  const Result r = run("render " + sceneOver(other, "metal_other.json") +
+                       " --backend cpu --size 4x4 -o " + writeFile("metal_other.exr", ""));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("metallicRoughnessTexture reads other texture coordinates"),
+            std::string::npos)
+      << r.err;
+}
+
 // TEXCOORD_1 (mirrored in u) and KHR_texture_transform move the texels as the extension's example
 // says: rotation pi/2 with offset [0, 1] takes uv to (v, 1 - u).
 TEST(CliTextures, TexcoordSetsAndTextureTransformPlaceTheTexels) {

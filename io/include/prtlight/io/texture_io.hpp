@@ -42,6 +42,21 @@ std::shared_ptr<const Texture> decodeTexture(const unsigned char* bytes, std::si
                                              const std::string& extension, const std::string& name,
                                              const TextureSampling& sampling);
 
+// Encoded bytes as decodeTexture takes them.
+struct EncodedImage {
+  const unsigned char* bytes = nullptr;
+  std::size_t size = 0;
+  std::string extension, name;
+};
+// glTF's metallicRoughnessTexture folded into a diffuse albedo texture (a metal reflects no
+// diffuse light): RGB = the base colour's, sRGB-decoded (white where `baseColour` is null), x (1 -
+// metallicFactor x the metallic-roughness image's blue channel, as stored: glTF keeps metalness
+// linear); alpha the base colour's. The metalness is resampled to the base colour's size.
+std::shared_ptr<const Texture> decodeDiffuseAlbedo(const EncodedImage* baseColour,
+                                                   const EncodedImage& metallicRoughness,
+                                                   float metallicFactor,
+                                                   const TextureSampling& sampling);
+
 // The texture cache's memory limit (256 MB, or the environment's PRTLIGHT_TEXTURE_CACHE_MB), and
 // the tile memory it holds now (OpenImageIO's statistic
 // stat:cache_memory_used): what a bake's textures cost in memory.
