@@ -35,7 +35,8 @@ if(TARGET prtlight_bake)
   add_executable(prtlight_room_volume_report room_volume_report.cpp)
   target_link_libraries(prtlight_room_volume_report PRIVATE prtlight::runtime prtlight::bake
                                                             prtlight::cpu_ref prtlight::reference
-                                                            prtlight::testing prtlight_internal)
+                                                            prtlight::io prtlight::testing
+                                                            prtlight_internal)
   # Not a benchmark: the time-of-day table and strip of docs/relighting.md (relit vs re-bake vs
   # the reference renderer, 24 steps).
   add_executable(prtlight_time_of_day_report time_of_day_report.cpp)

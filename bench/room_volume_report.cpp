@@ -8,8 +8,14 @@
 // that is right where it stands), with limited neighbour gradients. Errors: mean-brightness ratio
 // and relative RMS with the reference's noise taken out in quadrature.
 // Usage: prtlight_room_volume_report > docs/data/room_volume.csv (a few minutes).
+// With a scene file (its "volume" section, its camera): prtlight_room_volume_report SCENE [SIZE
+// [BOUNCES [ESTIMATES]]] (ESTIMATES per normal for the ideal grid, 20,000 by default) bakes it as
+// `prtlight bake --content sky-indirect --face 16` does, its spherical lights drawn per pixel, and
+// the ideal grid is the reference's incident light less those lights' direct light (a scene of the
+// lights alone, every surface black and unlit).
 #include <prtlight/bake/bake.hpp>
 #include <prtlight/cpu_ref/renderer.hpp>
+#include <prtlight/io/scene_io.hpp>
 #include <prtlight/lighting/irradiance.hpp>
 #include <prtlight/reference/renderer.hpp>
 #include <prtlight/sh/sh.hpp>
@@ -18,7 +24,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -33,6 +41,9 @@ using reference::Score;
 using reference::score;
 
 Image throughVolume(const Scene& s, RadianceVolume v, int size) {
+  if (v.bake.content != VolumeContent::Everything)
+    return cpu_ref::render(litThroughVolume(s, std::make_shared<RadianceVolume>(std::move(v))),
+                           size, size);
   Scene lit = s;
   lit.environment = ShRgb();
   lit.sphericalLights.clear();
@@ -40,15 +51,56 @@ Image throughVolume(const Scene& s, RadianceVolume v, int size) {
   return cpu_ref::render(lit, size, size);
 }
 
+// What a sky + indirect volume leaves out: the direct light of the lights it draws per pixel.
+Scene perPixelLightsAlone(const Scene& s, const BakeRecord& record) {
+  Scene lights = s;
+  lights.environment = ShRgb(s.environment.order);
+  lights.environmentSources.clear();
+  lights.environmentDetail = ShRgb();
+  lights.sphericalLights.clear();
+  for (std::size_t li = 0; li < s.sphericalLights.size(); ++li)
+    if (li < 32 && (record.perPixelLights & (1u << li)))
+      lights.sphericalLights.push_back(s.sphericalLights[li]);
+  for (Material& m : lights.materials) {
+    m.albedo = glm::vec3(0.0f); // cut-outs keep their texture's alpha
+    m.emission = glm::vec3(0.0f);
+    m.emissionTexture = nullptr;
+  }
+  return lights;
+}
+
 } // namespace
 
-int main() {
-  const Scene s = testing::roomWithSkylight();
-  const int size = 96, bounces = 2;
+int main(int argc, char** argv) {
+  const bool fromFile = argc > 1;
+  const Scene s = fromFile ? io::loadScene(argv[1]) : testing::roomWithSkylight();
+  const int size = argc > 2 ? std::atoi(argv[2]) : fromFile ? 80 : 96;
+  const int bounces = argc > 3 ? std::atoi(argv[3]) : fromFile ? 8 : 2;
+  const int estimates = argc > 4 ? std::atoi(argv[4]) : 20000;
+  if (size < 1 || bounces < 1 || estimates < 1) {
+    std::fprintf(stderr,
+                 "usage: prtlight_room_volume_report [SCENE [SIZE [BOUNCES [ESTIMATES]]]]\n");
+    return 2;
+  }
   bake::BakeSettings settings;
-  settings.grid.boundsMin = {-0.98, 0.02, -0.98};
-  settings.grid.boundsMax = {0.98, 1.98, 0.98};
-  settings.grid.dims = {5, 5, 5};
+  if (fromFile) {
+    if (!s.volume) {
+      std::fprintf(stderr, "%s has no \"volume\" section\n", argv[1]);
+      return 1;
+    }
+    for (const EnvironmentSource& src : s.environmentSources)
+      if (src.kind == EnvironmentSource::Kind::Directional ||
+          src.kind == EnvironmentSource::Kind::Disc) {
+        std::fprintf(stderr, "directional and disc skies are not split here\n");
+        return 1;
+      }
+    settings.grid = *s.volume;
+    settings.content = VolumeContent::SkyAndIndirect;
+  } else {
+    settings.grid.boundsMin = {-0.98, 0.02, -0.98};
+    settings.grid.boundsMax = {0.98, 1.98, 0.98};
+    settings.grid.dims = {5, 5, 5};
+  }
   settings.grid.order = 3;
   settings.faceSize = 16;
   settings.bounces = bounces;
@@ -67,6 +119,10 @@ int main() {
   rs.bounces = bounces + 1;
   rs.bandLimit = 3;
   const reference::Renderer ref(s, rs);
+  const bool split = neighbours.bake.content == VolumeContent::SkyAndIndirect;
+  const std::unique_ptr<reference::Renderer> direct =
+      split ? std::make_unique<reference::Renderer>(perPixelLightsAlone(s, neighbours.bake), rs)
+            : nullptr;
   std::vector<glm::dvec3> normals;
   for (int x = -1; x <= 1; ++x)
     for (int y = -1; y <= 1; ++y)
@@ -86,8 +142,10 @@ int main() {
     const glm::dvec3 q = settings.grid.probePosition(p);
     std::vector<double> e[3];
     for (const auto& n : normals) {
-      const auto est = ref.irradiance(q, n, 20000, ++stream);
-      for (int c = 0; c < 3; ++c) e[c].push_back(est.value[c]);
+      const auto est = ref.irradiance(q, n, estimates, ++stream);
+      glm::dvec3 drawn(0.0);
+      if (split) drawn = direct->irradiance(q, n, estimates, ++stream).value;
+      for (int c = 0; c < 3; ++c) e[c].push_back(est.value[c] - drawn[c]);
     }
     ShRgb probe(3);
     for (int c = 0; c < 3; ++c) {

@@ -38,7 +38,8 @@ struct SetupTriangle {
   glm::vec3 position[3], normal[3], radiance[3];
   glm::vec2 texcoord[3];
   bool textured;
-  const Material* mask; // the material where it has cut-outs, else null
+  const Material* mask;              // the material where it has cut-outs, else null
+  const Material* radiancePerAlbedo; // the material where the radiance is per unit albedo
   std::int64_t area;
   int minX, maxX, minY, maxY; // pixel bounds, y up
   int material;
@@ -69,7 +70,8 @@ bool ownsTies(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by
 }
 
 void setup(const ClipVertex (&v)[3], int width, int height, int material, bool textured,
-           const Material* mask, bool doubleSided, std::vector<SetupTriangle>& out) {
+           const Material* mask, const Material* radiancePerAlbedo, bool doubleSided,
+           std::vector<SetupTriangle>& out) {
   SetupTriangle t{};
   for (int i = 0; i < 3; ++i) {
     const float invW = 1.0f / v[i].clip.w;
@@ -87,6 +89,7 @@ void setup(const ClipVertex (&v)[3], int width, int height, int material, bool t
   }
   t.textured = textured;
   t.mask = mask;
+  t.radiancePerAlbedo = radiancePerAlbedo;
   t.area = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
   if (t.area < 0 && doubleSided) { // drawn as GL draws it with culling off: reorder, same pixels
     std::swap(t.x[1], t.x[2]), std::swap(t.y[1], t.y[2]), std::swap(t.z[1], t.z[2]);
@@ -164,6 +167,7 @@ void rasterTile(const SetupTriangle& t, int y0, int y1, GBuffer& g) {
       g.normal[k] = (p0 * s) * t.normal[0] + (p1 * s) * t.normal[1] + (p2 * s) * t.normal[2];
       g.radiance[k] =
           (p0 * s) * t.radiance[0] + (p1 * s) * t.radiance[1] + (p2 * s) * t.radiance[2];
+      if (t.radiancePerAlbedo) g.radiance[k] *= t.radiancePerAlbedo->albedoAt(texcoord, footprint);
       g.material[k] = t.material;
       g.texcoord[k] = texcoord;
       g.texcoordFootprint[k] = footprint;
@@ -182,6 +186,7 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
   for (const Mesh& m : scene.meshes) {
     const Material& material = scene.materials[std::size_t(m.material)];
     const Material* mask = material.alphaMask ? &material : nullptr;
+    const Material* perAlbedo = m.vertexRadiancePerAlbedo ? &material : nullptr;
     std::vector<glm::vec4> clip(m.positions.size());
     for (std::size_t i = 0; i < clip.size(); ++i)
       clip[i] = clipFromWorld * glm::vec4(m.positions[i], 1.0f);
@@ -196,14 +201,15 @@ GBuffer rasterize(const Scene& scene, int width, int height) {
       const bool allInside =
           v[0].clip.z >= -v[0].clip.w && v[1].clip.z >= -v[1].clip.w && v[2].clip.z >= -v[2].clip.w;
       if (allInside) {
-        setup(v, width, height, m.material, !m.texcoords.empty(), mask, material.doubleSided, tris);
+        setup(v, width, height, m.material, !m.texcoords.empty(), mask, perAlbedo,
+              material.doubleSided, tris);
         continue;
       }
       const std::vector<ClipVertex> poly = clipNear(v);
       for (std::size_t j = 1; j + 1 < poly.size(); ++j) {
         const ClipVertex fan[3] = {poly[0], poly[j], poly[j + 1]};
-        setup(fan, width, height, m.material, !m.texcoords.empty(), mask, material.doubleSided,
-              tris);
+        setup(fan, width, height, m.material, !m.texcoords.empty(), mask, perAlbedo,
+              material.doubleSided, tris);
       }
     }
   }

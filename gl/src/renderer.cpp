@@ -110,7 +110,8 @@ void Renderer::drawMeshes(unsigned prog) {
   const GLint maskLoc = glGetUniformLocation(prog, "uAlphaMask"),
               alphaLoc = glGetUniformLocation(prog, "uAlpha"),
               cutoffLoc = glGetUniformLocation(prog, "uAlphaCutoff"),
-              doubleSidedLoc = glGetUniformLocation(prog, "uDoubleSided");
+              doubleSidedLoc = glGetUniformLocation(prog, "uDoubleSided"),
+              perAlbedoLoc = glGetUniformLocation(prog, "uRadiancePerAlbedo");
   const bool culling = glIsEnabled(GL_CULL_FACE);
   glUniform1i(glGetUniformLocation(prog, "uAlbedoTexture"), kAlbedoTextureUnit);
   glUniform1i(glGetUniformLocation(prog, "uEmissionTexture"), kEmissionTextureUnit);
@@ -124,6 +125,7 @@ void Renderer::drawMeshes(unsigned prog) {
     glUniform1f(alphaLoc, material.alpha);
     glUniform1f(cutoffLoc, material.alphaCutoff);
     glUniform1i(doubleSidedLoc, material.doubleSided ? 1 : 0);
+    glUniform1i(perAlbedoLoc, m.radiancePerAlbedo ? 1 : 0);
     if (culling) {
       if (material.doubleSided)
         glDisable(GL_CULL_FACE);
@@ -362,6 +364,7 @@ void Renderer::setScene(const Scene& scene) {
     g.vertexCount = m.positions.size();
     g.indexCount = int(m.indices.size());
     g.material = m.material;
+    g.radiancePerAlbedo = m.vertexRadiancePerAlbedo;
     meshes_.push_back(g);
   }
   check("uploading meshes");
@@ -409,7 +412,8 @@ void Renderer::uploadVertexRadiance(GpuMesh& g, const std::vector<glm::vec3>& ra
   g.hasRadiance = !radiance.empty();
 }
 
-void Renderer::setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>& radiance) {
+void Renderer::setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>& radiance,
+                                 bool perAlbedo) {
   if (!hasScene_) throw Error("Renderer::setVertexRadiance needs setScene first");
   if (mesh >= meshes_.size())
     throw Error("Renderer::setVertexRadiance: mesh " + std::to_string(mesh) + " of " +
@@ -425,6 +429,7 @@ void Renderer::setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>&
                   " has a non-finite vertex radiance");
   context_.makeCurrent();
   uploadVertexRadiance(g, radiance);
+  g.radiancePerAlbedo = perAlbedo;
   check("uploading vertex radiance");
 }
 

@@ -387,6 +387,42 @@ TEST(GlRenderer, VertexRadianceMatchesCpuRef) {
   EXPECT_THROW(renderer.setScene(scene), Error);
 }
 
+// Vertex radiance per unit albedo (Mesh::vertexRadiancePerAlbedo) is multiplied by the albedo
+// where it is shaded, texels included: a constant c at every vertex draws what a uniform sky of
+// radiance c draws (E = pi c, so albedo / pi E = albedo c), on the Blender-made textured room, in
+// cpu_ref and GL alike.
+TEST(GlRenderer, VertexRadiancePerAlbedoKeepsTheTexture) {
+  Scene scene = io::loadScene((kSceneDir / "textured_room.json").string());
+  scene.sphericalLights.clear();
+  scene.environmentSources.clear();
+  scene.environmentDetail = ShRgb();
+  for (Material& m : scene.materials) {
+    m.emission = glm::vec3(0.0f);
+    m.emissionTexture = nullptr;
+  }
+  const glm::dvec3 c(0.3, 0.2, 0.1);
+  Scene sky = scene;
+  sky.environment = ShRgb(scene.shOrder);
+  sky.environment.coeffs[0] = c * std::sqrt(4.0 * std::numbers::pi); // y_00 = 1 / sqrt(4 pi)
+  Scene relit = scene;
+  relit.environment = ShRgb(scene.shOrder);
+  for (Mesh& m : relit.meshes) {
+    m.vertexRadiance.assign(m.positions.size(), glm::vec3(c));
+    m.vertexRadiancePerAlbedo = true;
+  }
+  const Image bySky = cpu_ref::render(sky, 160, 120), cpu = cpu_ref::render(relit, 160, 120);
+  expectImagesMatch("vertex_radiance_per_albedo_vs_uniform_sky", cpu, bySky);
+  gl::Renderer renderer(osmesa());
+  expectImagesMatch("vertex_radiance_per_albedo_osmesa_vs_cpu_ref",
+                    renderer.render(relit, 160, 120), cpu);
+  // setVertexRadiance takes the flag too: off, the radiance is drawn as it is (no texels).
+  renderer.setScene(relit);
+  for (std::size_t i = 0; i < relit.meshes.size(); ++i)
+    renderer.setVertexRadiance(i, relit.meshes[i].vertexRadiance, false);
+  const ImageDiff d = diffImages(renderer.renderFrame(160, 120), cpu, 2.0);
+  EXPECT_GT(d.fractionOver, 0.5) << "the flag did not change the picture";
+}
+
 // The per-pixel volume lookup: OSMesa samples the packed 3D texture with hardware trilinear
 // filtering, cpu_ref runs the mirror (volume_texture.hpp); one probe is invalid (filled).
 TEST(GlRenderer, VolumeLookupThroughA3DTextureMatchesCpuRef) {

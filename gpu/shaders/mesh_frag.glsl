@@ -19,6 +19,8 @@ uniform sampler2D uEmissionTexture;
 uniform bool uEmissionTextured = false;
 // Material::alphaMask: fragments whose alpha (uAlpha x the texture's) is below the cutoff are cut.
 uniform bool uAlphaMask = false;
+// Mesh::vertexRadiancePerAlbedo: vRadiance is per unit albedo, multiplied by the albedo here.
+uniform bool uRadiancePerAlbedo = false;
 uniform float uAlpha = 1.0;
 uniform float uAlphaCutoff = 0.5;
 // Material::doubleSided: the side facing the eye is shaded (a test in world space, which holds in
@@ -51,7 +53,8 @@ void main() {
   vec3 albedo = uAlbedo * texel.rgb;
   vec3 emission = uEmission;
   if (uEmissionTextured) emission *= texture(uEmissionTexture, vTexcoord).rgb;
-  vec3 c = albedo * (1.0 / PRT_PI) * e + vRadiance + emission;
+  vec3 c = albedo * (1.0 / PRT_PI) * e + (uRadiancePerAlbedo ? albedo : vec3(1.0)) * vRadiance +
+           emission;
   if (uOutputSrgb) c = prtEncodeSrgb(uOutputScale * c);
   fragColor = vec4(c, 1.0);
 }

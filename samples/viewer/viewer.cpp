@@ -295,13 +295,14 @@ void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
   s.surfaces.clear();
   for (std::size_t i = 0; i < fixed.meshes.size(); ++i) {
     const Mesh& m = fixed.meshes[i];
-    const glm::vec3 albedo = fixed.materials[std::size_t(m.material)].albedo;
+    const glm::vec3 albedo = fixed.materials[std::size_t(m.material)].meanAlbedo();
     bake::TransferSettings ts;
     ts.shOrder = skyOrder;
     ts.faceSize = s.surfaceFaceSize;
     ts.haar = false;
     ts.bounces = 1;
-    // The interreflection's albedo is grey (TransferSettings): the material's mean.
+    // The interreflection's albedo is grey (TransferSettings): the material's mean, its texture's
+    // included.
     ts.albedo = std::min((albedo.x + albedo.y + albedo.z) / 3.0f, 0.99f);
     ts.triangles = &m.indices;
     ts.meshIndex = int(i);
@@ -309,9 +310,9 @@ void bakeSurfaceTransfer(ViewerState& s, int skyOrder) {
   }
 }
 
-// Exit radiance albedo/pi * (integral L T dw + the sun's cos * Omega * radiance where its shadow
-// ray escapes) per vertex; `sun` is the direction to the sun times its solid angle (zero: no
-// sun). An unchanged sky and sun relight nothing.
+// Exit radiance per unit albedo, 1/pi * (integral L T dw + the sun's cos * Omega * radiance where
+// its shadow ray escapes), per vertex; `sun` is the direction to the sun times its solid angle
+// (zero: no sun). An unchanged sky and sun relight nothing.
 void relightSurfaces(ViewerState& s, const ShRgb& sky, const glm::vec3& sunRadiance,
                      const glm::vec3& sun) {
   if (s.surfaces.empty()) bakeSurfaceTransfer(s, kTransferSkyOrder);
@@ -323,7 +324,9 @@ void relightSurfaces(ViewerState& s, const ShRgb& sky, const glm::vec3& sunRadia
   s.surfaceRadiance.resize(s.surfaces.size());
   for (std::size_t i = 0; i < s.surfaces.size(); ++i) {
     const Mesh& m = s.base.meshes[i];
-    const glm::vec3 k = s.base.materials[std::size_t(m.material)].albedo / float(std::numbers::pi);
+    // Per unit albedo (Mesh::vertexRadiancePerAlbedo): the renderer multiplies in the albedo,
+    // textured or not, where it shades.
+    const float k = 1.0f / float(std::numbers::pi);
     std::vector<glm::vec3>& out = s.surfaceRadiance[i];
     out = bake::relightSh(s.surfaces[i], sky);
     tbb::parallel_for(std::size_t(0), out.size(), [&](std::size_t v) {
@@ -370,8 +373,10 @@ Scene sceneFor(ViewerState& s) {
                                 scene.environmentWindow, scene.environmentWindowCutoff),
                     s.sun ? glm::vec3(s.sun->radiance) : glm::vec3(0.0f), sunVector);
     if (s.sun) scene.sphericalLights.back().shadeDirect = false;
-    for (std::size_t i = 0; i < s.surfaceRadiance.size(); ++i)
+    for (std::size_t i = 0; i < s.surfaceRadiance.size(); ++i) {
       scene.meshes[i].vertexRadiance = s.surfaceRadiance[i];
+      scene.meshes[i].vertexRadiancePerAlbedo = true;
+    }
     scene.environment = ShRgb();
   } else if (s.lookupMode > 0 && s.volume) {
     // Per-object samples from the volume: the 8 corners of all meshes' bounds.
@@ -756,7 +761,8 @@ int main(int argc, char** argv) {
           renderer.setLighting(shownScene(s, scene));
           if (uploadedSurfaces != surfaceKey(s)) { // relit, or switched on or off
             for (std::size_t i = 0; i < s.base.meshes.size(); ++i)
-              renderer.setVertexRadiance(i, scene.meshes[i].vertexRadiance);
+              renderer.setVertexRadiance(i, scene.meshes[i].vertexRadiance,
+                                         scene.meshes[i].vertexRadiancePerAlbedo);
             uploadedSurfaces = surfaceKey(s);
           }
         }

@@ -119,6 +119,16 @@ glm::vec3 Material::albedoAt(glm::vec2 uv, float footprint) const {
   return albedo * glm::vec3(albedoTexture->sample(uv, footprint));
 }
 
+glm::vec3 Material::meanAlbedo() const {
+  if (!albedoTexture) return albedo;
+  const std::vector<float> texels = albedoTexture->finestLevel();
+  glm::dvec3 sum(0.0);
+  for (std::size_t i = 0; i + 3 < texels.size(); i += 4)
+    sum += glm::dvec3(texels[i], texels[i + 1], texels[i + 2]);
+  const double n = double(texels.size() / 4);
+  return n > 0 ? albedo * glm::vec3(sum / n) : albedo;
+}
+
 glm::vec3 Material::emissionAt(glm::vec2 uv, float footprint) const {
   if (!emissionTexture) return emission;
   return emission * glm::vec3(emissionTexture->sample(uv, footprint));
@@ -188,6 +198,7 @@ std::uint64_t contentHash(const Scene& scene) {
     f.vec(m.normals);
     f.vec(m.indices);
     f.vec(m.texcoords);
+    f.value(m.vertexRadiancePerAlbedo);
     f.value(m.material);
   }
   f.value(std::uint64_t(scene.materials.size()));

@@ -19,7 +19,9 @@ namespace prtlight::cpu_ref {
 struct GBuffer {
   int width = 0, height = 0;
   std::vector<glm::vec3> position, normal; // world space, normal not yet normalised
-  std::vector<glm::vec3> radiance;         // interpolated Mesh::vertexRadiance (0 without)
+  // Interpolated Mesh::vertexRadiance (0 without), times the albedo there where it is per unit
+  // albedo (Mesh::vertexRadiancePerAlbedo).
+  std::vector<glm::vec3> radiance;
   std::vector<int> material;
   std::vector<float> depth;
   // Interpolated Mesh::texcoords (0 without), and the distance in uv to the next pixel's

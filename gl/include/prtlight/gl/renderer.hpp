@@ -42,8 +42,10 @@ public:
   // Replaces mesh `mesh`'s precomputed exit radiance (Mesh::vertexRadiance), one value per
   // vertex, with one buffer write and no other upload: per-vertex transfer relit frame by frame.
   // Empty removes it. Throws Error before setScene, for a mesh out of range, a count other than
-  // the mesh's vertex count, or a non-finite value; the renderer is then unchanged.
-  void setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>& radiance);
+  // the mesh's vertex count, or a non-finite value; the renderer is then unchanged. `perAlbedo`:
+  // as Mesh::vertexRadiancePerAlbedo.
+  void setVertexRadiance(std::size_t mesh, const std::vector<glm::vec3>& radiance,
+                         bool perAlbedo = false);
   // Draws the current scene: uniform blocks (lights, environment, probes) are rebuilt and uploaded
   // every frame, meshes are not. Linear RGB, first row on top.
   Image renderFrame(int width, int height);
@@ -119,6 +121,7 @@ private:
     int indexCount = 0, material = 0;
     std::size_t vertexCount = 0;
     bool hasRadiance = false;
+    bool radiancePerAlbedo = false; // Mesh::vertexRadiancePerAlbedo
   };
   // A material's texture (albedo or emission) on the GPU (RGBA16F, linear, mip-mapped by
   // glGenerateTextureMipmap), uploaded at its first draw; kept with the texture so the key stays

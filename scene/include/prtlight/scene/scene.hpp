@@ -32,6 +32,10 @@ struct Mesh {
   // Optional precomputed exit radiance per vertex (linear RGB), added to the shaded colour and
   // interpolated like the normals: relit colours from transfer vectors (bake/transfer.hpp).
   std::vector<glm::vec3> vertexRadiance;
+  // true: vertexRadiance is the exit radiance per unit albedo (E / pi of a transfer relight), which
+  // the renderers multiply by the material's albedo where they shade, its texture included, so
+  // relit textured surfaces keep their texels.
+  bool vertexRadiancePerAlbedo = false;
   std::string name; // for messages: the scene file's entry and file, e.g. meshes[0] (room.obj)
 };
 
@@ -57,6 +61,9 @@ struct Material {
   // The diffuse albedo at texture coordinates uv, averaged over a footprint of that many uv units
   // (Texture::sample); `albedo` itself when there is no texture.
   glm::vec3 albedoAt(glm::vec2 uv, float footprint) const;
+  // albedo times its texture's mean texel (the texture's own mean, not weighted by the area the
+  // texels cover on a mesh): a grey or constant stand-in where one albedo is needed.
+  glm::vec3 meanAlbedo() const;
   // The emitted radiance at uv, its texture filtered as albedoAt filters colour.
   glm::vec3 emissionAt(glm::vec2 uv, float footprint) const;
   // Whether a masked material is cut out at uv (alpha filtered as albedoAt filters colour).
