@@ -13,7 +13,8 @@ if [ ! -f build-asan/CMakeCache.txt ]; then
     -DCMAKE_C_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address,undefined"
 fi
-cmake --build build-asan --parallel "$(nproc)"
+# What the suite runs, not the demo (its main job is plain-stage only) and the other samples.
+cmake --build build-asan --parallel "$(nproc)" --target prtlight_test_binaries prtlight_cli prtlight_viewer
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export PRTLIGHT_CONCURRENT_LOOKUPS=10000000

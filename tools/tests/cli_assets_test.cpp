@@ -229,10 +229,7 @@ TEST(CliAssets, UnreadFeaturesAreNamedAndUnsupportedOnesRefused) {
       "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 1, "range": 5}]}},
       "materials": [{"name": "coated", "alphaMode": "BLEND", "pbrMetallicRoughness": {"metallicFactor": 0},
                      "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1}}}])"));
-  const std::string scene =
-      writeFile("unread.json", R"({"meshes": [{"gltf": ")" + gltf + R"("}]})");
-  const Result r =
-      run("render " + scene + " --backend cpu --size 4x4 -o " + writeFile("unread.exr", ""));
+  const Result r = renderMeshFile("gltf", gltf);
   ASSERT_EQ(r.code, 0) << r.err;
   for (const std::string what :
        {"alphaMode BLEND's partial cover (drawn and baked as MASK at 0.5)",
@@ -246,9 +243,7 @@ TEST(CliAssets, UnreadFeaturesAreNamedAndUnsupportedOnesRefused) {
                                  R"({"extensions": {"KHR_lights_punctual": {"light": 0}}})",
                                  R"("extensionsUsed": ["KHR_lights_punctual"],
       "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "spot": {"outerConeAngle": 0.5}}]}})"));
-  const Result sp =
-      run("render " + writeFile("spot.json", R"({"meshes": [{"gltf": ")" + spot + R"("}]})") +
-          " --backend cpu --size 4x4 -o " + writeFile("spot.exr", ""));
+  const Result sp = renderMeshFile("gltf", spot);
   EXPECT_EQ(sp.code, 1);
   EXPECT_NE(sp.err.find("spot lights are not supported"), std::string::npos) << sp.err;
   const std::string draco = writeFile(
@@ -256,9 +251,7 @@ TEST(CliAssets, UnreadFeaturesAreNamedAndUnsupportedOnesRefused) {
       gltfWithQuads(
           {{-1, 1, -1, 1, 0, -1}}, "",
           R"("extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"])"));
-  const Result d =
-      run("render " + writeFile("draco.json", R"({"meshes": [{"gltf": ")" + draco + R"("}]})") +
-          " --backend cpu --size 4x4 -o " + writeFile("draco.exr", ""));
+  const Result d = renderMeshFile("gltf", draco);
   EXPECT_EQ(d.code, 1);
   EXPECT_NE(d.err.find("requires the extension KHR_draco_mesh_compression"), std::string::npos)
       << d.err;

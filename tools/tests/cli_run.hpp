@@ -85,4 +85,16 @@ inline void expectCleanFailure(const std::string& args) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << " stderr: " << r.err;
 }
 
+// `prtlight render SCENE` at 4 x 4 on the CPU, for the checks that a file is read or refused.
+inline Result renderTiny(const std::string& scene) {
+  return run("render " + scene + " --backend cpu --size 4x4 -o " +
+             writeFile(fs::path(scene).stem().string() + ".exr", ""));
+}
+
+// The same for a scene of one mesh file: `key` "obj" or "gltf".
+inline Result renderMeshFile(const std::string& key, const std::string& path) {
+  return renderTiny(writeFile(fs::path(path).stem().string() + ".json",
+                              R"({"meshes": [{")" + key + R"(": ")" + path + R"("}]})"));
+}
+
 } // namespace prtlight::cli_test

@@ -185,8 +185,7 @@ TEST(CliTextures, MetallicRoughnessTextureTakesTheMetalsOutOfTheAlbedo) {
       "metal_other.gltf", texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"metallicFactor": 1,
         "baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 1, "texCoord": 1}}})",
                                            images));
-  const Result r = run("render " + sceneOver(other, "metal_other.json") +
-                       " --backend cpu --size 4x4 -o " + writeFile("metal_other.exr", ""));
+  const Result r = renderTiny(sceneOver(other, "metal_other.json"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("metallicRoughnessTexture reads other texture coordinates"),
             std::string::npos)
@@ -422,9 +421,7 @@ TEST(CliTextures, ObjMapKdTexturesItsFaces) {
   const std::string bare = writeFile("bare.obj", "mtllib " + fs::path(mtl).filename().string() +
                                                      "\nv -1 0 -1\nv -1 0 1\nv 1 0 1\n"
                                                      "usemtl tiles\nf 1 2 3\n");
-  const Result r =
-      run("render " + writeFile("bare.json", R"({"meshes": [{"obj": ")" + bare + R"("}]})") +
-          " --backend cpu --size 4x4 -o " + writeFile("bare.exr", ""));
+  const Result r = renderMeshFile("obj", bare);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("material \"tiles\" has map_Kd, but a face using it has no texture"),
             std::string::npos)
@@ -519,9 +516,7 @@ TEST(CliTextures, ObjMapDAndDCutOutLikeMask) {
   }
   // A channel that is not a coverage is refused by name.
   const std::string z = objQuad("cutz", "Kd 1 1 1\nmap_d -imfchan z " + name(grey2) + "\n");
-  const Result r =
-      run("render " + writeFile("cutz.json", R"({"meshes": [{"obj": ")" + z + R"("}]})") +
-          " --backend cpu --size 4x4 -o " + writeFile("cutz.exr", ""));
+  const Result r = renderMeshFile("obj", z);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("material \"m\": map_d: -imfchan z is not read"), std::string::npos)
       << r.err;
@@ -830,8 +825,7 @@ TEST(CliTextures, GlCpuRefReferenceAndBakeReadTheEmissiveTexture) {
       texturedQuadGltf(1.0f, R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
         "emissiveFactor": [1, 1, 1], "emissiveTexture": {"index": 0, "texCoord": 1}})",
                        imageAndTexture(png, "{}")));
-  const Result r = run("render " + sceneOver(other, "glow_other.json") +
-                       " --backend cpu --size 4x4 -o " + writeFile("glow_other.exr", ""));
+  const Result r = renderTiny(sceneOver(other, "glow_other.json"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("emissiveTexture reads other texture coordinates"), std::string::npos)
       << r.err;
