@@ -399,6 +399,16 @@ bool directLightInProbes(const Scene& scene, const BakeSettings& settings, int l
          scene.sphericalLights[std::size_t(li)].inProbes;
 }
 
+// A volume's record names its per-pixel lights in a 32-bit mask (BakeRecord::perPixelLights).
+void checkPerPixelLights(const Scene& scene, const BakeSettings& settings) {
+  for (std::size_t li = 32; li < scene.sphericalLights.size(); ++li)
+    if (!directLightInProbes(scene, settings, int(li)))
+      throw Error("spherical light " + std::to_string(li) +
+                  " would be drawn per pixel, but a volume records that for its first 32 lights "
+                  "only: bake with content everything and every light past the 32nd in the probes "
+                  "(\"drawn\": \"probes\")");
+}
+
 void checkBakeSettings(const BakeSettings& s) {
   if (s.faceSize < 1 || s.faceSize > 512) throw Error("bake face size must be within 1..512");
   if (s.raysPerTexel < 0 || s.raysPerTexel > 64)
@@ -771,6 +781,7 @@ bakeAllPasses(const Scene& scene, const Columns& cols, const BakeSettings& setti
               const std::function<void(std::size_t, std::size_t)>& progress) {
   if (settings.bounces < 0 || settings.bounces > 16) throw Error("bake supports 0 to 16 bounces");
   checkBakeSettings(settings);
+  checkPerPixelLights(scene, settings);
   if (settings.bounces <= 1)
     return bakePass(scene, cols, settings, settings.indirect, begin, end, progress);
   // Multi-bounce: emitters and sky alone (pass 0), then passes 1..N, each lighting surfaces with
@@ -858,6 +869,7 @@ TransferVolume bakeTransferVolume(const Scene& scene, const BakeSettings& settin
   // relight's sky, a folded sun included, is "the sky": transfer volumes have no disc terms apart).
   checkGrid(settings.grid);
   checkBakeSettings(settings);
+  checkPerPixelLights(scene, settings);
   // Column 0 is the scene without its sky; the record names that scene, since the sky is the
   // relight's input.
   Scene withoutSky = scene;

@@ -1,7 +1,5 @@
 #include <prtlight/io/scene_io.hpp>
 
-#include <prtlight/gpu/blocks.hpp>
-
 #include <prtlight/core/error.hpp>
 #include <prtlight/io/coeffs_json.hpp>
 #include <prtlight/io/image_io.hpp>
@@ -1270,9 +1268,6 @@ struct SceneParser {
       orientations.push_back({faces, m.contains("obj")});
       s.meshes.push_back(std::move(mesh));
     }
-    if (s.sphericalLights.size() > std::size_t(kMaxSphericalLights))
-      r.fail("meshes", "their files' point lights make more than " +
-                           std::to_string(kMaxSphericalLights) + " spherical lights");
   }
 
   // KHR_lights_punctual, in photometric units, to radiometric ones at 683 lm/W (the luminous
@@ -1387,8 +1382,6 @@ struct SceneParser {
       }
       s.sphericalLights.push_back(src);
     }
-    if (s.sphericalLights.size() > std::size_t(kMaxSphericalLights))
-      r.fail("spherical_lights", "at most " + std::to_string(kMaxSphericalLights) + " lights");
   }
 
   // One term of "environment" as given (a map, a coefficient file or an analytic light); the disc
@@ -1513,8 +1506,6 @@ struct SceneParser {
 
   void probeSamples(const json& v) {
     if (!v.is_array()) r.fail("probe_samples", "must be an array");
-    if (v.size() > std::size_t(kMaxProbeSamples))
-      r.fail("probe_samples", "at most " + std::to_string(kMaxProbeSamples) + " samples");
     for (std::size_t i = 0; i < v.size(); ++i) {
       const json& p = v[i];
       const std::string f = "probe_samples[" + std::to_string(i) + "]";

@@ -349,3 +349,51 @@ TEST(CliAssets, ABlenderExportKeepsItsMaterialsLampAndCamera) {
   EXPECT_GT(redSum, 20) << "no red pixels: the red cube lost its material or is out of view";
   EXPECT_GT(greenSum, 20) << "no green pixels";
 }
+
+// The 16-light cap is the GPU blocks' (gpu/blocks.hpp), not the scene's: 40 lights bake into the
+// probes and path-trace, and only the rasterisers refuse them. At a probe in free space the
+// radiance's DC coefficient is the closed form sum_i L_i Omega_i y_00, Omega_i = 2 pi (1 - cos
+// tau_i), sin tau_i = r / d_i. A volume records its per-pixel lights in a 32-bit mask, so a bake
+// that would draw the 33rd light per pixel is refused by name.
+TEST(CliLights, FortyLightsBakeAndPathTraceAndOnlyTheRasterisersRefuseThem) {
+  std::string lights;
+  double dc = 0.0;
+  const double kPi = 3.14159265358979323846;
+  for (int i = 0; i < 40; ++i) {
+    const double a = 2.0 * kPi * i / 40.0, d = 1.0 + 0.02 * i, radius = 0.05,
+                 radiance = 1.0 + 0.1 * i;
+    const double x = d * std::cos(a), y = 0.3 * std::sin(3.0 * a), z = d * std::sin(a);
+    const double dist = std::sqrt(x * x + y * y + z * z);
+    const double cosTau = std::sqrt(1.0 - radius * radius / (dist * dist));
+    dc += radiance * 2.0 * kPi * (1.0 - cosTau) / std::sqrt(4.0 * kPi);
+    lights += std::string(i ? ", " : "") + R"({"position": [)" + std::to_string(x) + ", " +
+              std::to_string(y) + ", " + std::to_string(z) + R"(], "radius": 0.05, "radiance": [)" +
+              std::to_string(radiance) + ", " + std::to_string(radiance) + ", " +
+              std::to_string(radiance) + "]}";
+  }
+  // A small sphere far below, so that the scene has a mesh; it hides none of the lights.
+  const std::string scene = writeFile("forty.json", R"({"meshes": [{"sphere": {"radius": 0.1},
+      "translate": [0, -50, 0]}], "spherical_lights": [)" +
+                                                        lights + R"(],
+    "camera": {"position": [0, 0, 0.5], "target": [0, 0, -1]},
+    "volume": {"min": [0, 0, 0], "max": [0, 0, 0], "dims": [1, 1, 1]}})");
+  const std::string volume = writeFile("forty.vol", "");
+  const Result b = run("bake " + scene + " --face 16 -o " + volume);
+  ASSERT_EQ(b.code, 0) << b.err;
+  const double got =
+      nlohmann::json::parse(run("probe " + volume + " --at 0,0,0").out)["coeffs"][0][0]
+          .get<double>();
+  EXPECT_NEAR(got, dc, 0.02 * dc);
+  const Result ref = run("render " + scene + " --backend reference --size 8x8 --spp 1 -o " +
+                         writeFile("forty_ref.exr", ""));
+  EXPECT_EQ(ref.code, 0) << ref.err;
+  const Result cpu =
+      run("render " + scene + " --backend cpu --size 8x8 -o " + writeFile("forty_cpu.exr", ""));
+  EXPECT_EQ(cpu.code, 1);
+  EXPECT_NE(cpu.err.find("40 spherical lights; the maximum is 16"), std::string::npos) << cpu.err;
+  const Result perPixel = run("bake " + scene + " --content sky-indirect --face 16 -o " +
+                              writeFile("forty_split.vol", ""));
+  EXPECT_EQ(perPixel.code, 1);
+  EXPECT_NE(perPixel.err.find("spherical light 32 would be drawn per pixel"), std::string::npos)
+      << perPixel.err;
+}
